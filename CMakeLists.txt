@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.25)
+project(rodpull VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(RODPULL_NATIVE "Tune for the build machine (-march=native)" OFF)
+option(RODPULL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RODPULL_TESTS "Build the test suite" ON)
+option(RODPULL_BENCH "Build the micro-benchmarks" ON)
+
+find_package(OpenMP REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(GSL REQUIRED)
+
+add_library(rodpull_options INTERFACE)
+target_compile_options(rodpull_options INTERFACE -Wall -Wextra -Wshadow)
+if(RODPULL_NATIVE)
+  target_compile_options(rodpull_options INTERFACE -march=native)
+endif()
+if(RODPULL_SANITIZE)
+  target_compile_options(rodpull_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                   -fno-sanitize-recover=undefined)
+  target_link_options(rodpull_options INTERFACE -fsanitize=address,undefined)
+endif()
+target_link_libraries(rodpull_options INTERFACE OpenMP::OpenMP_CXX)
+
+include(cmake/GitVersion.cmake)
+
+add_subdirectory(src/rodpull)
+
+if(RODPULL_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(RODPULL_BENCH)
+  add_subdirectory(bench)
+endif()

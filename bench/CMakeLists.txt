@@ -1,0 +1,1 @@
+# micro-benchmarks come with the performance work

@@ -1,0 +1,41 @@
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+
+#include "rodpull/app/commands.hpp"
+#include "rodpull/core/error.hpp"
+#include "rodpull/core/version.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"rodpull: DEM workbench for the friction of a rod withdrawn from a granular layer"};
+  app.require_subcommand(0, 1);
+  app.set_version_flag("--version",
+                       fmt::format("rodpull {} (commit {}, {})", rodpull::version(),
+                                   rodpull::git_commit(), rodpull::compiler()));
+  rodpull::app::register_demo(app);
+
+  try {
+    app.parse(argc, argv);
+    if (app.get_subcommands().empty()) {
+      std::fputs(app.help().c_str(), stdout);
+      return 0;
+    }
+  } catch (const CLI::ParseError& e) {
+    // CLI11 uses exit code 0 for --help/--version and >0 for usage errors; map the latter to 1.
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 1;
+  } catch (const rodpull::InputError& e) {
+    fmt::print(stderr, "rodpull: error: {}\n", e.what());
+    return 1;
+  } catch (const rodpull::RunError& e) {
+    fmt::print(stderr, "rodpull: run failed: {}\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "rodpull: run failed: {}\n", e.what());
+    return 2;
+  }
+  return 0;
+}

@@ -1,0 +1,223 @@
+#include "rodpull/engine/simulation.hpp"
+
+#include <utility>
+
+#include "rodpull/core/parallel.hpp"
+
+namespace rodpull {
+
+namespace {
+template <class T>
+void permute_vector(std::vector<T>& a, const std::vector<std::uint32_t>& perm) {
+  std::vector<T> out(a.size());
+  for (std::size_t k = 0; k < perm.size(); ++k) out[k] = a[perm[k]];
+  a.swap(out);
+}
+}  // namespace
+
+Simulation::Simulation(SimulationConfig config, ParticleStore particles)
+    : cfg_(std::move(config)), p_(std::move(particles)), nl_(cfg_.skin) {
+  shear_side_.assign(p_.size(), Vec3{});
+  shear_floor_.assign(p_.size(), Vec3{});
+  x_ref_ = p_.x;
+}
+
+Vec3 Simulation::kinematic_offset() const {
+  const double elapsed = static_cast<double>(step_ - motion_.origin_step) * cfg_.dt;
+  return motion_.base + elapsed * motion_.velocity;
+}
+
+void Simulation::set_kinematic_velocity(const Vec3& v) {
+  motion_.base = kinematic_offset();
+  motion_.velocity = v;
+  motion_.origin_step = step_;
+  const std::size_t n = p_.size();
+  for (std::size_t i = 0; i < n; ++i)
+    if (p_.kinematic[i]) p_.v[i] = v;
+}
+
+void Simulation::place_kinematic() {
+  const Vec3 off = kinematic_offset();
+  const Vec3 vel = motion_.velocity;
+  const std::size_t n = p_.size();
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!p_.kinematic[i]) continue;
+    p_.x[i] = x_ref_[i] + off;
+    p_.v[i] = vel;
+  }
+}
+
+void Simulation::apply_permutation(const std::vector<std::uint32_t>& perm) {
+  p_.permute(perm);
+  permute_vector(shear_side_, perm);
+  permute_vector(shear_floor_, perm);
+  permute_vector(x_ref_, perm);
+}
+
+void Simulation::rebuild_neighbors() {
+  nl_.set_skin(cfg_.skin);
+  const auto saved = nl_.save_history(p_);
+  if (cfg_.sort_on_rebuild) apply_permutation(nl_.spatial_order(p_));
+  nl_.build(p_, saved);
+}
+
+void Simulation::reorder(const std::vector<std::uint32_t>& perm) {
+  const auto saved = nl_.save_history(p_);
+  apply_permutation(perm);
+  nl_.build(p_, saved);
+}
+
+void Simulation::setup() {
+  place_kinematic();
+  if (!nl_.built() || nl_.needs_rebuild(p_)) rebuild_neighbors();
+  compute_forces(false);
+}
+
+void Simulation::compute_forces(bool update_history) {
+  PairList& pl = nl_.pairs();
+  const std::size_t npairs = pl.size();
+  const double dt = cfg_.dt;
+  const ContactParams cp = cfg_.contact;
+  const bool infinite_kin = cfg_.kinematic_mass == KinematicMass::infinite;
+  const auto& x = p_.x;
+  const auto& v = p_.v;
+  const auto& om = p_.omega;
+  const auto& rad = p_.radius;
+  const auto& mass = p_.mass;
+  const auto& kin = p_.kinematic;
+
+#pragma omp parallel for schedule(static)
+  for (std::size_t k = 0; k < npairs; ++k) {
+    const std::uint32_t i = pl.first[k], j = pl.second[k];
+    const Vec3 del = x[i] - x[j];
+    const double rsq = norm2(del);
+    const double radsum = rad[i] + rad[j];
+    if (rsq >= radsum * radsum) {
+      pl.shear[k] = {};
+      pl.force[k] = {};
+      pl.n_cross_ft[k] = {};
+      continue;
+    }
+    const double r = std::sqrt(rsq);
+    const double m_eff =
+        effective_mass(mass[i], mass[j], infinite_kin && kin[i], infinite_kin && kin[j]);
+    const Vec3 w_sum = rad[i] * om[i] + rad[j] * om[j];
+    const ContactForce cf =
+        hertz_history(del, r, radsum - r, rad[i] * rad[j] / radsum, v[i] - v[j], w_sum, m_eff,
+                      pl.shear[k], cp, dt, update_history);
+    pl.force[k] = cf.force;
+    pl.n_cross_ft[k] = cf.n_cross_ft;
+  }
+
+  const Container& box = cfg_.container;
+  const Vec3 g = cfg_.gravity;
+  const double drag = cfg_.drag;
+  const std::size_t n = p_.size();
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3 f{}, t{};
+    for (std::uint32_t k = pl.offset[i]; k < pl.offset[i + 1]; ++k) {
+      f += pl.force[k];
+      t += pl.n_cross_ft[k];
+    }
+    for (std::uint32_t r = pl.rev_offset[i]; r < pl.rev_offset[i + 1]; ++r) {
+      const std::uint32_t k = pl.rev_pair[r];
+      f -= pl.force[k];
+      t += pl.n_cross_ft[k];
+    }
+    Vec3 torque = -rad[i] * t;
+    if (!kin[i]) {
+      if (box.radius > 0.0) {
+        const WallContact c = cylinder_contact(x[i], rad[i], box.radius);
+        const ContactForce cf = wall_force(c, rad[i], mass[i], v[i], om[i], shear_side_[i],
+                                           box.wall, dt, update_history);
+        f += cf.force;
+        torque -= rad[i] * cf.n_cross_ft;
+      }
+      if (box.has_floor) {
+        const WallContact c = floor_contact(x[i], rad[i], box.floor_z);
+        const ContactForce cf = wall_force(c, rad[i], mass[i], v[i], om[i], shear_floor_[i],
+                                           box.wall, dt, update_history);
+        f += cf.force;
+        torque -= rad[i] * cf.n_cross_ft;
+      }
+      f += mass[i] * g;
+      if (drag > 0.0) f -= (drag * mass[i]) * v[i];
+    }
+    p_.force[i] = f;
+    p_.torque[i] = torque;
+  }
+
+  kinematic_force_ = deterministic_sum<Vec3>(n, [&](std::size_t i) {
+    return kin[i] ? p_.force[i] : Vec3{};
+  });
+}
+
+void Simulation::step() {
+  if (!nl_.built()) setup();
+  const double half = 0.5 * cfg_.dt;
+  const double dt = cfg_.dt;
+  const std::size_t n = p_.size();
+  auto& x = p_.x;
+  auto& v = p_.v;
+  auto& om = p_.omega;
+
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    if (p_.kinematic[i]) continue;
+    const double dtfm = half / p_.mass[i];
+    v[i] += dtfm * p_.force[i];
+    x[i] += dt * v[i];
+    const double dtirot = half / sphere_inertia(p_.mass[i], p_.radius[i]);
+    om[i] += dtirot * p_.torque[i];
+  }
+  ++step_;
+  place_kinematic();
+  if (nl_.needs_rebuild(p_)) rebuild_neighbors();
+  compute_forces(true);
+
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    if (p_.kinematic[i]) continue;
+    const double dtfm = half / p_.mass[i];
+    v[i] += dtfm * p_.force[i];
+    const double dtirot = half / sphere_inertia(p_.mass[i], p_.radius[i]);
+    om[i] += dtirot * p_.torque[i];
+  }
+}
+
+void Simulation::run(std::uint64_t nsteps) {
+  for (std::uint64_t s = 0; s < nsteps; ++s) step();
+}
+
+double Simulation::kinetic_energy_translational() const {
+  return 0.5 * deterministic_sum<double>(p_.size(), [&](std::size_t i) {
+           return p_.kinematic[i] ? 0.0 : p_.mass[i] * norm2(p_.v[i]);
+         });
+}
+
+double Simulation::kinetic_energy_rotational() const {
+  return 0.5 * deterministic_sum<double>(p_.size(), [&](std::size_t i) {
+           return p_.kinematic[i] ? 0.0
+                                  : sphere_inertia(p_.mass[i], p_.radius[i]) * norm2(p_.omega[i]);
+         });
+}
+
+std::size_t Simulation::contact_count() const {
+  const PairList& pl = nl_.pairs();
+  return deterministic_sum<std::size_t>(pl.size(), [&](std::size_t k) -> std::size_t {
+    const Vec3& f = pl.force[k];
+    return (f.x != 0.0 || f.y != 0.0 || f.z != 0.0) ? 1 : 0;
+  });
+}
+
+void Simulation::quench() {
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    if (p_.kinematic[i]) continue;
+    p_.v[i] = {};
+    p_.omega[i] = {};
+  }
+}
+
+}  // namespace rodpull

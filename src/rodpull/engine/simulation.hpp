@@ -1,0 +1,122 @@
+#pragma once
+/// \file Simulation: owns the state and runs the fixed phases of one time step.
+///
+/// One step, in this order (the order of LAMMPS `run` with fix nve/sphere, so forces and the
+/// history increment see full-step positions and half-step velocities, spec §1.9):
+///   1. half kick of grains (v, omega) and drift of their positions
+///   2. move the kinematic particles (the rod) to their prescribed positions
+///   3. rebuild the pair list if some particle moved more than skin/2 (optionally re-sorting)
+///   4. pair contacts, each pair on its own (history updated, per-pair force stored)
+///   5. per-particle reduction of pair forces, plus wall contacts and gravity for grains
+///   6. half kick of grains
+/// Every parallel loop writes only its own slots and every reduction has a fixed order, so a
+/// run gives the same bits with any number of threads.
+#include <cstdint>
+#include <vector>
+
+#include "rodpull/contact/hertz_history.hpp"
+#include "rodpull/core/particles.hpp"
+#include "rodpull/geometry/container.hpp"
+#include "rodpull/neighbor/pair_list.hpp"
+
+namespace rodpull {
+
+/// How a kinematic partner enters the contact's effective mass (spec §1.6).
+enum class KinematicMass {
+  infinite,  ///< m_eff = m_grain (LAMMPS fix freeze on the rod): the default
+  own,       ///< m_eff from the rod sphere's own mass (a plain LAMMPS fix move)
+};
+
+struct SimulationConfig {
+  ContactParams contact;       ///< grain-grain and grain-rod law
+  Container container;         ///< walls (grains only)
+  Vec3 gravity{0.0, 0.0, -9.8};///< acceleration on grains [m/s^2]
+  double dt = 0.0;             ///< time step [s]
+  double skin = 0.0;           ///< neighbour skin [m]
+  bool sort_on_rebuild = true; ///< reorder particles spatially at each rebuild
+  KinematicMass kinematic_mass = KinematicMass::infinite;
+  double drag = 0.0;           ///< viscous drag rate on grains, F = -drag m v [1/s] (preparation)
+};
+
+/// Prescribed motion of all kinematic particles: x = x_ref + offset, with offset advancing as
+/// base + velocity (t - t_origin) (LAMMPS fix move linear, not an accumulated sum).
+struct KinematicMotion {
+  Vec3 base{};
+  Vec3 velocity{};
+  std::uint64_t origin_step = 0;
+};
+
+class Simulation {
+ public:
+  Simulation(SimulationConfig config, ParticleStore particles);
+
+  /// First force evaluation of a run: builds the list; history is neither accumulated nor
+  /// projected (LAMMPS `setup`).
+  void setup();
+  /// Advance one step.
+  void step();
+  /// Advance n steps.
+  void run(std::uint64_t n);
+
+  // --- state -----------------------------------------------------------------------------
+  [[nodiscard]] const ParticleStore& particles() const { return p_; }
+  [[nodiscard]] ParticleStore& particles() { return p_; }
+  [[nodiscard]] const SimulationConfig& config() const { return cfg_; }
+  [[nodiscard]] SimulationConfig& config() { return cfg_; }
+  [[nodiscard]] std::uint64_t step_count() const { return step_; }
+  [[nodiscard]] double time() const { return static_cast<double>(step_) * cfg_.dt; }
+  void set_step_count(std::uint64_t s) { step_ = s; }
+  [[nodiscard]] const NeighborList& neighbors() const { return nl_; }
+  [[nodiscard]] NeighborList& neighbors() { return nl_; }
+
+  /// History of each particle with the side wall and with the floor (same index as particles).
+  [[nodiscard]] const std::vector<Vec3>& wall_shear_side() const { return shear_side_; }
+  [[nodiscard]] const std::vector<Vec3>& wall_shear_floor() const { return shear_floor_; }
+  std::vector<Vec3>& wall_shear_side() { return shear_side_; }
+  std::vector<Vec3>& wall_shear_floor() { return shear_floor_; }
+  /// Reference position of each kinematic particle (offset 0).
+  [[nodiscard]] const std::vector<Vec3>& kinematic_reference() const { return x_ref_; }
+  std::vector<Vec3>& kinematic_reference() { return x_ref_; }
+
+  // --- kinematic particles (the rod) --------------------------------------------------------
+  /// Move all kinematic particles at constant velocity from now on.
+  void set_kinematic_velocity(const Vec3& v);
+  [[nodiscard]] const KinematicMotion& kinematic_motion() const { return motion_; }
+  void set_kinematic_motion(const KinematicMotion& m) { motion_ = m; }
+  /// Current displacement of the kinematic particles from their reference positions [m].
+  [[nodiscard]] Vec3 kinematic_offset() const;
+  /// Total contact force on the kinematic particles at the last evaluation [N].
+  [[nodiscard]] const Vec3& kinematic_force() const { return kinematic_force_; }
+
+  // --- observables --------------------------------------------------------------------------
+  /// Translational and rotational kinetic energy of the grains [J].
+  [[nodiscard]] double kinetic_energy_translational() const;
+  [[nodiscard]] double kinetic_energy_rotational() const;
+  /// Number of touching pairs (grain-grain and grain-rod) at the last evaluation.
+  [[nodiscard]] std::size_t contact_count() const;
+
+  /// Zero the velocities and spins of all grains (quench during preparation).
+  void quench();
+  /// Recompute forces without advancing (history untouched), e.g. after editing the state.
+  void refresh_forces() { compute_forces(false); }
+  /// Rebuild the pair list now (history carried by ids).
+  void force_rebuild() { rebuild_neighbors(); }
+  /// Reorder the particles (new index k = old perm[k]) and rebuild; history carried by ids.
+  void reorder(const std::vector<std::uint32_t>& perm);
+
+ private:
+  void place_kinematic();
+  void rebuild_neighbors();
+  void apply_permutation(const std::vector<std::uint32_t>& perm);
+  void compute_forces(bool update_history);
+
+  SimulationConfig cfg_;
+  ParticleStore p_;
+  NeighborList nl_;
+  std::vector<Vec3> shear_side_, shear_floor_, x_ref_;
+  KinematicMotion motion_;
+  Vec3 kinematic_force_{};
+  std::uint64_t step_ = 0;
+};
+
+}  // namespace rodpull

@@ -1,0 +1,29 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(rodpull_test_support INTERFACE)
+target_include_directories(rodpull_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(rodpull_test_support INTERFACE
+  RODPULL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+  RODPULL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  RODPULL_BINARY="$<TARGET_FILE:rodpull>")
+
+# One executable per tier; each test case is registered with ctest on its own.
+function(rodpull_test_tier name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE rodpull_engine rodpull_test_support GTest::gtest_main)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+rodpull_test_tier(test_physics physics
+  physics/test_static_overlap.cpp
+  physics/test_collision.cpp
+  physics/test_tangential.cpp
+  physics/test_rolling.cpp
+  physics/test_conservation.cpp)
+rodpull_test_tier(test_unit unit
+  unit/test_neighbor.cpp
+  unit/test_threads.cpp
+  unit/test_rod.cpp)
+add_test(NAME cli.version COMMAND rodpull --version)
+set_tests_properties(cli.version PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION "rodpull [0-9]+\\.[0-9]+\\.[0-9]+ \\(commit")

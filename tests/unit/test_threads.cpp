@@ -1,0 +1,46 @@
+// The threaded loops give identical trajectories for any number of threads.
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include <omp.h>
+
+#include "rodpull/engine/settling_bed.hpp"
+
+namespace rodpull {
+namespace {
+
+std::map<ParticleId, std::pair<Vec3, Vec3>> settle(int threads) {
+  omp_set_num_threads(threads);
+  SettlingBedSpec spec;
+  spec.grains = 2000;
+  spec.initial_speed = 0.3;
+  spec.lattice_spacing = 1.0;  // grains start almost touching: many sliding contacts soon  // collisions within the 1,000 steps
+  Simulation sim = make_settling_bed(spec);
+  sim.setup();
+  sim.run(1000);
+  EXPECT_GT(sim.contact_count(), 150u);
+  std::map<ParticleId, std::pair<Vec3, Vec3>> out;
+  const auto& p = sim.particles();
+  for (std::size_t i = 0; i < p.size(); ++i) out[p.id[i]] = {p.x[i], p.omega[i]};
+  return out;
+}
+
+TEST(Threads, OneAndTwoThreadsGiveIdenticalBits) {
+  const int saved = omp_get_max_threads();
+  const auto a = settle(1);
+  const auto b = settle(2);
+  omp_set_num_threads(saved);
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& [id, s] : a) {
+    const auto& t = b.at(id);
+    ASSERT_EQ(s.first.x, t.first.x) << "particle " << id;
+    ASSERT_EQ(s.first.y, t.first.y) << "particle " << id;
+    ASSERT_EQ(s.first.z, t.first.z) << "particle " << id;
+    ASSERT_EQ(s.second.x, t.second.x) << "particle " << id;
+    ASSERT_EQ(s.second.z, t.second.z) << "particle " << id;
+  }
+}
+
+}  // namespace
+}  // namespace rodpull
