@@ -18,8 +18,25 @@ target_link_libraries(rodpull_neighbor PUBLIC rodpull_core)
 add_library(rodpull_engine engine/simulation.cpp engine/settling_bed.cpp)
 target_link_libraries(rodpull_engine PUBLIC rodpull_neighbor rodpull_geometry)
 
+# Experiment analysis and the constitutive law (paper §3.1, §4; spec physics.md §3). It needs
+# only core: experimentalists use it without the engine.
+add_library(rodpull_analysis
+  analysis/csv.cpp
+  analysis/steady.cpp
+  analysis/law.cpp
+  analysis/table.cpp
+  analysis/fit.cpp)
+target_link_libraries(rodpull_analysis PUBLIC rodpull_core PRIVATE GSL::gsl fmt::fmt nlohmann_json::nlohmann_json)
+
 add_executable(rodpull
   app/main.cpp
-  app/cmd_demo.cpp)
-target_link_libraries(rodpull PRIVATE rodpull_engine CLI11::CLI11 fmt::fmt)
+  app/cmd_demo.cpp
+  app/cmd_steady.cpp
+  app/cmd_law.cpp
+  app/cmd_report.cpp
+  app/law_fit_inputs.cpp)
+target_link_libraries(rodpull PRIVATE rodpull_engine rodpull_analysis CLI11::CLI11 fmt::fmt
+                      nlohmann_json::nlohmann_json)
+# report runs python/report_experiment.py from the source tree (RODPULL_PYTHON_DIR overrides).
+target_compile_definitions(rodpull PRIVATE RODPULL_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python")
 set_target_properties(rodpull PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
