@@ -27,3 +27,12 @@ rodpull_test_tier(test_unit unit
   unit/test_rod.cpp)
 add_test(NAME cli.version COMMAND rodpull --version)
 set_tests_properties(cli.version PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION "rodpull [0-9]+\\.[0-9]+\\.[0-9]+ \\(commit")
+rodpull_test_tier(test_analysis analysis
+  analysis/test_law.cpp
+  analysis/test_steady.cpp
+  analysis/test_table.cpp
+  analysis/test_fit.cpp
+  analysis/test_cli.cpp)
+target_link_libraries(test_analysis PRIVATE rodpull_analysis nlohmann_json::nlohmann_json fmt::fmt)
+# The CLI tests run the binary, so it must be built (and current) with the tests.
+add_dependencies(test_analysis rodpull)

@@ -7,4 +7,13 @@ namespace rodpull::app {
 /// Adds `demo`: a settling bed around the rod (engine demonstration).
 void register_demo(CLI::App& app);
 
+/// Adds `steady`: the paper's steady-force rule and yield point on force records.
+void register_steady(CLI::App& app);
+
+/// Adds `law` with `predict` (Eqs. 7-8) and `fit` (alpha, n0, phi_c, beta with standard errors).
+void register_law(CLI::App& app);
+
+/// Adds `report`: the paper's Fig. 4a/4b and 8a/8b for an experiment table or run directories.
+void register_report(CLI::App& app);
+
 }  // namespace rodpull::app

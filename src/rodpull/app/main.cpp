@@ -16,6 +16,9 @@ int main(int argc, char** argv) {
                        fmt::format("rodpull {} (commit {}, {})", rodpull::version(),
                                    rodpull::git_commit(), rodpull::compiler()));
   rodpull::app::register_demo(app);
+  rodpull::app::register_steady(app);
+  rodpull::app::register_law(app);
+  rodpull::app::register_report(app);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,157 @@
+// `rodpull report INPUT... [--out DIR]`: the paper's Fig. 4a/4b and Fig. 8a/8b for an experiment
+// table or run directories. The C++ side derives every number (DIR/analysis.csv, curves.csv,
+// fit.json); python/report_experiment.py only draws them.
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+
+#include <fmt/core.h>
+
+#include "rodpull/analysis/csv.hpp"
+#include "rodpull/analysis/law.hpp"
+#include "rodpull/app/analysis_options.hpp"
+#include "rodpull/app/commands.hpp"
+#include "rodpull/app/law_fit_inputs.hpp"
+#include "rodpull/core/error.hpp"
+
+#ifndef RODPULL_PYTHON_DIR
+#define RODPULL_PYTHON_DIR "python"
+#endif
+
+namespace rodpull::app {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace rodpull::analysis;
+
+struct ReportOptions {
+  LawFitInputs fit;
+  std::string out;
+  bool force = false;
+};
+
+std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.9g}", v) : "nan"; }
+
+void write_file(const fs::path& path, const std::string& text) {
+  std::ofstream f(path);
+  f << text;
+  if (!f) throw RunError(fmt::format("writing '{}' failed", path.string()));
+}
+
+/// Eq. (8) at the row's own φ, or NaN at and above the fitted φc.
+double law_or_nan(double phi, double dg, double d, double h, const LawParameters& law, const Material& m) {
+  return phi < law.phi_c ? law_force(phi, dg, d, h, law, m) : std::nan("");
+}
+
+std::string analysis_csv(const FittedTable& t, const LawFitInputs& in) {
+  const auto& law = t.fit.law;
+  std::string s = "source,label,phi,grain_diameter_m,rod_diameter_m,size_ratio,depth_m,measured_depth_m,"
+                  "density_kg_m3,force_N,N_hydro_N,mu_hydro,A_Pa,n,n_h0,n_fit,n_scaled,force_law_N\n";
+  for (const auto& d : t.rows) {
+    const auto& r = d.row;
+    Material m = in.material;
+    m.density_kg_m3 = r.density_kg_m3;
+    const double n_fit = in.initial_depth ? d.n_h0 : d.n;
+    const double h = in.initial_depth ? r.depth_m : r.measured_depth_m;
+    s += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", csv_escape(r.source), csv_escape(r.label),
+                     num(r.phi), num(r.grain_diameter_m), num(r.rod_diameter_m), num(d.size_ratio),
+                     num(r.depth_m), num(r.measured_depth_m), num(r.density_kg_m3), num(r.force_N),
+                     num(d.N_hydro_N), num(d.mu_hydro), num(d.A_Pa), num(d.n), num(d.n_h0), num(n_fit),
+                     num(n_fit * std::pow(d.size_ratio, law.alpha)),
+                     num(law_or_nan(r.phi, r.grain_diameter_m, r.rod_diameter_m, h, law, m)));
+  }
+  return s;
+}
+
+/// The fitted law's curves for each (Dg, D) pair, at that pair's mean depths and density.
+std::string curves_csv(const FittedTable& t, const LawFitInputs& in) {
+  struct Group {
+    double dg, d, h = 0, h0 = 0, rho = 0;
+    int count = 0;
+  };
+  std::map<std::pair<double, double>, Group> groups;
+  double phi_min = 1, phi_max = 0;
+  for (const auto& d : t.rows) {
+    const auto& r = d.row;
+    auto& g = groups.try_emplace({r.grain_diameter_m, r.rod_diameter_m}, Group{r.grain_diameter_m, r.rod_diameter_m}).first->second;
+    g.h += in.initial_depth ? r.depth_m : r.measured_depth_m;
+    g.h0 += r.depth_m;
+    g.rho += r.density_kg_m3;
+    ++g.count;
+    phi_min = std::min(phi_min, r.phi), phi_max = std::max(phi_max, r.phi);
+  }
+  const auto& law = t.fit.law;
+  const double lo = phi_min - 0.01;
+  const double hi = std::min(law.phi_c - 1e-3, phi_max + 0.5 * (law.phi_c - phi_max));
+  std::string s = "grain_diameter_m,rod_diameter_m,size_ratio,phi,force_N,mu_hydro,n,n_scaled\n";
+  constexpr int kPoints = 120;
+  for (const auto& [key, g] : groups) {
+    Material m = in.material;
+    m.density_kg_m3 = g.rho / g.count;
+    const double h = g.h / g.count, h0 = g.h0 / g.count;
+    for (int k = 0; k < kPoints; ++k) {
+      const double phi = lo + (hi - lo) * k / (kPoints - 1);
+      const double n = law_jam_radius(phi, g.dg, g.d, law);
+      const double f = law_force(phi, g.dg, g.d, h, law, m);
+      s += fmt::format("{},{},{},{},{},{},{},{}\n", num(g.dg), num(g.d), num(g.dg / g.d), num(phi), num(f),
+                       num(f / hydrostatic_normal_force(phi, h0, g.d, m)), num(n),
+                       num(n * std::pow(g.dg / g.d, law.alpha)));
+    }
+  }
+  return s;
+}
+
+fs::path default_out(const std::vector<std::string>& inputs) {
+  const fs::path first(inputs.front());
+  if (fs::is_directory(first)) return first / "report";
+  return (first.has_parent_path() ? first.parent_path() : fs::path(".")) / "report";
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += (c == '\'') ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+void run_report(const ReportOptions& o) {
+  const fs::path out = o.out.empty() ? default_out(o.fit.inputs) : fs::path(o.out);
+  if (fs::exists(out) && !o.force)
+    throw InputError(fmt::format("--out: '{}' exists; pass --force to overwrite it", out.string()));
+  const FittedTable t = fit_inputs(o.fit);  // refuses bad input before anything is written
+  fs::create_directories(out);
+  write_file(out / "analysis.csv", analysis_csv(t, o.fit));
+  write_file(out / "curves.csv", curves_csv(t, o.fit));
+  write_file(out / "fit.json", fit_json(t.fit, o.fit.initial_depth).dump(2) + "\n");
+
+  const char* py_env = std::getenv("RODPULL_PYTHON");
+  const char* dir_env = std::getenv("RODPULL_PYTHON_DIR");
+  const std::string python = py_env ? py_env : "/usr/bin/python3";  // Debian's, with matplotlib
+  const fs::path script = fs::path(dir_env ? dir_env : RODPULL_PYTHON_DIR) / "report_experiment.py";
+  if (!fs::exists(script)) throw RunError(fmt::format("report: plotting script '{}' not found", script.string()));
+  const std::string cmd = shell_quote(python) + " " + shell_quote(script.string()) + " " + shell_quote(out.string());
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) throw RunError(fmt::format("report: '{}' failed (status {})", cmd, rc));
+  fmt::print("report: {} rows, fit {} (alpha {:.3g}, n0 {:.3g}, phi_c {:.4g}, beta {:.3g}) -> {}\n",
+             t.rows.size(), t.fit.method, t.fit.law.alpha, t.fit.law.n0, t.fit.law.phi_c, t.fit.law.beta,
+             (out / "index.html").string());
+}
+
+}  // namespace
+
+void register_report(CLI::App& app) {
+  auto o = std::make_shared<ReportOptions>();
+  auto* cmd = app.add_subcommand("report", "Paper Fig. 4a/4b and 8a/8b (PNG, PDF, index.html) for an experiment table");
+  add_fit_flags(cmd, o->fit);
+  cmd->add_option("--out", o->out, "Output directory (default: report/ beside the table)");
+  cmd->add_flag("--force", o->force, "Overwrite an existing output directory");
+  cmd->callback([o, cmd] {
+    o->fit.alpha_given = cmd->count("--alpha") > 0;
+    run_report(*o);
+  });
+}
+
+}  // namespace rodpull::app
