@@ -86,15 +86,17 @@ def main(out):
                   r"Fig. 8a: $n$ vs $\phi$")
 
     # Fig. 8b: the collapse n (Dg/D)^alpha = n0 (phi_c - phi)^-beta, with the log-log inset.
-    fig, ax = plt.subplots(figsize=(6, 4.5))
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
     for q, rows, c in zip(ratios, by_ratio, colours):
         ax.plot(column(rows, "phi"), column(rows, "n_scaled"), "o", color=c, label=f"$D_g/D$ = {q:.3g}")
     crv = curves_by_ratio[0]
     ax.plot(column(crv, "phi"), column(crv, "n_scaled"), "-", color="0.5", lw=2, label="fit, Eq. 7")
     ax.set_xlabel(r"initial packing fraction $\phi$")
     ax.set_ylabel(r"$n\,(D_g/D)^{\alpha}$")
-    ax.legend(fontsize=8, loc="upper left")
-    inset = ax.inset_axes([0.56, 0.42, 0.4, 0.4])
+    # the curve diverges at phi_c: keep the data, not the divergence, in view
+    ax.set_ylim(0, 1.3 * column(data, "n_scaled").max())
+    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.02, 0.5))
+    inset = ax.inset_axes([0.08, 0.45, 0.42, 0.5])
     for rows, c in zip(by_ratio, colours):
         inset.loglog(fit["phi_c"] - column(rows, "phi"), column(rows, "n_scaled"), "o", color=c, ms=3)
     gap = fit["phi_c"] - column(crv, "phi")
