@@ -24,6 +24,13 @@ rodpull_test_tier(test_physics physics
 rodpull_test_tier(test_unit unit
   unit/test_neighbor.cpp
   unit/test_threads.cpp
-  unit/test_rod.cpp)
+  unit/test_rod.cpp
+  unit/test_lammps_io.cpp)
+target_link_libraries(test_unit PRIVATE rodpull_io)
 add_test(NAME cli.version COMMAND rodpull --version)
 set_tests_properties(cli.version PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION "rodpull [0-9]+\\.[0-9]+\\.[0-9]+ \\(commit")
+
+# Peer tier: rodpull against the installed LAMMPS (lmp). Fails, never skips, when lmp is missing.
+rodpull_test_tier(test_peer peer peer/test_peer.cpp)
+target_link_libraries(test_peer PRIVATE rodpull_io)
+target_compile_definitions(test_peer PRIVATE RODPULL_PEER_WORKDIR="${CMAKE_CURRENT_BINARY_DIR}/peer_runs")

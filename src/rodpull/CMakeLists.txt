@@ -23,3 +23,6 @@ add_executable(rodpull
   app/cmd_demo.cpp)
 target_link_libraries(rodpull PRIVATE rodpull_engine CLI11::CLI11 fmt::fmt)
 set_target_properties(rodpull PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+add_library(rodpull_io io/lammps_data.cpp io/lammps_deck.cpp)
+target_link_libraries(rodpull_io PUBLIC rodpull_engine)
