@@ -1,1 +1,16 @@
-# micro-benchmarks come with the performance work
+# Benchmarks (issue 7). Executables land in the build root beside rodpull.
+add_executable(rodpull_pull_bench cases/pull_bench.cpp)
+target_link_libraries(rodpull_pull_bench PRIVATE rodpull_io)
+set_target_properties(rodpull_pull_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# Smoke run of the side-by-side script (a few hundred steps on the small bed) so it cannot rot.
+# Never a performance gate: it only checks that both engines run and the table is written.
+if(RODPULL_TESTS)
+  add_test(NAME bench.pull_smoke
+           COMMAND ${CMAKE_COMMAND} -E env RODPULL_BUILD_DIR=${CMAKE_BINARY_DIR}
+                   RODPULL_SHARED=${PROJECT_SOURCE_DIR}/../shared
+                   OUT=${CMAKE_BINARY_DIR}/bench_smoke/pull_small.md
+                   ${CMAKE_CURRENT_SOURCE_DIR}/run_pull_bench.sh small 300 1)
+  set_tests_properties(bench.pull_smoke PROPERTIES LABELS bench TIMEOUT 300
+                       PASS_REGULAR_EXPRESSION "Fw_max_rel_dev")
+endif()

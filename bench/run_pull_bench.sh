@@ -1,0 +1,90 @@
+#!/usr/bin/env bash
+# Withdrawal-phase benchmark, rodpull vs LAMMPS side by side on the same settled bed.
+#
+#   bench/run_pull_bench.sh [small|full] [steps] [repeats]     (defaults: small 50000 3)
+#
+# Runs, interleaved in each repeat: rodpull with 1 and 2 threads (rodpull_pull_bench) and LAMMPS
+# with 1 and 2 MPI ranks (bench/cases/in.pull_bench, `mpirun --bind-to core`). Throughput is
+# particles x steps / time of the stepping loop (LAMMPS: "Loop time"). Writes a Markdown table
+# with best and median of the repeats and the ratio rodpull/LAMMPS at equal core count to
+# $OUT (default bench/results/pull_<bed>.md) and prints it.
+# Environment: RODPULL_SHARED (default <repo>/../shared), RODPULL_BUILD_DIR (default <repo>/build),
+# NPS (thread/rank counts, default "1 2").
+set -euo pipefail
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+SHARED=${RODPULL_SHARED:-$ROOT/../shared}
+BUILD=${RODPULL_BUILD_DIR:-$ROOT/build}
+bed=${1:-small}; steps=${2:-50000}; reps=${3:-3}
+NPS=${NPS:-"1 2"}
+OUT=${OUT:-$ROOT/bench/results/pull_${bed}.md}
+case $bed in
+  small) dc=20 ;;
+  full) dc=51 ;;
+  *) echo "run_pull_bench: bed must be small or full" >&2; exit 1 ;;
+esac
+data=$SHARED/peer/lammps/${bed}_settled.data
+bench=$BUILD/rodpull_pull_bench
+[[ -f $data ]] || { echo "run_pull_bench: missing $data (set RODPULL_SHARED)" >&2; exit 1; }
+[[ -x $bench ]] || { echo "run_pull_bench: build rodpull_pull_bench first ($bench)" >&2; exit 1; }
+command -v lmp >/dev/null || { echo "run_pull_bench: lmp missing: run scripts/install-deps.sh" >&2; exit 1; }
+
+work=$(mktemp -d "${TMPDIR:-/tmp}/pull_bench.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+runs=$work/runs.txt   # lines: engine cores rep particle_steps_per_s Fw_end
+ref=$SHARED/peer/lammps/rodforce_${bed}_np1_data.dat
+[[ $bed == full ]] && ref=$SHARED/peer/lammps/rodforce_full_np2_data.dat
+
+for rep in $(seq 1 "$reps"); do
+  for np in $NPS; do
+    extra=()
+    [[ $rep == 1 && $np == 1 && -f $ref ]] && extra=(--reference "$ref")
+    "$bench" --data "$data" --container-diameter "$dc" --steps "$steps" --threads "$np" \
+      --record "$work/fw_rodpull_$np.dat" "${extra[@]}" > "$work/rp_${np}_${rep}.txt"
+    awk -v np="$np" -v rep="$rep" '/^particle_steps_per_s/{r=$2} /^Fw_end/{f=$2}
+      END{print "rodpull", np, rep, r, f}' "$work/rp_${np}_${rep}.txt" >> "$runs"
+    [[ ${#extra[@]} -gt 0 ]] && cp "$work/rp_${np}_${rep}.txt" "$work/reference_check.txt"
+    echo "[$(date +%T)] rodpull  $np thread(s), repeat $rep: $(tail -1 "$runs" | cut -d' ' -f4) particle-steps/s" >&2
+
+    lcmd=(lmp -in "$ROOT/bench/cases/in.pull_bench" -var data "$data" -var Dc "$dc"
+          -var nsteps "$steps" -var rec "$work/fw_lammps_$np.dat" -log "$work/lmp_${np}_${rep}.log" -screen none)
+    [[ $np -gt 1 ]] && lcmd=(mpirun --allow-run-as-root --bind-to core -np "$np" "${lcmd[@]}")
+    (cd "$work" && "${lcmd[@]}")
+    awk -v np="$np" -v rep="$rep" '/^Loop time/{t=$4; n=$(NF-1); s=$9} /^BENCH: Fw_end/{f=$3}
+      END{printf "lammps %s %s %.6e %s\n", np, rep, n*s/t, f}' "$work/lmp_${np}_${rep}.log" >> "$runs"
+    echo "[$(date +%T)] LAMMPS   $np rank(s),   repeat $rep: $(tail -1 "$runs" | cut -d' ' -f4) particle-steps/s" >&2
+  done
+done
+
+mkdir -p "$(dirname "$OUT")"
+commit=$(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown)
+cpu=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')
+particles=$(awk '/^particles/{print $2}' "$work/rp_1_1.txt")
+python3 - "$runs" "$bed" "$particles" "$steps" "$reps" "$commit" "$cpu" "$(nproc)" > "$OUT" <<'PY'
+import sys, statistics, datetime
+runs, bed, particles, steps, reps, commit, cpu, ncpu = sys.argv[1:]
+data = {}
+fw = {}
+for line in open(runs):
+    eng, np, rep, rate, f = line.split()
+    data.setdefault((eng, int(np)), []).append(float(rate))
+    fw[(eng, int(np))] = f
+print(f"## Withdrawal phase, {bed} bed ({int(particles):,} particles, {int(steps):,} steps, {reps} repeats)\n")
+print(f"{datetime.date.today()}, {cpu} ({ncpu} CPUs), rodpull commit {commit}, "
+      "LAMMPS `lmp` (gran/hertz/history, newton off, skin 0.1 d, no contact history at start)\n")
+print("| cores | rodpull best | rodpull median | LAMMPS best | LAMMPS median | ratio best | ratio median | Fw end rodpull / LAMMPS [ρgd³] |")
+print("|---|---|---|---|---|---|---|---|")
+for np in sorted({k[1] for k in data}):
+    r, l = data.get(("rodpull", np)), data.get(("lammps", np))
+    if not r or not l: continue
+    rb, rm, lb, lm = max(r), statistics.median(r), max(l), statistics.median(l)
+    print(f"| {np} | {rb/1e6:.2f} M | {rm/1e6:.2f} M | {lb/1e6:.2f} M | {lm/1e6:.2f} M | "
+          f"{rb/lb:.2f} | {rm/lm:.2f} | {float(fw[('rodpull', np)]):.4f} / {float(fw[('lammps', np)]):.4f} |")
+print("\nParticle-steps/s; all repeats:\n")
+for k in sorted(data):
+    print(f"- {k[0]} {k[1]}: " + ", ".join(f"{v/1e6:.2f} M" for v in data[k]))
+PY
+if [[ -f $work/reference_check.txt ]]; then
+  { echo; echo "Fw record of rodpull (1 thread) vs \`$(basename "$ref")\` (LAMMPS, data-file start):"; echo
+    grep -E '^(reference_lines_compared|Fw_max|Fxy_max)' "$work/reference_check.txt" | sed 's/^/- /'; } >> "$OUT"
+fi
+cat "$OUT"
