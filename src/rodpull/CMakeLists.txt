@@ -40,3 +40,6 @@ target_link_libraries(rodpull PRIVATE rodpull_engine rodpull_analysis CLI11::CLI
 # report runs python/report_experiment.py from the source tree (RODPULL_PYTHON_DIR overrides).
 target_compile_definitions(rodpull PRIVATE RODPULL_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python")
 set_target_properties(rodpull PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+add_library(rodpull_io io/lammps_data.cpp io/lammps_deck.cpp)
+target_link_libraries(rodpull_io PUBLIC rodpull_engine)
