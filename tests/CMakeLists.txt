@@ -43,3 +43,10 @@ add_dependencies(test_analysis rodpull)
 rodpull_test_tier(test_peer peer peer/test_peer.cpp)
 target_link_libraries(test_peer PRIVATE rodpull_io)
 target_compile_definitions(test_peer PRIVATE RODPULL_PEER_WORKDIR="${CMAKE_CURRENT_BINARY_DIR}/peer_runs")
+
+rodpull_test_tier(test_scenario scenario
+  scenario/test_bad_input.cpp
+  scenario/test_packing.cpp
+  scenario/test_experiment.cpp)
+target_link_libraries(test_scenario PRIVATE rodpull_scenario rodpull_measure rodpull_io nlohmann_json::nlohmann_json fmt::fmt)
+add_dependencies(test_scenario rodpull)

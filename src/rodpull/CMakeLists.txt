@@ -28,18 +28,27 @@ add_library(rodpull_analysis
   analysis/fit.cpp)
 target_link_libraries(rodpull_analysis PUBLIC rodpull_core PRIVATE GSL::gsl fmt::fmt nlohmann_json::nlohmann_json)
 
+add_library(rodpull_measure measure/packing.cpp)
+target_link_libraries(rodpull_measure PUBLIC rodpull_engine GSL::gsl)
+
+add_library(rodpull_scenario scenario/keys.cpp scenario/scenario.cpp scenario/prepare.cpp scenario/withdraw.cpp)
+target_link_libraries(rodpull_scenario PUBLIC rodpull_engine fmt::fmt PRIVATE tomlplusplus::tomlplusplus)
+
+add_library(rodpull_io io/lammps_data.cpp io/lammps_deck.cpp io/files.cpp io/state_h5.cpp io/dump.cpp)
+target_link_libraries(rodpull_io PUBLIC rodpull_engine fmt::fmt PRIVATE HDF5::HDF5)
+
 add_executable(rodpull
   app/main.cpp
+  app/experiment.cpp
+  app/cmd_experiment.cpp
   app/cmd_demo.cpp
   app/cmd_steady.cpp
   app/cmd_law.cpp
   app/cmd_report.cpp
   app/law_fit_inputs.cpp)
-target_link_libraries(rodpull PRIVATE rodpull_engine rodpull_analysis CLI11::CLI11 fmt::fmt
-                      nlohmann_json::nlohmann_json)
+target_link_libraries(rodpull PRIVATE rodpull_scenario rodpull_measure rodpull_io rodpull_analysis
+                      CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 # report runs python/report_experiment.py from the source tree (RODPULL_PYTHON_DIR overrides).
 target_compile_definitions(rodpull PRIVATE RODPULL_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python")
 set_target_properties(rodpull PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
-add_library(rodpull_io io/lammps_data.cpp io/lammps_deck.cpp)
-target_link_libraries(rodpull_io PUBLIC rodpull_engine)

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version",
                        fmt::format("rodpull {} (commit {}, {})", rodpull::version(),
                                    rodpull::git_commit(), rodpull::compiler()));
+  rodpull::app::register_experiment(app);
   rodpull::app::register_demo(app);
   rodpull::app::register_steady(app);
   rodpull::app::register_law(app);

@@ -29,7 +29,8 @@ std::size_t ParticleStore::add_with_mass(ParticleId pid, Species s, double radiu
 namespace {
 template <class T>
 void apply(std::vector<T>& a, std::span<const std::uint32_t> perm) {
-  std::vector<T> out(a.size());
+  // perm may be shorter than a: that drops the particles it does not name.
+  std::vector<T> out(perm.size());
   for (std::size_t k = 0; k < perm.size(); ++k) out[k] = a[perm[k]];
   a.swap(out);
 }

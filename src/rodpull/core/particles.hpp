@@ -39,7 +39,8 @@ class ParticleStore {
   std::size_t add_with_mass(ParticleId pid, Species s, double radius_m, double mass_kg,
                             const Vec3& position, bool is_kinematic = false);
 
-  /// Reorder every array so that new index k holds old index perm[k].
+  /// Reorder every array so that new index k holds old index perm[k]; indices not in perm are
+  /// dropped.
   void permute(std::span<const std::uint32_t> perm);
 
   /// Smallest id not yet used.

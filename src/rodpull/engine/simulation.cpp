@@ -9,7 +9,7 @@ namespace rodpull {
 namespace {
 template <class T>
 void permute_vector(std::vector<T>& a, const std::vector<std::uint32_t>& perm) {
-  std::vector<T> out(a.size());
+  std::vector<T> out(perm.size());
   for (std::size_t k = 0; k < perm.size(); ++k) out[k] = a[perm[k]];
   a.swap(out);
 }
@@ -60,6 +60,14 @@ void Simulation::rebuild_neighbors() {
   const auto saved = nl_.save_history(p_);
   if (cfg_.sort_on_rebuild) apply_permutation(nl_.spatial_order(p_));
   nl_.build(p_, saved);
+}
+
+void Simulation::restore_contacts(std::span<const SavedHistory> history, const Vec3& kinematic_force,
+                                  std::uint64_t rebuilds) {
+  nl_.set_skin(cfg_.skin);
+  nl_.build(p_, history);
+  nl_.set_rebuild_count(rebuilds);
+  kinematic_force_ = kinematic_force;
 }
 
 void Simulation::reorder(const std::vector<std::uint32_t>& perm) {

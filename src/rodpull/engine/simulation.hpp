@@ -12,6 +12,7 @@
 /// Every parallel loop writes only its own slots and every reduction has a fixed order, so a
 /// run gives the same bits with any number of threads.
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "rodpull/contact/hertz_history.hpp"
@@ -99,10 +100,24 @@ class Simulation {
   void quench();
   /// Recompute forces without advancing (history untouched), e.g. after editing the state.
   void refresh_forces() { compute_forces(false); }
+  /// Continue from a saved state: build the pair list (no re-sorting) with the saved history,
+  /// keep the saved forces, and restore the rod force and the rebuild counter.
+  void restore_contacts(std::span<const SavedHistory> history, const Vec3& kinematic_force,
+                        std::uint64_t rebuilds);
   /// Rebuild the pair list now (history carried by ids).
   void force_rebuild() { rebuild_neighbors(); }
   /// Reorder the particles (new index k = old perm[k]) and rebuild; history carried by ids.
   void reorder(const std::vector<std::uint32_t>& perm);
+  /// Delete the particles whose index satisfies `drop` (e.g. trimming the bed surface); the
+  /// remaining contacts keep their history. Forces are recomputed without a history update.
+  template <class Pred>
+  void remove_particles(Pred drop) {
+    std::vector<std::uint32_t> keep;
+    for (std::size_t i = 0; i < p_.size(); ++i)
+      if (!drop(i)) keep.push_back(static_cast<std::uint32_t>(i));
+    reorder(keep);
+    compute_forces(false);
+  }
 
  private:
   void place_kinematic();

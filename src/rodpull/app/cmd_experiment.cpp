@@ -1,0 +1,71 @@
+// Subcommands of the withdrawal experiment: run, prepare, pull, check, scenario.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/core.h>
+
+#include "rodpull/app/commands.hpp"
+#include "rodpull/app/experiment.hpp"
+#include "rodpull/scenario/keys.hpp"
+
+namespace rodpull::app {
+namespace {
+
+struct ExperimentArgs {
+  std::string scenario_file;
+  std::string out;
+  std::string bed;
+  std::vector<std::string> sets;
+  int threads = 0;
+  bool force = false;
+  bool markdown = false;
+};
+
+void add_common(CLI::App* cmd, ExperimentArgs& a, bool needs_out) {
+  cmd->add_option("scenario", a.scenario_file, "Scenario TOML file (default: the embedded default)");
+  cmd->add_option("--set", a.sets, "Override a scenario key, e.g. --set simulation.seed=7 (repeatable)");
+  if (needs_out) {
+    cmd->add_option("--out", a.out, "Run directory to create")->required();
+    cmd->add_option("--threads", a.threads, "OpenMP threads (overrides simulation.threads)")->check(CLI::Range(1, 1024));
+    cmd->add_flag("--force", a.force, "If --out exists, keep it as OUT.replaced-<time> and write a new one");
+  }
+}
+
+RunOptions options(const ExperimentArgs& a) { return {a.out, a.force, a.threads}; }
+
+}  // namespace
+
+void register_experiment(CLI::App& app) {
+  auto a = std::make_shared<ExperimentArgs>();
+
+  auto* run = app.add_subcommand("run", "Prepare the bed, withdraw the rod, measure; write a run directory");
+  add_common(run, *a, true);
+  run->callback([a] { run_experiment(load_scenario(a->scenario_file, a->sets), options(*a)); });
+
+  auto* prep = app.add_subcommand("prepare", "Only prepare the bed: writes OUT/bed.h5 (contact history included)");
+  add_common(prep, *a, true);
+  prep->callback([a] { run_prepare(load_scenario(a->scenario_file, a->sets), options(*a)); });
+
+  auto* pull = app.add_subcommand("pull", "Withdraw the rod from a prepared bed (bed.h5)");
+  add_common(pull, *a, true);
+  pull->add_option("--bed", a->bed, "Prepared bed (bed.h5 from prepare or run)")->required();
+  pull->callback([a] { run_pull(load_scenario(a->scenario_file, a->sets), a->bed, options(*a)); });
+
+  auto* check = app.add_subcommand("check", "Validate a scenario and print it resolved (every default filled in)");
+  add_common(check, *a, false);
+  check->callback([a] {
+    const auto s = load_scenario(a->scenario_file, a->sets);
+    fmt::print("{}", scenario::render(s.values, false));
+    fmt::print(stderr, "{}: valid; the withdrawal takes {} steps\n", s.source, s.withdrawal_steps);
+  });
+
+  auto* sc = app.add_subcommand("scenario", "Print the embedded default scenario as TOML, with comments");
+  sc->add_flag("--markdown", a->markdown, "Print the key reference as a Markdown table instead");
+  sc->callback([a] {
+    if (a->markdown) fmt::print("{}", scenario::markdown_reference());
+    else fmt::print("{}", scenario::render(scenario::Values{}, true));
+  });
+}
+
+}  // namespace rodpull::app

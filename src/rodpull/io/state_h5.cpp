@@ -1,0 +1,220 @@
+#include "rodpull/io/state_h5.hpp"
+
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+
+#include <fmt/core.h>
+#include <hdf5.h>
+
+#include "rodpull/core/error.hpp"
+
+namespace rodpull::io {
+namespace {
+
+constexpr int kFormatVersion = 1;
+
+template <class T>
+hid_t h5type();
+template <>
+hid_t h5type<double>() { return H5T_NATIVE_DOUBLE; }
+template <>
+hid_t h5type<std::uint32_t>() { return H5T_NATIVE_UINT32; }
+template <>
+hid_t h5type<std::uint8_t>() { return H5T_NATIVE_UINT8; }
+template <>
+hid_t h5type<std::uint64_t>() { return H5T_NATIVE_UINT64; }
+
+template <class T>
+void write_ds(hid_t file, const char* name, const T* data, hsize_t rows, hsize_t cols, const char* unit) {
+  const hsize_t dims[2] = {rows, cols};
+  const hid_t space = H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr);
+  const hid_t ds = H5Dcreate2(file, name, h5type<T>(), space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (rows > 0) H5Dwrite(ds, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
+  if (unit != nullptr) {
+    const hid_t str = H5Tcopy(H5T_C_S1);
+    H5Tset_size(str, std::strlen(unit) + 1);
+    const hid_t as = H5Screate(H5S_SCALAR);
+    const hid_t at = H5Acreate2(ds, "unit", str, as, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(at, str, unit);
+    H5Aclose(at);
+    H5Sclose(as);
+    H5Tclose(str);
+  }
+  H5Dclose(ds);
+  H5Sclose(space);
+}
+
+void write_vec3(hid_t file, const char* name, const std::vector<Vec3>& v, const char* unit) {
+  static_assert(sizeof(Vec3) == 3 * sizeof(double));
+  write_ds(file, name, reinterpret_cast<const double*>(v.data()), v.size(), 3, unit);
+}
+
+template <class T>
+std::vector<T> read_ds(hid_t file, const char* name, hsize_t cols, const std::string& path) {
+  const hid_t ds = H5Dopen2(file, name, H5P_DEFAULT);
+  if (ds < 0) throw InputError(fmt::format("{}: not a rodpull state (dataset '{}' missing)", path, name));
+  const hid_t space = H5Dget_space(ds);
+  hsize_t dims[2] = {0, 1};
+  H5Sget_simple_extent_dims(space, dims, nullptr);
+  std::vector<T> out(dims[0] * cols);
+  if (dims[0] > 0) H5Dread(ds, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data());
+  H5Sclose(space);
+  H5Dclose(ds);
+  return out;
+}
+
+std::vector<Vec3> read_vec3(hid_t file, const char* name, const std::string& path) {
+  const auto flat = read_ds<double>(file, name, 3, path);
+  std::vector<Vec3> out(flat.size() / 3);
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = {flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]};
+  return out;
+}
+
+void write_u64_attr(hid_t file, const char* name, std::uint64_t v) {
+  const hid_t as = H5Screate(H5S_SCALAR);
+  const hid_t at = H5Acreate2(file, name, H5T_NATIVE_UINT64, as, H5P_DEFAULT, H5P_DEFAULT);
+  H5Awrite(at, H5T_NATIVE_UINT64, &v);
+  H5Aclose(at);
+  H5Sclose(as);
+}
+
+std::uint64_t read_u64_attr(hid_t file, const char* name, const std::string& path) {
+  const hid_t at = H5Aopen(file, name, H5P_DEFAULT);
+  if (at < 0) throw InputError(fmt::format("{}: not a rodpull state (attribute '{}' missing)", path, name));
+  std::uint64_t v = 0;
+  H5Aread(at, H5T_NATIVE_UINT64, &v);
+  H5Aclose(at);
+  return v;
+}
+
+void write_string_attr(hid_t file, const char* name, const std::string& s) {
+  const hid_t str = H5Tcopy(H5T_C_S1);
+  H5Tset_size(str, s.size() + 1);
+  const hid_t as = H5Screate(H5S_SCALAR);
+  const hid_t at = H5Acreate2(file, name, str, as, H5P_DEFAULT, H5P_DEFAULT);
+  H5Awrite(at, str, s.c_str());
+  H5Aclose(at);
+  H5Sclose(as);
+  H5Tclose(str);
+}
+
+std::string read_string_attr(hid_t file, const char* name) {
+  const hid_t at = H5Aopen(file, name, H5P_DEFAULT);
+  if (at < 0) return {};
+  const hid_t t = H5Aget_type(at);
+  std::string s(H5Tget_size(t), '\0');
+  H5Aread(at, t, s.data());
+  H5Tclose(t);
+  H5Aclose(at);
+  while (!s.empty() && s.back() == '\0') s.pop_back();
+  return s;
+}
+
+}  // namespace
+
+void write_state(const std::string& path, const Simulation& sim, const std::string& scenario_toml,
+                 bool in_withdrawal, std::uint64_t withdrawal_start, std::uint64_t withdrawal_done) {
+  const std::string tmp = fmt::format("{}.tmp-{}", path, ::getpid());
+  const hid_t f = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (f < 0) throw RunError(fmt::format("cannot create {}", tmp));
+  const ParticleStore& p = sim.particles();
+  const std::size_t n = p.size();
+  std::vector<std::uint8_t> species(n), kin(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    species[i] = static_cast<std::uint8_t>(p.species[i]);
+    kin[i] = p.kinematic[i];
+  }
+  write_ds(f, "id", p.id.data(), n, 1, nullptr);
+  write_ds(f, "species", species.data(), n, 1, "0 grain, 1 rod");
+  write_ds(f, "kinematic", kin.data(), n, 1, nullptr);
+  write_ds(f, "radius", p.radius.data(), n, 1, "m");
+  write_ds(f, "mass", p.mass.data(), n, 1, "kg");
+  write_vec3(f, "position", p.x, "m");
+  write_vec3(f, "velocity", p.v, "m/s");
+  write_vec3(f, "angular_velocity", p.omega, "rad/s");
+  write_vec3(f, "force", p.force, "N");
+  write_vec3(f, "torque", p.torque, "N m");
+  write_vec3(f, "reference_position", sim.kinematic_reference(), "m");
+  write_vec3(f, "wall_shear_side", sim.wall_shear_side(), "m");
+  write_vec3(f, "wall_shear_floor", sim.wall_shear_floor(), "m");
+  const auto hist = sim.neighbors().save_history(p);
+  std::vector<std::uint64_t> keys(hist.size());
+  std::vector<Vec3> shear(hist.size());
+  for (std::size_t k = 0; k < hist.size(); ++k) {
+    keys[k] = hist[k].key;
+    shear[k] = hist[k].shear;
+  }
+  write_ds(f, "pair_key", keys.data(), keys.size(), 1, "(lower id << 32) | higher id");
+  write_vec3(f, "pair_shear", shear, "m");
+  const KinematicMotion& m = sim.kinematic_motion();
+  write_vec3(f, "kinematic_motion", {m.base, m.velocity, sim.kinematic_force()}, "m, m/s, N");
+  write_u64_attr(f, "format_version", kFormatVersion);
+  write_u64_attr(f, "step", sim.step_count());
+  write_u64_attr(f, "kinematic_origin_step", m.origin_step);
+  write_u64_attr(f, "neighbor_rebuilds", sim.neighbors().rebuild_count());
+  write_u64_attr(f, "in_withdrawal", in_withdrawal ? 1 : 0);
+  write_u64_attr(f, "withdrawal_start", withdrawal_start);
+  write_u64_attr(f, "withdrawal_done", withdrawal_done);
+  write_string_attr(f, "scenario", scenario_toml);
+  H5Fclose(f);
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw RunError(fmt::format("cannot rename {} to {}: {}", tmp, path, ec.message()));
+}
+
+SavedState read_state(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw InputError(fmt::format("{}: no such file", path));
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) throw InputError(fmt::format("{}: not an HDF5 file", path));
+  SavedState s;
+  if (read_u64_attr(f, "format_version", path) != kFormatVersion)
+    throw InputError(fmt::format("{}: unsupported state format", path));
+  const auto id = read_ds<std::uint32_t>(f, "id", 1, path);
+  const auto species = read_ds<std::uint8_t>(f, "species", 1, path);
+  const auto kin = read_ds<std::uint8_t>(f, "kinematic", 1, path);
+  const auto radius = read_ds<double>(f, "radius", 1, path);
+  const auto mass = read_ds<double>(f, "mass", 1, path);
+  const auto x = read_vec3(f, "position", path);
+  ParticleStore& p = s.particles;
+  for (std::size_t i = 0; i < id.size(); ++i)
+    p.add_with_mass(id[i], static_cast<Species>(species[i]), radius[i], mass[i], x[i], kin[i] != 0);
+  p.v = read_vec3(f, "velocity", path);
+  p.omega = read_vec3(f, "angular_velocity", path);
+  p.force = read_vec3(f, "force", path);
+  p.torque = read_vec3(f, "torque", path);
+  s.x_ref = read_vec3(f, "reference_position", path);
+  s.shear_side = read_vec3(f, "wall_shear_side", path);
+  s.shear_floor = read_vec3(f, "wall_shear_floor", path);
+  const auto keys = read_ds<std::uint64_t>(f, "pair_key", 1, path);
+  const auto shear = read_vec3(f, "pair_shear", path);
+  for (std::size_t k = 0; k < keys.size(); ++k) s.history.push_back({keys[k], shear[k]});
+  const auto motion = read_vec3(f, "kinematic_motion", path);
+  s.motion.base = motion.at(0);
+  s.motion.velocity = motion.at(1);
+  s.kinematic_force = motion.at(2);
+  s.motion.origin_step = read_u64_attr(f, "kinematic_origin_step", path);
+  s.step = read_u64_attr(f, "step", path);
+  s.rebuilds = read_u64_attr(f, "neighbor_rebuilds", path);
+  s.in_withdrawal = read_u64_attr(f, "in_withdrawal", path) != 0;
+  s.withdrawal_start = read_u64_attr(f, "withdrawal_start", path);
+  s.withdrawal_done = read_u64_attr(f, "withdrawal_done", path);
+  s.scenario_toml = read_string_attr(f, "scenario");
+  H5Fclose(f);
+  return s;
+}
+
+Simulation restore(SavedState s, const SimulationConfig& config) {
+  Simulation sim(config, std::move(s.particles));
+  sim.wall_shear_side() = std::move(s.shear_side);
+  sim.wall_shear_floor() = std::move(s.shear_floor);
+  sim.kinematic_reference() = std::move(s.x_ref);
+  sim.set_kinematic_motion(s.motion);
+  sim.set_step_count(s.step);
+  sim.restore_contacts(s.history, s.kinematic_force, s.rebuilds);
+  return sim;
+}
+
+}  // namespace rodpull::io

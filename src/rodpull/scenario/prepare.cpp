@@ -1,0 +1,119 @@
+#include "rodpull/scenario/prepare.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "rodpull/geometry/lattice_fill.hpp"
+
+namespace rodpull::scenario {
+
+double grain_mass(const Simulation& sim) {
+  const auto& p = sim.particles();
+  double m = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!p.kinematic[i]) m += p.mass[i];
+  return m;
+}
+
+Simulation initial_state(const Scenario& s, PreparationReport* report) {
+  const Values& v = s.values;
+  ParticleStore p;
+  ParticleId next = 0;
+  for (const Vec3& c : rod_sphere_centres(s.rod))
+    p.add(next++, Species::rod, 0.5 * s.rod.sphere_diameter, s.density, c, true);
+  report->rod_spheres = p.size();
+
+  // Enough grains for the fill height at the estimated packing, plus the overfill that the trim
+  // removes, so the surface is flat and at the fill height.
+  const double w = s.polydispersity;
+  const double mean_d3 = s.distribution == SizeDistribution::uniform ? (1.0 + w * w) : (1.0 + 3.0 * w * w);
+  const double v_grain = std::numbers::pi / 6.0 * mean_d3 * std::pow(s.grain_diameter, 3);
+  const double D = s.rod.effective_diameter();
+  const double bed_volume = std::numbers::pi * (s.container_radius * s.container_radius - 0.25 * D * D) * s.fill_height;
+  LatticeFill fill;
+  fill.container_radius = s.container_radius;
+  fill.exclusion_radius = 0.5 * D + 0.5 * max_diameter(s.grain_diameter, w, s.distribution) + 0.05 * s.grain_diameter;
+  fill.mean_diameter = s.grain_diameter;
+  fill.polydispersity = w;
+  fill.distribution = s.distribution;
+  fill.speed = 0.3 * std::sqrt(s.gravity * s.grain_diameter);
+  fill.count = static_cast<std::size_t>(std::ceil(v.real("preparation.overfill") *
+                                                  v.real("preparation.phi_estimate") * bed_volume / v_grain));
+  fill.seed = static_cast<std::uint64_t>(v.integer("simulation.seed"));
+  for (const PlacedGrain& g : lattice_fill(fill)) {
+    const std::size_t i = p.add(next++, Species::grain, 0.5 * g.diameter, s.density, g.x);
+    p.v[i] = g.v;
+  }
+  report->grains_created = fill.count;
+
+  SimulationConfig cfg = withdrawal_config(s);
+  return Simulation(cfg, std::move(p));
+}
+
+Simulation prepare_bed(const Scenario& s, PreparationReport* report, const PreparationProgress& progress) {
+  const Values& v = s.values;
+  Simulation sim = initial_state(s, report);
+  const double g = s.gravity;
+  const double energy_unit = grain_mass(sim) * g * s.grain_diameter;  // M g Dg
+  const double dt_prep = s.dt * v.real("preparation.time_step_factor");
+  const std::uint64_t check = 1000;
+
+  // 1. Sedimentation: viscous drag F = -m v g / v_t limits the speed to v_t, so grains rain
+  // gently onto the pile (a free-fall collapse locks stresses in around the rod).
+  SimulationConfig& cfg = sim.config();
+  cfg.dt = dt_prep;
+  cfg.skin = v.real("preparation.skin_m");
+  cfg.contact.mu = v.real("preparation.mu_prep");
+  const double vt = v.real("preparation.terminal_velocity_m_s");
+  cfg.drag = vt > 0.0 ? g / vt : 0.0;
+  sim.setup();
+  const auto max_sed = static_cast<std::uint64_t>(v.integer("preparation.max_sediment_steps"));
+  const double ke_sed = v.real("preparation.ke_sediment");
+  while (report->sediment_steps < max_sed) {
+    sim.run(check);
+    report->sediment_steps += check;
+    if (progress) progress("sediment", report->sediment_steps, sim);
+    const double ke = sim.kinetic_energy_translational() + sim.kinetic_energy_rotational();
+    if (ke / energy_unit < ke_sed) break;
+  }
+
+  // 2. Trim to a flat free surface at the fill height.
+  const double h = s.fill_height;
+  sim.remove_particles([&](std::size_t i) { return !sim.particles().kinematic[i] && sim.particles().x[i].z > h; });
+
+  // 3. Restore mu, relax in blocks; quench between blocks until the translational KE is tiny.
+  cfg.contact.mu = s.contact.mu;
+  cfg.drag = 0.0;
+  const auto block = static_cast<std::uint64_t>(v.integer("preparation.relax_block_steps"));
+  const auto max_blocks = static_cast<std::uint64_t>(v.integer("preparation.max_relax_blocks"));
+  const double ke_ok = v.real("preparation.ke_settled");
+  const double relax_unit = grain_mass(sim) * g * s.grain_diameter;
+  for (std::uint64_t b = 0; b < max_blocks; ++b) {
+    sim.run(block);
+    report->relax_blocks += 1;
+    report->relax_steps += block;
+    if (progress) progress("relax", report->relax_steps, sim);
+    if (sim.kinetic_energy_translational() / relax_unit < ke_ok) {
+      report->settled = true;
+      break;
+    }
+    sim.quench();
+  }
+
+  // 4. Final relaxation at the withdrawal time step, without quenching.
+  cfg.dt = s.dt;
+  cfg.skin = s.skin;
+  const auto final_steps = static_cast<std::uint64_t>(v.integer("preparation.final_steps"));
+  for (std::uint64_t done = 0; done < final_steps;) {
+    const std::uint64_t n = std::min<std::uint64_t>(check * 10, final_steps - done);
+    sim.run(n);
+    done += n;
+    if (progress) progress("final", done, sim);
+  }
+  report->final_steps = final_steps;
+  report->grains_kept = sim.particles().size() - report->rod_spheres;
+  report->ke_translational_final = sim.kinetic_energy_translational() / relax_unit;
+  return sim;
+}
+
+}  // namespace rodpull::scenario

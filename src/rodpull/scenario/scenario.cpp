@@ -1,0 +1,153 @@
+#include "rodpull/scenario/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <fmt/core.h>
+
+#include "rodpull/core/error.hpp"
+
+namespace rodpull::scenario {
+
+double hertz_contact_time(double k_n, double r_eff, double m_eff, double v) {
+  const double dmax = std::pow(5.0 * m_eff * v * v / (4.0 * k_n * std::sqrt(r_eff)), 0.4);
+  return 2.94328 * dmax / v;
+}
+
+double shortest_contact_time(const Scenario& s, double v) {
+  const double dmin = max_diameter(s.grain_diameter, s.polydispersity, s.distribution) > 0
+                          ? s.grain_diameter * (1.0 - (s.distribution == SizeDistribution::uniform
+                                                            ? s.polydispersity
+                                                            : 3.0 * s.polydispersity))
+                          : s.grain_diameter;
+  const double r = 0.5 * std::max(dmin, 1e-12);
+  const double m = s.density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  double tc = hertz_contact_time(s.contact.k_n, 0.5 * r, 0.5 * m, v);
+  const double rr = 0.5 * s.rod.sphere_diameter;
+  const double mr = s.density * 4.0 / 3.0 * std::numbers::pi * rr * rr * rr;
+  const double m_rod = s.mass_rule == KinematicMass::own ? m * mr / (m + mr) : m;
+  tc = std::min(tc, hertz_contact_time(s.contact.k_n, r * rr / (r + rr), m_rod, v));
+  return tc;
+}
+
+Scenario resolve(const Values& v, const std::string& source) {
+  Scenario s;
+  s.values = v;
+  s.source = source;
+  auto fail = [&](const std::string& msg) { throw InputError(fmt::format("{}: {}", source, msg)); };
+
+  s.density = v.real("material.density_kg_m3");
+  s.gravity = v.real("material.gravity_m_s2");
+  s.contact = {v.real("material.kn_pa"), v.real("material.kt_pa"), v.real("material.gamma_n"),
+               v.flag("material.dampflag") ? v.real("material.gamma_t") : 0.0, v.real("material.mu")};
+  s.wall = s.contact;
+  s.wall.mu = v.real("material.mu_wall");
+  if (s.contact.k_t <= 0.0 && (s.contact.mu > 0.0 || v.real("preparation.mu_prep") > 0.0))
+    fail(fmt::format("key 'material.kt_pa' = {}: must be > 0 when friction is on (the Coulomb rescaling "
+                     "divides by Kt); allowed: (0, 1e13] Pa",
+                     s.contact.k_t));
+  s.dt = v.real("simulation.time_step_s");
+  s.skin = v.real("simulation.skin_m");
+  s.grain_diameter = v.real("grains.diameter_m");
+  s.polydispersity = v.real("grains.polydispersity");
+  s.distribution = v.text("grains.distribution") == "gaussian" ? SizeDistribution::gaussian
+                                                                : SizeDistribution::uniform;
+  if (s.distribution == SizeDistribution::gaussian && 3.0 * s.polydispersity >= 1.0)
+    fail(fmt::format("key 'grains.polydispersity' = {}: a Gaussian truncated at 3 sigma needs w < 1/3",
+                     s.polydispersity));
+  s.container_radius = 0.5 * v.real("container.diameter_m");
+  s.fill_height = v.real("container.fill_height_m");
+  s.depth = v.real("rod.depth_m");
+  s.mass_rule = v.text("rod.mass_rule") == "own_mass" ? KinematicMass::own : KinematicMass::infinite;
+
+  s.rod.sphere_diameter = v.real("rod.sphere_diameter_m");
+  s.rod.ring_diameter = v.real("rod.ring_diameter_m");
+  s.rod.spheres_per_ring = static_cast<int>(v.integer("rod.spheres_per_ring"));
+  s.rod.ring_spacing = v.real("rod.ring_spacing_m");
+  s.rod.bottom_z = s.fill_height - s.depth;
+  s.rod.length = s.depth + v.real("rod.above_m");
+
+  const double D = s.rod.effective_diameter();
+  const double dmax = max_diameter(s.grain_diameter, s.polydispersity, s.distribution);
+  if (D >= 2.0 * s.container_radius)
+    fail(fmt::format("the rod (effective diameter rod.ring_diameter_m + rod.sphere_diameter_m = {:.6g} m) is "
+                     "wider than the container (container.diameter_m = {:.6g} m)",
+                     D, 2.0 * s.container_radius));
+  if (0.5 * D + 2.0 * dmax > s.container_radius)
+    fail(fmt::format("no room for grains: container.diameter_m = {:.6g} m must exceed the rod diameter {:.6g} m "
+                     "plus four largest grains (4 x {:.6g} m)",
+                     2.0 * s.container_radius, D, dmax));
+  if (s.depth >= s.fill_height)
+    fail(fmt::format("key 'rod.depth_m' = {:.6g}: the fill height container.fill_height_m = {:.6g} m is below "
+                     "the rod depth; allowed: (0, {:.6g}) m",
+                     s.depth, s.fill_height, s.fill_height));
+  if (s.rod.sphere_diameter > s.rod.ring_diameter)
+    fail(fmt::format("key 'rod.sphere_diameter_m' = {:.6g}: larger than the ring diameter rod.ring_diameter_m = "
+                     "{:.6g} m",
+                     s.rod.sphere_diameter, s.rod.ring_diameter));
+  // A grain must not slip through the rod wall or its open bottom (paper §2.2).
+  const double gap = s.rod.ring_diameter * std::sin(std::numbers::pi / s.rod.spheres_per_ring) - s.rod.sphere_diameter;
+  const double dmin = s.grain_diameter * (1.0 - (s.distribution == SizeDistribution::uniform ? 1.0 : 3.0) * s.polydispersity);
+  if (gap >= dmin || s.rod.ring_spacing - s.rod.sphere_diameter >= dmin)
+    fail(fmt::format("grains (smallest {:.6g} m) fit through the gaps of the rod (rod.spheres_per_ring = {}, "
+                     "rod.ring_spacing_m = {:.6g} m)",
+                     dmin, s.rod.spheres_per_ring, s.rod.ring_spacing));
+  if (s.rod.ring_diameter - s.rod.sphere_diameter >= dmin)
+    fail(fmt::format("grains (smallest {:.6g} m) fit into the bore of the rod (rod.ring_diameter_m - "
+                     "rod.sphere_diameter_m = {:.6g} m)",
+                     dmin, s.rod.ring_diameter - s.rod.sphere_diameter));
+
+  s.force_control = v.text("withdrawal.mode") == "force";
+  s.pull_speed = v.real("withdrawal.speed_m_s");
+  s.travel = v.real("withdrawal.travel_m");
+  s.force_rate = v.real("withdrawal.force_rate_N_s");
+  s.duration = v.real("withdrawal.duration_s");
+  s.rest_steps = static_cast<std::uint64_t>(v.integer("withdrawal.rest_steps"));
+  if (!s.force_control && s.travel > s.depth)
+    fail(fmt::format("key 'withdrawal.travel_m' = {:.6g}: more than the buried depth rod.depth_m = {:.6g} m",
+                     s.travel, s.depth));
+  const double pull_time = s.force_control ? s.duration : s.travel / s.pull_speed;
+  const double steps = pull_time / s.dt;
+  if (steps > 1e13)
+    fail(fmt::format("the withdrawal would take {:.3g} steps (withdrawal.* / simulation.time_step_s); "
+                     "at most 1e13", steps));
+  s.withdrawal_steps = s.rest_steps + static_cast<std::uint64_t>(std::llround(std::max(steps, 1.0)));
+
+  // Stability: at least kStepsPerContact steps per contact at the fastest impacts expected.
+  const double g = s.gravity;
+  const double v_prep = std::max({v.real("preparation.terminal_velocity_m_s") > 0
+                                      ? v.real("preparation.terminal_velocity_m_s")
+                                      : std::sqrt(2.0 * g * s.fill_height),
+                                  std::sqrt(g * s.grain_diameter), 1e-3});
+  const double v_pull = std::max({s.pull_speed, std::sqrt(g * s.grain_diameter), 1e-3});
+  const double tc_pull = shortest_contact_time(s, v_pull);
+  if (s.dt > tc_pull / kStepsPerContact)
+    fail(fmt::format("key 'simulation.time_step_s' = {:.6g}: above the stability limit {:.4g} s "
+                     "(shortest contact {:.4g} s / {} steps); allowed: (0, {:.4g}] s",
+                     s.dt, tc_pull / kStepsPerContact, tc_pull, kStepsPerContact, tc_pull / kStepsPerContact));
+  const double dt_prep = s.dt * v.real("preparation.time_step_factor");
+  const double tc_prep = shortest_contact_time(s, v_prep);
+  if (dt_prep > tc_prep / kStepsPerContact)
+    fail(fmt::format("key 'preparation.time_step_factor' = {:.6g}: the preparation step {:.4g} s is above the "
+                     "stability limit {:.4g} s (shortest contact {:.4g} s at {:.3g} m/s); allowed: [1, {:.4g}]",
+                     v.real("preparation.time_step_factor"), dt_prep, tc_prep / kStepsPerContact, tc_prep, v_prep,
+                     std::max(1.0, tc_prep / kStepsPerContact / s.dt)));
+  return s;
+}
+
+SimulationConfig withdrawal_config(const Scenario& s) {
+  SimulationConfig c;
+  c.contact = s.contact;
+  c.container.radius = s.container_radius;
+  c.container.floor_z = 0.0;
+  c.container.has_floor = true;
+  c.container.wall = s.wall;
+  c.gravity = {0.0, 0.0, -s.gravity};
+  c.dt = s.dt;
+  c.skin = s.skin;
+  c.kinematic_mass = s.mass_rule;
+  return c;
+}
+
+}  // namespace rodpull::scenario

@@ -1,0 +1,48 @@
+#pragma once
+/// \file A validated scenario and the engine configurations it implies.
+#include <string>
+
+#include "rodpull/engine/simulation.hpp"
+#include "rodpull/geometry/lattice_fill.hpp"
+#include "rodpull/geometry/rod.hpp"
+#include "rodpull/scenario/keys.hpp"
+
+namespace rodpull::scenario {
+
+/// Typed view of the resolved values, after the cross-key checks.
+struct Scenario {
+  Values values;
+  std::string source;  ///< file name (or "embedded default") for messages
+
+  double density = 0.0, gravity = 0.0;
+  ContactParams contact, wall;
+  double dt = 0.0, skin = 0.0;
+  double grain_diameter = 0.0, polydispersity = 0.0;
+  SizeDistribution distribution = SizeDistribution::uniform;
+  double container_radius = 0.0, fill_height = 0.0;
+  RodSpec rod;          ///< at its initial position
+  double depth = 0.0;   ///< h0
+  KinematicMass mass_rule = KinematicMass::infinite;
+  bool force_control = false;
+  double pull_speed = 0.0, travel = 0.0, force_rate = 0.0, duration = 0.0;
+  std::uint64_t rest_steps = 0;
+  std::uint64_t withdrawal_steps = 0;  ///< total steps of the withdrawal phase
+};
+
+/// Check every cross-key condition and derive the typed fields. Throws InputError that names
+/// the source, the keys, their values and the condition.
+Scenario resolve(const Values& v, const std::string& source);
+
+/// Engine configuration of the withdrawal phase.
+SimulationConfig withdrawal_config(const Scenario& s);
+
+/// Hertz contact time of a head-on collision at speed v (spec T2) [s].
+double hertz_contact_time(double k_n, double r_eff, double m_eff, double v);
+
+/// Smallest contact time of any contact the scenario can produce at speed v [s].
+double shortest_contact_time(const Scenario& s, double v);
+
+/// Steps per contact required by the stability check.
+inline constexpr double kStepsPerContact = 10.0;
+
+}  // namespace rodpull::scenario

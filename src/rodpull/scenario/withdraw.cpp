@@ -1,0 +1,66 @@
+#include "rodpull/scenario/withdraw.hpp"
+
+#include <cmath>
+
+namespace rodpull::scenario {
+
+double withdrawal_force(const Simulation& sim) { return -sim.kinematic_force().z; }
+
+double rod_normal_load(const Simulation& sim, std::size_t* contacts) {
+  const auto& p = sim.particles();
+  const auto& pl = sim.neighbors().pairs();
+  double load = 0.0;
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < pl.size(); ++k) {
+    const auto i = pl.first[k], j = pl.second[k];
+    if (p.kinematic[i] == p.kinematic[j]) continue;
+    const Vec3& f = pl.force[k];
+    if (f.x == 0.0 && f.y == 0.0 && f.z == 0.0) continue;
+    const Vec3 del = p.x[i] - p.x[j];
+    load += std::fabs(dot(f, del)) / norm(del);
+    ++n;
+  }
+  if (contacts) *contacts = n;
+  return load;
+}
+
+Withdrawal::Withdrawal(const Scenario& s, Simulation& sim, WithdrawalProgress progress)
+    : scenario_(s), sim_(sim), prog_(progress) {}
+
+Sample Withdrawal::sample() const {
+  Sample out;
+  out.step = sim_.step_count();
+  out.time = static_cast<double>(prog_.done) * sim_.config().dt;
+  out.displacement = sim_.kinematic_offset().z;
+  out.depth = scenario_.depth - out.displacement;
+  out.force = withdrawal_force(sim_);
+  out.force_x = sim_.kinematic_force().x;
+  out.force_y = sim_.kinematic_force().y;
+  out.normal_force = rod_normal_load(sim_, &out.rod_contacts);
+  out.kinetic_energy = sim_.kinetic_energy_translational() + sim_.kinetic_energy_rotational();
+  if (scenario_.force_control) {
+    const double t_pull = static_cast<double>(prog_.done > scenario_.rest_steps ? prog_.done - scenario_.rest_steps : 0) *
+                          sim_.config().dt;
+    out.commanded_force = scenario_.force_rate * t_pull;
+  }
+  return out;
+}
+
+void Withdrawal::step() {
+  const double dt = sim_.config().dt;
+  double target = 0.0;
+  if (prog_.done >= scenario_.rest_steps) {
+    if (scenario_.force_control) {
+      const double t_pull = static_cast<double>(prog_.done - scenario_.rest_steps) * dt;
+      // Creep meter: advance only while the grains hold the rod back less than R t.
+      target = withdrawal_force(sim_) < scenario_.force_rate * t_pull ? scenario_.pull_speed : 0.0;
+    } else {
+      target = scenario_.pull_speed;
+    }
+  }
+  if (sim_.kinematic_motion().velocity.z != target) sim_.set_kinematic_velocity({0.0, 0.0, target});
+  sim_.step();
+  ++prog_.done;
+}
+
+}  // namespace rodpull::scenario

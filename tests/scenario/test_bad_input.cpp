@@ -1,0 +1,116 @@
+// Bad scenarios are rejected before any computation: exit code 1, a message naming the key,
+// the value and the allowed range, and no output directory left behind.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int rc;
+  std::string output;
+};
+
+Outcome run_cli(const std::string& args) {
+  const std::string cmd = std::string(RODPULL_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), pipe) != nullptr) out += buf.data();
+  const int status = pclose(pipe);
+  return {WEXITSTATUS(status), out};
+}
+
+struct BadCase {
+  const char* name;
+  const char* toml;      // scenario file content (nullptr: no file)
+  const char* extra;     // extra CLI arguments
+  const char* expect1;   // substrings the message must contain
+  const char* expect2;
+};
+
+const BadCase kCases[] = {
+    {"wrong_type", "[container]\ndiameter_m = \"big\"\n", "", "container.diameter_m", "wrong type"},
+    {"out_of_range", "[grains]\npolydispersity = 0.5\n", "", "grains.polydispersity", "[0, 0.3]"},
+    {"unknown_key", "[container]\ndiamter_m = 0.02\n", "", "unknown key 'container.diamter_m'", "container.diameter_m"},
+    {"wrong_section", "[grain]\ndiameter_m = 0.002\n", "", "unknown key 'grain.diameter_m'", "grains.diameter_m"},
+    {"rod_wider", "[container]\ndiameter_m = 0.001\n", "", "wider than the container", "0.001"},
+    {"fill_below_depth", "[rod]\ndepth_m = 0.05\n", "", "rod.depth_m", "below"},
+    {"dt_unstable", "[simulation]\ntime_step_s = 1e-4\n", "", "simulation.time_step_s", "stability limit"},
+    {"bad_choice", "[withdrawal]\nmode = \"fast\"\n", "", "withdrawal.mode", "one of:"},
+    {"negative_density", "[material]\ndensity_kg_m3 = -1.0\n", "", "material.density_kg_m3", "(0, 100000]"},
+    {"syntax", "[container\ndiameter_m = 0.02\n", "", "TOML syntax error", ":1:"},
+    {"non_integer", "[rod]\nspheres_per_ring = 10.5\n", "", "rod.spheres_per_ring", "wrong type"},
+    {"bool_as_number", "[material]\ndampflag = 1\n", "", "material.dampflag", "true or false"},
+    {"travel_beyond_depth", "[withdrawal]\ntravel_m = 0.02\n", "", "withdrawal.travel_m", "buried depth"},
+    {"own_mass_prep_step", "[rod]\nmass_rule = \"own_mass\"\n", "", "preparation.time_step_factor", "stability"},
+    {"rod_gaps", "[rod]\nring_spacing_m = 0.002\n", "", "gaps of the rod", "rod.ring_spacing_m"},
+    {"rod_sphere_too_big", "[rod]\nsphere_diameter_m = 0.001\n", "", "rod.sphere_diameter_m", "ring diameter"},
+    {"kt_zero", "[material]\nkt_pa = 0.0\n", "", "material.kt_pa", "(0, 1e13]"},
+    {"top_level_key", "seed = 3\n", "", "not inside a [section]", "simulation.seed"},
+    {"set_malformed", nullptr, "--set simulation.seed", "--set", "KEY=VALUE"},
+    {"set_not_number", nullptr, "--set simulation.seed=abc", "simulation.seed", "not a number"},
+    {"negative_mu", "[material]\nmu = -0.1\n", "", "material.mu", "[0, 10000]"},
+    {"gravity_huge", "[material]\ngravity_m_s2 = 200.0\n", "", "material.gravity_m_s2", "[0, 100]"},
+    {"array_value", "[grains]\ndiameter_m = [0.001, 0.002]\n", "", "grains.diameter_m", "wrong type"},
+    {"infinite", "[grains]\ndiameter_m = inf\n", "", "grains.diameter_m", "(0, 1]"},
+};
+
+class BadScenario : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadScenario, RejectedWithKeyValueRangeAndNothingWritten) {
+  const BadCase& c = GetParam();
+  const fs::path dir = fs::temp_directory_path() / ("rodpull_bad_" + std::string(c.name));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::string args = "run";
+  if (c.toml != nullptr) {
+    std::ofstream(dir / "s.toml") << c.toml;
+    args += " " + (dir / "s.toml").string();
+  }
+  args += " --out " + (dir / "out").string() + " " + c.extra;
+  const Outcome o = run_cli(args);
+  EXPECT_EQ(o.rc, 1) << o.output;
+  EXPECT_NE(o.output.find(c.expect1), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find(c.expect2), std::string::npos) << o.output;
+  EXPECT_FALSE(fs::exists(dir / "out")) << "an output directory was left behind";
+  fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, BadScenario, ::testing::ValuesIn(kCases),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+TEST(BadScenario, MissingFileAndBed) {
+  const fs::path out = fs::temp_directory_path() / "rodpull_bad_missing_out";
+  fs::remove_all(out);
+  Outcome o = run_cli("run /nonexistent/s.toml --out " + out.string());
+  EXPECT_EQ(o.rc, 1);
+  EXPECT_NE(o.output.find("/nonexistent/s.toml"), std::string::npos) << o.output;
+  o = run_cli("pull --bed /nonexistent/bed.h5 --out " + out.string());
+  EXPECT_EQ(o.rc, 1);
+  EXPECT_NE(o.output.find("/nonexistent/bed.h5"), std::string::npos) << o.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(BadScenario, ExistingOutputIsNeverOverwritten) {
+  const fs::path out = fs::temp_directory_path() / "rodpull_existing_out";
+  fs::remove_all(out);
+  fs::create_directories(out);
+  std::ofstream(out / "keep.txt") << "precious";
+  const Outcome o = run_cli("run --out " + out.string());
+  EXPECT_EQ(o.rc, 1);
+  EXPECT_NE(o.output.find("exists"), std::string::npos) << o.output;
+  std::ifstream in(out / "keep.txt");
+  std::string s;
+  in >> s;
+  EXPECT_EQ(s, "precious");
+  fs::remove_all(out);
+}
+
+}  // namespace

@@ -1,0 +1,167 @@
+// The withdrawal experiment on a small bed: preparation, a saved bed that continues as the
+// in-memory one does, force control like the creep meter, and the CLI end to end.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "rodpull/io/state_h5.hpp"
+#include "rodpull/scenario/prepare.hpp"
+#include "rodpull/scenario/withdraw.hpp"
+
+namespace rodpull::scenario {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A reduced bed: 12 mm container, 20 mm fill, rod 8 mm deep.
+const std::vector<std::string> kSmallBed = {
+    "container.diameter_m=0.012", "container.fill_height_m=0.02", "rod.depth_m=0.008", "rod.above_m=0.004",
+    "preparation.relax_block_steps=5000", "preparation.final_steps=5000"};
+
+Scenario small_scenario(std::vector<std::string> extra = {}) {
+  std::vector<std::string> all = kSmallBed;
+  all.insert(all.end(), extra.begin(), extra.end());
+  return resolve(parse("", "test", all), "test");
+}
+
+class SmallBed : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    scenario_ = std::make_unique<Scenario>(small_scenario());
+    report_ = std::make_unique<PreparationReport>();
+    bed_ = std::make_unique<Simulation>(prepare_bed(*scenario_, report_.get()));
+  }
+  static std::unique_ptr<Scenario> scenario_;
+  static std::unique_ptr<PreparationReport> report_;
+  static std::unique_ptr<Simulation> bed_;
+};
+std::unique_ptr<Scenario> SmallBed::scenario_;
+std::unique_ptr<PreparationReport> SmallBed::report_;
+std::unique_ptr<Simulation> SmallBed::bed_;
+
+TEST_F(SmallBed, PreparationSettlesAFlatBedAroundTheRod) {
+  EXPECT_TRUE(report_->settled);
+  EXPECT_LT(report_->ke_translational_final, 1e-6);
+  EXPECT_LT(report_->grains_kept, report_->grains_created);  // the overfill was trimmed
+  double zmax = 0.0;
+  for (std::size_t i = 0; i < bed_->particles().size(); ++i)
+    if (!bed_->particles().kinematic[i]) zmax = std::max(zmax, bed_->particles().x[i].z);
+  EXPECT_LE(zmax, scenario_->fill_height + 1e-4);
+  EXPECT_GT(zmax, scenario_->fill_height - 2.0 * scenario_->grain_diameter);
+  // At rest the bed barely loads the rod: far below the hydrostatic scale rho g h0^2 D.
+  const double scale = scenario_->density * scenario_->gravity * scenario_->depth * scenario_->depth *
+                       scenario_->rod.effective_diameter();
+  EXPECT_LT(std::fabs(withdrawal_force(*bed_)), scale);
+}
+
+TEST_F(SmallBed, SavedBedContinuesLikeTheInMemoryBed) {
+  const fs::path f = fs::temp_directory_path() / "rodpull_test_bed.h5";
+  io::write_state(f.string(), *bed_, "test");
+  Simulation a = *bed_;
+  Simulation b = io::restore(io::read_state(f.string()), withdrawal_config(*scenario_));
+  fs::remove(f);
+  a.set_kinematic_velocity({0, 0, 1e-3});
+  b.set_kinematic_velocity({0, 0, 1e-3});
+  a.run(500);
+  b.run(500);
+  std::map<ParticleId, Vec3> xa;
+  for (std::size_t i = 0; i < a.particles().size(); ++i) xa[a.particles().id[i]] = a.particles().x[i];
+  double dev = 0.0;
+  for (std::size_t i = 0; i < b.particles().size(); ++i)
+    dev = std::max(dev, norm(b.particles().x[i] - xa.at(b.particles().id[i])));
+  EXPECT_LT(dev, 1e-13);  // only summation order may differ
+  EXPECT_NEAR(withdrawal_force(a), withdrawal_force(b), 1e-9 * std::fabs(withdrawal_force(a)));
+}
+
+TEST_F(SmallBed, ForceControlFollowsTheRampThenSlips) {
+  // Creep meter: commanded force R t; the rod advances at most at v_max while F < R t.
+  // v_max must mobilise friction faster than R: here ~2 N/s at 1 cm/s against R = 0.15 N/s.
+  const double R = 0.15, duration = 0.025;  // the ramp passes the bed's largest resistance
+  Scenario s = small_scenario({"withdrawal.mode=\"force\"", fmt::format("withdrawal.force_rate_N_s={}", R),
+                               "withdrawal.speed_m_s=0.01",
+                               fmt::format("withdrawal.duration_s={}", duration)});
+  Simulation sim = *bed_;
+  Withdrawal w(s, sim, {sim.step_count(), 0});
+  std::vector<Sample> rec;
+  double last_dz = 0.0;
+  while (!w.finished()) {
+    w.step();
+    const Sample x = w.sample();
+    ASSERT_GE(x.displacement, last_dz) << "the logged displacement must never decrease";
+    last_dz = x.displacement;
+    if (x.step % 50 == 0) rec.push_back(x);
+  }
+  double f_max = 0.0;
+  for (const Sample& x : rec) f_max = std::max(f_max, x.force);
+  // While the grains can hold it, the rod creeps just enough to keep F at R t (delta z tiny).
+  std::size_t tracking_checks = 0;
+  for (const Sample& x : rec) {
+    if (x.commanded_force < 0.2 * f_max || x.commanded_force > 0.6 * f_max) continue;
+    EXPECT_NEAR(x.force, x.commanded_force, 0.05 * x.commanded_force) << "t = " << x.time;
+    EXPECT_LT(x.displacement, 0.01 * s.grain_diameter);
+    ++tracking_checks;
+  }
+  EXPECT_GT(tracking_checks, 10u);
+  const Sample end = w.sample();
+  // At the end the command exceeds what the grains can resist: the rod slides at v_max.
+  EXPECT_LT(end.force, end.commanded_force);
+  EXPECT_GT(end.displacement, 0.1 * s.pull_speed * duration);
+}
+
+struct Outcome {
+  int rc;
+  std::string output;
+};
+Outcome run_cli(const std::string& args) {
+  FILE* pipe = popen((std::string(RODPULL_BINARY) + " " + args + " 2>&1").c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), pipe) != nullptr) out += buf.data();
+  return {WEXITSTATUS(pclose(pipe)), out};
+}
+
+TEST(Experiment, ShortenedDefaultRunsEndToEndWithFiniteResults) {
+  const fs::path out = fs::temp_directory_path() / "rodpull_e2e_run";
+  fs::remove_all(out);
+  std::string args = "run --out " + out.string();
+  for (const auto& s : kSmallBed) args += " --set " + s;
+  args += " --set withdrawal.travel_m=2e-5 --set output.checkpoint_every=5000";
+  const Outcome o = run_cli(args);
+  ASSERT_EQ(o.rc, 0) << o.output;
+  for (const char* f : {"scenario.toml", "run.json", "timeseries.csv", "result.json", "bed.h5", "preparation.json",
+                        "dumps/withdrawal.dump", "checkpoints/latest.h5"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  std::ifstream ts(out / "timeseries.csv");
+  std::string header;
+  std::getline(ts, header);
+  EXPECT_EQ(header.rfind("step,time_s,rod_displacement_m,buried_depth_m,force_N,normal_force_N,kinetic_energy_J", 0), 0u);
+  const auto result = nlohmann::json::parse(std::ifstream(out / "result.json"));
+  for (const char* k : {"n_grains", "grain_diameter_m", "rod_diameter_m", "initial_depth_m", "phi_global", "phi_core",
+                        "pull_speed_m_s", "steady_start_s", "steady_end_s", "force_mean_N", "force_std_N", "N_hydro_N",
+                        "mu_hydro"}) {
+    ASSERT_TRUE(result.contains(k)) << k;
+    EXPECT_TRUE(std::isfinite(result[k].get<double>())) << k;
+  }
+  EXPECT_GT(result["force_mean_N"].get<double>(), 0.0);
+  EXPECT_GT(result["phi_core"].get<double>(), 0.5);
+  const auto run = nlohmann::json::parse(std::ifstream(out / "run.json"));
+  for (const char* k : {"version", "git_commit", "compiler", "threads", "seed", "started", "finished", "wall_s", "steps",
+                        "particles", "particle_steps_per_s", "neighbor_rebuilds", "peak_rss_bytes"})
+    EXPECT_TRUE(run.contains(k)) << k;
+  // The resolved scenario re-parses to the same values.
+  EXPECT_EQ(run_cli("check " + (out / "scenario.toml").string()).rc, 0);
+  fs::remove_all(out);
+}
+
+}  // namespace
+}  // namespace rodpull::scenario
