@@ -8,24 +8,14 @@
 #include <fstream>
 #include <string>
 
+#include "rodpull_test/cli.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int rc;
-  std::string output;
-};
-
-Outcome run_cli(const std::string& args) {
-  const std::string cmd = std::string(RODPULL_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), pipe) != nullptr) out += buf.data();
-  const int status = pclose(pipe);
-  return {WEXITSTATUS(status), out};
-}
+using rodpull::test::run_cli;
+using Outcome = rodpull::test::CliOutcome;
 
 struct BadCase {
   const char* name;

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rodpull/io/state_h5.hpp"
+#include "rodpull_test/cli.hpp"
 #include "rodpull/scenario/prepare.hpp"
 #include "rodpull/scenario/withdraw.hpp"
 
@@ -122,17 +123,8 @@ TEST_F(SmallBed, ForceControlFollowsTheRampThenSlips) {
   EXPECT_GT(end.displacement, 0.1 * s.pull_speed * duration);
 }
 
-struct Outcome {
-  int rc;
-  std::string output;
-};
-Outcome run_cli(const std::string& args) {
-  FILE* pipe = popen((std::string(RODPULL_BINARY) + " " + args + " 2>&1").c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), pipe) != nullptr) out += buf.data();
-  return {WEXITSTATUS(pclose(pipe)), out};
-}
+using test::run_cli;
+using Outcome = test::CliOutcome;
 
 TEST(Experiment, ShortenedDefaultRunsEndToEndWithFiniteResults) {
   const fs::path out = fs::temp_directory_path() / "rodpull_e2e_run";

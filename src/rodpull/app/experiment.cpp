@@ -242,12 +242,20 @@ scenario::Scenario load_scenario(const std::string& file, const std::vector<std:
   return scenario::resolve(scenario::parse_file(file, overrides), file);
 }
 
-void run_prepare(const Scenario& s, const RunOptions& o) {
+namespace {
+/// Threads, the output directory (validated input only reaches here) and scenario.toml.
+fs::path start_run_dir(const Scenario& s, const RunOptions& o) {
   set_threads(s, o);
-  const std::string started = io::utc_now();
   io::create_output_dir(o.out, o.force);
   const fs::path dir(o.out);
   write_common(s, dir);
+  return dir;
+}
+}  // namespace
+
+void run_prepare(const Scenario& s, const RunOptions& o) {
+  const std::string started = io::utc_now();
+  const fs::path dir = start_run_dir(s, o);
   Simulation sim(SimulationConfig{}, ParticleStore{});
   const json prep = prepare_into(s, dir, &sim);
   json run = provenance(s);
@@ -281,23 +289,17 @@ void pull_into(const Scenario& s, Simulation& sim, const fs::path& dir, const st
 }  // namespace
 
 void run_experiment(const Scenario& s, const RunOptions& o) {
-  set_threads(s, o);
   const std::string started = io::utc_now();
-  io::create_output_dir(o.out, o.force);
-  const fs::path dir(o.out);
-  write_common(s, dir);
+  const fs::path dir = start_run_dir(s, o);
   Simulation sim(SimulationConfig{}, ParticleStore{});
   const json prep = prepare_into(s, dir, &sim);
   pull_into(s, sim, dir, started, prep["wall_s"].get<double>());
 }
 
 void run_pull(const Scenario& s, const std::string& bed, const RunOptions& o) {
-  set_threads(s, o);
   io::SavedState state = io::read_state(bed);  // read before creating anything
   const std::string started = io::utc_now();
-  io::create_output_dir(o.out, o.force);
-  const fs::path dir(o.out);
-  write_common(s, dir);
+  const fs::path dir = start_run_dir(s, o);
   Simulation sim = io::restore(std::move(state), scenario::withdrawal_config(s));
   pull_into(s, sim, dir, started, 0.0);
 }
