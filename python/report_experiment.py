@@ -19,6 +19,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 import numpy as np  # noqa: E402
 
 
@@ -96,14 +97,19 @@ def main(out):
     # the curve diverges at phi_c: keep the data, not the divergence, in view
     ax.set_ylim(0, 1.3 * column(data, "n_scaled").max())
     ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.02, 0.5))
-    inset = ax.inset_axes([0.08, 0.45, 0.42, 0.5])
+    inset = ax.inset_axes([0.16, 0.47, 0.38, 0.48])
     for rows, c in zip(by_ratio, colours):
         inset.loglog(fit["phi_c"] - column(rows, "phi"), column(rows, "n_scaled"), "o", color=c, ms=3)
     gap = fit["phi_c"] - column(crv, "phi")
     inset.loglog(gap, column(crv, "n_scaled"), "-", color="0.5", lw=1.5)
     inset.set_xlabel(r"$\phi_c - \phi$", fontsize=7)
     inset.set_ylabel(r"$n\,(D_g/D)^{\alpha}$", fontsize=7)
-    inset.tick_params(labelsize=6)
+    inset.tick_params(labelsize=6, which="both")
+    # The gap spans about one decade: with log ticks alone the axis would show one number.
+    lo, hi = inset.get_xlim()
+    inset.set_xticks([t for t in (0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.2) if lo <= t <= hi])
+    inset.xaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+    inset.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     save(fig, "fig8b_collapse", r"Fig. 8b: collapse $n (D_g/D)^\alpha$ vs $\phi$")
 
     items = "\n".join(

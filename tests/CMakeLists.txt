@@ -9,10 +9,14 @@ target_compile_definitions(rodpull_test_support INTERFACE
   RODPULL_BINARY="$<TARGET_FILE:rodpull>")
 
 # One executable per tier; each test case is registered with ctest on its own.
+# ctest runs as many tests side by side as there are cores, so each test runs on one thread:
+# OpenMP teams of several tests on the same cores spin against each other and a test can run
+# hundreds of times slower. The thread-invariance test sets its own team sizes.
 function(rodpull_test_tier name label)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE rodpull_engine rodpull_test_support GTest::gtest_main)
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive"
+                       DISCOVERY_TIMEOUT 60)
 endfunction()
 
 rodpull_test_tier(test_physics physics

@@ -5,6 +5,7 @@
 
 #include <omp.h>
 
+#include "rodpull/core/parallel.hpp"
 #include "rodpull/engine/settling_bed.hpp"
 
 namespace rodpull {
@@ -13,9 +14,11 @@ namespace {
 std::map<ParticleId, std::pair<Vec3, Vec3>> settle(int threads) {
   omp_set_num_threads(threads);
   SettlingBedSpec spec;
+  // 2,000 grains (issue 2) is above kParallelMin, so every loop of the step runs on the team.
   spec.grains = 2000;
+  static_assert(2000 > kParallelMin);
   spec.initial_speed = 0.3;
-  spec.lattice_spacing = 1.0;  // grains start almost touching: many sliding contacts soon  // collisions within the 1,000 steps
+  spec.lattice_spacing = 1.0;  // grains start almost touching: many sliding contacts soon
   Simulation sim = make_settling_bed(spec);
   sim.setup();
   sim.run(1000);

@@ -10,6 +10,11 @@
 
 namespace rodpull {
 
+/// Below this many items a loop runs on the calling thread: a parallel region costs microseconds,
+/// and on an oversubscribed machine (tests run side by side) a spinning team can cost
+/// milliseconds, which for a one-grain test of a million steps is the whole run.
+inline constexpr std::size_t kParallelMin = 1024;
+
 /// Block size of the deterministic sums; fixed so the summation tree is the same for any team.
 inline constexpr std::size_t kSumBlock = 1024;
 
@@ -18,7 +23,7 @@ template <class T, class F>
 T deterministic_sum(std::size_t n, F&& f) {
   const std::size_t nblocks = (n + kSumBlock - 1) / kSumBlock;
   std::vector<T> partial(nblocks, T{});
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t b = 0; b < nblocks; ++b) {
     T s{};
     const std::size_t end = (b + 1) * kSumBlock < n ? (b + 1) * kSumBlock : n;

@@ -40,7 +40,7 @@ void Simulation::place_kinematic() {
   const Vec3 off = kinematic_offset();
   const Vec3 vel = motion_.velocity;
   const std::size_t n = p_.size();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     if (!p_.kinematic[i]) continue;
     p_.x[i] = x_ref_[i] + off;
@@ -95,7 +95,7 @@ void Simulation::compute_forces(bool update_history) {
   const auto& mass = p_.mass;
   const auto& kin = p_.kinematic;
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (npairs >= kParallelMin)
   for (std::size_t k = 0; k < npairs; ++k) {
     const std::uint32_t i = pl.first[k], j = pl.second[k];
     const Vec3 del = x[i] - x[j];
@@ -122,7 +122,7 @@ void Simulation::compute_forces(bool update_history) {
   const Vec3 g = cfg_.gravity;
   const double drag = cfg_.drag;
   const std::size_t n = p_.size();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 f{}, t{};
     for (std::uint32_t k = pl.offset[i]; k < pl.offset[i + 1]; ++k) {
@@ -171,7 +171,7 @@ void Simulation::step() {
   auto& v = p_.v;
   auto& om = p_.omega;
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     if (p_.kinematic[i]) continue;
     const double dtfm = half / p_.mass[i];
@@ -185,7 +185,7 @@ void Simulation::step() {
   if (nl_.needs_rebuild(p_)) rebuild_neighbors();
   compute_forces(true);
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     if (p_.kinematic[i]) continue;
     const double dtfm = half / p_.mass[i];

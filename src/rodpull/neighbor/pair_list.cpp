@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "rodpull/core/parallel.hpp"
+
 namespace rodpull {
 
 bool NeighborList::needs_rebuild(const ParticleStore& p) const {
@@ -11,7 +13,7 @@ bool NeighborList::needs_rebuild(const ParticleStore& p) const {
   const double limit = 0.25 * skin_ * skin_;
   double max_d2 = 0.0;
   const std::size_t n = p.size();
-#pragma omp parallel for schedule(static) reduction(max : max_d2)
+#pragma omp parallel for schedule(static) reduction(max : max_d2) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) max_d2 = std::max(max_d2, norm2(p.x[i] - x_at_build_[i]));
   return max_d2 > limit;
 }
@@ -134,7 +136,7 @@ void NeighborList::build(const ParticleStore& p, std::span<const SavedHistory> s
 
   PairList& pl = pairs_;
   pl.offset.assign(n + 1, 0);
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t count = 0;
     for_candidates(i, [&](std::uint32_t) { ++count; });
@@ -148,7 +150,7 @@ void NeighborList::build(const ParticleStore& p, std::span<const SavedHistory> s
   pl.force.assign(npairs, Vec3{});
   pl.n_cross_ft.assign(npairs, Vec3{});
 
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t k = pl.offset[i];
     for_candidates(i, [&](std::uint32_t j) {
