@@ -115,6 +115,8 @@ double diameter_of(const std::string& name) {
 TEST(Restitution, MatchesIndependentReferenceTable) {
   const auto rows = read_reference();
   ASSERT_GE(rows.size(), 40u);
+  double worst_e = 0.0, worst_tc = 0.0, worst_dmax = 0.0;
+  std::string worst_e_row;
   for (const ReferenceRow& row : rows) {
     const Partner partner = partner_of(row.name);
     // Own-mass rod contacts last ~20 paper steps: test them at a tenth of the step (spec §8).
@@ -125,17 +127,28 @@ TEST(Restitution, MatchesIndependentReferenceTable) {
     if (partner == Partner::rod_own_mass) dt *= 0.1;
     else if (row.e < 0.1) dt *= 0.25;
     const CollisionResult c = collide(diameter_of(row.name), partner, row.v, dt);
-    SCOPED_TRACE(row.name + " v=" + std::to_string(row.v));
+    SCOPED_TRACE(row.name + " v=" + label(row.v));
     EXPECT_NEAR(c.restitution, row.e, 0.01 * row.e);
     EXPECT_NEAR(c.contact_time, row.tc, 0.01 * row.tc);
     EXPECT_NEAR(c.max_overlap, row.max_overlap, 0.01 * row.max_overlap);
+    if (std::fabs(c.restitution / row.e - 1.0) > worst_e) {
+      worst_e = std::fabs(c.restitution / row.e - 1.0);
+      worst_e_row = row.name + " v=" + label(row.v);
+    }
+    worst_tc = std::max(worst_tc, std::fabs(c.contact_time / row.tc - 1.0));
+    worst_dmax = std::max(worst_dmax, std::fabs(c.max_overlap / row.max_overlap - 1.0));
   }
+  measured_bound("T3 " + std::to_string(rows.size()) + " reference rows, worst |e/e_ref - 1| (" +
+                 worst_e_row + ")", worst_e, 0.01);
+  measured_bound("T3 worst |t_c/t_c,ref - 1|", worst_tc, 0.01);
+  measured_bound("T3 worst |delta_max/delta_max,ref - 1|", worst_dmax, 0.01);
 }
 
 TEST(Restitution, PaperQuotedPair) {
   // 1.6 mm grain pair at 0.099 m/s with Table 1: e = 0.599 (spec §1.11).
   const CollisionResult c = collide(1.6e-3, Partner::grain, 0.099, paper::time_step());
   EXPECT_NEAR(c.restitution, 0.599, 0.006);
+  measured("T3 restitution, 1.6 mm pair at 0.099 m/s", c.restitution, 0.599);
 }
 
 TEST(ElasticCollision, RestitutionOneAndHertzContactTime) {
@@ -147,7 +160,11 @@ TEST(ElasticCollision, RestitutionOneAndHertzContactTime) {
     const double kn = paper::k_n();
     const double dmax = std::pow(5.0 * m_eff * v * v / (4.0 * kn * std::sqrt(r_eff)), 0.4);
     const double tc = 2.94328 * dmax / v;
-    SCOPED_TRACE("v=" + std::to_string(v));
+    SCOPED_TRACE("v=" + label(v));
+    const std::string at = " (gamma 0, v=" + label(v) + " m/s)";
+    measured("T2 restitution" + at, c.restitution, 1.0);
+    measured("T2 contact time" + at, c.contact_time, tc, "s");
+    measured("T2 max overlap" + at, c.max_overlap, dmax, "m");
     EXPECT_NEAR(c.restitution, 1.0, 1e-4);
     EXPECT_NEAR(c.contact_time, tc, 0.01 * tc);
     EXPECT_NEAR(c.max_overlap, dmax, 0.005 * dmax);
@@ -164,6 +181,7 @@ TEST(ElasticCollision, RestitutionErrorIsSecondOrderInDt) {
   const double err1 = std::fabs(e1 - 1.0), err2 = std::fabs(e2 - 1.0);
   // Halving dt at least halves the error (O(dt^2) expected; a first-order scheme would fail).
   EXPECT_LT(err2, 0.5 * err1 + 1e-12);
+  measured_bound("T11 elastic |e-1| at 2 dt over |e-1| at 4 dt", err2 / err1, 0.5);
 }
 
 TEST(Restitution, StronglyDampedImpactConvergesToTheReferenceLinearlyInDt) {
@@ -177,6 +195,7 @@ TEST(Restitution, StronglyDampedImpactConvergesToTheReferenceLinearlyInDt) {
       EXPECT_LT(err, 0.6 * prev_err);
       EXPECT_GT(err, 0.35 * prev_err);  // first order: the error halves with dt
     }
+    measured("T3/T11 strongly damped floor impact e at dt x " + label(f), e, ref);
     prev_err = err;
   }
   EXPECT_LT(prev_err, 0.006 * ref);
@@ -194,6 +213,7 @@ TEST(Restitution, BrilliantovSeriesAtSmallDissipation) {
     const double series = 1.0 - C1 * eps + C2 * eps * eps;
     const CollisionResult c = collide(D, Partner::grain, v, paper::time_step(), scale);
     EXPECT_NEAR(c.restitution, series, 2.0 * std::pow(eps, 3) + 2e-5) << "eps=" << eps;
+    measured("T3 restitution vs Brilliantov series, eps=" + label(eps), c.restitution, series);
   }
 }
 
@@ -202,6 +222,8 @@ TEST(TimeStepConvergence, HalvingDtChangesRestitutionBelowOnePermille) {
     const double e1 = collide(1.6e-3, partner, 0.099, paper::time_step()).restitution;
     const double e2 = collide(1.6e-3, partner, 0.099, 0.5 * paper::time_step()).restitution;
     EXPECT_LT(std::fabs(e1 - e2), 1e-3 * e2);
+    measured_bound("T11 |e(dt) - e(dt/2)|/e, partner " + std::to_string(static_cast<int>(partner)),
+                   std::fabs(e1 - e2) / e2, 1e-3);
   }
 }
 

@@ -59,9 +59,11 @@ TEST(Conservation, LinearMomentumExactAngularWithinContactResidual) {
   ASSERT_GT(max_contacts, 50.0) << "the cluster must collide";
   const Vec3 dP = momentum(sim) - P0;
   EXPECT_LT(norm(dP), 1e-12 * p_scale);
+  measured_bound("T9 |dP| / sum m|v|", norm(dP) / p_scale, 1e-12);
   const Vec3 dL = angular_momentum(sim) - L0;
   EXPECT_GT(leak_bound, 0.0);
   EXPECT_LT(norm(dL), 1.05 * leak_bound + 1e-25);
+  measured_bound("T9 |dL| / contact torque-residual bound", norm(dL) / leak_bound, 1.05);
 }
 
 }  // namespace

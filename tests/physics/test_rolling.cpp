@@ -43,11 +43,14 @@ TEST(SlidingToRolling, OnsetTimeAndFinalSpeed) {
   }
   ASSERT_GT(t_roll, 0.0);
   EXPECT_NEAR(t_roll, t_star, 0.02 * t_star);
+  measured("T5 onset of rolling", t_roll, t_star, "s");
   const double v_final = sim.particles().v[0].x;
   EXPECT_NEAR(v_final, 5.0 * v0 / 7.0, 0.02 * 5.0 * v0 / 7.0);
+  measured("T5 final speed", v_final, 5.0 * v0 / 7.0, "m/s");
   const double ke0 = 0.5 * sphere_mass(kR) * v0 * v0;
   const double ke = sim.kinetic_energy_translational() + sim.kinetic_energy_rotational();
   EXPECT_NEAR(ke / ke0, 5.0 / 7.0, 0.02 * 5.0 / 7.0);
+  measured("T5 kinetic energy kept", ke / ke0, 5.0 / 7.0);
   // Slip distance 12 v0^2/(49 mu g) is implied by the two above; the spin is about +y.
   EXPECT_GT(sim.particles().omega[0].y, 0.0);
 }
@@ -70,6 +73,8 @@ TEST(Incline, RollsWithoutSlippingBelowThreshold) {
   const double a = incline_acceleration(theta, mu, &ratio);
   EXPECT_NEAR(a, 5.0 / 7.0 * g * std::sin(theta), 0.02 * 5.0 / 7.0 * g * std::sin(theta));
   EXPECT_NEAR(ratio, 1.0, 0.02);
+  measured("T6 rolling acceleration, tan 0.5", a, 5.0 / 7.0 * g * std::sin(theta), "m/s^2");
+  measured("T6 R omega / v when rolling", ratio, 1.0);
 }
 
 TEST(Incline, SlidesAboveThreshold) {
@@ -79,9 +84,11 @@ TEST(Incline, SlidesAboveThreshold) {
   const double a = incline_acceleration(theta, mu, &ratio);
   const double expected = g * (std::sin(theta) - mu * std::cos(theta));
   EXPECT_NEAR(a, expected, 0.02 * expected);
+  measured("T6 sliding acceleration, tan 1", a, expected, "m/s^2");
   // Spin grows at 5 mu g cos(theta)/(2R): R omega / v = (5 mu cos)/(2 (sin - mu cos)).
   const double expected_ratio = 2.5 * mu * std::cos(theta) / (std::sin(theta) - mu * std::cos(theta));
   EXPECT_NEAR(ratio, expected_ratio, 0.03 * expected_ratio);
+  measured("T6 R omega / v when sliding", ratio, expected_ratio);
 }
 
 }  // namespace

@@ -20,6 +20,7 @@ TEST(StaticHertz, PairForceAtRestIsKnSqrtReffDelta32) {
                                           1e-6, shear, p, 1e-6, true);
     const double expected = p.k_n * std::sqrt(ri * rj / (ri + rj)) * std::pow(delta, 1.5);
     EXPECT_NEAR(cf.force.x, expected, 1e-12 * expected);
+    measured("T1 pair force at delta " + label(delta) + " m", cf.force.x, expected, "N");
     EXPECT_EQ(cf.force.y, 0.0);
     EXPECT_EQ(cf.force.z, 0.0);
   }
@@ -49,6 +50,7 @@ TEST(StaticHertz, SphereOnFloor) {
     const double expected = std::pow(m * paper::gravity_m_s2 / (paper::k_n() * std::sqrt(R)), 2.0 / 3.0);
     EXPECT_NEAR(expected / d, 5.16e-5, 0.005e-5);  // the spec's quoted value
     EXPECT_NEAR(delta, expected, 1e-4 * expected) << "dt scale " << dt_scale;
+    measured("T1 sphere on floor overlap, dt x " + label(dt_scale), delta, expected, "m");
   }
 }
 
@@ -66,6 +68,7 @@ TEST(StaticHertz, SphereAgainstCylinderWall) {
   const double expected =
       std::pow(sphere_mass(R) * paper::gravity_m_s2 / (paper::k_n() * std::sqrt(r_eff)), 2.0 / 3.0);
   EXPECT_NEAR(delta, expected, 1e-4 * expected);
+  measured("T1 sphere on cylinder wall overlap", delta, expected, "m");
   // The concave wall is stiffer than a plane: the overlap is measurably smaller.
   const double plane = std::pow(sphere_mass(R) * paper::gravity_m_s2 / (paper::k_n() * std::sqrt(R)), 2.0 / 3.0);
   EXPECT_LT(delta, plane * (1.0 - 0.005));
@@ -86,6 +89,7 @@ TEST(StaticHertz, GrainRestingOnKinematicSphere) {
   const double expected = std::pow(
       sphere_mass(R) * paper::gravity_m_s2 / (paper::k_n() * std::sqrt(R * r / (R + r))), 2.0 / 3.0);
   EXPECT_NEAR(delta, expected, 1e-4 * expected);
+  measured("T1 grain on kinematic rod sphere overlap", delta, expected, "m");
 }
 
 }  // namespace

@@ -36,6 +36,7 @@ TEST(TangentialSpring, LinearLoadingThenCoulombPlateauThenUnloading) {
   Vec3 shear{};
   bool reached = false;
   int steps_to_cap = 0;
+  double worst_spring = 0.0, worst_cap = 0.0;
   for (int k = 1; k <= 4000; ++k) {
     const ContactForce cf = drive(h, shear, u, p, dt);
     const double ft = -cf.force.y;
@@ -44,16 +45,22 @@ TEST(TangentialSpring, LinearLoadingThenCoulombPlateauThenUnloading) {
     if (spring < cap * (1.0 - 1e-9)) {
       ASSERT_FALSE(reached) << "left the plateau at step " << k;
       EXPECT_NEAR(ft, spring, 1e-9 * spring) << "step " << k;
+      worst_spring = std::max(worst_spring, std::fabs(ft / spring - 1.0));
     } else {
       if (!reached) steps_to_cap = k;
       reached = true;
       EXPECT_NEAR(ft, cap, 1e-9 * cap) << "step " << k;
+      worst_cap = std::max(worst_cap, std::fabs(ft / cap - 1.0));
       EXPECT_NEAR(shear.y, s_star, 1e-9 * s_star) << "history must freeze at s*";
     }
     EXPECT_NEAR(cf.force.x, fn, 1e-12 * fn);  // no normal rate: F_n is the static Hertz force
   }
   ASSERT_TRUE(reached);
   EXPECT_GT(steps_to_cap, 10);
+  measured_bound("T4 loading: worst |F_t / (sqrt(delta R)(Kt u t + m gamma_t u)) - 1|", worst_spring, 1e-9);
+  measured_bound("T4 plateau: worst |F_t / (mu F_n) - 1|", worst_cap, 1e-9);
+  measured("T4 steps to reach the Coulomb cap", steps_to_cap,
+           std::ceil((s_star / u) / dt), "steps");
 
   // Reversal: the spring unloads along the slope Kt sqrt(delta0 R_eff) from s*.
   const double slope = p.k_t * hz;
@@ -126,6 +133,7 @@ TEST(RotatingContact, HistoryStaysTangentAndShrinksByProjection) {
     expected_mag *= std::cos(Omega * dt);
     ASSERT_NEAR(dot(shear, n), 0.0, 1e-20) << "step " << k;
     ASSERT_NEAR(norm(shear), expected_mag, 1e-9 * expected_mag) << "step " << k;
+    if (k == 2000) measured("T10 |history| after 2000 projections", norm(shear), expected_mag, "m");
     const Vec3 ft = cf.force - dot(cf.force, n) * n;
     ASSERT_GT(norm(ft), 0.0);
     // The torque arm n x F_t is perpendicular to the normal.

@@ -6,6 +6,7 @@
 #include "rodpull/core/constants.hpp"
 #include "rodpull/core/rng.hpp"
 #include "rodpull/engine/simulation.hpp"
+#include "rodpull_test/measured.hpp"
 
 namespace rodpull::test {
 
