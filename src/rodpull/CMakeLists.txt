@@ -37,8 +37,14 @@ target_link_libraries(rodpull_scenario PUBLIC rodpull_engine fmt::fmt PRIVATE to
 add_library(rodpull_io io/lammps_data.cpp io/lammps_deck.cpp io/files.cpp io/state_h5.cpp io/dump.cpp)
 target_link_libraries(rodpull_io PUBLIC rodpull_engine fmt::fmt PRIVATE HDF5::HDF5)
 
+# Sweeps: many runs as child processes of the CLI (they share nothing but files).
+add_library(rodpull_sweep sweep/plan.cpp sweep/runner.cpp sweep/summary.cpp)
+target_link_libraries(rodpull_sweep PUBLIC rodpull_scenario rodpull_io nlohmann_json::nlohmann_json
+                      PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
+
 add_executable(rodpull
   app/main.cpp
+  app/cmd_sweep.cpp
   app/experiment.cpp
   app/cmd_experiment.cpp
   app/cmd_demo.cpp
@@ -46,7 +52,7 @@ add_executable(rodpull
   app/cmd_law.cpp
   app/cmd_report.cpp
   app/law_fit_inputs.cpp)
-target_link_libraries(rodpull PRIVATE rodpull_scenario rodpull_measure rodpull_io rodpull_analysis
+target_link_libraries(rodpull PRIVATE rodpull_sweep rodpull_scenario rodpull_measure rodpull_io rodpull_analysis
                       CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 # report runs python/report_experiment.py from the source tree (RODPULL_PYTHON_DIR overrides).
 target_compile_definitions(rodpull PRIVATE RODPULL_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python")
