@@ -17,6 +17,11 @@
 #include "rodpull/app/commands.hpp"
 #include "rodpull/app/law_fit_inputs.hpp"
 #include "rodpull/core/error.hpp"
+#include "rodpull/io/files.hpp"
+#include "rodpull/sweep/plan.hpp"
+#include "rodpull/sweep/summary.hpp"
+
+#include <nlohmann/json.hpp>
 
 #ifndef RODPULL_PYTHON_DIR
 #define RODPULL_PYTHON_DIR "python"
@@ -117,22 +122,43 @@ std::string shell_quote(const std::string& s) {
   return q + "'";
 }
 
+std::string python_command(const std::string& script_name) {
+  const char* py_env = std::getenv("RODPULL_PYTHON");
+  const char* dir_env = std::getenv("RODPULL_PYTHON_DIR");
+  const std::string python = py_env ? py_env : "/usr/bin/python3";  // Debian's, with matplotlib
+  const fs::path script = fs::path(dir_env ? dir_env : RODPULL_PYTHON_DIR) / script_name;
+  if (!fs::exists(script)) throw RunError(fmt::format("report: plotting script '{}' not found", script.string()));
+  return shell_quote(python) + " " + shell_quote(script.string());
+}
+
+/// A sweep directory: Fig. 6a-c and 7c from its summary.csv (collected afresh).
+void run_sweep_report(const fs::path& dir, const ReportOptions& o) {
+  const fs::path out = o.out.empty() ? dir / "report" : fs::path(o.out);
+  std::ifstream in(dir / "sweep.json");
+  const sweep::Plan plan = sweep::from_json(nlohmann::json::parse(in));
+  const sweep::Collected c = sweep::collect(plan, dir.string());
+  if (c.finished == 0) throw InputError(fmt::format("report: sweep {} has no finished run yet", dir.string()));
+  io::create_output_dir(out.string(), o.force);
+  const std::string cmd = python_command("report_sweep.py") + " " + shell_quote(dir.string()) + " " + shell_quote(out.string());
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) throw RunError(fmt::format("report: '{}' failed (status {})", cmd, rc));
+  fmt::print("report: sweep of {} runs ({} finished) -> {}\n", plan.runs.size(), c.finished, (out / "index.html").string());
+}
+
 void run_report(const ReportOptions& o) {
+  if (o.fit.inputs.size() == 1 && fs::exists(fs::path(o.fit.inputs.front()) / "sweep.json"))
+    return run_sweep_report(o.fit.inputs.front(), o);
   const fs::path out = o.out.empty() ? default_out(o.fit.inputs) : fs::path(o.out);
   if (fs::exists(out) && !o.force)
-    throw InputError(fmt::format("--out: '{}' exists; pass --force to overwrite it", out.string()));
+    throw InputError(fmt::format("--out: '{}' exists; pass --force to keep it as {}.replaced-<time>", out.string(),
+                                 out.string()));
   const FittedTable t = fit_inputs(o.fit);  // refuses bad input before anything is written
-  fs::create_directories(out);
+  io::create_output_dir(out.string(), o.force);
   write_file(out / "analysis.csv", analysis_csv(t, o.fit));
   write_file(out / "curves.csv", curves_csv(t, o.fit));
   write_file(out / "fit.json", fit_json(t.fit, o.fit.initial_depth).dump(2) + "\n");
 
-  const char* py_env = std::getenv("RODPULL_PYTHON");
-  const char* dir_env = std::getenv("RODPULL_PYTHON_DIR");
-  const std::string python = py_env ? py_env : "/usr/bin/python3";  // Debian's, with matplotlib
-  const fs::path script = fs::path(dir_env ? dir_env : RODPULL_PYTHON_DIR) / "report_experiment.py";
-  if (!fs::exists(script)) throw RunError(fmt::format("report: plotting script '{}' not found", script.string()));
-  const std::string cmd = shell_quote(python) + " " + shell_quote(script.string()) + " " + shell_quote(out.string());
+  const std::string cmd = python_command("report_experiment.py") + " " + shell_quote(out.string());
   const int rc = std::system(cmd.c_str());
   if (rc != 0) throw RunError(fmt::format("report: '{}' failed (status {})", cmd, rc));
   fmt::print("report: {} rows, fit {} (alpha {:.3g}, n0 {:.3g}, phi_c {:.4g}, beta {:.3g}) -> {}\n",
@@ -144,10 +170,10 @@ void run_report(const ReportOptions& o) {
 
 void register_report(CLI::App& app) {
   auto o = std::make_shared<ReportOptions>();
-  auto* cmd = app.add_subcommand("report", "Paper Fig. 4a/4b and 8a/8b (PNG, PDF, index.html) for an experiment table");
+  auto* cmd = app.add_subcommand("report", "Figures: Fig. 4a/4b, 8a/8b for experiment tables or runs; Fig. 6a-c, 7c for a sweep directory");
   add_fit_flags(cmd, o->fit);
   cmd->add_option("--out", o->out, "Output directory (default: report/ beside the table)");
-  cmd->add_flag("--force", o->force, "Overwrite an existing output directory");
+  cmd->add_flag("--force", o->force, "If the output directory exists, keep it as OUT.replaced-<time>");
   cmd->callback([o, cmd] {
     o->fit.alpha_given = cmd->count("--alpha") > 0;
     run_report(*o);

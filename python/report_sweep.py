@@ -1,0 +1,149 @@
+#!/usr/bin/python3
+"""Draw a sweep's family of results: the paper's Fig. 6a-c and Fig. 7c.
+
+Usage: /usr/bin/python3 python/report_sweep.py SWEEP_DIR OUT_DIR
+
+Reads SWEEP_DIR/summary.csv (written by `rodpull sweep` / `rodpull sweep --collect`: one row per
+run, its axis values and every result.json key). Runs that differ only in simulation.seed are
+replicas: each point is their mean, the error bar their standard deviation (a single run shows
+the standard deviation of its steady force instead). Writes fig6a_force, fig6b_normal_force,
+fig6c_mu_jam and fig7c_jam_radius as PNG and PDF, and OUT_DIR/index.html. A quantity the runs
+did not record is listed as missing on the index page rather than drawn.
+"""
+import csv
+import html
+import json
+import pathlib
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def read_summary(path):
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    return [r for r in rows if r.get("status") == "finished"]
+
+
+def number(r, key):
+    try:
+        return float(r[key])
+    except (KeyError, TypeError, ValueError):
+        return float("nan")
+
+
+def packing(r):
+    phi = number(r, "phi_core")
+    return phi if phi > 0 else number(r, "phi_global")
+
+
+def points(rows, axes, ykey, yerr_key=None, scale=1.0):
+    """(ratio -> arrays phi, phi_err, y, y_err) with replicas (seed) merged."""
+    groups = {}
+    for r in rows:
+        y = number(r, ykey)
+        if not np.isfinite(y):
+            continue
+        key = tuple((a, r[a]) for a in axes if a != "simulation.seed")
+        groups.setdefault(key, []).append(r)
+    by_ratio = {}
+    for members in groups.values():
+        ratio = round(number(members[0], "grain_diameter_m") / number(members[0], "rod_diameter_m"), 4)
+        phis = np.array([packing(m) for m in members])
+        ys = np.array([number(m, ykey) for m in members]) * scale
+        if len(members) > 1:
+            ye = ys.std(ddof=1)
+        elif yerr_key is not None:
+            ye = number(members[0], yerr_key) * scale
+        else:
+            ye = 0.0
+        pe = phis.std(ddof=1) if len(members) > 1 else 0.0
+        by_ratio.setdefault(ratio, []).append((phis.mean(), pe, ys.mean(), ye if np.isfinite(ye) else 0.0))
+    out = {}
+    for ratio, pts in by_ratio.items():
+        pts.sort()
+        out[ratio] = tuple(np.array(c) for c in zip(*pts))
+    return out
+
+
+def main(sweep_dir, out_dir):
+    sweep_dir, out = pathlib.Path(sweep_dir), pathlib.Path(out_dir)
+    rows = read_summary(sweep_dir / "summary.csv")
+    if not rows:
+        sys.exit("report_sweep: no finished run in %s/summary.csv" % sweep_dir)
+    with open(sweep_dir / "summary.csv", newline="") as f:
+        header = next(csv.reader(f))
+    axes = [a["key"] for a in json.loads((sweep_dir / "sweep.json").read_text())["axes"]]
+    ratios = sorted({round(number(r, "grain_diameter_m") / number(r, "rod_diameter_m"), 4) for r in rows})
+    colours = dict(zip(ratios, plt.cm.viridis(np.linspace(0.0, 0.85, max(len(ratios), 1)))))
+    x_label = r"packing fraction $\phi$ (core region)" if all(packing(r) == number(r, "phi_core") for r in rows) \
+        else r"packing fraction $\phi$ (core, or global where the core is empty)"
+    written, missing = [], []
+
+    def needs(*keys):
+        absent = [k for k in keys if k not in header or not any(np.isfinite(number(r, k)) for r in rows)]
+        return absent
+
+    def draw(name, title, ylabel, series, log=False):
+        fig, ax = plt.subplots(figsize=(6, 4.2))
+        for label_fmt, ykey, err, style, scale in series:
+            for ratio, (phi, pe, y, ye) in sorted(points(rows, axes, ykey, err, scale).items()):
+                ax.errorbar(phi, y, xerr=pe, yerr=ye, fmt=style, color=colours[ratio], capsize=2, ms=5,
+                            label=label_fmt.format(ratio=ratio))
+        if log:
+            ax.set_yscale("log")
+        ax.set_xlabel(x_label)
+        ax.set_ylabel(ylabel)
+        ax.legend(fontsize=7)
+        fig.suptitle(title, fontsize=10)
+        fig.tight_layout()
+        for ext in ("png", "pdf"):
+            fig.savefig(out / f"{name}.{ext}", dpi=150)
+        plt.close(fig)
+        written.append((name, title))
+
+    ratio_label = r"$D_g/D$ = {ratio:g}"
+    if not needs("force_mean_N"):
+        draw("fig6a_force", r"Fig. 6a: steady withdrawal force $\langle F\rangle$ vs $\phi$",
+             r"$\langle F\rangle$ [N]", [(ratio_label, "force_mean_N", "force_std_N", "o-", 1.0)], log=True)
+    else:
+        missing.append("Fig. 6a: force_mean_N")
+    absent = needs("N_jam_N", "N_hydro_N")
+    if not absent:
+        draw("fig6b_normal_force", r"Fig. 6b: normal force on the rod, $N_{jam}$ (filled) and $N_{hydro}$ (open)",
+             "normal force [N]", [(r"$N_{{jam}}$, " + ratio_label, "N_jam_N", None, "o-", 1.0),
+                                  (r"$N_{{hydro}}$, " + ratio_label, "N_hydro_N", None, "s--", 1.0)], log=True)
+    else:
+        missing.append("Fig. 6b: " + ", ".join(absent))
+    absent = needs("mu_jam")
+    if not absent:
+        draw("fig6c_mu_jam", r"Fig. 6c: friction coefficient $\mu_{jam} = \langle F\rangle / N_{jam}$ vs $\phi$",
+             r"$\mu_{jam}$", [(ratio_label, "mu_jam", None, "o-", 1.0)])
+    else:
+        missing.append("Fig. 6c: " + ", ".join(absent))
+    absent = needs("n_jam")
+    if not absent:
+        draw("fig7c_jam_radius", r"Fig. 7c: jammed radius $n$ (grain diameters) vs $\phi$",
+             r"jammed radius $n = r_{jam}/D_g$", [(ratio_label, "n_jam", None, "o-", 1.0)])
+    else:
+        missing.append("Fig. 7c: " + ", ".join(absent))
+
+    items = "".join(f'<h2>{html.escape(t)}</h2><img src="{n}.png" alt="{n}"><p><a href="{n}.pdf">PDF</a></p>'
+                    for n, t in written)
+    miss = "".join(f"<li>{html.escape(m)} not in summary.csv</li>" for m in missing)
+    (out / "index.html").write_text(
+        "<!doctype html><meta charset='utf-8'><title>rodpull sweep report</title>"
+        f"<h1>Sweep {html.escape(str(sweep_dir))}: {len(rows)} finished runs</h1>"
+        f"<p>axes: {html.escape(', '.join(axes))}; replicas (simulation.seed) are averaged, "
+        "error bars are their standard deviation.</p>" + items + (f"<ul>{miss}</ul>" if miss else ""))
+    print("\n".join(f"{out / n}.png" for n, _ in written))
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    main(sys.argv[1], sys.argv[2])
