@@ -8,6 +8,7 @@
 #include <fstream>
 #include <string>
 
+#include "rodpull_test/scratch.hpp"
 #include "rodpull_test/cli.hpp"
 
 namespace {
@@ -56,7 +57,7 @@ class BadScenario : public ::testing::TestWithParam<BadCase> {};
 
 TEST_P(BadScenario, RejectedWithKeyValueRangeAndNothingWritten) {
   const BadCase& c = GetParam();
-  const fs::path dir = fs::temp_directory_path() / ("rodpull_bad_" + std::string(c.name));
+  const fs::path dir = rodpull::test::scratch_path("rodpull_bad_" + std::string(c.name));
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::string args = "run";
@@ -77,7 +78,7 @@ INSTANTIATE_TEST_SUITE_P(Cases, BadScenario, ::testing::ValuesIn(kCases),
                          [](const auto& info) { return std::string(info.param.name); });
 
 TEST(BadScenario, MissingFileAndBed) {
-  const fs::path out = fs::temp_directory_path() / "rodpull_bad_missing_out";
+  const fs::path out = rodpull::test::scratch_path("rodpull_bad_missing_out");
   fs::remove_all(out);
   Outcome o = run_cli("run /nonexistent/s.toml --out " + out.string());
   EXPECT_EQ(o.rc, 1);
@@ -89,7 +90,7 @@ TEST(BadScenario, MissingFileAndBed) {
 }
 
 TEST(BadScenario, ExistingOutputIsNeverOverwritten) {
-  const fs::path out = fs::temp_directory_path() / "rodpull_existing_out";
+  const fs::path out = rodpull::test::scratch_path("rodpull_existing_out");
   fs::remove_all(out);
   fs::create_directories(out);
   std::ofstream(out / "keep.txt") << "precious";

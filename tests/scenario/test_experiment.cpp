@@ -14,6 +14,7 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include "rodpull_test/scratch.hpp"
 #include "rodpull/io/state_h5.hpp"
 #include "rodpull_test/cli.hpp"
 #include "rodpull/scenario/prepare.hpp"
@@ -66,7 +67,7 @@ TEST_F(SmallBed, PreparationSettlesAFlatBedAroundTheRod) {
 }
 
 TEST_F(SmallBed, SavedBedContinuesLikeTheInMemoryBed) {
-  const fs::path f = fs::temp_directory_path() / "rodpull_test_bed.h5";
+  const fs::path f = test::scratch_path("rodpull_test_bed.h5");
   io::write_state(f.string(), *bed_, "test");
   Simulation a = *bed_;
   Simulation b = io::restore(io::read_state(f.string()), withdrawal_config(*scenario_));
@@ -127,7 +128,7 @@ using test::run_cli;
 using Outcome = test::CliOutcome;
 
 TEST(Experiment, ShortenedDefaultRunsEndToEndWithFiniteResults) {
-  const fs::path out = fs::temp_directory_path() / "rodpull_e2e_run";
+  const fs::path out = test::scratch_path("rodpull_e2e_run");
   fs::remove_all(out);
   std::string args = "run --out " + out.string();
   for (const auto& s : kSmallBed) args += " --set " + s;

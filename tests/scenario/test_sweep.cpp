@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "rodpull_test/scratch.hpp"
 #include "rodpull_test/cli.hpp"
 
 namespace rodpull {
@@ -41,7 +42,7 @@ withdrawal.speed_m_s = [0.005, 0.01]
 )";
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / name;
+  const fs::path d = test::scratch_path(name);
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

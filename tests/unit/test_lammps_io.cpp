@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "rodpull_test/scratch.hpp"
 #include "rodpull/core/error.hpp"
 #include "rodpull/engine/settling_bed.hpp"
 #include "rodpull/io/lammps_data.hpp"
@@ -15,7 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path temp_file(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / "rodpull_test_lammps_io";
+  const fs::path dir = test::scratch_path("rodpull_test_lammps_io");
   fs::create_directories(dir);
   return dir / name;
 }

@@ -1,0 +1,15 @@
+#pragma once
+// Scratch paths unique to this test process: suites of several build trees (or repeated
+// ctest runs) on one machine must not delete each other's files.
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+
+namespace rodpull::test {
+
+inline std::filesystem::path scratch_path(const std::string& name) {
+  return std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()));
+}
+
+}  // namespace rodpull::test
