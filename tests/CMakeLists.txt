@@ -29,8 +29,10 @@ rodpull_test_tier(test_unit unit
   unit/test_neighbor.cpp
   unit/test_threads.cpp
   unit/test_rod.cpp
-  unit/test_lammps_io.cpp)
-target_link_libraries(test_unit PRIVATE rodpull_io)
+  unit/test_lammps_io.cpp
+  unit/test_stress.cpp
+  unit/test_pressure_field.cpp)
+target_link_libraries(test_unit PRIVATE rodpull_io rodpull_measure)
 add_test(NAME cli.version COMMAND rodpull --version)
 set_tests_properties(cli.version PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION "rodpull [0-9]+\\.[0-9]+\\.[0-9]+ \\(commit")
 rodpull_test_tier(test_analysis analysis
@@ -38,6 +40,7 @@ rodpull_test_tier(test_analysis analysis
   analysis/test_steady.cpp
   analysis/test_table.cpp
   analysis/test_fit.cpp
+  analysis/test_stationarity.cpp
   analysis/test_cli.cpp)
 target_link_libraries(test_analysis PRIVATE rodpull_analysis nlohmann_json::nlohmann_json fmt::fmt)
 # The CLI tests run the binary, so it must be built (and current) with the tests.

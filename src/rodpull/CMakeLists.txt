@@ -25,17 +25,20 @@ add_library(rodpull_analysis
   analysis/steady.cpp
   analysis/law.cpp
   analysis/table.cpp
-  analysis/fit.cpp)
+  analysis/fit.cpp
+  analysis/stationarity.cpp)
 target_link_libraries(rodpull_analysis PUBLIC rodpull_core PRIVATE GSL::gsl fmt::fmt nlohmann_json::nlohmann_json)
 
-add_library(rodpull_measure measure/packing.cpp)
-target_link_libraries(rodpull_measure PUBLIC rodpull_engine GSL::gsl)
+add_library(rodpull_measure measure/packing.cpp measure/stress.cpp measure/pressure_field.cpp
+            measure/field_accumulator.cpp)
+target_link_libraries(rodpull_measure PUBLIC rodpull_engine GSL::gsl PRIVATE fmt::fmt)
 
 add_library(rodpull_scenario scenario/keys.cpp scenario/scenario.cpp scenario/prepare.cpp scenario/withdraw.cpp)
 target_link_libraries(rodpull_scenario PUBLIC rodpull_engine fmt::fmt PRIVATE tomlplusplus::tomlplusplus)
 
-add_library(rodpull_io io/lammps_data.cpp io/lammps_deck.cpp io/files.cpp io/state_h5.cpp io/dump.cpp)
-target_link_libraries(rodpull_io PUBLIC rodpull_engine fmt::fmt PRIVATE HDF5::HDF5)
+add_library(rodpull_io io/lammps_data.cpp io/lammps_deck.cpp io/files.cpp io/state_h5.cpp io/dump.cpp
+            io/fields_h5.cpp)
+target_link_libraries(rodpull_io PUBLIC rodpull_engine rodpull_measure fmt::fmt PRIVATE HDF5::HDF5)
 
 add_executable(rodpull
   app/main.cpp

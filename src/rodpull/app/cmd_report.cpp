@@ -1,6 +1,8 @@
 // `rodpull report INPUT... [--out DIR]`: the paper's Fig. 4a/4b and Fig. 8a/8b for an experiment
 // table or run directories. The C++ side derives every number (DIR/analysis.csv, curves.csv,
-// fit.json); python/report_experiment.py only draws them.
+// fit.json); python/report_experiment.py only draws them. A single run directory gets the
+// run report instead (Fig. 3 analogue, Fig. 7a/7b, the pressure map), drawn by
+// python/report_run.py from the run's own timeseries.csv, result.json and fields.h5.
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -8,6 +10,8 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include <fmt/core.h>
 
@@ -117,7 +121,47 @@ std::string shell_quote(const std::string& s) {
   return q + "'";
 }
 
+/// The plotting interpreter and the directory of the scripts (overridable for tests).
+std::string python_command(const std::string& script_name, const std::vector<std::string>& args) {
+  const char* py_env = std::getenv("RODPULL_PYTHON");
+  const char* dir_env = std::getenv("RODPULL_PYTHON_DIR");
+  const std::string python = py_env ? py_env : "/usr/bin/python3";  // Debian's, with matplotlib
+  const fs::path script = fs::path(dir_env ? dir_env : RODPULL_PYTHON_DIR) / script_name;
+  if (!fs::exists(script)) throw RunError(fmt::format("report: plotting script '{}' not found", script.string()));
+  std::string cmd = shell_quote(python) + " " + shell_quote(script.string());
+  for (const auto& a : args) cmd += " " + shell_quote(a);
+  return cmd;
+}
+
+void run_python(const std::string& cmd) {
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) throw RunError(fmt::format("report: '{}' failed (status {})", cmd, rc));
+}
+
+/// A run directory written by `rodpull run` or `pull` (shared/spec/interface.md).
+bool is_run_directory(const fs::path& p) {
+  return fs::is_directory(p) && fs::exists(p / "result.json") && fs::exists(p / "timeseries.csv");
+}
+
+/// One run: Fig. 3 analogue, Fig. 7a, Fig. 7b and the pressure map (python/report_run.py).
+void run_run_report(const fs::path& dir, const ReportOptions& o) {
+  const fs::path out = o.out.empty() ? dir / "report" : fs::path(o.out);
+  if (fs::exists(out) && !o.force)
+    throw InputError(fmt::format("--out: '{}' exists; pass --force to overwrite it", out.string()));
+  if (!fs::exists(dir / "fields.h5"))
+    throw InputError(fmt::format("{}: no fields.h5 in this run directory (written by rodpull run and pull)",
+                                 dir.string()));
+  const std::string cmd = python_command("report_run.py", {dir.string(), out.string()});
+  fs::create_directories(out);
+  run_python(cmd);
+  fmt::print("report: run {} -> {}\n", dir.string(), (out / "index.html").string());
+}
+
 void run_report(const ReportOptions& o) {
+  if (o.fit.inputs.size() == 1 && is_run_directory(o.fit.inputs.front())) {
+    run_run_report(o.fit.inputs.front(), o);
+    return;
+  }
   const fs::path out = o.out.empty() ? default_out(o.fit.inputs) : fs::path(o.out);
   if (fs::exists(out) && !o.force)
     throw InputError(fmt::format("--out: '{}' exists; pass --force to overwrite it", out.string()));
@@ -127,14 +171,7 @@ void run_report(const ReportOptions& o) {
   write_file(out / "curves.csv", curves_csv(t, o.fit));
   write_file(out / "fit.json", fit_json(t.fit, o.fit.initial_depth).dump(2) + "\n");
 
-  const char* py_env = std::getenv("RODPULL_PYTHON");
-  const char* dir_env = std::getenv("RODPULL_PYTHON_DIR");
-  const std::string python = py_env ? py_env : "/usr/bin/python3";  // Debian's, with matplotlib
-  const fs::path script = fs::path(dir_env ? dir_env : RODPULL_PYTHON_DIR) / "report_experiment.py";
-  if (!fs::exists(script)) throw RunError(fmt::format("report: plotting script '{}' not found", script.string()));
-  const std::string cmd = shell_quote(python) + " " + shell_quote(script.string()) + " " + shell_quote(out.string());
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) throw RunError(fmt::format("report: '{}' failed (status {})", cmd, rc));
+  run_python(python_command("report_experiment.py", {out.string()}));
   fmt::print("report: {} rows, fit {} (alpha {:.3g}, n0 {:.3g}, phi_c {:.4g}, beta {:.3g}) -> {}\n",
              t.rows.size(), t.fit.method, t.fit.law.alpha, t.fit.law.n0, t.fit.law.phi_c, t.fit.law.beta,
              (out / "index.html").string());
@@ -144,7 +181,8 @@ void run_report(const ReportOptions& o) {
 
 void register_report(CLI::App& app) {
   auto o = std::make_shared<ReportOptions>();
-  auto* cmd = app.add_subcommand("report", "Paper Fig. 4a/4b and 8a/8b (PNG, PDF, index.html) for an experiment table");
+  auto* cmd = app.add_subcommand("report", "Paper Fig. 4a/4b and 8a/8b (PNG, PDF, index.html) for an experiment table or "
+                                "several runs; for one run directory, Fig. 3 and 7a/7b analogues and the pressure map");
   add_fit_flags(cmd, o->fit);
   cmd->add_option("--out", o->out, "Output directory (default: report/ beside the table)");
   cmd->add_flag("--force", o->force, "Overwrite an existing output directory");

@@ -8,19 +8,25 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <numbers>
+#include <span>
 
 #include <fmt/core.h>
 #include <fmt/os.h>
 #include <nlohmann/json.hpp>
 #include <omp.h>
 
+#include "rodpull/analysis/csv.hpp"
+#include "rodpull/analysis/stationarity.hpp"
 #include "rodpull/analysis/steady.hpp"
 #include "rodpull/core/error.hpp"
 #include "rodpull/core/version.hpp"
 #include "rodpull/io/dump.hpp"
+#include "rodpull/io/fields_h5.hpp"
 #include "rodpull/io/files.hpp"
 #include "rodpull/io/state_h5.hpp"
+#include "rodpull/measure/field_accumulator.hpp"
 #include "rodpull/measure/packing.hpp"
 #include "rodpull/scenario/prepare.hpp"
 #include "rodpull/scenario/withdraw.hpp"
@@ -108,11 +114,31 @@ void write_json(const fs::path& path, const json& j) { io::write_file_atomic(pat
 
 const char* kTimeseriesHeader =
     "step,time_s,rod_displacement_m,buried_depth_m,force_N,normal_force_N,kinetic_energy_J,"
-    "commanded_force_N,force_x_N,force_y_N,rod_contacts,force_rho_g_d3\n";
+    "commanded_force_N,force_x_N,force_y_N,rod_contacts,force_rho_g_d3,N_jam_N\n";
+
+/// The measurement set-up of the scenario's `measure.*` keys (spec §2.2-2.3).
+measure::FieldSetup field_setup(const Scenario& s) {
+  const scenario::Values& v = s.values;
+  measure::FieldSetup f;
+  f.stress.split = measure::split_from_name(v.text("measure.stress_split"));
+  f.stress.include_walls = v.flag("measure.stress_walls");
+  f.rod_diameter = s.rod.effective_diameter();
+  f.radial_origin = v.text("measure.radial_origin");
+  f.grid.surface_z = s.fill_height;
+  f.grid.radial_origin = f.radial_origin == "axis" ? 0.0 : 0.5 * f.rod_diameter;
+  f.grid.depth = measure::windows_up_to(s.fill_height, v.real("measure.depth_step_m"), v.real("measure.depth_window_m"));
+  f.grid.radial = measure::windows_up_to(s.container_radius - f.grid.radial_origin, v.real("measure.radial_step_m"),
+                                         v.real("measure.radial_window_m"));
+  f.rod_bins.surface_z = s.fill_height;
+  f.rod_bins.bin = v.real("measure.rod_bin_m");
+  f.rod_bins.count = static_cast<std::size_t>(std::ceil(s.depth / f.rod_bins.bin - 1e-9));
+  return f;
+}
 
 struct PullOutcome {
   double wall_s = 0.0;
   std::uint64_t steps = 0;
+  std::unique_ptr<measure::FieldAccumulator> fields;
 };
 
 PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir) {
@@ -128,17 +154,20 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir) {
   const auto every = static_cast<std::uint64_t>(s.values.integer("output.sample_every"));
   const auto dump_every = static_cast<std::uint64_t>(s.values.integer("output.dump_every"));
   const auto ckpt_every = static_cast<std::uint64_t>(s.values.integer("output.checkpoint_every"));
+  const auto field_every = static_cast<std::uint64_t>(s.values.integer("measure.field_every"));
+  auto fields = std::make_unique<measure::FieldAccumulator>(field_setup(s), sim);
   const std::string dump_path = (dir / "dumps" / "withdrawal.dump").string();
   const std::string ckpt_path = (dir / "checkpoints" / "latest.h5").string();
   std::string last_ckpt = "none";
   auto write_sample = [&] {
     const scenario::Sample x = w.sample();
-    ts.print("{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{:.6e}\n", x.step, x.time,
+    ts.print("{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{:.6e},{:.9e}\n", x.step, x.time,
              x.displacement, x.depth, x.force, x.normal_force, x.kinetic_energy, x.commanded_force, x.force_x,
-             x.force_y, x.rod_contacts, x.force / force_unit);
+             x.force_y, x.rod_contacts, x.force / force_unit, fields->rod(sim).n_jam);
     return x;
   };
-  io::append_dump_frame(dump_path, sim, s.container_radius);
+  const measure::StressOptions stress = fields->setup().stress;
+  io::append_dump_frame(dump_path, sim, s.container_radius, stress);
   write_sample();
   Progress progress;
   const auto t0 = Clock::now();
@@ -152,7 +181,8 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir) {
       progress.report("withdrawal", done, s.withdrawal_steps,
                       fmt::format("t {:.4g} s, dz {:.3e} m, F {:.4e} N", x.time, x.displacement, x.force));
     }
-    if (dump_every > 0 && done % dump_every == 0) io::append_dump_frame(dump_path, sim, s.container_radius);
+    if (done % field_every == 0) fields->frame(static_cast<double>(done) * sim.config().dt, sim);
+    if (dump_every > 0 && done % dump_every == 0) io::append_dump_frame(dump_path, sim, s.container_radius, stress);
     const bool stop = g_signal != 0;
     if ((ckpt_every > 0 && done % ckpt_every == 0) || stop) {
       ts.flush();
@@ -166,13 +196,62 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir) {
   PullOutcome out;
   out.wall_s = seconds_since(t0);
   out.steps = w.progress().done;
-  if (dump_every == 0 || out.steps % dump_every != 0) io::append_dump_frame(dump_path, sim, s.container_radius);
+  if (dump_every == 0 || out.steps % dump_every != 0) io::append_dump_frame(dump_path, sim, s.container_radius, stress);
+  out.fields = std::move(fields);
   ts.close();
   fs::rename(ts_partial, dir / "timeseries.csv");
   return out;
 }
 
-json results(const Scenario& s, const Simulation& sim_before, const fs::path& dir) {
+/// Mean of a timeseries column over rows [first, end).
+double column_mean(const analysis::CsvTable& t, const std::string& name, std::size_t first) {
+  const std::size_t c = t.require_column(name);
+  double sum = 0.0;
+  for (std::size_t k = first; k < t.rows.size(); ++k) sum += t.number(k, c);
+  return t.rows.size() > first ? sum / static_cast<double>(t.rows.size() - first) : std::nan("");
+}
+
+/// N_jam, N_direct and their friction coefficients over the steady window, its drift test, the
+/// fields (written to fields.h5) and the jammed radius (paper §3.3-3.4).
+json jamming_results(const Scenario& s, const fs::path& dir, const analysis::ForceRecord& rec,
+                     const analysis::SteadyForce& st, const measure::FieldAccumulator& fields) {
+  const analysis::CsvTable ts = analysis::read_csv((dir / "timeseries.csv").string());
+  const std::size_t first = st.first_index;
+  const double n_jam = column_mean(ts, "N_jam_N", first);
+  const double n_direct = column_mean(ts, "normal_force_N", first);
+  const double h_end = ts.number(ts.rows.size() - 1, ts.require_column("buried_depth_m"));
+  const std::span<const double> t_win(rec.time_s.data() + first, rec.time_s.size() - first);
+  const std::span<const double> f_win(rec.force_N.data() + first, rec.force_N.size() - first);
+  const analysis::DriftTest drift = analysis::drift_test(t_win, f_win, s.values.real("measure.drift_threshold"));
+  const measure::FieldSummary fs_ = fields.finish(st.steady_start_s, st.steady_end_s, h_end);
+  io::write_fields((dir / "fields.h5").string(), fields, fs_, st.steady_start_s, st.steady_end_s);
+  auto ratio = [](double a, double b) { return b > 0 ? a / b : std::nan(""); };
+  return {{"N_jam_N", n_jam},
+          {"N_direct_N", n_direct},
+          {"mu_jam", ratio(st.force_mean_N, n_jam)},
+          {"mu_direct", ratio(st.force_mean_N, n_direct)},
+          {"N_jam_static_N", fs_.n_jam_static},
+          {"stress_split", s.values.text("measure.stress_split")},
+          {"stress_walls", s.values.flag("measure.stress_walls")},
+          {"jam_radius_m", fs_.jam.mean},
+          {"jam_radius_spread_m", fs_.jam.spread},
+          {"n_jam", fs_.jam.mean / s.grain_diameter},
+          {"jam_radius_origin", s.values.text("measure.radial_origin")},
+          {"jam_depths_found", fs_.jam.found},
+          {"jam_depths_no_excess", fs_.jam.no_excess},
+          {"jam_depths_beyond", fs_.jam.beyond},
+          {"fields_frames_averaged", fs_.frames_averaged},
+          {"steady_drift_N_s", drift.slope_N_s},
+          {"steady_drift_stderr_N_s", drift.slope_stderr_N_s},
+          {"steady_drift_N", drift.drift_N},
+          {"steady_drift_t", drift.t_statistic},
+          {"steady_effective_samples", drift.effective_samples},
+          {"steady_stationary", drift.stationary},
+          {"steady_verdict", drift.verdict}};
+}
+
+json results(const Scenario& s, const Simulation& sim_before, const fs::path& dir,
+             const measure::FieldAccumulator& fields) {
   analysis::RecordColumns cols;
   cols.displacement = "rod_displacement_m";
   const analysis::ForceRecord rec = analysis::read_force_record((dir / "timeseries.csv").string(), cols);
@@ -184,7 +263,7 @@ json results(const Scenario& s, const Simulation& sim_before, const fs::path& di
   const double n_hydro = std::numbers::pi * s.density * pf.phi_global * s.gravity * s.depth * s.depth * D / 2.0;
   std::size_t grains = 0;
   for (std::size_t i = 0; i < sim_before.particles().size(); ++i) grains += sim_before.particles().kinematic[i] ? 0 : 1;
-  return {{"n_grains", grains},
+  json out = {{"n_grains", grains},
           {"grain_diameter_m", s.grain_diameter},
           {"rod_diameter_m", D},
           {"initial_depth_m", s.depth},
@@ -203,9 +282,12 @@ json results(const Scenario& s, const Simulation& sim_before, const fs::path& di
           {"force_std_N", st.force_std_N},
           {"F_end_N", st.F_end_N},
           {"sigma_end_N", st.sigma_end_N},
+          {"F_end_window_s", window},
           {"N_hydro_N", n_hydro},
           {"mu_hydro", n_hydro > 0 ? st.force_mean_N / n_hydro : 0.0},
           {"force_mean_rho_g_d3", st.force_mean_N / (s.density * s.gravity * 1e-9)}};
+  out.update(jamming_results(s, dir, rec, st, fields));
+  return out;
 }
 
 void write_common(const Scenario& s, const fs::path& dir) {
@@ -272,7 +354,7 @@ void pull_into(const Scenario& s, Simulation& sim, const fs::path& dir, const st
   const Simulation before = sim;
   const std::uint64_t steps_before = sim.step_count();
   const PullOutcome po = withdraw(s, sim, dir);
-  const json res = results(s, before, dir);
+  const json res = results(s, before, dir, *po.fields);
   write_json(dir / "result.json", res);
   json run = provenance(s);
   const double ps = static_cast<double>(sim.particles().size()) * static_cast<double>(po.steps) / po.wall_s;
@@ -285,6 +367,11 @@ void pull_into(const Scenario& s, Simulation& sim, const fs::path& dir, const st
              "phi_global = {:.4f}; wrote {}\n",
              po.steps, po.wall_s, ps, res["force_mean_N"].get<double>(), res["mu_hydro"].get<double>(),
              res["phi_global"].get<double>(), dir.string());
+  const auto num = [](const json& j) { return j.is_number() ? j.get<double>() : std::nan(""); };
+  fmt::print("jamming: N_jam = {:.4e} N, N_direct = {:.4e} N, mu_jam = {:.3f}, mu_direct = {:.3f}, jammed radius = "
+             "{:.3g} m ({} depths), steady window {}\n",
+             num(res["N_jam_N"]), num(res["N_direct_N"]), num(res["mu_jam"]), num(res["mu_direct"]),
+             num(res["jam_radius_m"]), res["jam_depths_found"].get<std::size_t>(), res["steady_verdict"].get<std::string>());
 }
 }  // namespace
 

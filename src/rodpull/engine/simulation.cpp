@@ -20,6 +20,8 @@ Simulation::Simulation(SimulationConfig config, ParticleStore particles)
   shear_side_.assign(p_.size(), Vec3{});
   shear_floor_.assign(p_.size(), Vec3{});
   x_ref_ = p_.x;
+  wall_force_side_.assign(p_.size(), Vec3{});
+  wall_force_floor_.assign(p_.size(), Vec3{});
 }
 
 Vec3 Simulation::kinematic_offset() const {
@@ -53,6 +55,8 @@ void Simulation::apply_permutation(const std::vector<std::uint32_t>& perm) {
   permute_vector(shear_side_, perm);
   permute_vector(shear_floor_, perm);
   permute_vector(x_ref_, perm);
+  permute_vector(wall_force_side_, perm);
+  permute_vector(wall_force_floor_, perm);
 }
 
 void Simulation::rebuild_neighbors() {
@@ -135,11 +139,13 @@ void Simulation::compute_forces(bool update_history) {
       t += pl.n_cross_ft[k];
     }
     Vec3 torque = -rad[i] * t;
+    Vec3 f_side{}, f_floor{};
     if (!kin[i]) {
       if (box.radius > 0.0) {
         const WallContact c = cylinder_contact(x[i], rad[i], box.radius);
         const ContactForce cf = wall_force(c, rad[i], mass[i], v[i], om[i], shear_side_[i],
                                            box.wall, dt, update_history);
+        f_side = cf.force;
         f += cf.force;
         torque -= rad[i] * cf.n_cross_ft;
       }
@@ -147,6 +153,7 @@ void Simulation::compute_forces(bool update_history) {
         const WallContact c = floor_contact(x[i], rad[i], box.floor_z);
         const ContactForce cf = wall_force(c, rad[i], mass[i], v[i], om[i], shear_floor_[i],
                                            box.wall, dt, update_history);
+        f_floor = cf.force;
         f += cf.force;
         torque -= rad[i] * cf.n_cross_ft;
       }
@@ -155,6 +162,8 @@ void Simulation::compute_forces(bool update_history) {
     }
     p_.force[i] = f;
     p_.torque[i] = torque;
+    wall_force_side_[i] = f_side;
+    wall_force_floor_[i] = f_floor;
   }
 
   kinematic_force_ = deterministic_sum<Vec3>(n, [&](std::size_t i) {

@@ -75,6 +75,10 @@ class Simulation {
   [[nodiscard]] const std::vector<Vec3>& wall_shear_floor() const { return shear_floor_; }
   std::vector<Vec3>& wall_shear_side() { return shear_side_; }
   std::vector<Vec3>& wall_shear_floor() { return shear_floor_; }
+  /// Force of the side wall and of the floor on each particle at the last evaluation [N]
+  /// (same index as particles), kept for the stress measurement (paper Eq. 3 with walls).
+  [[nodiscard]] const std::vector<Vec3>& wall_force_side() const { return wall_force_side_; }
+  [[nodiscard]] const std::vector<Vec3>& wall_force_floor() const { return wall_force_floor_; }
   /// Reference position of each kinematic particle (offset 0).
   [[nodiscard]] const std::vector<Vec3>& kinematic_reference() const { return x_ref_; }
   std::vector<Vec3>& kinematic_reference() { return x_ref_; }
@@ -129,6 +133,7 @@ class Simulation {
   ParticleStore p_;
   NeighborList nl_;
   std::vector<Vec3> shear_side_, shear_floor_, x_ref_;
+  std::vector<Vec3> wall_force_side_, wall_force_floor_;
   KinematicMotion motion_;
   Vec3 kinematic_force_{};
   std::uint64_t step_ = 0;

@@ -1,0 +1,149 @@
+#include "rodpull/io/fields_h5.hpp"
+
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <vector>
+
+#include <fmt/core.h>
+#include <hdf5.h>
+
+#include "rodpull/core/error.hpp"
+
+namespace rodpull::io {
+namespace {
+
+constexpr int kFieldsFormatVersion = 1;
+
+void string_attr(hid_t obj, const char* name, const std::string& s) {
+  const hid_t str = H5Tcopy(H5T_C_S1);
+  H5Tset_size(str, s.size() + 1);
+  const hid_t as = H5Screate(H5S_SCALAR);
+  const hid_t at = H5Acreate2(obj, name, str, as, H5P_DEFAULT, H5P_DEFAULT);
+  H5Awrite(at, str, s.c_str());
+  H5Aclose(at);
+  H5Sclose(as);
+  H5Tclose(str);
+}
+
+void number_attr(hid_t obj, const char* name, double v) {
+  const hid_t as = H5Screate(H5S_SCALAR);
+  const hid_t at = H5Acreate2(obj, name, H5T_NATIVE_DOUBLE, as, H5P_DEFAULT, H5P_DEFAULT);
+  H5Awrite(at, H5T_NATIVE_DOUBLE, &v);
+  H5Aclose(at);
+  H5Sclose(as);
+}
+
+/// A double dataset of the given shape (1 to 3 dimensions) with unit and description.
+void dataset(hid_t file, const char* name, const std::vector<double>& data, std::vector<hsize_t> dims,
+             const char* unit, const std::string& what) {
+  hsize_t total = 1;
+  for (hsize_t d : dims) total *= d;
+  if (total != data.size())
+    throw RunError(fmt::format("fields.h5: dataset '{}' has {} values for {} cells", name, data.size(), total));
+  const hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
+  const hid_t ds = H5Dcreate2(file, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (total > 0) H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data());
+  string_attr(ds, "unit", unit);
+  string_attr(ds, "description", what);
+  H5Dclose(ds);
+  H5Sclose(space);
+}
+
+std::vector<double> centres(const measure::Windows& w) {
+  std::vector<double> c(w.count);
+  for (std::size_t k = 0; k < w.count; ++k) c[k] = w.centre(k);
+  return c;
+}
+
+std::vector<double> edges(const measure::Windows& w) {
+  std::vector<double> e(2 * w.count);
+  for (std::size_t k = 0; k < w.count; ++k) {
+    e[2 * k] = w.lo(k);
+    e[2 * k + 1] = w.hi(k);
+  }
+  return e;
+}
+
+}  // namespace
+
+void write_fields(const std::string& path, const measure::FieldAccumulator& acc, const measure::FieldSummary& s,
+                  double steady_start_s, double steady_end_s) {
+  const std::string tmp = fmt::format("{}.tmp-{}", path, ::getpid());
+  const hid_t f = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (f < 0) throw RunError(fmt::format("cannot create {}", tmp));
+  const measure::FieldSetup& setup = acc.setup();
+  const auto& g = setup.grid;
+  const hsize_t nz = g.depth.count, nr = g.radial.count, nb = setup.rod_bins.count;
+
+  dataset(f, "depth_m", centres(g.depth), {nz}, "m", "centre of each depth window, below the free surface");
+  dataset(f, "depth_edges_m", edges(g.depth), {nz, 2}, "m", "[lo, hi] of each depth window (windows overlap)");
+  dataset(f, "radius_m", centres(g.radial), {nr}, "m", "centre r' of each radial window (origin: attribute radial_origin)");
+  dataset(f, "radius_edges_m", edges(g.radial), {nr, 2}, "m", "[lo, hi] of each radial window (windows overlap)");
+  dataset(f, "P_hydro_Pa", s.hydro_mean, {nz}, "Pa", "<P_hydro(z)>: mean P_i of the grains of the static bed");
+  dataset(f, "P_hydro_count", s.hydro_count, {nz}, "1", "grains in each depth window of the static bed");
+  dataset(f, "P_static_Pa", s.static_map_mean, {nz, nr}, "Pa", "P(r', z) of the static bed, [depth][radius]");
+  dataset(f, "P_static_count", s.static_map_count, {nz, nr}, "1", "grains in each window of the static bed");
+  dataset(f, "P_steady_Pa", s.steady_map_mean, {nz, nr}, "Pa",
+          "<P(r', z)>: mean P_i of the grains over the frames of the steady window, [depth][radius]");
+  dataset(f, "P_steady_count", s.steady_map_count, {nz, nr}, "1", "grain-frames in each window");
+  dataset(f, "R_jam", s.r_jam, {nz, nr}, "1", "Eq. (4): <P(r', z)>/<P_hydro(z)> - 1, [depth][radius]");
+  dataset(f, "jam_crossing_m", s.jam.crossing, {nz}, "m", "r' where R_jam first crosses zero at each depth (NaN: none)");
+  std::vector<double> status(s.jam.status.size());
+  for (std::size_t k = 0; k < status.size(); ++k) status[k] = static_cast<double>(s.jam.status[k]);
+  dataset(f, "jam_crossing_status", status, {nz}, "1",
+          "0 crossing found, 1 no excess at the rod, 2 excess beyond the last window, 3 depth not used");
+
+  std::vector<double> rod_edges(2 * nb);
+  for (std::size_t k = 0; k < nb; ++k) {
+    rod_edges[2 * k] = static_cast<double>(k) * setup.rod_bins.bin;
+    rod_edges[2 * k + 1] = static_cast<double>(k + 1) * setup.rod_bins.bin;
+  }
+  dataset(f, "rod_depth_edges_m", rod_edges, {nb, 2}, "m", "[lo, hi] depth of each rod bin below the free surface");
+  dataset(f, "rod_P_static_Pa", s.rod_static_mean, {nb}, "Pa", "mean P_i of the rod spheres per depth bin, static bed");
+  dataset(f, "rod_P_steady_Pa", s.rod_steady_mean, {nb}, "Pa",
+          "mean P_i of the rod spheres per depth bin over the steady window");
+
+  // The map in blocks of consecutive frames: how the field evolved during the withdrawal.
+  const auto& blocks = acc.map_blocks().blocks();
+  const hsize_t nt = blocks.size();
+  std::vector<double> t0(nt), t1(nt), nf(nt), pm;
+  pm.reserve(nt * nz * nr);
+  for (std::size_t b = 0; b < nt; ++b) {
+    t0[b] = blocks[b].t_first;
+    t1[b] = blocks[b].t_last;
+    nf[b] = static_cast<double>(blocks[b].frames);
+    const auto m = blocks[b].sums.mean();
+    pm.insert(pm.end(), m.begin(), m.end());
+  }
+  dataset(f, "block_time_start_s", t0, {nt}, "s", "withdrawal time of the first frame of each block");
+  dataset(f, "block_time_end_s", t1, {nt}, "s", "withdrawal time of the last frame of each block");
+  dataset(f, "block_frames", nf, {nt}, "1", "frames averaged in each block");
+  dataset(f, "block_P_Pa", pm, {nt, nz, nr}, "Pa", "mean P_i of the grains per block, [block][depth][radius]");
+
+  number_attr(f, "format_version", kFieldsFormatVersion);
+  number_attr(f, "surface_z_m", g.surface_z);
+  number_attr(f, "radial_origin_m", g.radial_origin);
+  string_attr(f, "radial_origin", setup.radial_origin);
+  number_attr(f, "depth_halfwidth_m", g.depth.half_width);
+  number_attr(f, "radial_halfwidth_m", g.radial.half_width);
+  number_attr(f, "rod_bin_m", setup.rod_bins.bin);
+  number_attr(f, "rod_diameter_m", setup.rod_diameter);
+  string_attr(f, "stress_split", measure::split_name(setup.stress.split));
+  number_attr(f, "stress_walls", setup.stress.include_walls ? 1.0 : 0.0);
+  number_attr(f, "steady_start_s", steady_start_s);
+  number_attr(f, "steady_end_s", steady_end_s);
+  number_attr(f, "average_start_s", s.average_start_s);
+  number_attr(f, "average_end_s", s.average_end_s);
+  number_attr(f, "frames_averaged", static_cast<double>(s.frames_averaged));
+  number_attr(f, "buried_depth_m", s.buried_depth);
+  number_attr(f, "jam_radius_m", s.jam.mean);
+  number_attr(f, "jam_radius_spread_m", s.jam.spread);
+  H5Fclose(f);
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw RunError(fmt::format("cannot rename {} to {}: {}", tmp, path, ec.message()));
+}
+
+}  // namespace rodpull::io

@@ -1,0 +1,47 @@
+#include "rodpull/measure/field_accumulator.hpp"
+
+#include <utility>
+
+namespace rodpull::measure {
+
+FieldAccumulator::FieldAccumulator(FieldSetup setup, const Simulation& before)
+    : setup_(std::move(setup)),
+      map_(setup_.grid.depth.count * setup_.grid.radial.count),
+      rod_(setup_.rod_bins.count) {
+  const auto p = particle_pressure(before, setup_.stress);
+  hydro_ = depth_profile(before.particles(), p, setup_.grid);
+  static_map_ = pressure_map(before.particles(), p, setup_.grid);
+  const RodProfile rp = rod_profile(before.particles(), p, setup_.rod_bins, setup_.rod_diameter);
+  static_rod_ = rp.bins;
+  n_jam_static_ = rp.n_jam;
+}
+
+RodProfile FieldAccumulator::rod(const Simulation& sim) const {
+  return rod_profile(sim.particles(), particle_pressure(sim, setup_.stress), setup_.rod_bins, setup_.rod_diameter);
+}
+
+void FieldAccumulator::frame(double time_s, const Simulation& sim) {
+  const auto p = particle_pressure(sim, setup_.stress);
+  map_.add(time_s, pressure_map(sim.particles(), p, setup_.grid));
+  rod_.add(time_s, rod_profile(sim.particles(), p, setup_.rod_bins, setup_.rod_diameter).bins);
+}
+
+FieldSummary FieldAccumulator::finish(double t0, double t1, double buried_depth) const {
+  FieldSummary s;
+  s.hydro_mean = hydro_.mean();
+  s.hydro_count = hydro_.count;
+  s.static_map_mean = static_map_.mean();
+  s.static_map_count = static_map_.count;
+  const WindowSums steady = map_.average(t0, t1, &s.average_start_s, &s.average_end_s, &s.frames_averaged);
+  s.steady_map_mean = steady.mean();
+  s.steady_map_count = steady.count;
+  s.r_jam = jam_ratio(s.steady_map_mean, s.hydro_mean, setup_.grid.radial.count);
+  s.rod_static_mean = static_rod_.mean();
+  s.rod_steady_mean = rod_.average(t0, t1).mean();
+  s.buried_depth = buried_depth;
+  s.jam = jam_radius(s.r_jam, setup_.grid, buried_depth);
+  s.n_jam_static = n_jam_static_;
+  return s;
+}
+
+}  // namespace rodpull::measure

@@ -1,0 +1,98 @@
+#include "rodpull/measure/stress.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include <fmt/core.h>
+
+#include "rodpull/core/error.hpp"
+#include "rodpull/geometry/container.hpp"
+
+namespace rodpull::measure {
+namespace {
+
+/// sigma += s f (x) n, the outer product scaled.
+void add_outer(Tensor3& t, double s, const Vec3& f, const Vec3& n) {
+  const double fa[3] = {f.x, f.y, f.z};
+  const double nb[3] = {n.x, n.y, n.z};
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) t.c[3 * a + b] += s * fa[a] * nb[b];
+}
+
+/// A wall contact: the centre-to-contact vector is -(R - delta/2) n, n from the wall to the centre.
+void add_wall(Tensor3& t, const WallContact& c, double radius, const Vec3& f) {
+  if (!c.touching || c.r == 0.0) return;
+  const double overlap = radius - c.r;
+  add_outer(t, -(radius - 0.5 * overlap) / c.r, f, c.del);
+}
+
+}  // namespace
+
+double sphere_volume(double radius) { return 4.0 / 3.0 * std::numbers::pi * radius * radius * radius; }
+
+std::vector<Tensor3> particle_stress(const Simulation& sim, const StressOptions& o) {
+  const auto& p = sim.particles();
+  const auto& pl = sim.neighbors().pairs();
+  std::vector<Tensor3> s(p.size());
+  for (std::size_t k = 0; k < pl.size(); ++k) {
+    const Vec3& f = pl.force[k];
+    if (f.x == 0.0 && f.y == 0.0 && f.z == 0.0) continue;  // not touching at the last evaluation
+    const auto i = pl.first[k], j = pl.second[k];
+    if (p.kinematic[i] && p.kinematic[j]) continue;
+    const Vec3 del = p.x[i] - p.x[j];
+    const double r = norm(del);
+    const Vec3 n = (1.0 / r) * del;
+    double a_i = 0.5 * r;
+    switch (o.split) {
+      case StressSplit::contact_point: a_i = p.radius[i] - 0.5 * (p.radius[i] + p.radius[j] - r); break;
+      case StressSplit::radical_plane:
+        a_i = (r * r + p.radius[i] * p.radius[i] - p.radius[j] * p.radius[j]) / (2.0 * r);
+        break;
+      case StressSplit::lammps: break;
+    }
+    // r_ij = -a_i n for i; j sees -f at r_ji = +a_j n, so both get -a f (x) n.
+    add_outer(s[i], -a_i, f, n);
+    add_outer(s[j], -(r - a_i), f, n);
+  }
+  if (o.include_walls) {
+    const Container& box = sim.config().container;
+    const auto& f_side = sim.wall_force_side();
+    const auto& f_floor = sim.wall_force_floor();
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (p.kinematic[i]) continue;
+      if (box.radius > 0.0) add_wall(s[i], cylinder_contact(p.x[i], p.radius[i], box.radius), p.radius[i], f_side[i]);
+      if (box.has_floor) add_wall(s[i], floor_contact(p.x[i], p.radius[i], box.floor_z), p.radius[i], f_floor[i]);
+    }
+  }
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (o.include_kinetic) add_outer(s[i], -p.mass[i], p.v[i], p.v[i]);
+    const double inv_v = 1.0 / sphere_volume(p.radius[i]);
+    for (double& c : s[i].c) c *= inv_v;
+  }
+  return s;
+}
+
+std::vector<double> particle_pressure(const Simulation& sim, const StressOptions& o) {
+  const auto s = particle_stress(sim, o);
+  std::vector<double> out(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) out[i] = s[i].pressure();
+  return out;
+}
+
+const char* split_name(StressSplit s) {
+  switch (s) {
+    case StressSplit::contact_point: return "contact_point";
+    case StressSplit::radical_plane: return "radical_plane";
+    case StressSplit::lammps: return "lammps";
+  }
+  return "";
+}
+
+StressSplit split_from_name(const std::string& name) {
+  for (StressSplit s : {StressSplit::contact_point, StressSplit::radical_plane, StressSplit::lammps})
+    if (name == split_name(s)) return s;
+  throw InputError(fmt::format("stress split '{}': allowed: \"contact_point\", \"radical_plane\", \"lammps\"", name));
+}
+
+}  // namespace rodpull::measure

@@ -1,0 +1,79 @@
+// The drift test of the steady window: white and strongly correlated noise without a trend are
+// stationary (the serial-correlation correction keeps false alarms rare), a trend a few times
+// the noise across the window is found, and the slope matches the least-squares line.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "rodpull/analysis/stationarity.hpp"
+
+namespace rodpull::analysis {
+namespace {
+
+struct Series {
+  std::vector<double> t, f;
+};
+
+/// F = 1 + slope t + AR(1) noise of unit variance and lag-1 correlation rho, n samples over 1 s.
+Series ar1(std::size_t n, double rho, double slope, unsigned seed) {
+  std::mt19937_64 gen(seed);
+  std::normal_distribution<double> z(0.0, 1.0);
+  Series s;
+  double e = z(gen);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) / static_cast<double>(n - 1);
+    s.t.push_back(t);
+    s.f.push_back(1.0 + slope * t + e);
+    e = rho * e + std::sqrt(1.0 - rho * rho) * z(gen);
+  }
+  return s;
+}
+
+TEST(Stationarity, ExactLineHasItsSlope) {
+  Series s;
+  for (int k = 0; k < 50; ++k) {
+    s.t.push_back(0.1 * k);
+    s.f.push_back(2.0 + 0.3 * s.t.back() + (k % 2 ? 1e-3 : -1e-3));
+  }
+  const DriftTest d = drift_test(s.t, s.f);
+  EXPECT_NEAR(d.slope_N_s, 0.3, 1e-4);
+  EXPECT_NEAR(d.drift_N, 0.3 * 4.9, 1e-3);
+  EXPECT_EQ(d.verdict, "drifting");
+}
+
+TEST(Stationarity, FalseAlarmsAreRareForWhiteAndCorrelatedNoise) {
+  for (double rho : {0.0, 0.9}) {
+    int alarms = 0, naive_alarms = 0;
+    for (unsigned seed = 1; seed <= 40; ++seed) {
+      const Series s = ar1(400, rho, 0.0, seed);
+      const DriftTest d = drift_test(s.t, s.f);
+      ASSERT_NE(d.verdict, "too short");
+      alarms += d.stationary ? 0 : 1;
+      // The uncorrected test (n independent samples) would call correlated noise a drift.
+      naive_alarms += std::fabs(d.t_statistic * std::sqrt(400.0 / d.effective_samples)) >= 3.0 ? 1 : 0;
+    }
+    EXPECT_LE(alarms, 2) << "rho " << rho;  // 3-sigma test: ~0.3 % expected, 2 of 40 tolerated
+    if (rho > 0) EXPECT_GE(naive_alarms, 10) << "the correction must matter for correlated noise";
+  }
+}
+
+TEST(Stationarity, DriftOfSeveralSigmaAcrossTheWindowIsFound) {
+  int found = 0;
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    const Series s = ar1(400, 0.5, 1.5, seed);  // drift 1.5 sigma across the window
+    found += drift_test(s.t, s.f).stationary ? 0 : 1;
+  }
+  EXPECT_GE(found, 19);
+}
+
+TEST(Stationarity, TooFewSamplesGiveNoVerdict) {
+  const Series s = ar1(6, 0.0, 0.0, 3);
+  const DriftTest d = drift_test(s.t, s.f);
+  EXPECT_FALSE(d.stationary);
+  EXPECT_EQ(d.verdict, "too short");
+}
+
+}  // namespace
+}  // namespace rodpull::analysis
