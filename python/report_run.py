@@ -23,6 +23,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 MM = 1e3  # metres to millimetres for the axes
+MN = 1e3  # newtons to millinewtons
 
 
 def read_timeseries(path):
@@ -68,26 +69,27 @@ def main(run, out):
     ax.plot(t, ts["rod_displacement_m"] * MM, color="k", lw=1)
     ax.set_ylabel(r"rod displacement $\delta z$ [mm]")
     ax = axes[1]
-    ax.plot(t, ts["force_N"], color="C0", lw=0.8, label=r"$F(t)$")
+    ax.plot(t, ts["force_N"] * MN, color="C0", lw=0.8, label=r"$F(t)$")
     ax.axvspan(t0, t1, color="C2", alpha=0.15, label="steady window")
-    ax.axhline(f_mean, color="C2", lw=1.5,
-               label=rf"$\langle F\rangle$ = {fmt(f_mean)} $\pm$ {fmt(f_std, '.2g')} N")
+    ax.axhline(f_mean * MN, color="C2", lw=1.5,
+               label=rf"$\langle F\rangle$ = {fmt(f_mean * MN)} $\pm$ {fmt(f_std * MN, '.2g')} mN")
     if math.isfinite(w_end):
         te = t[-1] - w_end
-        ax.fill_between([te, t[-1]], f_end - 3 * s_end, f_end + 3 * s_end, color="C3", alpha=0.25,
+        ax.fill_between([te, t[-1]], (f_end - 3 * s_end) * MN, (f_end + 3 * s_end) * MN, color="C3", alpha=0.25,
                         label=rf"$F_\mathrm{{end}} \pm 3\sigma_\mathrm{{end}}$ (last {fmt(w_end, '.2g')} s)")
-        ax.plot([te, t[-1]], [f_end, f_end], color="C3", lw=1)
+        ax.plot([te, t[-1]], [f_end * MN, f_end * MN], color="C3", lw=1)
     if "commanded_force_N" in ts and np.any(ts["commanded_force_N"] != 0):
-        ax.plot(t, ts["commanded_force_N"], color="0.5", ls="--", lw=1, label=r"command $R\,t$")
-    ax.set_ylabel("withdrawal force $F$ [N]")
+        ax.plot(t, ts["commanded_force_N"] * MN, color="0.5", ls="--", lw=1, label=r"command $R\,t$")
+    ax.set_ylabel("withdrawal force $F$ [mN]")
     ax.legend(fontsize=7, loc="best")
     ax = axes[2]
-    ax.plot(t, ts["normal_force_N"], color="C1", lw=0.8, label=r"$N_\mathrm{direct} = \sum |F_n|$")
+    ax.plot(t, ts["normal_force_N"] * MN, color="C1", lw=0.8, label=r"$N_\mathrm{direct} = \sum |F_n|$")
     if "N_jam_N" in ts:
-        ax.plot(t, ts["N_jam_N"], color="C4", lw=0.8, label=r"$N_\mathrm{jam} = \int P_\mathrm{rod}\,\pi D\,dh'$")
-    ax.axhline(number(res, "N_hydro_N"), color="0.4", ls=":", lw=1.2, label=r"$N_\mathrm{hydro}$")
+        ax.plot(t, ts["N_jam_N"] * MN, color="C4", lw=0.8,
+                label=r"$N_\mathrm{jam} = \int P_\mathrm{rod}\,\pi D\,dh'$")
+    ax.axhline(number(res, "N_hydro_N") * MN, color="0.4", ls=":", lw=1.2, label=r"$N_\mathrm{hydro}$")
     ax.axvspan(t0, t1, color="C2", alpha=0.15)
-    ax.set_ylabel("normal load on the rod [N]")
+    ax.set_ylabel("normal load on the rod [mN]")
     ax.set_xlabel("time since the start of the withdrawal [s]")
     ax.legend(fontsize=7, loc="best")
     verdict = res.get("steady_verdict", "n/a")
@@ -178,7 +180,7 @@ def main(run, out):
             ax.fill_between([0, 0.5 * rod_d * MM], 0, buried * MM, color="0.6")
         ax.plot(crossing[ok] * MM, depth[ok] * MM, "wo", mec="k", ms=4, label="R_jam = 0")
         ax.set_xlabel(r_label)
-        ax.set_xlim(re_[0], re_[-1])
+        ax.set_xlim(0 if origin == "axis" else re_[0], re_[-1])
         ax.set_ylim(ze[-1], ze[0])
     axes[0].set_ylabel("depth below the free surface $z$ [mm]")
     axes[1].legend(fontsize=7, loc="lower right")
