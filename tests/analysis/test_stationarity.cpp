@@ -69,10 +69,20 @@ TEST(Stationarity, DriftOfSeveralSigmaAcrossTheWindowIsFound) {
 }
 
 TEST(Stationarity, TooFewSamplesGiveNoVerdict) {
-  const Series s = ar1(6, 0.0, 0.0, 3);
-  const DriftTest d = drift_test(s.t, s.f);
+  const Series few = ar1(4, 0.0, 0.0, 3);
+  EXPECT_EQ(drift_test(few.t, few.f).verdict, "too short");
+  // 20 samples of one slow oscillation: the residuals are so correlated that fewer than 5
+  // effective samples remain.
+  Series slow;
+  for (int k = 0; k < 20; ++k) {
+    slow.t.push_back(0.05 * k);
+    slow.f.push_back(std::sin(6.0 * slow.t.back()));
+  }
+  const DriftTest d = drift_test(slow.t, slow.f);
+  EXPECT_LT(d.effective_samples, kMinEffectiveSamples);
   EXPECT_FALSE(d.stationary);
   EXPECT_EQ(d.verdict, "too short");
+  EXPECT_TRUE(std::isnan(d.t_statistic));
 }
 
 }  // namespace

@@ -150,6 +150,46 @@ TEST(Experiment, ShortenedDefaultRunsEndToEndWithFiniteResults) {
   }
   EXPECT_GT(result["force_mean_N"].get<double>(), 0.0);
   EXPECT_GT(result["phi_core"].get<double>(), 0.5);
+  // Shear-jamming measurements (paper §3.3-3.4): loads on the rod over the steady window, the
+  // drift verdict and the jammed radius (null only where no depth shows a crossing).
+  for (const char* k : {"N_jam_N", "N_direct_N", "mu_jam", "mu_direct", "N_jam_static_N"}) {
+    ASSERT_TRUE(result.contains(k)) << k;
+    EXPECT_GT(result[k].get<double>(), 0.0) << k;
+  }
+  EXPECT_NEAR(result["mu_jam"].get<double>(),
+              result["force_mean_N"].get<double>() / result["N_jam_N"].get<double>(), 1e-12);
+  for (const char* k : {"jam_radius_m", "n_jam", "jam_radius_spread_m"}) {
+    ASSERT_TRUE(result.contains(k)) << k;
+    EXPECT_TRUE(result[k].is_null() || result[k].get<double>() >= 0.0) << k;
+  }
+  EXPECT_EQ(result["jam_radius_m"].is_null(), result["jam_depths_found"].get<int>() == 0);
+  const std::string verdict = result["steady_verdict"].get<std::string>();
+  EXPECT_TRUE(verdict == "stationary" || verdict == "drifting" || verdict == "too short") << verdict;
+  EXPECT_EQ(result["steady_stationary"].get<bool>(), verdict == "stationary");
+  EXPECT_TRUE(fs::exists(out / "fields.h5"));
+  {
+    // The pressure column of the dump is the Eq. (3) pressure: positive inside the loaded bed.
+    std::ifstream dump(out / "dumps/withdrawal.dump");
+    std::string line;
+    while (std::getline(dump, line) && line.rfind("ITEM: ATOMS", 0) != 0) {}
+    EXPECT_EQ(line, "ITEM: ATOMS id type radius x y z vx vy vz fx fy fz pressure");
+    std::size_t positive = 0, rows = 0;
+    while (std::getline(dump, line) && line.rfind("ITEM", 0) != 0) {
+      std::istringstream in(line);
+      std::array<double, 13> c{};
+      for (double& v : c) in >> v;
+      positive += c[12] > 0 ? 1 : 0;
+      ++rows;
+    }
+    EXPECT_GT(positive, rows / 2);
+  }
+  // The run report draws its four figures from these files.
+  const Outcome rep = run_cli("report " + out.string());
+  ASSERT_EQ(rep.rc, 0) << rep.output;
+  for (const char* f : {"fig3_run", "fig7a_hydro", "fig7b_rjam", "pressure_map"})
+    for (const char* ext : {".png", ".pdf"}) EXPECT_TRUE(fs::exists(out / "report" / (std::string(f) + ext))) << f << ext;
+  EXPECT_TRUE(fs::exists(out / "report/index.html"));
+  EXPECT_NE(run_cli("report " + out.string()).rc, 0) << "an existing report is not overwritten without --force";
   const auto run = nlohmann::json::parse(std::ifstream(out / "run.json"));
   for (const char* k : {"version", "git_commit", "compiler", "threads", "seed", "started", "finished", "wall_s", "steps",
                         "particles", "particle_steps_per_s", "neighbor_rebuilds", "peak_rss_bytes"})

@@ -10,6 +10,7 @@ namespace rodpull::analysis {
 
 DriftTest drift_test(std::span<const double> t, std::span<const double> f, double threshold) {
   DriftTest d;
+  d.slope_stderr_N_s = d.t_statistic = std::nan("");
   const std::size_t n = std::min(t.size(), f.size());
   d.samples = n;
   d.verdict = "too short";

@@ -10,9 +10,9 @@ namespace rodpull::analysis {
 
 struct DriftTest {
   double slope_N_s = 0.0;          ///< b of F = a + b t over the window [N/s]
-  double slope_stderr_N_s = 0.0;   ///< its standard error with n_eff samples [N/s]
+  double slope_stderr_N_s = 0.0;   ///< its standard error with n_eff samples [N/s]; NaN if too short
   double drift_N = 0.0;            ///< b times the window's duration: the change across it [N]
-  double t_statistic = 0.0;        ///< b / stderr
+  double t_statistic = 0.0;        ///< b / stderr; NaN if too short
   double lag1_correlation = 0.0;   ///< rho of the residuals (clamped to [0, 0.99])
   double effective_samples = 0.0;  ///< n (1 - rho) / (1 + rho)
   std::size_t samples = 0;
