@@ -34,8 +34,9 @@ target_link_libraries(rodpull_measure PUBLIC rodpull_engine GSL::gsl)
 add_library(rodpull_scenario scenario/keys.cpp scenario/scenario.cpp scenario/prepare.cpp scenario/withdraw.cpp)
 target_link_libraries(rodpull_scenario PUBLIC rodpull_engine fmt::fmt PRIVATE tomlplusplus::tomlplusplus)
 
-add_library(rodpull_io io/lammps_data.cpp io/lammps_deck.cpp io/files.cpp io/state_h5.cpp io/dump.cpp)
-target_link_libraries(rodpull_io PUBLIC rodpull_engine fmt::fmt PRIVATE HDF5::HDF5)
+add_library(rodpull_io io/lammps_data.cpp io/lammps_deck.cpp io/lammps_experiment.cpp io/lammps_dump.cpp
+  io/lammps_log.cpp io/files.cpp io/state_h5.cpp io/dump.cpp)
+target_link_libraries(rodpull_io PUBLIC rodpull_engine rodpull_scenario fmt::fmt PRIVATE HDF5::HDF5)
 
 add_executable(rodpull
   app/main.cpp
@@ -45,7 +46,9 @@ add_executable(rodpull
   app/cmd_steady.cpp
   app/cmd_law.cpp
   app/cmd_report.cpp
-  app/law_fit_inputs.cpp)
+  app/law_fit_inputs.cpp
+  app/lammps_interop.cpp
+  app/cmd_lammps.cpp)
 target_link_libraries(rodpull PRIVATE rodpull_scenario rodpull_measure rodpull_io rodpull_analysis
                       CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 # report runs python/report_experiment.py from the source tree (RODPULL_PYTHON_DIR overrides).

@@ -18,4 +18,7 @@ void register_law(CLI::App& app);
 /// Adds `report`: the paper's Fig. 4a/4b and 8a/8b for an experiment table or run directories.
 void register_report(CLI::App& app);
 
+/// Adds `export-lammps` and `import-lammps`.
+void register_lammps(CLI::App& app);
+
 }  // namespace rodpull::app

@@ -1,4 +1,5 @@
 #include "rodpull/app/experiment.hpp"
+#include "rodpull/app/lammps_interop.hpp"
 
 #include <unistd.h>
 
@@ -172,7 +173,7 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir) {
   return out;
 }
 
-json results(const Scenario& s, const Simulation& sim_before, const fs::path& dir) {
+json results(const Scenario& s, const ParticleStore& before, const fs::path& dir) {
   analysis::RecordColumns cols;
   cols.displacement = "rod_displacement_m";
   const analysis::ForceRecord rec = analysis::read_force_record((dir / "timeseries.csv").string(), cols);
@@ -180,10 +181,10 @@ json results(const Scenario& s, const Simulation& sim_before, const fs::path& di
   const double window = s.values.real("output.steady_window_fraction") * duration;
   const analysis::SteadyForce st = analysis::steady_force(rec, window);
   const double D = s.rod.effective_diameter();
-  const auto pf = measure::packing_fractions(sim_before.particles(), s.container_radius, D, s.grain_diameter);
+  const auto pf = measure::packing_fractions(before, s.container_radius, D, s.grain_diameter);
   const double n_hydro = std::numbers::pi * s.density * pf.phi_global * s.gravity * s.depth * s.depth * D / 2.0;
   std::size_t grains = 0;
-  for (std::size_t i = 0; i < sim_before.particles().size(); ++i) grains += sim_before.particles().kinematic[i] ? 0 : 1;
+  for (std::size_t i = 0; i < before.size(); ++i) grains += before.kinematic[i] ? 0 : 1;
   return {{"n_grains", grains},
           {"grain_diameter_m", s.grain_diameter},
           {"rod_diameter_m", D},
@@ -237,6 +238,10 @@ json prepare_into(const Scenario& s, const fs::path& dir, Simulation* out_sim) {
 
 }  // namespace
 
+std::string timeseries_header() { return kTimeseriesHeader; }
+
+json run_results(const Scenario& s, const ParticleStore& before, const std::string& dir) { return results(s, before, dir); }
+
 scenario::Scenario load_scenario(const std::string& file, const std::vector<std::string>& overrides) {
   if (file.empty()) return scenario::resolve(scenario::parse("", "embedded default", overrides), "embedded default");
   return scenario::resolve(scenario::parse_file(file, overrides), file);
@@ -272,7 +277,7 @@ void pull_into(const Scenario& s, Simulation& sim, const fs::path& dir, const st
   const Simulation before = sim;
   const std::uint64_t steps_before = sim.step_count();
   const PullOutcome po = withdraw(s, sim, dir);
-  const json res = results(s, before, dir);
+  const json res = results(s, before.particles(), dir);
   write_json(dir / "result.json", res);
   json run = provenance(s);
   const double ps = static_cast<double>(sim.particles().size()) * static_cast<double>(po.steps) / po.wall_s;
@@ -297,10 +302,9 @@ void run_experiment(const Scenario& s, const RunOptions& o) {
 }
 
 void run_pull(const Scenario& s, const std::string& bed, const RunOptions& o) {
-  io::SavedState state = io::read_state(bed);  // read before creating anything
+  Simulation sim = load_bed(s, bed);  // read before creating anything
   const std::string started = io::utc_now();
   const fs::path dir = start_run_dir(s, o);
-  Simulation sim = io::restore(std::move(state), scenario::withdrawal_config(s));
   pull_into(s, sim, dir, started, 0.0);
 }
 

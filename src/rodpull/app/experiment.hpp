@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "rodpull/engine/simulation.hpp"
 #include "rodpull/scenario/scenario.hpp"
 
@@ -22,7 +24,13 @@ struct RunOptions {
 void run_experiment(const scenario::Scenario& s, const RunOptions& opts);
 /// `prepare`: only the bed (bed.h5 and the preparation record).
 void run_prepare(const scenario::Scenario& s, const RunOptions& opts);
-/// `pull --bed`: withdrawal from a prepared bed.
+/// `pull --bed`: withdrawal from a prepared bed (bed.h5, or a LAMMPS data file: see load_bed).
 void run_pull(const scenario::Scenario& s, const std::string& bed, const RunOptions& opts);
+
+/// Header line of timeseries.csv (with its newline).
+std::string timeseries_header();
+/// result.json of the run directory `dir` from its timeseries.csv (the steady-force rule) and
+/// the bed before the withdrawal.
+nlohmann::json run_results(const scenario::Scenario& s, const ParticleStore& before, const std::string& dir);
 
 }  // namespace rodpull::app

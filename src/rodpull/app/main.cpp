@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   rodpull::app::register_steady(app);
   rodpull::app::register_law(app);
   rodpull::app::register_report(app);
+  rodpull::app::register_lammps(app);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,35 @@
+// Subcommands of LAMMPS interoperability: export-lammps and import-lammps.
+#include <memory>
+#include <string>
+
+#include "rodpull/app/commands.hpp"
+#include "rodpull/app/lammps_interop.hpp"
+
+namespace rodpull::app {
+
+void register_lammps(CLI::App& app) {
+  auto rq = std::make_shared<ExportRequest>();
+  auto* ex = app.add_subcommand(
+      "export-lammps",
+      "Write a LAMMPS run directory (deck, data file) of a scenario (preparation + withdrawal) or of a bed (withdrawal)");
+  ex->add_option("input", rq->input,
+                 "SCENARIO.toml, or BED.h5 (exported with its own scenario); default: the embedded scenario");
+  ex->add_option("--bed", rq->bed, "Bed to withdraw from (bed.h5 or a LAMMPS data file) with the scenario given");
+  ex->add_option("--set", rq->sets, "Override a scenario key, e.g. --set withdrawal.travel_m=2e-5 (repeatable)");
+  ex->add_option("--out", rq->out, "Directory to create (never overwritten)")->required();
+  ex->callback([rq] { export_lammps(*rq); });
+
+  struct ImportArgs {
+    std::string dir, out;
+    bool force = false;
+  };
+  auto ia = std::make_shared<ImportArgs>();
+  auto* im = app.add_subcommand("import-lammps",
+                                "Read a finished LAMMPS run of export-lammps into a rodpull run directory");
+  im->add_option("dir", ia->dir, "Directory written by export-lammps, after LAMMPS ran in it")->required();
+  im->add_option("--out", ia->out, "Run directory to create")->required();
+  im->add_flag("--force", ia->force, "If --out exists, keep it as OUT.replaced-<time> and write a new one");
+  im->callback([ia] { import_lammps(ia->dir, ia->out, ia->force); });
+}
+
+}  // namespace rodpull::app

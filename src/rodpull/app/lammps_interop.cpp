@@ -1,0 +1,343 @@
+#include "rodpull/app/lammps_interop.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include <fmt/core.h>
+#include <fmt/os.h>
+#include <nlohmann/json.hpp>
+
+#include "rodpull/app/experiment.hpp"
+#include "rodpull/core/error.hpp"
+#include "rodpull/core/version.hpp"
+#include "rodpull/io/files.hpp"
+#include "rodpull/io/lammps_data.hpp"
+#include "rodpull/io/lammps_experiment.hpp"
+#include "rodpull/io/lammps_log.hpp"
+#include "rodpull/io/state_h5.hpp"
+#include "rodpull/scenario/prepare.hpp"
+
+namespace rodpull::app {
+namespace fs = std::filesystem;
+using nlohmann::json;
+using scenario::Scenario;
+namespace files = io::lammps_files;
+
+bool is_hdf5_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char sig[8] = {};
+  in.read(sig, 8);
+  return in.gcount() == 8 && std::string(sig, 8) == std::string("\x89HDF\r\n\x1a\n", 8);
+}
+
+namespace {
+
+/// A LAMMPS data file checked against the scenario: the bed LAMMPS and rodpull both start from.
+LammpsData read_data_bed(const Scenario& s, const std::string& path) {
+  if (!fs::exists(path)) throw InputError("bed file " + path + " does not exist");
+  LammpsData data = read_lammps_data(path);
+  const ParticleStore& p = data.particles;
+  std::size_t grains = 0, rods = 0;
+  double rod_bottom = std::numeric_limits<double>::infinity();
+  const double r_rod = 0.5 * s.rod.sphere_diameter;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.kinematic[i]) {
+      ++rods;
+      rod_bottom = std::min(rod_bottom, p.x[i].z - p.radius[i]);
+      if (std::fabs(p.radius[i] - r_rod) > 1e-9 * r_rod)
+        throw InputError(fmt::format("{}: rod sphere id {} has diameter {:.9g} m, but the scenario's "
+                                     "rod.sphere_diameter_m = {:.9g} m",
+                                     path, p.id[i], 2.0 * p.radius[i], s.rod.sphere_diameter));
+      continue;
+    }
+    ++grains;
+    const double rxy = std::hypot(p.x[i].x, p.x[i].y);
+    if (rxy > s.container_radius || p.x[i].z < 0.0)
+      throw InputError(fmt::format("{}: grain id {} at (r = {:.6g} m, z = {:.6g} m) lies outside the scenario's "
+                                   "container (container.diameter_m = {:.6g} m, floor at z = 0): the container is "
+                                   "not in a data file; set container.diameter_m to the bed's",
+                                   path, p.id[i], rxy, p.x[i].z, 2.0 * s.container_radius));
+  }
+  if (grains == 0 || rods == 0)
+    throw InputError(fmt::format("{}: a bed needs grains (type 1) and rod spheres (type 2); found {} and {}", path,
+                                 grains, rods));
+  const double bottom = s.fill_height - s.depth;
+  if (std::fabs(rod_bottom - bottom) > 1e-6 * s.rod.sphere_diameter)
+    throw InputError(fmt::format("{}: the rod's lowest point is at z = {:.9g} m, but the scenario puts it at "
+                                 "container.fill_height_m - rod.depth_m = {:.9g} m; set rod.depth_m = {:.9g} "
+                                 "(depth and N_hydro are computed from it)",
+                                 path, rod_bottom, bottom, s.fill_height - rod_bottom));
+  return data;
+}
+
+json read_json(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError("cannot read " + path.string());
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw InputError(path.string() + ": not valid JSON: " + e.what());
+  }
+}
+
+/// Box of the data file: the container, the floor and room above the highest particle for the
+/// rod to be pulled out completely (with boundary f f f LAMMPS loses any atom leaving it).
+LammpsBox export_box(const Scenario& s, const ParticleStore& p) {
+  const double margin = 5.0 * s.grain_diameter;
+  double top = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) top = std::max(top, p.x[i].z + p.radius[i]);
+  const double half = s.container_radius + margin;
+  return {{-half, -half, -margin}, {half, half, top + s.depth + margin}};
+}
+
+}  // namespace
+
+Simulation load_bed(const Scenario& s, const std::string& path) {
+  if (is_hdf5_file(path)) return io::restore(io::read_state(path), scenario::withdrawal_config(s));
+  LammpsData data = read_data_bed(s, path);
+  Simulation sim(scenario::withdrawal_config(s), std::move(data.particles));
+  // As LAMMPS's setup: pair list and forces at the file's state, springs at zero, not advanced.
+  sim.setup();
+  return sim;
+}
+
+void export_lammps(const ExportRequest& rq) {
+  // Everything is read and checked before the directory is created.
+  Scenario s;
+  std::string bed = rq.bed;
+  std::string scenario_source;
+  if (!rq.input.empty() && is_hdf5_file(rq.input)) {
+    if (!bed.empty()) throw InputError("give either a bed (BED.h5) or a scenario with --bed, not both");
+    bed = rq.input;
+  } else if (!rq.input.empty() && !fs::exists(rq.input)) {
+    throw InputError("input " + rq.input + " does not exist (expected SCENARIO.toml or BED.h5)");
+  }
+  json not_carried = json::array();
+  ParticleStore particles;
+  ParticleId id_shift = 0;
+  std::uint64_t start_step = 0;
+  std::string variant;
+  if (!bed.empty() && is_hdf5_file(bed)) {
+    io::SavedState st = io::read_state(bed);
+    if (st.in_withdrawal)
+      throw InputError(bed + " is a checkpoint taken during a withdrawal; export a bed (bed.h5 of prepare or run)");
+    s = rq.input == bed ? scenario::resolve(scenario::parse(st.scenario_toml, bed + " (its scenario)", rq.sets),
+                                            bed + " (its scenario)")
+                        : load_scenario(rq.input, rq.sets);
+    if (norm(st.motion.velocity) != 0.0)
+      throw InputError(bed + ": the rod is moving in this state; export a bed with the rod at rest");
+    std::size_t springs = 0, wall_springs = 0;
+    for (const auto& h : st.history) springs += norm(h.shear) != 0.0 ? 1 : 0;
+    for (std::size_t i = 0; i < st.shear_side.size(); ++i)
+      wall_springs += (norm(st.shear_side[i]) != 0.0 ? 1 : 0) + (norm(st.shear_floor[i]) != 0.0 ? 1 : 0);
+    if (springs + wall_springs > 0)
+      not_carried.push_back(fmt::format(
+          "contact history: {} pair and {} wall tangential springs of {} are not expressible in a LAMMPS data file "
+          "(only LAMMPS's own binary restarts hold them); LAMMPS starts the withdrawal with zero springs, exactly as "
+          "`rodpull pull --bed {}/{}` does",
+          springs, wall_springs, bed, rq.out, files::bed));
+    particles = std::move(st.particles);
+    id_shift = 1;  // rodpull ids start at 0, LAMMPS ids at 1 (the order, hence every pair's orientation, is kept)
+    start_step = st.step;
+    variant = "bed";
+  } else if (!bed.empty()) {
+    s = load_scenario(rq.input, rq.sets);
+    particles = std::move(read_data_bed(s, bed).particles);
+    variant = "bed";
+  } else {
+    s = load_scenario(rq.input, rq.sets);
+    scenario::PreparationReport rep;
+    particles = scenario::initial_state(s, &rep).particles();
+    id_shift = 1;
+    variant = "scenario";
+  }
+  const bool prepare = variant == "scenario";
+  const std::string deck = io::lammps_experiment_deck(s, prepare);  // throws for what LAMMPS cannot express
+  const LammpsBox box = export_box(s, particles);
+  if (prepare) {
+    not_carried.push_back(
+        "the preparation is rodpull's protocol run by LAMMPS from the same poured grains; every phase boundary is a "
+        "new LAMMPS `run` (a setup force evaluation), so the prepared bed is statistically, not bitwise, rodpull's");
+  }
+
+  io::create_output_dir(rq.out, false);
+  const fs::path dir(rq.out);
+  const std::string data_name = prepare ? files::initial : files::bed;
+  write_lammps_data(dir / data_name, particles, box,
+                        fmt::format("rodpull export-lammps of {}", bed.empty() ? s.source : bed), id_shift);
+  io::write_file_atomic((dir / files::deck).string(), deck);
+  io::write_file_atomic((dir / "scenario.toml").string(), scenario::render(s.values, true));
+  std::size_t grains = 0;
+  for (std::size_t i = 0; i < particles.size(); ++i) grains += particles.kinematic[i] ? 0 : 1;
+  const json manifest = {
+      {"written_by", fmt::format("rodpull {} (commit {})", version(), git_commit())},
+      {"exported", io::utc_now()},
+      {"variant", variant},
+      {"scenario", s.source},
+      {"bed", bed},
+      {"data_file", data_name},
+      {"deck", files::deck},
+      {"start_step", start_step},
+      {"particles", particles.size()},
+      {"grains", grains},
+      {"rod_spheres", particles.size() - grains},
+      {"withdrawal_steps", s.withdrawal_steps},
+      {"time_step_s", s.dt},
+      {"rod_mass_rule", s.values.text("rod.mass_rule")},
+      {"not_carried", not_carried},
+      {"run", {fmt::format("cd {} && lmp -in {}", rq.out, files::deck),
+               fmt::format("cd {} && mpirun -np 2 lmp -in {}", rq.out, files::deck)}},
+      {"import", fmt::format("rodpull import-lammps {} --out RUNDIR", rq.out)}};
+  io::write_file_atomic((dir / files::manifest).string(), manifest.dump(2) + "\n");
+  fmt::print("exported {} ({} particles, {} withdrawal steps{}) to {}\n", bed.empty() ? s.source : bed,
+             particles.size(), s.withdrawal_steps, prepare ? ", preparation included" : "", rq.out);
+  for (const auto& n : not_carried) fmt::print(stderr, "rodpull: note: {}\n", n.get<std::string>());
+  fmt::print("run:    cd {} && lmp -in {}   (or mpirun -np N lmp -in {}; -var steps N to change the length)\n",
+             rq.out, files::deck, files::deck);
+  fmt::print("import: rodpull import-lammps {} --out RUNDIR\n", rq.out);
+}
+
+namespace {
+
+/// One line of rodforce.txt: step fx fy fz rod_displacement kinetic_energy (SI).
+struct RecordRow {
+  double fx = 0, fy = 0, fz = 0, dz = 0, ke = 0;
+};
+
+void read_record(const fs::path& file, std::map<std::uint64_t, RecordRow>& rows) {
+  std::ifstream in(file);
+  if (!in) throw InputError("missing LAMMPS record " + file.string() + " (did the LAMMPS run start?)");
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream w(line);
+    std::uint64_t step;
+    RecordRow r;
+    if (!(w >> step >> r.fx >> r.fy >> r.fz >> r.dz >> r.ke))
+      throw InputError(fmt::format("{}:{}: expected 'step fx fy fz dz ke', got '{}'", file.string(), line_no, line));
+    rows[step] = r;
+  }
+}
+
+const io::DumpColumns kDumpColumns{"f_fall", "c_stress"};
+
+}  // namespace
+
+void for_each_lammps_frame(const std::string& dir, const std::function<void(const io::ParticleFrame&)>& on_frame) {
+  io::for_each_dump_frame(fs::path(dir) / files::dump, kDumpColumns, on_frame);
+}
+
+void import_lammps(const std::string& dir_in, const std::string& out, bool force) {
+  const fs::path dir(dir_in);
+  if (!fs::exists(dir / files::manifest))
+    throw InputError(dir_in + " is not a directory written by `rodpull export-lammps` (no " + files::manifest + ")");
+  const json manifest = read_json(dir / files::manifest);
+  const Scenario s = scenario::resolve(scenario::parse_file((dir / "scenario.toml").string()),
+                                       (dir / "scenario.toml").string());
+  const io::LammpsLog log = io::read_lammps_log(dir / files::log);
+  const auto start = io::marker_values(log, "withdrawal_start");
+  const auto done = io::marker_values(log, "withdrawal_done");
+  if (start.empty() || done.empty()) {
+    std::string why = log.errors.empty() ? "" : " (" + log.errors.back() + ")";
+    throw InputError(fmt::format("{}: the LAMMPS run did not finish its withdrawal{}; run it in {} with `lmp -in {}`",
+                                 (dir / files::log).string(), why, dir_in, files::deck));
+  }
+  const std::uint64_t steps = std::stoull(start[0]);
+  // scenario.toml prints 10 digits; the deck ran with the exact time step, which the manifest keeps.
+  const double dt = manifest.at("time_step_s").get<double>();
+  const bool prepared = manifest.at("variant") == "scenario";
+  std::uint64_t start_step = manifest.at("start_step").get<std::uint64_t>();
+  if (prepared) {
+    const auto prep = io::marker_values(log, "prepared");
+    if (prep.empty()) throw InputError((dir / files::log).string() + ": no 'RODPULL: prepared' line");
+    start_step = std::stoull(prep[0]);
+  }
+  // The bed before the withdrawal, for packing fractions and the grain count.
+  const LammpsData bed = read_lammps_data(dir / (prepared ? files::prepared : files::bed));
+  std::map<std::uint64_t, RecordRow> rows;
+  read_record(dir / files::record, rows);
+  read_record(dir / files::record_last, rows);
+  if (rows.empty() || rows.begin()->first != 0 || rows.rbegin()->first != steps)
+    throw InputError(fmt::format("{}: the record must run from step 0 to step {} (the withdrawal's length)",
+                                 (dir / files::record).string(), steps));
+  // The withdrawal run: the last `run` of the log.
+  if (log.runs.empty()) throw InputError((dir / files::log).string() + ": no 'Loop time' line");
+  const io::LammpsRun& pull = log.runs.back();
+
+  const std::string started = io::utc_now();
+  io::create_output_dir(out, force);
+  const fs::path rd(out);
+  io::write_file_atomic((rd / "scenario.toml").string(), scenario::render(s.values, true));
+  const double force_unit = s.density * s.gravity * 1e-9;  // rho g d^3 with d = 1 mm, as `run`
+  std::string ts = timeseries_header();
+  for (const auto& [step, r] : rows) {
+    // normal_force_N and rod_contacts need per-contact forces, which LAMMPS's outputs here do not give.
+    ts += fmt::format("{},{:.9e},{:.9e},{:.9e},{:.9e},nan,{:.9e},{:.9e},{:.9e},{:.9e},nan,{:.6e}\n", start_step + step,
+                      static_cast<double>(step) * dt, r.dz, s.depth - r.dz, -r.fz, r.ke, 0.0, r.fx, r.fy,
+                      -r.fz / force_unit);
+  }
+  io::write_file_atomic((rd / "timeseries.csv").string(), ts);
+  const json res = run_results(s, bed.particles, out);
+  io::write_file_atomic((rd / "result.json").string(), res.dump(2) + "\n");
+
+  // Particle frames in rodpull's dump layout; pressure from LAMMPS's stress/atom (equal split).
+  fs::create_directories(rd / "dumps");
+  std::size_t frames = 0;
+  if (fs::exists(dir / files::dump)) {
+    const std::string path = (rd / "dumps" / "withdrawal.dump").string();
+    auto o = fmt::output_file(path);
+    for_each_lammps_frame(dir_in, [&](const io::ParticleFrame& f) {
+      const ParticleStore& p = f.particles;
+      const auto pressure = io::frame_pressure(f);
+      double zmax = 0.0;
+      for (const Vec3& x : p.x) zmax = std::max(zmax, x.z);
+      o.print("ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS ff ff ff\n", start_step + f.step,
+              p.size());
+      o.print("{:.9e} {:.9e}\n{:.9e} {:.9e}\n{:.9e} {:.9e}\n", -s.container_radius, s.container_radius,
+              -s.container_radius, s.container_radius, 0.0, zmax + 1e-3);
+      o.print("ITEM: ATOMS id type radius x y z vx vy vz fx fy fz pressure\n");
+      for (std::size_t i = 0; i < p.size(); ++i)
+        o.print("{} {} {:.9e} {:.12e} {:.12e} {:.12e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e}\n", p.id[i],
+                p.species[i] == Species::rod ? 2 : 1, p.radius[i], p.x[i].x, p.x[i].y, p.x[i].z, p.v[i].x, p.v[i].y,
+                p.v[i].z, p.force[i].x, p.force[i].y, p.force[i].z, pressure[i]);
+      ++frames;
+    });
+  }
+  const double ps = pull.loop_time_s > 0 ? static_cast<double>(pull.atoms) * static_cast<double>(pull.steps) /
+                                               pull.loop_time_s
+                                         : 0.0;
+  json run = {{"version", version()},
+              {"git_commit", git_commit()},
+              {"compiler", compiler()},
+              {"engine", "LAMMPS " + log.version},
+              {"imported_from", fs::absolute(dir).string()},
+              {"mpi_ranks", pull.procs},
+              {"threads", 1},
+              {"seed", s.values.integer("simulation.seed")},
+              {"started", started},
+              {"finished", io::utc_now()},
+              {"wall_s", log.total_wall_s},
+              {"withdrawal_wall_s", pull.loop_time_s},
+              {"steps", steps},
+              {"total_steps", start_step + steps},
+              {"particles", pull.atoms},
+              {"particle_steps_per_s", ps},
+              {"neighbor_rebuilds", pull.neighbor_builds},
+              {"dump_frames", frames},
+              {"not_carried", manifest.value("not_carried", json::array())}};
+  io::write_file_atomic((rd / "run.json").string(), run.dump(2) + "\n");
+  fmt::print("imported the LAMMPS run {} ({} steps, {} frames): <F> = {:.4e} N, mu_hydro = {:.3f}, phi_global = "
+             "{:.4f}; wrote {}\n",
+             dir_in, steps, frames, res["force_mean_N"].get<double>(), res["mu_hydro"].get<double>(),
+             res["phi_global"].get<double>(), out);
+}
+
+}  // namespace rodpull::app

@@ -1,0 +1,201 @@
+#include "rodpull/io/lammps_experiment.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <string>
+
+#include <fmt/core.h>
+
+#include "rodpull/core/error.hpp"
+
+namespace rodpull::io {
+
+namespace {
+
+/// Shortest text that reads back to the same double.
+std::string num(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+/// "Kn Kt gamma_n gamma_t mu dampflag" of pair gran/hertz/history and fix wall/gran.
+std::string law(const scenario::Scenario& s, double mu) {
+  const scenario::Values& v = s.values;
+  return fmt::format("{} {} {} {} {} {}", num(v.real("material.kn_pa")), num(v.real("material.kt_pa")),
+                     num(v.real("material.gamma_n")), num(v.real("material.gamma_t")), num(mu),
+                     v.flag("material.dampflag") ? 1 : 0);
+}
+
+/// Physics shared by both variants, up to the integrator (the fixes before store/force and freeze).
+std::string interactions(const scenario::Scenario& s, double mu, double dt, double skin) {
+  std::string d;
+  d += "pair_style gran/hertz/history " + law(s, mu) + "\npair_coeff * *\n";
+  d += "neighbor " + num(skin) + " bin\n";
+  // The rod's spheres are one rigid body: no rod-rod pairs, as in rodpull's pair list.
+  d += "neigh_modify delay 0 every 1 check yes exclude type 2 2\n";
+  d += "timestep " + num(dt) + "\n";
+  const std::string wall = law(s, s.wall.mu);
+  d += "fix walls grains wall/gran hertz/history " + wall + " zcylinder " + num(s.container_radius) + "\n";
+  d += "fix floor grains wall/gran hertz/history " + wall + " zplane 0.0 NULL\n";
+  d += "fix grav grains gravity " + num(s.gravity) + " vector 0 0 -1\n";
+  d += "fix integ grains nve/sphere\n";
+  return d;
+}
+
+/// store/force keeps every atom's force before freeze zeroes the rod's (fixes act in the order
+/// defined: walls and gravity first); freeze gives m_eff = m_grain in grain-rod contacts.
+std::string rod_fixes(const scenario::Scenario& s) {
+  std::string d = "fix fall all store/force\n";
+  if (s.mass_rule == KinematicMass::infinite) d += "fix frz rod freeze\n";
+  return d;
+}
+
+std::string preparation(const scenario::Scenario& s) {
+  const scenario::Values& v = s.values;
+  const double g = s.gravity, Dg = s.grain_diameter;
+  const double dt_prep = s.dt * v.real("preparation.time_step_factor");
+  const double vt = v.real("preparation.terminal_velocity_m_s");
+  const auto check = std::uint64_t{1000};
+  const auto max_sed = static_cast<std::uint64_t>(v.integer("preparation.max_sediment_steps"));
+  const std::uint64_t sed_steps = (max_sed + check - 1) / check * check;  // rodpull runs whole 1000-step chunks
+  std::string d;
+  d += "# ---- preparation (rodpull scenario/prepare: sediment, trim, relax, final) ----\n";
+  d += interactions(s, v.real("preparation.mu_prep"), dt_prep, v.real("preparation.skin_m"));
+  if (vt > 0.0) {
+    // rodpull's drag F = -c m v (c = g / v_t): a rate times each grain's own mass, so as atom-style
+    // variables (fix viscous takes one gamma per type, which differs for polydisperse grains).
+    const std::string c = num(g / vt);
+    d += "variable dragx atom -" + c + "*mass*vx\nvariable dragy atom -" + c + "*mass*vy\n";
+    d += "variable dragz atom -" + c + "*mass*vz\n";
+    d += "fix drag grains addforce v_dragx v_dragy v_dragz\n";
+  }
+  d += rod_fixes(s);
+  d += "compute ket grains ke\ncompute ker grains erotate/sphere\n";
+  // c_ket in thermo keeps it current at the end of each run, for the tests between runs.
+  d += "thermo 1000\nthermo_style custom step atoms c_ket c_ker cpu\nthermo_modify norm no flush yes\n";
+  d += "variable E0 equal $(mass(grains)*" + num(g * Dg) + ":%.17g)\n";
+  d += "variable kesed equal (c_ket+c_ker)/${E0}\n";
+  d += "fix halt all halt " + std::to_string(check) + " v_kesed < " + num(v.real("preparation.ke_sediment")) +
+       " error continue\n";
+  d += "run " + std::to_string(sed_steps) + "\n";
+  d += "unfix halt\n";
+  if (vt > 0.0) d += "unfix drag\n";
+  d += "print \"RODPULL: sedimented $(step)\"\n";
+  d += "region above block INF INF INF INF " + num(s.fill_height) + " INF units box\n";
+  d += "group above region above\ngroup trim intersect above grains\n";
+  d += "delete_atoms group trim compress no\ngroup above delete\ngroup trim delete\n";
+  // Same style again: LAMMPS only resets its settings, the contact history is kept (as rodpull).
+  d += "pair_style gran/hertz/history " + law(s, s.contact.mu) + "\npair_coeff * *\n";
+  d += "variable E1 equal $(mass(grains)*" + num(g * Dg) + ":%.17g)\n";
+  d += "variable ketr equal c_ket/${E1}\n";
+  d += "variable iq loop " + std::to_string(v.integer("preparation.max_relax_blocks")) + "\n";
+  d += "label relax\n";
+  d += "run " + std::to_string(v.integer("preparation.relax_block_steps")) + "\n";
+  d += "if \"${ketr} < " + num(v.real("preparation.ke_settled")) + "\" then \"jump SELF relaxed\"\n";
+  d += "velocity grains set 0.0 0.0 0.0\nset group grains omega 0.0 0.0 0.0\n";
+  d += "next iq\njump SELF relax\nlabel relaxed\n";
+  d += "timestep " + num(s.dt) + "\nneighbor " + num(s.skin) + " bin\n";
+  const auto final_steps = v.integer("preparation.final_steps");
+  if (final_steps > 0) d += "run " + std::to_string(final_steps) + "\n";
+  d += "write_data " + std::string(lammps_files::prepared) + " nocoeff\n";
+  d += "print \"RODPULL: prepared $(step) $(count(grains))\"\n";
+  d += "reset_timestep 0\n";
+  d += "uncompute ket\nuncompute ker\n";
+  return d;
+}
+
+/// Equal-style expression of the next dump step after `step`: every `every` steps (0: only the
+/// last) and always the last step ${steps}; never again afterwards. (No min() or ternary() in
+/// this LAMMPS's equal-style variables: sums of booleans instead.)
+std::string next_dump(std::uint64_t every) {
+  const std::string S = "${steps}", never = "(${steps}+1000000000)*(step>=${steps})";
+  if (every == 0) return S + "*(step<" + S + ")+" + never;
+  const std::string a = "(floor(step/" + std::to_string(every) + ")+1)*" + std::to_string(every);
+  return a + "*(" + a + "<" + S + ")+" + S + "*(" + a + ">=" + S + ")*(step<" + S + ")+" + never;
+}
+
+std::string withdrawal(const scenario::Scenario& s) {
+  const scenario::Values& v = s.values;
+  const auto rest = static_cast<std::uint64_t>(s.rest_steps);
+  const std::string vp = num(s.pull_speed);
+  std::string d = "# ---- withdrawal ----\n";
+  d += "compute ket grains ke\ncompute ker grains erotate/sphere\n";
+  d += "compute stress all stress/atom NULL pair\n";
+  if (s.mass_rule == KinematicMass::infinite) {
+    d += "variable rfx equal f_frz[1]\nvariable rfy equal f_frz[2]\nvariable rfz equal f_frz[3]\n";
+  } else {
+    d += "compute rodf rod reduce sum f_fall[1] f_fall[2] f_fall[3]\n";
+    d += "variable rfx equal c_rodf[1]\nvariable rfy equal c_rodf[2]\nvariable rfz equal c_rodf[3]\n";
+  }
+  d += "variable z0 equal $(bound(rod,zmin):%.17g)\n";
+  d += "variable dz equal bound(rod,zmin)-${z0}\n";
+  d += "variable ke equal c_ket+c_ker\n";
+  // x = x0 + v (t - t0), not an accumulated sum, as rodpull's KinematicMotion.
+  if (rest == 0) {
+    d += "fix pull rod move linear 0.0 0.0 " + vp + " units box\n";
+  } else {
+    // At rest for the first withdrawal.rest_steps steps, then at the pull speed (rodpull's
+    // Withdrawal sets the velocity before step rest+1).
+    const std::string r = std::to_string(rest);
+    d += "variable rodz equal " + vp + "*" + num(s.dt) + "*(step-" + r + ")*(step>" + r + ")\n";
+    d += "variable rodvz equal " + vp + "*(step>" + r + ")\n";
+    d += "fix pull rod move variable NULL NULL v_rodz NULL NULL v_rodvz units box\n";
+  }
+  const std::string every = std::to_string(v.integer("output.sample_every"));
+  const std::string cols = "v_rfx v_rfy v_rfz v_dz v_ke";
+  const std::string title2 = "title2 \"# step fx_N fy_N fz_N rod_displacement_m kinetic_energy_J\"";
+  d += "fix rec all ave/time " + every + " 1 " + every + " " + cols + " file " + lammps_files::record +
+       " format \" %.17g\" title1 \"# total contact force of the grains on the rod [N], rod displacement [m], "
+       "grain kinetic energy [J]\" " + title2 + "\n";
+  d += "fix reclast all ave/time 1 1 ${steps} " + cols + " file " + lammps_files::record_last +
+       " format \" %.17g\" title1 \"# the last step\" " + title2 + "\n";
+  d += "variable dumpnext equal " + next_dump(static_cast<std::uint64_t>(v.integer("output.dump_every"))) + "\n";
+  d += "dump traj all custom 1 " + std::string(lammps_files::dump) +
+       " id type radius x y z vx vy vz f_fall[1] f_fall[2] f_fall[3] c_stress[1] c_stress[2] c_stress[3] "
+       "c_stress[4] c_stress[5] c_stress[6]\n";
+  d += "dump_modify traj every v_dumpnext first yes sort id format float %.17g\n";
+  d += "thermo " + std::to_string(std::max<long long>(1000, v.integer("output.sample_every"))) + "\n";
+  d += "thermo_style custom step atoms v_dz v_rfz v_ke cpu\nthermo_modify norm no flush yes\n";
+  d += "print \"RODPULL: withdrawal_start ${steps} $(count(grains)) $(count(rod))\"\n";
+  d += "run ${steps}\n";
+  d += "print \"RODPULL: withdrawal_done $(step)\"\n";
+  return d;
+}
+
+}  // namespace
+
+std::string lammps_experiment_deck(const scenario::Scenario& s, bool prepare) {
+  if (s.force_control)
+    throw InputError(
+        s.source + ": key 'withdrawal.mode' = \"force\" cannot be exported to LAMMPS: the creep meter advances the "
+        "rod only while the measured withdrawal force is below R t, so the rod's path depends on the force history, "
+        "and LAMMPS's fix move prescribes the motion as a function of time only. Exporting a constant-speed pull "
+        "instead would be a different experiment; use withdrawal.mode = \"speed\"");
+  std::string d;
+  d += "# LAMMPS deck written by rodpull export-lammps: the scenario " + s.source + "\n";
+  d += "# (physics: spec section 1, the same as rodpull's engine).\n";
+  d += prepare ? "# It prepares the bed from rodpull's poured grains (" + std::string(lammps_files::initial) +
+                     ") as rodpull's `prepare` does, writes " + lammps_files::prepared + ", then withdraws the rod.\n"
+               : "# It withdraws the rod from the bed " + std::string(lammps_files::bed) + ".\n";
+  d += "# Run in this directory:   lmp -in in.rodpull [-var steps N]\n";
+  d += "#                or:       mpirun -np P lmp -in in.rodpull [-var steps N]\n";
+  d += "# then:                    rodpull import-lammps THIS_DIRECTORY --out RUN_DIRECTORY\n";
+  d += "# steps: withdrawal steps (default: the scenario's withdrawal, rest steps included).\n";
+  d += "variable steps index " + std::to_string(s.withdrawal_steps) + "\n";
+  d += "units si\natom_style sphere\natom_modify map array\nboundary f f f\n";
+  d += "newton off\ncomm_modify vel yes\nprocessors * * 1\n";
+  d += "read_data " + std::string(prepare ? lammps_files::initial : lammps_files::bed) + "\n";
+  d += "group grains type 1\ngroup rod type 2\n";
+  d += "print \"RODPULL: deck " + std::string(prepare ? "scenario" : "bed") + "\"\n";
+  if (prepare) {
+    d += preparation(s);
+  } else {
+    d += interactions(s, s.contact.mu, s.dt, s.skin);
+    d += rod_fixes(s);
+  }
+  d += withdrawal(s);
+  return d;
+}
+
+}  // namespace rodpull::io
