@@ -29,7 +29,8 @@ rodpull_test_tier(test_unit unit
   unit/test_neighbor.cpp
   unit/test_threads.cpp
   unit/test_rod.cpp
-  unit/test_lammps_io.cpp)
+  unit/test_lammps_io.cpp
+  unit/test_lammps_readers.cpp)
 target_link_libraries(test_unit PRIVATE rodpull_io)
 add_test(NAME cli.version COMMAND rodpull --version)
 set_tests_properties(cli.version PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION "rodpull [0-9]+\\.[0-9]+\\.[0-9]+ \\(commit")
@@ -44,13 +45,16 @@ target_link_libraries(test_analysis PRIVATE rodpull_analysis nlohmann_json::nloh
 add_dependencies(test_analysis rodpull)
 
 # Peer tier: rodpull against the installed LAMMPS (lmp). Fails, never skips, when lmp is missing.
-rodpull_test_tier(test_peer peer peer/test_peer.cpp)
-target_link_libraries(test_peer PRIVATE rodpull_io)
+rodpull_test_tier(test_peer peer peer/test_peer.cpp peer/test_peer_withdrawal.cpp)
+target_link_libraries(test_peer PRIVATE rodpull_io rodpull_analysis nlohmann_json::nlohmann_json)
+# The withdrawal peer tests run the CLI (export-lammps, import-lammps, pull).
+add_dependencies(test_peer rodpull)
 target_compile_definitions(test_peer PRIVATE RODPULL_PEER_WORKDIR="${CMAKE_CURRENT_BINARY_DIR}/peer_runs")
 
 rodpull_test_tier(test_scenario scenario
   scenario/test_bad_input.cpp
   scenario/test_packing.cpp
-  scenario/test_experiment.cpp)
+  scenario/test_experiment.cpp
+  scenario/test_lammps_cli.cpp)
 target_link_libraries(test_scenario PRIVATE rodpull_scenario rodpull_measure rodpull_io nlohmann_json::nlohmann_json fmt::fmt)
 add_dependencies(test_scenario rodpull)

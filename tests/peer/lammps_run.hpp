@@ -29,6 +29,13 @@ inline int run_lammps(const std::filesystem::path& dir, const std::string& deck,
   return std::system(cmd.c_str());
 }
 
+/// Runs `mpirun -np NP lmp -in deck` in `dir` (as root too, and on machines with fewer cores).
+inline int run_lammps_mpi(const std::filesystem::path& dir, const std::string& deck, int np) {
+  const std::string cmd = "cd '" + dir.string() + "' && mpirun --allow-run-as-root --oversubscribe -np " +
+                          std::to_string(np) + " lmp -in " + deck + " -log log.lammps -screen none > lmp.out 2>&1";
+  return std::system(cmd.c_str());
+}
+
 /// One atom of a dump written with the column order of LammpsDeckOptions.
 struct DumpAtom {
   int type = 0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -51,8 +52,8 @@ class DataParser {
     errno = 0;
     char* end = nullptr;
     const double v = std::strtod(w.c_str(), &end);
-    if (end == w.c_str() || *end != '\0' || errno == ERANGE) fail("not a number: '" + w + "'");
-    return v;
+    if (end == w.c_str() || *end != '\0' || (errno == ERANGE && std::fabs(v) > 1.0)) fail("not a number: '" + w + "'");
+    return v;  // LAMMPS writes subnormal numbers (e.g. 1.96826e-319): an underflow is read as is
   }
 
   long long integer(const std::string& w) const {

@@ -1,6 +1,7 @@
 #include "rodpull/io/lammps_dump.hpp"
 
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <numbers>
@@ -64,8 +65,8 @@ void for_each_dump_frame(const std::filesystem::path& file, const DumpColumns& c
     errno = 0;
     char* end = nullptr;
     const double v = std::strtod(w.c_str(), &end);
-    if (end == w.c_str() || *end != '\0' || errno == ERANGE) fail("not a number: '" + w + "'");
-    return v;
+    if (end == w.c_str() || *end != '\0' || (errno == ERANGE && std::fabs(v) > 1.0)) fail("not a number: '" + w + "'");
+    return v;  // LAMMPS writes subnormal numbers (e.g. 1.96826e-319): an underflow is read as is
   };
   while (next(line)) {
     if (line.empty()) continue;

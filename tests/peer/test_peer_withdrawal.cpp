@@ -1,0 +1,172 @@
+// Peer tier, experiment level: the same withdrawal run by rodpull (`pull --bed`) and by LAMMPS
+// through rodpull's own export and import (`export-lammps`, `lmp -in`, `import-lammps`), from the
+// same bed: the shared small settled bed (../shared/peer/lammps/small_settled.data, 3,248 grains,
+// 1,100 rod spheres, container 20 d, rod 15 d deep; the embedded default scenario describes it).
+//
+// The steady withdrawal force of the two run directories (result.json, rodpull's steady-force rule
+// applied to each timeseries.csv) must agree within their combined statistical error. The error of
+// each mean is the standard error of block averages: the steady window cut into kBlocks
+// contiguous blocks, sigma = sd(block means) / sqrt(kBlocks); combined = sqrt(sigma_r^2 + sigma_l^2).
+// Block means of a record that still drifts scatter with the drift, so this error is an upper
+// estimate for a short pull whose force is still rising (see docs/validation.md).
+//
+// Length: 500 steps at rest, then 20,000 steps at the default speed (1e-2 sqrt(g d)): the rod
+// travels 0.02 d. The reference records show the force still rising there (peak at ~0.05 d); a
+// steady state needs >= 0.1 d, i.e. >= 1e5 steps per engine, about 3-4 minutes each on this
+// machine, beyond the peer tier's budget. The comparison is therefore of the same rising record.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "lammps_run.hpp"
+#include "rodpull/analysis/csv.hpp"
+#include "rodpull_test/cli.hpp"
+
+namespace rodpull {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+const std::string kBed = std::string(RODPULL_SHARED_DIR) + "/peer/lammps/small_settled.data";
+constexpr int kBlocks = 10;
+
+struct Record {
+  std::vector<double> step, time, dz, force;
+};
+
+Record read_timeseries(const fs::path& file) {
+  const analysis::CsvTable t = analysis::read_csv(file.string());
+  const std::size_t cs = t.require_column("step"), ct = t.require_column("time_s"),
+                    cd = t.require_column("rod_displacement_m"), cf = t.require_column("force_N");
+  Record r;
+  for (std::size_t i = 0; i < t.rows.size(); ++i) {
+    r.step.push_back(t.number(i, cs));
+    r.time.push_back(t.number(i, ct));
+    r.dz.push_back(t.number(i, cd));
+    r.force.push_back(t.number(i, cf));
+  }
+  return r;
+}
+
+json read_json(const fs::path& file) { return json::parse(std::ifstream(file)); }
+
+/// Standard error of the mean force over [t0, t1] from kBlocks contiguous block averages.
+double block_error(const Record& r, double t0, double t1) {
+  std::vector<double> f;
+  for (std::size_t i = 0; i < r.time.size(); ++i)
+    if (r.time[i] >= t0 && r.time[i] <= t1) f.push_back(r.force[i]);
+  const std::size_t per = f.size() / kBlocks;
+  if (per == 0) return std::nan("");
+  std::vector<double> means;
+  for (int b = 0; b < kBlocks; ++b) {
+    double s = 0.0;
+    for (std::size_t k = 0; k < per; ++k) s += f[b * per + k];
+    means.push_back(s / static_cast<double>(per));
+  }
+  double m = 0.0;
+  for (double x : means) m += x / kBlocks;
+  double var = 0.0;
+  for (double x : means) var += (x - m) * (x - m) / (kBlocks - 1);
+  return std::sqrt(var / kBlocks);
+}
+
+class PeerWithdrawal : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!peer::lammps_available()) FAIL() << peer::kMissingLammps;
+  }
+  static fs::path fresh(const std::string& name) {
+    const fs::path dir = fs::path(RODPULL_PEER_WORKDIR) / name;
+    fs::remove_all(dir);
+    fs::create_directories(dir.parent_path());
+    return dir;
+  }
+};
+
+TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedError) {
+  const fs::path dir = fresh("withdrawal");
+  fs::create_directories(dir);
+  // 20,000 steps of 1.0101525e-6 s at 9.8995e-4 m/s.
+  const std::string sets =
+      " --set withdrawal.rest_steps=500 --set withdrawal.travel_m=2.0e-5 --set output.sample_every=100";
+  const auto ex = test::run_cli("export-lammps --bed " + kBed + " --out " + (dir / "lammps").string() + sets);
+  ASSERT_EQ(ex.rc, 0) << ex.output;
+  ASSERT_EQ(peer::run_lammps(dir / "lammps", "in.rodpull"), 0) << "see " << (dir / "lammps" / "log.lammps");
+  const auto im = test::run_cli("import-lammps " + (dir / "lammps").string() + " --out " + (dir / "lammps_run").string());
+  ASSERT_EQ(im.rc, 0) << im.output;
+  const auto pu = test::run_cli("pull --bed " + kBed + " --out " + (dir / "rodpull_run").string() + sets + " --threads 1");
+  ASSERT_EQ(pu.rc, 0) << pu.output;
+
+  const Record l = read_timeseries(dir / "lammps_run" / "timeseries.csv");
+  const Record r = read_timeseries(dir / "rodpull_run" / "timeseries.csv");
+  ASSERT_EQ(l.step.size(), r.step.size());
+  ASSERT_GT(r.step.size(), 200u);
+  double fmax = 0.0, max_df = 0.0, max_ddz = 0.0;
+  for (std::size_t i = 0; i < r.step.size(); ++i) {
+    ASSERT_EQ(l.step[i], r.step[i]) << "row " << i;
+    EXPECT_NEAR(l.time[i], r.time[i], 1e-12 * r.time.back()) << "row " << i;
+    fmax = std::max(fmax, std::fabs(r.force[i]));
+    max_df = std::max(max_df, std::fabs(l.force[i] - r.force[i]));
+    max_ddz = std::max(max_ddz, std::fabs(l.dz[i] - r.dz[i]));
+  }
+  EXPECT_EQ(r.dz[5], 0.0) << "the rod rests for the first 500 steps";
+  EXPECT_LT(max_ddz, 1e-15) << "the rod's path [m]";
+
+  const json jl = read_json(dir / "lammps_run" / "result.json");
+  const json jr = read_json(dir / "rodpull_run" / "result.json");
+  for (const auto& [key, value] : jr.items()) EXPECT_TRUE(jl.contains(key)) << "result.json key " << key;
+  const double fl = jl["force_mean_N"].get<double>(), fr = jr["force_mean_N"].get<double>();
+  const double el = block_error(l, jl["steady_start_s"].get<double>(), jl["steady_end_s"].get<double>());
+  const double er = block_error(r, jr["steady_start_s"].get<double>(), jr["steady_end_s"].get<double>());
+  const double combined = std::hypot(el, er);
+  std::printf("peer withdrawal: <F> rodpull %.9e N, LAMMPS %.9e N, |diff| %.3e N (%.3e relative); block errors "
+              "%.3e / %.3e N, combined %.3e N\n",
+              fr, fl, std::fabs(fl - fr), std::fabs(fl - fr) / fr, er, el, combined);
+  std::printf("peer withdrawal: samples %zu, max |dF| %.3e N (%.3e of max |F| %.4e N)\n", r.step.size(), max_df,
+              max_df / fmax, fmax);
+  ASSERT_TRUE(std::isfinite(combined));
+  EXPECT_GT(fr, 0.0);
+  EXPECT_LE(std::fabs(fl - fr), 2.0 * combined);
+  // Same bed, same physics, same arithmetic up to rounding: the records themselves agree.
+  EXPECT_LT(max_df / fmax, 1e-3);
+  EXPECT_EQ(jl["n_grains"], jr["n_grains"]);
+  EXPECT_DOUBLE_EQ(jl["phi_global"].get<double>(), jr["phi_global"].get<double>());
+}
+
+TEST_F(PeerWithdrawal, ExportedDeckGivesTheSameRecordWithTwoMpiRanks) {
+  const fs::path dir = fresh("mpi");
+  const std::string sets = " --set withdrawal.travel_m=3.0e-7 --set output.sample_every=10";  // 300 steps
+  for (const char* run : {"np1", "np2"}) {
+    const auto ex = test::run_cli("export-lammps --bed " + kBed + " --out " + (dir / run).string() + sets);
+    ASSERT_EQ(ex.rc, 0) << ex.output;
+  }
+  ASSERT_EQ(peer::run_lammps(dir / "np1", "in.rodpull"), 0);
+  ASSERT_EQ(peer::run_lammps_mpi(dir / "np2", "in.rodpull", 2), 0) << "see " << (dir / "np2" / "lmp.out");
+  for (const char* run : {"np1", "np2"}) {
+    const auto im = test::run_cli("import-lammps " + (dir / run).string() + " --out " + (dir / run).string() + "_run");
+    ASSERT_EQ(im.rc, 0) << im.output;
+  }
+  EXPECT_EQ(read_json(dir / "np2_run" / "run.json")["mpi_ranks"], 2);
+  const Record a = read_timeseries(dir / "np1_run" / "timeseries.csv");
+  const Record b = read_timeseries(dir / "np2_run" / "timeseries.csv");
+  ASSERT_EQ(a.step.size(), b.step.size());
+  double fmax = 0.0, max_df = 0.0;
+  for (std::size_t i = 0; i < a.step.size(); ++i) {
+    fmax = std::max(fmax, std::fabs(a.force[i]));
+    max_df = std::max(max_df, std::fabs(a.force[i] - b.force[i]));
+  }
+  std::printf("peer mpi: 1 vs 2 ranks over %zu samples: max |dF| / max |F| = %.3e\n", a.step.size(), max_df / fmax);
+  EXPECT_LT(max_df / fmax, 1e-9);
+}
+
+}  // namespace
+}  // namespace rodpull

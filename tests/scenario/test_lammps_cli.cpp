@@ -1,0 +1,112 @@
+// export-lammps, import-lammps and pull --bed with a LAMMPS data file: what they refuse (exit 1,
+// a message naming the key or file, nothing written) and what export writes. Runs no LAMMPS (the
+// peer tier runs the exported decks).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "rodpull_test/cli.hpp"
+
+namespace rodpull {
+namespace {
+
+namespace fs = std::filesystem;
+using test::run_cli;
+
+const std::string kSmall =
+    " --set container.diameter_m=0.012 --set container.fill_height_m=0.02 --set rod.depth_m=0.008 "
+    "--set rod.above_m=0.004";
+
+fs::path fresh(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("rodpull_lmpcli_" + name);
+  fs::remove_all(p);
+  return p;
+}
+
+/// A scenario export: its poured grains (initial.data) also serve as a data-file bed below.
+fs::path exported_scenario() {
+  const fs::path out = fresh("scenario");
+  const auto o = run_cli("export-lammps --out " + out.string() + kSmall);
+  EXPECT_EQ(o.rc, 0) << o.output;
+  return out;
+}
+
+TEST(LammpsCli, ScenarioExportWritesDeckDataScenarioAndManifest) {
+  const fs::path out = exported_scenario();
+  for (const char* f : {"in.rodpull", "initial.data", "scenario.toml", "export.json"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  const auto m = nlohmann::json::parse(std::ifstream(out / "export.json"));
+  EXPECT_EQ(m["variant"], "scenario");
+  EXPECT_EQ(m["rod_mass_rule"], "infinite");
+  // The scenario written re-parses.
+  EXPECT_EQ(run_cli("check " + (out / "scenario.toml").string()).rc, 0);
+  fs::remove_all(out);
+}
+
+TEST(LammpsCli, ForceControlledWithdrawalIsRefusedAndNothingWritten) {
+  const fs::path out = fresh("force");
+  const auto o = run_cli("export-lammps --out " + out.string() + kSmall + " --set withdrawal.mode=force");
+  EXPECT_EQ(o.rc, 1) << o.output;
+  EXPECT_NE(o.output.find("withdrawal.mode"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("fix move"), std::string::npos) << o.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(LammpsCli, ExistingOutputDirectoryIsNeverTouched) {
+  const fs::path out = fresh("existing");
+  fs::create_directories(out);
+  std::ofstream(out / "keep.txt") << "mine";
+  const auto o = run_cli("export-lammps --out " + out.string() + kSmall);
+  EXPECT_EQ(o.rc, 1) << o.output;
+  EXPECT_TRUE(fs::exists(out / "keep.txt"));
+  EXPECT_FALSE(fs::exists(out / "in.rodpull"));
+  fs::remove_all(out);
+}
+
+TEST(LammpsCli, DataFileBedMustFitTheScenario) {
+  const fs::path src = exported_scenario();
+  const std::string bed = (src / "initial.data").string();
+  // A narrower container than the bed's grains.
+  fs::path out = fresh("narrow");
+  auto o = run_cli("export-lammps --bed " + bed + " --out " + out.string() + kSmall +
+                   " --set container.diameter_m=0.0095");
+  EXPECT_EQ(o.rc, 1) << o.output;
+  EXPECT_NE(o.output.find("container.diameter_m"), std::string::npos) << o.output;
+  EXPECT_FALSE(fs::exists(out));
+  o = run_cli("pull --bed " + bed + " --out " + out.string() + kSmall + " --set container.diameter_m=0.0095");
+  EXPECT_EQ(o.rc, 1) << o.output;
+  EXPECT_FALSE(fs::exists(out));
+  // A rod depth that does not match the rod in the file.
+  o = run_cli("pull --bed " + bed + " --out " + out.string() + kSmall + " --set rod.depth_m=0.009");
+  EXPECT_EQ(o.rc, 1) << o.output;
+  EXPECT_NE(o.output.find("rod.depth_m"), std::string::npos) << o.output;
+  EXPECT_FALSE(fs::exists(out));
+  // The matching scenario is accepted.
+  o = run_cli("export-lammps --bed " + bed + " --out " + out.string() + kSmall);
+  EXPECT_EQ(o.rc, 0) << o.output;
+  EXPECT_TRUE(fs::exists(out / "bed.data"));
+  fs::remove_all(out);
+  fs::remove_all(src);
+}
+
+TEST(LammpsCli, ImportRefusesWhatIsNotAFinishedExport) {
+  const fs::path out = fresh("import_out");
+  auto o = run_cli("import-lammps " + fs::temp_directory_path().string() + " --out " + out.string());
+  EXPECT_EQ(o.rc, 1) << o.output;
+  EXPECT_NE(o.output.find("export-lammps"), std::string::npos) << o.output;
+  const fs::path src = exported_scenario();  // exported, never run
+  std::ofstream(src / "log.lammps") << "LAMMPS (29 Sep 2021 - Update 2)\nERROR: Lost atoms: original 4348 current 4347\n";
+  o = run_cli("import-lammps " + src.string() + " --out " + out.string());
+  EXPECT_EQ(o.rc, 1) << o.output;
+  EXPECT_NE(o.output.find("did not finish"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("Lost atoms"), std::string::npos) << o.output;
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove_all(src);
+}
+
+}  // namespace
+}  // namespace rodpull
