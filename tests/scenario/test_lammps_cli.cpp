@@ -93,6 +93,28 @@ TEST(LammpsCli, DataFileBedMustFitTheScenario) {
   fs::remove_all(src);
 }
 
+TEST(LammpsCli, PrepareRelaxesADataFileBedWithoutDepositingIt) {
+  const fs::path src = exported_scenario();
+  const fs::path out = fresh("relax");
+  const auto o = run_cli("prepare --bed " + (src / "initial.data").string() + " --out " + out.string() + kSmall +
+                         " --set preparation.relax_block_steps=200 --set preparation.max_relax_blocks=1 "
+                         "--set preparation.final_steps=100 --threads 1");
+  ASSERT_EQ(o.rc, 0) << o.output;
+  EXPECT_TRUE(fs::exists(out / "bed.h5"));
+  const auto p = nlohmann::json::parse(std::ifstream(out / "preparation.json"));
+  EXPECT_EQ(p["sediment_steps"], 0);
+  EXPECT_EQ(p["relax_blocks"], 1);
+  const auto m = nlohmann::json::parse(std::ifstream(src / "export.json"));
+  EXPECT_EQ(p["grains_kept"], m["grains"]);  // nothing trimmed
+  EXPECT_EQ(p["rod_spheres"], m["rod_spheres"]);
+  // A bed.h5 is already prepared: refused.
+  const fs::path again = fresh("relax_again");
+  EXPECT_EQ(run_cli("prepare --bed " + (out / "bed.h5").string() + " --out " + again.string() + kSmall).rc, 1);
+  EXPECT_FALSE(fs::exists(again));
+  fs::remove_all(out);
+  fs::remove_all(src);
+}
+
 TEST(LammpsCli, ImportRefusesWhatIsNotAFinishedExport) {
   const fs::path out = fresh("import_out");
   auto o = run_cli("import-lammps " + fs::temp_directory_path().string() + " --out " + out.string());

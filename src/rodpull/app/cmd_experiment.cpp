@@ -45,11 +45,12 @@ void register_experiment(CLI::App& app) {
 
   auto* prep = app.add_subcommand("prepare", "Only prepare the bed: writes OUT/bed.h5 (contact history included)");
   add_common(prep, *a, true);
-  prep->callback([a] { run_prepare(load_scenario(a->scenario_file, a->sets), options(*a)); });
+  prep->add_option("--bed", a->bed, "Only relax this deposited bed (a LAMMPS data file), then the final steps");
+  prep->callback([a] { run_prepare(load_scenario(a->scenario_file, a->sets), options(*a), a->bed); });
 
   auto* pull = app.add_subcommand("pull", "Withdraw the rod from a prepared bed (bed.h5)");
   add_common(pull, *a, true);
-  pull->add_option("--bed", a->bed, "Prepared bed (bed.h5 from prepare or run)")->required();
+  pull->add_option("--bed", a->bed, "Prepared bed: bed.h5 from prepare or run, or a LAMMPS data file (atom_style sphere, type 1 grains, type 2 rod; no contact history)")->required();
   pull->callback([a] { run_pull(load_scenario(a->scenario_file, a->sets), a->bed, options(*a)); });
 
   auto* check = app.add_subcommand("check", "Validate a scenario and print it resolved (every default filled in)");

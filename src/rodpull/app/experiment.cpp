@@ -9,6 +9,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <numbers>
 
 #include <fmt/core.h>
@@ -213,14 +214,21 @@ void write_common(const Scenario& s, const fs::path& dir) {
   io::write_file_atomic((dir / "scenario.toml").string(), resolved_toml(s));
 }
 
-json prepare_into(const Scenario& s, const fs::path& dir, Simulation* out_sim) {
+/// Prepares the bed; with `deposited`, only relaxes that bed (a LAMMPS data file, see load_deposited_bed).
+json prepare_into(const Scenario& s, const fs::path& dir, Simulation* out_sim, Simulation* deposited = nullptr) {
   scenario::PreparationReport rep;
   Progress progress;
   const auto t0 = Clock::now();
-  Simulation sim = scenario::prepare_bed(s, &rep, [&](const char* phase, std::uint64_t done, const Simulation& sm) {
+  const scenario::PreparationProgress report = [&](const char* phase, std::uint64_t done, const Simulation& sm) {
     progress.report(fmt::format("prepare/{}", phase), done, done + 1,
                     fmt::format("KE {:.3e} J, {} contacts", sm.kinetic_energy_translational(), sm.contact_count()));
-  });
+  };
+  Simulation sim = deposited ? std::move(*deposited) : scenario::prepare_bed(s, &rep, report);
+  if (deposited) {
+    for (std::size_t i = 0; i < sim.particles().size(); ++i)
+      (sim.particles().kinematic[i] ? rep.rod_spheres : rep.grains_created) += 1;
+    scenario::relax_bed(s, sim, &rep, report);
+  }
   const double wall = seconds_since(t0);
   io::write_state((dir / "bed.h5").string(), sim, resolved_toml(s));
   const auto pf = measure::packing_fractions(sim.particles(), s.container_radius, s.rod.effective_diameter(),
@@ -258,11 +266,13 @@ fs::path start_run_dir(const Scenario& s, const RunOptions& o) {
 }
 }  // namespace
 
-void run_prepare(const Scenario& s, const RunOptions& o) {
+void run_prepare(const Scenario& s, const RunOptions& o, const std::string& bed) {
+  std::unique_ptr<Simulation> deposited;
+  if (!bed.empty()) deposited = std::make_unique<Simulation>(load_deposited_bed(s, bed));  // before writing
   const std::string started = io::utc_now();
   const fs::path dir = start_run_dir(s, o);
   Simulation sim(SimulationConfig{}, ParticleStore{});
-  const json prep = prepare_into(s, dir, &sim);
+  const json prep = prepare_into(s, dir, &sim, deposited.get());
   json run = provenance(s);
   run.update({{"started", started}, {"finished", io::utc_now()}, {"wall_s", prep["wall_s"]}, {"steps", sim.step_count()},
               {"particles", sim.particles().size()}, {"neighbor_rebuilds", sim.neighbors().rebuild_count()},

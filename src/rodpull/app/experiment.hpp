@@ -23,7 +23,8 @@ struct RunOptions {
 /// `run`: prepare the bed, then withdraw; everything into opts.out.
 void run_experiment(const scenario::Scenario& s, const RunOptions& opts);
 /// `prepare`: only the bed (bed.h5 and the preparation record).
-void run_prepare(const scenario::Scenario& s, const RunOptions& opts);
+/// With `bed` (a LAMMPS data file of a deposited bed): only the relaxation and final steps.
+void run_prepare(const scenario::Scenario& s, const RunOptions& opts, const std::string& bed = {});
 /// `pull --bed`: withdrawal from a prepared bed (bed.h5, or a LAMMPS data file: see load_bed).
 void run_pull(const scenario::Scenario& s, const std::string& bed, const RunOptions& opts);
 

@@ -107,6 +107,18 @@ Simulation load_bed(const Scenario& s, const std::string& path) {
   return sim;
 }
 
+Simulation load_deposited_bed(const Scenario& s, const std::string& path) {
+  if (is_hdf5_file(path))
+    throw InputError(path + " is a bed.h5, already prepared: `prepare --bed` relaxes a LAMMPS data file");
+  LammpsData data = read_data_bed(s, path);
+  SimulationConfig cfg = scenario::withdrawal_config(s);
+  cfg.dt = s.dt * s.values.real("preparation.time_step_factor");
+  cfg.skin = s.values.real("preparation.skin_m");
+  Simulation sim(cfg, std::move(data.particles));
+  sim.setup();
+  return sim;
+}
+
 void export_lammps(const ExportRequest& rq) {
   // Everything is read and checked before the directory is created.
   Scenario s;

@@ -22,6 +22,10 @@ bool is_hdf5_file(const std::string& path);
 /// diameter, bottom at container.fill_height_m - rod.depth_m).
 Simulation load_bed(const scenario::Scenario& s, const std::string& path);
 
+/// A deposited bed from a LAMMPS data file (checked as for load_bed), set up at the preparation
+/// time step and skin, for `prepare --bed` (scenario::relax_bed).
+Simulation load_deposited_bed(const scenario::Scenario& s, const std::string& path);
+
 struct ExportRequest {
   std::string input;               ///< SCENARIO.toml, BED.h5 (its own scenario), or empty (default scenario)
   std::string bed;                 ///< optional bed (bed.h5 or LAMMPS data file) for the scenario

@@ -81,6 +81,17 @@ Simulation prepare_bed(const Scenario& s, PreparationReport* report, const Prepa
   const double h = s.fill_height;
   sim.remove_particles([&](std::size_t i) { return !sim.particles().kinematic[i] && sim.particles().x[i].z > h; });
 
+  relax_bed(s, sim, report, progress);
+  return sim;
+}
+
+void relax_bed(const Scenario& s, Simulation& sim, PreparationReport* report, const PreparationProgress& progress) {
+  const Values& v = s.values;
+  const double g = s.gravity;
+  const std::uint64_t check = 1000;
+  SimulationConfig& cfg = sim.config();
+  cfg.dt = s.dt * v.real("preparation.time_step_factor");
+  cfg.skin = v.real("preparation.skin_m");
   // 3. Restore mu, relax in blocks; quench between blocks until the translational KE is tiny.
   cfg.contact.mu = s.contact.mu;
   cfg.drag = 0.0;
@@ -113,7 +124,6 @@ Simulation prepare_bed(const Scenario& s, PreparationReport* report, const Prepa
   report->final_steps = final_steps;
   report->grains_kept = sim.particles().size() - report->rod_spheres;
   report->ke_translational_final = sim.kinetic_energy_translational() / relax_unit;
-  return sim;
 }
 
 }  // namespace rodpull::scenario

@@ -29,6 +29,11 @@ Simulation initial_state(const Scenario& s, PreparationReport* report);
 /// skin, friction) with the rod at rest.
 Simulation prepare_bed(const Scenario& s, PreparationReport* report, const PreparationProgress& progress = {});
 
+/// The relaxation of prepare_bed (quenched blocks at the preparation time step, then the final
+/// steps at the withdrawal time step) of a bed already deposited and trimmed, e.g. a LAMMPS data
+/// file; `sim` must have been set up. Fills the relaxation fields of `report`.
+void relax_bed(const Scenario& s, Simulation& sim, PreparationReport* report, const PreparationProgress& progress = {});
+
 /// Total grain mass [kg].
 double grain_mass(const Simulation& sim);
 
