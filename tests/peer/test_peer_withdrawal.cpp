@@ -142,6 +142,62 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
   EXPECT_DOUBLE_EQ(jl["phi_global"].get<double>(), jr["phi_global"].get<double>());
 }
 
+TEST_F(PeerWithdrawal, OwnMassRodWithoutFixFreezeGivesTheSameRecord) {
+  // rod.mass_rule = own_mass: a plain fix move, the rod force from compute reduce over the rod's
+  // stored forces (no fix freeze). Rod contacts are then almost undamped: half the time step.
+  const fs::path dir = fresh("own_mass");
+  const std::string sets = " --set rod.mass_rule=own_mass --set preparation.time_step_factor=1 "
+                           "--set simulation.time_step_s=5e-7 --set withdrawal.travel_m=1e-6 --set output.sample_every=20";
+  const auto ex = test::run_cli("export-lammps --bed " + kBed + " --out " + (dir / "lammps").string() + sets);
+  ASSERT_EQ(ex.rc, 0) << ex.output;
+  ASSERT_EQ(peer::run_lammps(dir / "lammps", "in.rodpull"), 0) << "see " << (dir / "lammps" / "log.lammps");
+  const auto im = test::run_cli("import-lammps " + (dir / "lammps").string() + " --out " + (dir / "lammps_run").string());
+  ASSERT_EQ(im.rc, 0) << im.output;
+  const auto pu = test::run_cli("pull --bed " + kBed + " --out " + (dir / "rodpull_run").string() + sets + " --threads 1");
+  ASSERT_EQ(pu.rc, 0) << pu.output;
+  const Record l = read_timeseries(dir / "lammps_run" / "timeseries.csv");
+  const Record r = read_timeseries(dir / "rodpull_run" / "timeseries.csv");
+  ASSERT_EQ(l.step.size(), r.step.size());
+  double fmax = 0.0, max_df = 0.0;
+  for (std::size_t i = 0; i < r.step.size(); ++i) {
+    fmax = std::max(fmax, std::fabs(r.force[i]));
+    max_df = std::max(max_df, std::fabs(l.force[i] - r.force[i]));
+  }
+  std::printf("peer own-mass rod: %zu samples, max |dF| / max |F| = %.3e\n", r.step.size(), max_df / fmax);
+  EXPECT_LT(max_df / fmax, 1e-6);
+}
+
+TEST_F(PeerWithdrawal, ScenarioExportPreparesTheBedLikeRodpull) {
+  // A scenario exported without a bed: LAMMPS runs rodpull's preparation protocol from rodpull's
+  // poured grains, then the withdrawal. Each phase boundary is a new LAMMPS run (a setup force
+  // evaluation), so the beds are statistically, not bitwise, the same: compared are the grains
+  // kept by the trim and the packing fraction, against rodpull's `prepare` of the same scenario.
+  // Short phases (sedimentation capped at 20,000 steps) keep it within the tier's budget.
+  const fs::path dir = fresh("scenario");
+  const std::string sets =
+      " --set container.diameter_m=0.012 --set container.fill_height_m=0.02 --set rod.depth_m=0.008"
+      " --set rod.above_m=0.004 --set preparation.max_sediment_steps=20000 --set preparation.relax_block_steps=2000"
+      " --set preparation.max_relax_blocks=2 --set preparation.final_steps=1000 --set withdrawal.travel_m=1e-6";
+  const auto ex = test::run_cli("export-lammps --out " + (dir / "lammps").string() + sets);
+  ASSERT_EQ(ex.rc, 0) << ex.output;
+  ASSERT_EQ(peer::run_lammps(dir / "lammps", "in.rodpull"), 0) << "see " << (dir / "lammps" / "log.lammps");
+  const auto im = test::run_cli("import-lammps " + (dir / "lammps").string() + " --out " + (dir / "lammps_run").string());
+  ASSERT_EQ(im.rc, 0) << im.output;
+  const auto pr = test::run_cli("prepare --out " + (dir / "rodpull_bed").string() + sets + " --threads 1");
+  ASSERT_EQ(pr.rc, 0) << pr.output;
+  const json l = read_json(dir / "lammps_run" / "result.json");
+  const json r = read_json(dir / "rodpull_bed" / "preparation.json");
+  const double nl = l["n_grains"].get<double>(), nr = r["grains_kept"].get<double>();
+  const double pl = l["phi_global"].get<double>(), pp = r["phi_global"].get<double>();
+  std::printf("peer preparation: grains kept LAMMPS %.0f, rodpull %.0f; phi_global %.4f vs %.4f\n", nl, nr, pl, pp);
+  EXPECT_LE(std::fabs(nl - nr), 0.03 * nr);
+  EXPECT_LE(std::fabs(pl - pp), 0.01);
+  const json run = read_json(dir / "lammps_run" / "run.json");
+  EXPECT_EQ(run["steps"].get<double>(), 1000.0);
+  // Steps count on from the preparation (at least 1,000 sedimentation + 2,000 relaxation + 1,000 final).
+  EXPECT_GE(run["total_steps"].get<double>(), 5000.0);
+}
+
 TEST_F(PeerWithdrawal, ExportedDeckGivesTheSameRecordWithTwoMpiRanks) {
   const fs::path dir = fresh("mpi");
   const std::string sets = " --set withdrawal.travel_m=3.0e-7 --set output.sample_every=10";  // 300 steps
