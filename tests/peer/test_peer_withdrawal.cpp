@@ -40,19 +40,22 @@ const std::string kBed = std::string(RODPULL_SHARED_DIR) + "/peer/lammps/small_s
 constexpr int kBlocks = 10;
 
 struct Record {
-  std::vector<double> step, time, dz, force;
+  std::vector<double> step, time, dz, force, normal, contacts;
 };
 
 Record read_timeseries(const fs::path& file) {
   const analysis::CsvTable t = analysis::read_csv(file.string());
   const std::size_t cs = t.require_column("step"), ct = t.require_column("time_s"),
-                    cd = t.require_column("rod_displacement_m"), cf = t.require_column("force_N");
+                    cd = t.require_column("rod_displacement_m"), cf = t.require_column("force_N"),
+                    cn = t.require_column("normal_force_N"), cc = t.require_column("rod_contacts");
   Record r;
   for (std::size_t i = 0; i < t.rows.size(); ++i) {
     r.step.push_back(t.number(i, cs));
     r.time.push_back(t.number(i, ct));
     r.dz.push_back(t.number(i, cd));
     r.force.push_back(t.number(i, cf));
+    r.normal.push_back(t.number(i, cn));
+    r.contacts.push_back(t.number(i, cc));
   }
   return r;
 }
@@ -110,9 +113,13 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
   const Record r = read_timeseries(dir / "rodpull_run" / "timeseries.csv");
   ASSERT_EQ(l.step.size(), r.step.size());
   ASSERT_GT(r.step.size(), 200u);
-  double fmax = 0.0, max_df = 0.0, max_ddz = 0.0;
+  double fmax = 0.0, max_df = 0.0, max_ddz = 0.0, max_dn = 0.0;
   for (std::size_t i = 0; i < r.step.size(); ++i) {
     ASSERT_EQ(l.step[i], r.step[i]) << "row " << i;
+    EXPECT_EQ(l.contacts[i], r.contacts[i]) << "grain-rod contacts, row " << i;
+    // LAMMPS evaluates the normal load after the step (pair single(), full-step velocities in the
+    // damping term), rodpull in the force pass (half-step velocities): a small damping difference.
+    max_dn = std::max(max_dn, std::fabs(l.normal[i] - r.normal[i]) / r.normal[i]);
     EXPECT_NEAR(l.time[i], r.time[i], 1e-12 * r.time.back()) << "row " << i;
     fmax = std::max(fmax, std::fabs(r.force[i]));
     max_df = std::max(max_df, std::fabs(l.force[i] - r.force[i]));
@@ -131,8 +138,10 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
   std::printf("peer withdrawal: <F> rodpull %.9e N, LAMMPS %.9e N, |diff| %.3e N (%.3e relative); block errors "
               "%.3e / %.3e N, combined %.3e N\n",
               fr, fl, std::fabs(fl - fr), std::fabs(fl - fr) / fr, er, el, combined);
-  std::printf("peer withdrawal: samples %zu, max |dF| %.3e N (%.3e of max |F| %.4e N)\n", r.step.size(), max_df,
-              max_df / fmax, fmax);
+  std::printf("peer withdrawal: samples %zu, max |dF| %.3e N (%.3e of max |F| %.4e N); normal load: max relative "
+              "deviation %.3e\n",
+              r.step.size(), max_df, max_df / fmax, fmax, max_dn);
+  EXPECT_LT(max_dn, 1e-3);
   ASSERT_TRUE(std::isfinite(combined));
   EXPECT_GT(fr, 0.0);
   EXPECT_LE(std::fabs(fl - fr), 2.0 * combined);

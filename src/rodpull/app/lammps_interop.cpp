@@ -217,9 +217,9 @@ void export_lammps(const ExportRequest& rq) {
 
 namespace {
 
-/// One line of rodforce.txt: step fx fy fz rod_displacement kinetic_energy (SI).
+/// One line of rodforce.txt: step fx fy fz rod_displacement kinetic_energy normal_force rod_contacts (SI).
 struct RecordRow {
-  double fx = 0, fy = 0, fz = 0, dz = 0, ke = 0;
+  double fx = 0, fy = 0, fz = 0, dz = 0, ke = 0, fn = 0, contacts = 0;
 };
 
 void read_record(const fs::path& file, std::map<std::uint64_t, RecordRow>& rows) {
@@ -233,8 +233,9 @@ void read_record(const fs::path& file, std::map<std::uint64_t, RecordRow>& rows)
     std::istringstream w(line);
     std::uint64_t step;
     RecordRow r;
-    if (!(w >> step >> r.fx >> r.fy >> r.fz >> r.dz >> r.ke))
-      throw InputError(fmt::format("{}:{}: expected 'step fx fy fz dz ke', got '{}'", file.string(), line_no, line));
+    if (!(w >> step >> r.fx >> r.fy >> r.fz >> r.dz >> r.ke >> r.fn >> r.contacts))
+      throw InputError(fmt::format("{}:{}: expected 'step fx fy fz dz ke normal_force rod_contacts', got '{}'",
+                                   file.string(), line_no, line));
     rows[step] = r;
   }
 }
@@ -291,10 +292,10 @@ void import_lammps(const std::string& dir_in, const std::string& out, bool force
   const double force_unit = s.density * s.gravity * 1e-9;  // rho g d^3 with d = 1 mm, as `run`
   std::string ts = timeseries_header();
   for (const auto& [step, r] : rows) {
-    // normal_force_N and rod_contacts need per-contact forces, which LAMMPS's outputs here do not give.
-    ts += fmt::format("{},{:.9e},{:.9e},{:.9e},{:.9e},nan,{:.9e},{:.9e},{:.9e},{:.9e},nan,{:.6e}\n", start_step + step,
-                      static_cast<double>(step) * dt, r.dz, s.depth - r.dz, -r.fz, r.ke, 0.0, r.fx, r.fy,
-                      -r.fz / force_unit);
+    // The contact count comes as sum(dist)/ave(dist): an integer up to rounding.
+    ts += fmt::format("{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{:.6e}\n", start_step + step,
+                      static_cast<double>(step) * dt, r.dz, s.depth - r.dz, -r.fz, r.fn, r.ke, 0.0, r.fx, r.fy,
+                      std::llround(r.contacts), -r.fz / force_unit);
   }
   io::write_file_atomic((rd / "timeseries.csv").string(), ts);
   const json res = run_results(s, bed.particles, out);

@@ -131,6 +131,15 @@ std::string withdrawal(const scenario::Scenario& s) {
   d += "variable z0 equal $(bound(rod,zmin):%.17g)\n";
   d += "variable dz equal bound(rod,zmin)-${z0}\n";
   d += "variable ke equal c_ket+c_ker\n";
+  // Normal load on the rod and its contact count: pair/local cannot select grain-rod pairs, but
+  // it takes only pairs with both atoms in its group, so all touching pairs minus grain-grain
+  // ones are the grain-rod ones (rod-rod pairs are excluded). Counts as sum(dist)/ave(dist).
+  d += "compute plall all pair/local force dist cutoff radius\n";
+  d += "compute plgg grains pair/local force dist cutoff radius\n";
+  d += "compute sall all reduce sum c_plall[1] c_plall[2]\ncompute sgg grains reduce sum c_plgg[1] c_plgg[2]\n";
+  d += "compute aall all reduce ave c_plall[2]\ncompute agg grains reduce ave c_plgg[2]\n";
+  d += "variable fnrod equal c_sall[1]-c_sgg[1]\n";
+  d += "variable nrod equal c_sall[2]/(c_aall+(c_aall==0))-c_sgg[2]/(c_agg+(c_agg==0))\n";
   // x = x0 + v (t - t0), not an accumulated sum, as rodpull's KinematicMotion.
   if (rest == 0) {
     d += "fix pull rod move linear 0.0 0.0 " + vp + " units box\n";
@@ -143,11 +152,12 @@ std::string withdrawal(const scenario::Scenario& s) {
     d += "fix pull rod move variable NULL NULL v_rodz NULL NULL v_rodvz units box\n";
   }
   const std::string every = std::to_string(v.integer("output.sample_every"));
-  const std::string cols = "v_rfx v_rfy v_rfz v_dz v_ke";
-  const std::string title2 = "title2 \"# step fx_N fy_N fz_N rod_displacement_m kinetic_energy_J\"";
+  const std::string cols = "v_rfx v_rfy v_rfz v_dz v_ke v_fnrod v_nrod";
+  const std::string title2 =
+      "title2 \"# step fx_N fy_N fz_N rod_displacement_m kinetic_energy_J normal_force_N rod_contacts\"";
   d += "fix rec all ave/time " + every + " 1 " + every + " " + cols + " file " + lammps_files::record +
        " format \" %.17g\" title1 \"# total contact force of the grains on the rod [N], rod displacement [m], "
-       "grain kinetic energy [J]\" " + title2 + "\n";
+       "grain kinetic energy [J], sum of grain-rod normal forces [N] and their number\" " + title2 + "\n";
   d += "fix reclast all ave/time 1 1 ${steps} " + cols + " file " + lammps_files::record_last +
        " format \" %.17g\" title1 \"# the last step\" " + title2 + "\n";
   d += "variable dumpnext equal " + next_dump(static_cast<std::uint64_t>(v.integer("output.dump_every"))) + "\n";

@@ -17,8 +17,9 @@
 ///    the withdrawal time step; it writes the bed (`prepared.data`) and then withdraws.
 ///
 /// Output (in the directory LAMMPS runs in): `rodforce.txt` every output.sample_every steps and
-/// `rodforce_last.txt` at the last step (`step fx fy fz rod_displacement kinetic_energy`, SI; fx..fz
-/// the total contact force of the grains on the rod), `withdrawal.dump` (id type radius x y z vx vy
+/// `rodforce_last.txt` at the last step (`step fx fy fz rod_displacement kinetic_energy normal_force
+/// rod_contacts`, SI; fx..fz the total contact force of the grains on the rod; normal_force the sum
+/// of the grain-rod normal forces, from pair single() at the end of the step), `withdrawal.dump` (id type radius x y z vx vy
 /// vz, f_fall[1..3] = each atom's force before fix freeze zeroes the rod's, c_stress[1..6] =
 /// compute stress/atom NULL pair), and `RODPULL:` lines in the log that `import-lammps` reads.
 /// The withdrawal's step counter starts at 0 (steps are counted from the start of the withdrawal).
