@@ -21,12 +21,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "lammps_run.hpp"
+#include "rodpull/io/lammps_dump.hpp"
 #include "rodpull/analysis/csv.hpp"
 #include "rodpull_test/cli.hpp"
 
@@ -149,6 +151,37 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
   EXPECT_LT(max_df / fmax, 1e-3);
   EXPECT_EQ(jl["n_grains"], jr["n_grains"]);
   EXPECT_DOUBLE_EQ(jl["phi_global"].get<double>(), jr["phi_global"].get<double>());
+
+  // The dumps, file by file (both in rodpull's layout: first and last frame): same steps, ids and
+  // types; positions to 1e-8 d; forces (rod spheres included: LAMMPS's come from store/force
+  // before fix freeze) to 1e-5 of the frame's largest force (the dumps print 7 digits).
+  std::vector<io::ParticleFrame> dl, dr;
+  io::for_each_dump_frame(dir / "lammps_run" / "dumps" / "withdrawal.dump", {"fx", ""},
+                          [&](const io::ParticleFrame& f) { dl.push_back(f); });
+  io::for_each_dump_frame(dir / "rodpull_run" / "dumps" / "withdrawal.dump", {"fx", ""},
+                          [&](const io::ParticleFrame& f) { dr.push_back(f); });
+  ASSERT_EQ(dl.size(), 2u);
+  ASSERT_EQ(dr.size(), 2u);
+  double max_dx = 0.0, max_dfi = 0.0;
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(dl[k].step, dr[k].step);
+    std::map<ParticleId, std::size_t> at;
+    for (std::size_t i = 0; i < dr[k].particles.size(); ++i) at[dr[k].particles.id[i]] = i;
+    ASSERT_EQ(at.size(), dl[k].particles.size());
+    double fscale = 0.0;
+    for (const Vec3& f : dr[k].particles.force) fscale = std::max(fscale, norm(f));
+    for (std::size_t i = 0; i < dl[k].particles.size(); ++i) {
+      const ParticleStore& a = dl[k].particles;
+      const ParticleStore& b = dr[k].particles;
+      const std::size_t j = at.at(a.id[i]);
+      EXPECT_EQ(a.species[i], b.species[j]);
+      max_dx = std::max(max_dx, norm(a.x[i] - b.x[j]) / 1e-3);
+      max_dfi = std::max(max_dfi, norm(a.force[i] - b.force[j]) / fscale);
+    }
+  }
+  std::printf("peer withdrawal dumps: max |dx| %.3e d, max |dF_i| / max |F_i| %.3e\n", max_dx, max_dfi);
+  EXPECT_LT(max_dx, 1e-8);
+  EXPECT_LT(max_dfi, 1e-5);
 }
 
 TEST_F(PeerWithdrawal, OwnMassRodWithoutFixFreezeGivesTheSameRecord) {

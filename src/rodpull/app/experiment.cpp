@@ -135,9 +135,7 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir) {
   std::string last_ckpt = "none";
   auto write_sample = [&] {
     const scenario::Sample x = w.sample();
-    ts.print("{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{:.6e}\n", x.step, x.time,
-             x.displacement, x.depth, x.force, x.normal_force, x.kinetic_energy, x.commanded_force, x.force_x,
-             x.force_y, x.rod_contacts, x.force / force_unit);
+    ts.print("{}", timeseries_row(x, force_unit));
     return x;
   };
   io::append_dump_frame(dump_path, sim, s.container_radius);
@@ -247,6 +245,12 @@ json prepare_into(const Scenario& s, const fs::path& dir, Simulation* out_sim, S
 }  // namespace
 
 std::string timeseries_header() { return kTimeseriesHeader; }
+
+std::string timeseries_row(const scenario::Sample& x, double force_unit) {
+  return fmt::format("{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{:.6e}\n", x.step, x.time,
+                     x.displacement, x.depth, x.force, x.normal_force, x.kinetic_energy, x.commanded_force, x.force_x,
+                     x.force_y, x.rod_contacts, x.force / force_unit);
+}
 
 json run_results(const Scenario& s, const ParticleStore& before, const std::string& dir) { return results(s, before, dir); }
 

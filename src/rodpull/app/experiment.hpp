@@ -8,6 +8,7 @@
 
 #include "rodpull/engine/simulation.hpp"
 #include "rodpull/scenario/scenario.hpp"
+#include "rodpull/scenario/withdraw.hpp"
 
 namespace rodpull::app {
 
@@ -30,6 +31,8 @@ void run_pull(const scenario::Scenario& s, const std::string& bed, const RunOpti
 
 /// Header line of timeseries.csv (with its newline).
 std::string timeseries_header();
+/// One row of timeseries.csv (with its newline); `force_unit` scales the last, dimensionless column.
+std::string timeseries_row(const scenario::Sample& x, double force_unit);
 /// result.json of the run directory `dir` from its timeseries.csv (the steady-force rule) and
 /// the bed before the withdrawal.
 nlohmann::json run_results(const scenario::Scenario& s, const ParticleStore& before, const std::string& dir);

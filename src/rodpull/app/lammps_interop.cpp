@@ -38,6 +38,15 @@ bool is_hdf5_file(const std::string& path) {
 
 namespace {
 
+/// LAMMPS ids start at 1, rodpull's at 0: rodpull id = LAMMPS id - 1 everywhere (a uniform shift
+/// keeps the order of every pair's ids, hence the orientation of its history), so rodpull's dumps
+/// (which print id + 1) and LAMMPS's name each particle alike.
+constexpr ParticleId kLammpsIdShift = 1;
+
+void to_rodpull_ids(ParticleStore& p) {
+  for (ParticleId& id : p.id) id -= kLammpsIdShift;
+}
+
 /// A LAMMPS data file checked against the scenario: the bed LAMMPS and rodpull both start from.
 LammpsData read_data_bed(const Scenario& s, const std::string& path) {
   if (!fs::exists(path)) throw InputError("bed file " + path + " does not exist");
@@ -73,6 +82,7 @@ LammpsData read_data_bed(const Scenario& s, const std::string& path) {
                                  "container.fill_height_m - rod.depth_m = {:.9g} m; set rod.depth_m = {:.9g} "
                                  "(depth and N_hydro are computed from it)",
                                  path, rod_bottom, bottom, s.fill_height - rod_bottom));
+  to_rodpull_ids(data.particles);
   return data;
 }
 
@@ -132,7 +142,6 @@ void export_lammps(const ExportRequest& rq) {
   }
   json not_carried = json::array();
   ParticleStore particles;
-  ParticleId id_shift = 0;
   std::uint64_t start_step = 0;
   std::string variant;
   if (!bed.empty() && is_hdf5_file(bed)) {
@@ -155,7 +164,6 @@ void export_lammps(const ExportRequest& rq) {
           "`rodpull pull --bed {}/{}` does",
           springs, wall_springs, bed, rq.out, files::bed));
     particles = std::move(st.particles);
-    id_shift = 1;  // rodpull ids start at 0, LAMMPS ids at 1 (the order, hence every pair's orientation, is kept)
     start_step = st.step;
     variant = "bed";
   } else if (!bed.empty()) {
@@ -166,7 +174,6 @@ void export_lammps(const ExportRequest& rq) {
     s = load_scenario(rq.input, rq.sets);
     scenario::PreparationReport rep;
     particles = scenario::initial_state(s, &rep).particles();
-    id_shift = 1;
     variant = "scenario";
   }
   const bool prepare = variant == "scenario";
@@ -182,7 +189,7 @@ void export_lammps(const ExportRequest& rq) {
   const fs::path dir(rq.out);
   const std::string data_name = prepare ? files::initial : files::bed;
   write_lammps_data(dir / data_name, particles, box,
-                        fmt::format("rodpull export-lammps of {}", bed.empty() ? s.source : bed), id_shift);
+                        fmt::format("rodpull export-lammps of {}", bed.empty() ? s.source : bed), kLammpsIdShift);
   io::write_file_atomic((dir / files::deck).string(), deck);
   io::write_file_atomic((dir / "scenario.toml").string(), scenario::render(s.values, true));
   std::size_t grains = 0;
@@ -244,112 +251,146 @@ const io::DumpColumns kDumpColumns{"f_fall", "c_stress"};
 
 }  // namespace
 
-void for_each_lammps_frame(const std::string& dir, const std::function<void(const io::ParticleFrame&)>& on_frame) {
-  io::for_each_dump_frame(fs::path(dir) / files::dump, kDumpColumns, on_frame);
-}
-
-void import_lammps(const std::string& dir_in, const std::string& out, bool force) {
+LammpsImport read_lammps_import(const std::string& dir_in) {
   const fs::path dir(dir_in);
   if (!fs::exists(dir / files::manifest))
     throw InputError(dir_in + " is not a directory written by `rodpull export-lammps` (no " + files::manifest + ")");
-  const json manifest = read_json(dir / files::manifest);
-  const Scenario s = scenario::resolve(scenario::parse_file((dir / "scenario.toml").string()),
-                                       (dir / "scenario.toml").string());
-  const io::LammpsLog log = io::read_lammps_log(dir / files::log);
-  const auto start = io::marker_values(log, "withdrawal_start");
-  const auto done = io::marker_values(log, "withdrawal_done");
+  LammpsImport run;
+  run.dir = dir_in;
+  run.manifest = read_json(dir / files::manifest);
+  run.scenario = scenario::resolve(scenario::parse_file((dir / "scenario.toml").string()),
+                                   (dir / "scenario.toml").string());
+  const Scenario& s = run.scenario;
+  run.log = io::read_lammps_log(dir / files::log);
+  const auto start = io::marker_values(run.log, "withdrawal_start");
+  const auto done = io::marker_values(run.log, "withdrawal_done");
   if (start.empty() || done.empty()) {
-    std::string why = log.errors.empty() ? "" : " (" + log.errors.back() + ")";
+    std::string why = run.log.errors.empty() ? "" : " (" + run.log.errors.back() + ")";
     throw InputError(fmt::format("{}: the LAMMPS run did not finish its withdrawal{}; run it in {} with `lmp -in {}`",
                                  (dir / files::log).string(), why, dir_in, files::deck));
   }
-  const std::uint64_t steps = std::stoull(start[0]);
+  if (run.log.runs.empty()) throw InputError((dir / files::log).string() + ": no 'Loop time' line");
+  run.steps = std::stoull(start[0]);
   // scenario.toml prints 10 digits; the deck ran with the exact time step, which the manifest keeps.
-  const double dt = manifest.at("time_step_s").get<double>();
-  const bool prepared = manifest.at("variant") == "scenario";
-  std::uint64_t start_step = manifest.at("start_step").get<std::uint64_t>();
+  run.dt = run.manifest.at("time_step_s").get<double>();
+  const bool prepared = run.manifest.at("variant") == "scenario";
+  run.start_step = run.manifest.at("start_step").get<std::uint64_t>();
   if (prepared) {
-    const auto prep = io::marker_values(log, "prepared");
+    const auto prep = io::marker_values(run.log, "prepared");
     if (prep.empty()) throw InputError((dir / files::log).string() + ": no 'RODPULL: prepared' line");
-    start_step = std::stoull(prep[0]);
+    run.start_step = std::stoull(prep[0]);
   }
-  // The bed before the withdrawal, for packing fractions and the grain count.
-  const LammpsData bed = read_lammps_data(dir / (prepared ? files::prepared : files::bed));
+  run.bed = read_lammps_data(dir / (prepared ? files::prepared : files::bed)).particles;
+  to_rodpull_ids(run.bed);
   std::map<std::uint64_t, RecordRow> rows;
   read_record(dir / files::record, rows);
   read_record(dir / files::record_last, rows);
-  if (rows.empty() || rows.begin()->first != 0 || rows.rbegin()->first != steps)
+  if (rows.empty() || rows.begin()->first != 0 || rows.rbegin()->first != run.steps)
     throw InputError(fmt::format("{}: the record must run from step 0 to step {} (the withdrawal's length)",
-                                 (dir / files::record).string(), steps));
-  // The withdrawal run: the last `run` of the log.
-  if (log.runs.empty()) throw InputError((dir / files::log).string() + ": no 'Loop time' line");
-  const io::LammpsRun& pull = log.runs.back();
+                                 (dir / files::record).string(), run.steps));
+  for (const auto& [step, r] : rows) {
+    scenario::Sample x;
+    x.step = run.start_step + step;
+    x.time = static_cast<double>(step) * run.dt;
+    x.displacement = r.dz;
+    x.depth = s.depth - r.dz;
+    x.force = -r.fz;
+    x.normal_force = r.fn;
+    x.kinetic_energy = r.ke;
+    x.force_x = r.fx;
+    x.force_y = r.fy;
+    // The contact count comes as sum(dist)/ave(dist): an integer up to rounding.
+    x.rod_contacts = static_cast<std::size_t>(std::max(0LL, std::llround(r.contacts)));
+    run.samples.push_back(x);
+  }
+  return run;
+}
 
+std::size_t for_each_lammps_frame(const LammpsImport& run, const std::function<void(const io::ParticleFrame&)>& on_frame) {
+  const fs::path file = fs::path(run.dir) / files::dump;
+  if (!fs::exists(file)) return 0;
+  std::map<ParticleId, double> mass;
+  for (std::size_t i = 0; i < run.bed.size(); ++i) mass[run.bed.id[i]] = run.bed.mass[i];
+  std::size_t frames = 0;
+  io::for_each_dump_frame(file, kDumpColumns, [&](const io::ParticleFrame& f) {
+    io::ParticleFrame g = f;
+    g.step += run.start_step;
+    to_rodpull_ids(g.particles);
+    for (std::size_t i = 0; i < g.particles.size(); ++i) {
+      const auto it = mass.find(g.particles.id[i]);
+      if (it == mass.end())
+        throw InputError(fmt::format("{}: atom id {} at step {} is not in the bed", file.string(),
+                                     g.particles.id[i] + kLammpsIdShift, f.step));
+      g.particles.mass[i] = it->second;
+    }
+    on_frame(g);
+    ++frames;
+  });
+  return frames;
+}
+
+void import_lammps(const std::string& dir_in, const std::string& out, bool force) {
+  const LammpsImport run = read_lammps_import(dir_in);  // read and checked before anything is written
+  const Scenario& s = run.scenario;
+  const io::LammpsRun& pull = run.log.runs.back();  // the withdrawal is the deck's last run
   const std::string started = io::utc_now();
   io::create_output_dir(out, force);
   const fs::path rd(out);
   io::write_file_atomic((rd / "scenario.toml").string(), scenario::render(s.values, true));
   const double force_unit = s.density * s.gravity * 1e-9;  // rho g d^3 with d = 1 mm, as `run`
   std::string ts = timeseries_header();
-  for (const auto& [step, r] : rows) {
-    // The contact count comes as sum(dist)/ave(dist): an integer up to rounding.
-    ts += fmt::format("{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{:.6e}\n", start_step + step,
-                      static_cast<double>(step) * dt, r.dz, s.depth - r.dz, -r.fz, r.fn, r.ke, 0.0, r.fx, r.fy,
-                      std::llround(r.contacts), -r.fz / force_unit);
-  }
+  for (const scenario::Sample& x : run.samples) ts += timeseries_row(x, force_unit);
   io::write_file_atomic((rd / "timeseries.csv").string(), ts);
-  const json res = run_results(s, bed.particles, out);
+  const json res = run_results(s, run.bed, out);
   io::write_file_atomic((rd / "result.json").string(), res.dump(2) + "\n");
 
   // Particle frames in rodpull's dump layout; pressure from LAMMPS's stress/atom (equal split).
   fs::create_directories(rd / "dumps");
+  const std::string path = (rd / "dumps" / "withdrawal.dump").string();
   std::size_t frames = 0;
-  if (fs::exists(dir / files::dump)) {
-    const std::string path = (rd / "dumps" / "withdrawal.dump").string();
+  {
     auto o = fmt::output_file(path);
-    for_each_lammps_frame(dir_in, [&](const io::ParticleFrame& f) {
+    frames = for_each_lammps_frame(run, [&](const io::ParticleFrame& f) {
       const ParticleStore& p = f.particles;
       const auto pressure = io::frame_pressure(f);
       double zmax = 0.0;
       for (const Vec3& x : p.x) zmax = std::max(zmax, x.z);
-      o.print("ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS ff ff ff\n", start_step + f.step,
-              p.size());
+      o.print("ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS ff ff ff\n", f.step, p.size());
       o.print("{:.9e} {:.9e}\n{:.9e} {:.9e}\n{:.9e} {:.9e}\n", -s.container_radius, s.container_radius,
               -s.container_radius, s.container_radius, 0.0, zmax + 1e-3);
       o.print("ITEM: ATOMS id type radius x y z vx vy vz fx fy fz pressure\n");
       for (std::size_t i = 0; i < p.size(); ++i)
-        o.print("{} {} {:.9e} {:.12e} {:.12e} {:.12e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e}\n", p.id[i],
+        o.print("{} {} {:.9e} {:.12e} {:.12e} {:.12e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e}\n", p.id[i] + 1,
                 p.species[i] == Species::rod ? 2 : 1, p.radius[i], p.x[i].x, p.x[i].y, p.x[i].z, p.v[i].x, p.v[i].y,
                 p.v[i].z, p.force[i].x, p.force[i].y, p.force[i].z, pressure[i]);
-      ++frames;
     });
   }
   const double ps = pull.loop_time_s > 0 ? static_cast<double>(pull.atoms) * static_cast<double>(pull.steps) /
                                                pull.loop_time_s
                                          : 0.0;
-  json run = {{"version", version()},
-              {"git_commit", git_commit()},
-              {"compiler", compiler()},
-              {"engine", "LAMMPS " + log.version},
-              {"imported_from", fs::absolute(dir).string()},
-              {"mpi_ranks", pull.procs},
-              {"threads", 1},
-              {"seed", s.values.integer("simulation.seed")},
-              {"started", started},
-              {"finished", io::utc_now()},
-              {"wall_s", log.total_wall_s},
-              {"withdrawal_wall_s", pull.loop_time_s},
-              {"steps", steps},
-              {"total_steps", start_step + steps},
-              {"particles", pull.atoms},
-              {"particle_steps_per_s", ps},
-              {"neighbor_rebuilds", pull.neighbor_builds},
-              {"dump_frames", frames},
-              {"not_carried", manifest.value("not_carried", json::array())}};
-  io::write_file_atomic((rd / "run.json").string(), run.dump(2) + "\n");
+  json rj = {{"version", version()},
+             {"git_commit", git_commit()},
+             {"compiler", compiler()},
+             {"engine", "LAMMPS " + run.log.version},
+             {"imported_from", fs::absolute(run.dir).string()},
+             {"mpi_ranks", pull.procs},
+             {"threads", 1},
+             {"seed", s.values.integer("simulation.seed")},
+             {"started", started},
+             {"finished", io::utc_now()},
+             {"wall_s", run.log.total_wall_s},
+             {"withdrawal_wall_s", pull.loop_time_s},
+             {"steps", run.steps},
+             {"total_steps", run.start_step + run.steps},
+             {"particles", pull.atoms},
+             {"particle_steps_per_s", ps},
+             {"neighbor_rebuilds", pull.neighbor_builds},
+             {"dump_frames", frames},
+             {"not_carried", run.manifest.value("not_carried", json::array())}};
+  io::write_file_atomic((rd / "run.json").string(), rj.dump(2) + "\n");
   fmt::print("imported the LAMMPS run {} ({} steps, {} frames): <F> = {:.4e} N, mu_hydro = {:.3f}, phi_global = "
              "{:.4f}; wrote {}\n",
-             dir_in, steps, frames, res["force_mean_N"].get<double>(), res["mu_hydro"].get<double>(),
+             run.dir, run.steps, frames, res["force_mean_N"].get<double>(), res["mu_hydro"].get<double>(),
              res["phi_global"].get<double>(), out);
 }
 

@@ -2,12 +2,18 @@
 /// \file LAMMPS interoperability of the experiment: `export-lammps` (a scenario or a bed as a
 /// LAMMPS run directory), `import-lammps` (a finished LAMMPS run as a rodpull run directory,
 /// through rodpull's own measurements), and LAMMPS data files as beds for `pull --bed`.
+#include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "rodpull/engine/simulation.hpp"
 #include "rodpull/io/lammps_dump.hpp"
+#include "rodpull/io/lammps_log.hpp"
 #include "rodpull/scenario/scenario.hpp"
+#include "rodpull/scenario/withdraw.hpp"
 
 namespace rodpull::app {
 
@@ -16,7 +22,8 @@ bool is_hdf5_file(const std::string& path);
 
 /// The bed of `pull --bed` as a simulation ready for the withdrawal: a bed.h5 (contact history
 /// included) or a LAMMPS data file (`atom_style sphere`, type 1 grains, type 2 rod spheres, no
-/// contact history: the forces are evaluated once as LAMMPS's setup does, springs at zero). The
+/// contact history: the forces are evaluated once as LAMMPS's setup does, springs at zero; rodpull
+/// id = LAMMPS id - 1). The
 /// container comes from the scenario. Throws InputError when a grain lies outside the scenario's
 /// container, the file has no rod or no grains, or its rod does not match the scenario (sphere
 /// diameter, bottom at container.fill_height_m - rod.depth_m).
@@ -37,15 +44,34 @@ struct ExportRequest {
 /// (InputError) before anything is written for what LAMMPS cannot express.
 void export_lammps(const ExportRequest& request);
 
-/// `import-lammps`: reads DIR (written by export_lammps, then run by LAMMPS) and writes the run
-/// directory OUT: scenario.toml, timeseries.csv, result.json (rodpull's steady-force analysis),
-/// run.json, dumps/withdrawal.dump (rodpull's dump layout).
-void import_lammps(const std::string& dir, const std::string& out, bool force);
+/// A finished LAMMPS run of an export, read and checked; nothing written yet.
+struct LammpsImport {
+  std::string dir;                         ///< the export directory LAMMPS ran in
+  scenario::Scenario scenario;             ///< DIR/scenario.toml
+  ParticleStore bed;                       ///< the bed before the withdrawal (bed.data or prepared.data)
+  std::vector<scenario::Sample> samples;   ///< the rows of timeseries.csv, rodpull's step numbering
+  std::uint64_t start_step = 0;            ///< rodpull step number of the withdrawal's start
+  std::uint64_t steps = 0;                 ///< withdrawal steps LAMMPS ran
+  double dt = 0.0;                         ///< the time step the deck ran with (exact)
+  io::LammpsLog log;
+  nlohmann::json manifest;                 ///< DIR/export.json
+};
 
-/// The particle frames of an exported LAMMPS run (DIR/withdrawal.dump): positions, radii,
-/// velocities, forces (before fix freeze zeroes the rod's) and stress/atom, with the step counted
-/// from the start of the withdrawal. This is the hook for per-particle measurements of imported
-/// runs: import_lammps writes the dumps through it.
-void for_each_lammps_frame(const std::string& dir, const std::function<void(const io::ParticleFrame&)>& on_frame);
+/// Reads DIR (written by export_lammps, then run by LAMMPS). Throws InputError naming the file for
+/// a directory that is not an export, a run that did not finish, or a malformed record.
+LammpsImport read_lammps_import(const std::string& dir);
+
+/// The particle frames of the run (DIR/withdrawal.dump) in order, one at a time: positions, radii,
+/// velocities, forces (of every atom, before fix freeze zeroes the rod's), stress/atom
+/// [Pa m^3], masses from the bed (by id), rodpull ids (LAMMPS id - 1, as everywhere in rodpull),
+/// and `step` in rodpull's numbering (as timeseries.csv).
+/// The hook for per-particle measurements of imported runs (import_lammps writes its dumps
+/// through it). Returns the number of frames.
+std::size_t for_each_lammps_frame(const LammpsImport& run, const std::function<void(const io::ParticleFrame&)>& on_frame);
+
+/// `import-lammps`: read_lammps_import, then the run directory OUT: scenario.toml, timeseries.csv,
+/// result.json (rodpull's steady-force analysis, the keys of `run`), run.json, and
+/// dumps/withdrawal.dump in rodpull's layout (pressure from stress/atom).
+void import_lammps(const std::string& dir, const std::string& out, bool force);
 
 }  // namespace rodpull::app
