@@ -27,16 +27,17 @@ fs::path fresh(const std::string& name) {
   return p;
 }
 
-/// A scenario export: its poured grains (initial.data) also serve as a data-file bed below.
-fs::path exported_scenario() {
-  const fs::path out = fresh("scenario");
+/// A scenario export: its poured grains (initial.data) also serve as a data-file bed below. One
+/// directory per test: ctest runs the tests of a tier side by side.
+fs::path exported_scenario(const std::string& name) {
+  const fs::path out = fresh("scenario_" + name);
   const auto o = run_cli("export-lammps --out " + out.string() + kSmall);
   EXPECT_EQ(o.rc, 0) << o.output;
   return out;
 }
 
 TEST(LammpsCli, ScenarioExportWritesDeckDataScenarioAndManifest) {
-  const fs::path out = exported_scenario();
+  const fs::path out = exported_scenario("manifest");
   for (const char* f : {"in.rodpull", "initial.data", "scenario.toml", "export.json"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   const auto m = nlohmann::json::parse(std::ifstream(out / "export.json"));
@@ -68,7 +69,7 @@ TEST(LammpsCli, ExistingOutputDirectoryIsNeverTouched) {
 }
 
 TEST(LammpsCli, DataFileBedMustFitTheScenario) {
-  const fs::path src = exported_scenario();
+  const fs::path src = exported_scenario("bed");
   const std::string bed = (src / "initial.data").string();
   // A narrower container than the bed's grains.
   fs::path out = fresh("narrow");
@@ -94,7 +95,7 @@ TEST(LammpsCli, DataFileBedMustFitTheScenario) {
 }
 
 TEST(LammpsCli, PrepareRelaxesADataFileBedWithoutDepositingIt) {
-  const fs::path src = exported_scenario();
+  const fs::path src = exported_scenario("relax");
   const fs::path out = fresh("relax");
   const auto o = run_cli("prepare --bed " + (src / "initial.data").string() + " --out " + out.string() + kSmall +
                          " --set preparation.relax_block_steps=200 --set preparation.max_relax_blocks=1 "
@@ -120,7 +121,7 @@ TEST(LammpsCli, ImportRefusesWhatIsNotAFinishedExport) {
   auto o = run_cli("import-lammps " + fs::temp_directory_path().string() + " --out " + out.string());
   EXPECT_EQ(o.rc, 1) << o.output;
   EXPECT_NE(o.output.find("export-lammps"), std::string::npos) << o.output;
-  const fs::path src = exported_scenario();  // exported, never run
+  const fs::path src = exported_scenario("import");  // exported, never run
   std::ofstream(src / "log.lammps") << "LAMMPS (29 Sep 2021 - Update 2)\nERROR: Lost atoms: original 4348 current 4347\n";
   o = run_cli("import-lammps " + src.string() + " --out " + out.string());
   EXPECT_EQ(o.rc, 1) << o.output;
