@@ -20,5 +20,7 @@ void register_report(CLI::App& app);
 
 /// Adds `sweep`: many runs from one sweep file, here or as a Slurm job array; summary.csv.
 void register_sweep(CLI::App& app);
+/// Adds `export-lammps` and `import-lammps`.
+void register_lammps(CLI::App& app);
 
 }  // namespace rodpull::app

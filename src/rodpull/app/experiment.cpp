@@ -1,4 +1,5 @@
 #include "rodpull/app/experiment.hpp"
+#include "rodpull/app/lammps_interop.hpp"
 
 #include <unistd.h>
 
@@ -161,9 +162,7 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir) {
   std::string last_ckpt = "none";
   auto write_sample = [&] {
     const scenario::Sample x = w.sample();
-    ts.print("{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{:.6e},{:.9e}\n", x.step, x.time,
-             x.displacement, x.depth, x.force, x.normal_force, x.kinetic_energy, x.commanded_force, x.force_x,
-             x.force_y, x.rod_contacts, x.force / force_unit, fields->rod(sim).n_jam);
+    ts.print("{}", timeseries_row(x, force_unit, fields->rod(sim).n_jam));
     return x;
   };
   const measure::StressOptions stress = fields->setup().stress;
@@ -250,8 +249,10 @@ json jamming_results(const Scenario& s, const fs::path& dir, const analysis::For
           {"steady_verdict", drift.verdict}};
 }
 
-json results(const Scenario& s, const Simulation& sim_before, const fs::path& dir,
-             const measure::FieldAccumulator& fields) {
+/// result.json; `fields` is null for a run without rodpull's own measurements (an imported
+/// LAMMPS run), which then has no jamming keys.
+json results(const Scenario& s, const ParticleStore& before, const fs::path& dir,
+             const measure::FieldAccumulator* fields) {
   analysis::RecordColumns cols;
   cols.displacement = "rod_displacement_m";
   const analysis::ForceRecord rec = analysis::read_force_record((dir / "timeseries.csv").string(), cols);
@@ -259,10 +260,10 @@ json results(const Scenario& s, const Simulation& sim_before, const fs::path& di
   const double window = s.values.real("output.steady_window_fraction") * duration;
   const analysis::SteadyForce st = analysis::steady_force(rec, window);
   const double D = s.rod.effective_diameter();
-  const auto pf = measure::packing_fractions(sim_before.particles(), s.container_radius, D, s.grain_diameter);
+  const auto pf = measure::packing_fractions(before, s.container_radius, D, s.grain_diameter);
   const double n_hydro = std::numbers::pi * s.density * pf.phi_global * s.gravity * s.depth * s.depth * D / 2.0;
   std::size_t grains = 0;
-  for (std::size_t i = 0; i < sim_before.particles().size(); ++i) grains += sim_before.particles().kinematic[i] ? 0 : 1;
+  for (std::size_t i = 0; i < before.size(); ++i) grains += before.kinematic[i] ? 0 : 1;
   json out = {{"n_grains", grains},
           {"grain_diameter_m", s.grain_diameter},
           {"rod_diameter_m", D},
@@ -286,7 +287,7 @@ json results(const Scenario& s, const Simulation& sim_before, const fs::path& di
           {"N_hydro_N", n_hydro},
           {"mu_hydro", n_hydro > 0 ? st.force_mean_N / n_hydro : 0.0},
           {"force_mean_rho_g_d3", st.force_mean_N / (s.density * s.gravity * 1e-9)}};
-  out.update(jamming_results(s, dir, rec, st, fields));
+  if (fields != nullptr) out.update(jamming_results(s, dir, rec, st, *fields));
   return out;
 }
 
@@ -294,14 +295,21 @@ void write_common(const Scenario& s, const fs::path& dir) {
   io::write_file_atomic((dir / "scenario.toml").string(), resolved_toml(s));
 }
 
-json prepare_into(const Scenario& s, const fs::path& dir, Simulation* out_sim) {
+/// Prepares the bed; with `deposited`, only relaxes that bed (a LAMMPS data file, see load_deposited_bed).
+json prepare_into(const Scenario& s, const fs::path& dir, Simulation* out_sim, Simulation* deposited = nullptr) {
   scenario::PreparationReport rep;
   Progress progress;
   const auto t0 = Clock::now();
-  Simulation sim = scenario::prepare_bed(s, &rep, [&](const char* phase, std::uint64_t done, const Simulation& sm) {
+  const scenario::PreparationProgress report = [&](const char* phase, std::uint64_t done, const Simulation& sm) {
     progress.report(fmt::format("prepare/{}", phase), done, done + 1,
                     fmt::format("KE {:.3e} J, {} contacts", sm.kinetic_energy_translational(), sm.contact_count()));
-  });
+  };
+  Simulation sim = deposited ? std::move(*deposited) : scenario::prepare_bed(s, &rep, report);
+  if (deposited) {
+    for (std::size_t i = 0; i < sim.particles().size(); ++i)
+      (sim.particles().kinematic[i] ? rep.rod_spheres : rep.grains_created) += 1;
+    scenario::relax_bed(s, sim, &rep, report);
+  }
   const double wall = seconds_since(t0);
   io::write_state((dir / "bed.h5").string(), sim, resolved_toml(s));
   const auto pf = measure::packing_fractions(sim.particles(), s.container_radius, s.rod.effective_diameter(),
@@ -319,6 +327,18 @@ json prepare_into(const Scenario& s, const fs::path& dir, Simulation* out_sim) {
 
 }  // namespace
 
+std::string timeseries_header() { return kTimeseriesHeader; }
+
+std::string timeseries_row(const scenario::Sample& x, double force_unit, double n_jam) {
+  return fmt::format("{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{:.6e},{:.9e}\n", x.step,
+                     x.time, x.displacement, x.depth, x.force, x.normal_force, x.kinetic_energy, x.commanded_force,
+                     x.force_x, x.force_y, x.rod_contacts, x.force / force_unit, n_jam);
+}
+
+json run_results(const Scenario& s, const ParticleStore& before, const std::string& dir) {
+  return results(s, before, dir, nullptr);
+}
+
 scenario::Scenario load_scenario(const std::string& file, const std::vector<std::string>& overrides) {
   if (file.empty()) return scenario::resolve(scenario::parse("", "embedded default", overrides), "embedded default");
   return scenario::resolve(scenario::parse_file(file, overrides), file);
@@ -335,11 +355,13 @@ fs::path start_run_dir(const Scenario& s, const RunOptions& o) {
 }
 }  // namespace
 
-void run_prepare(const Scenario& s, const RunOptions& o) {
+void run_prepare(const Scenario& s, const RunOptions& o, const std::string& bed) {
+  std::unique_ptr<Simulation> deposited;
+  if (!bed.empty()) deposited = std::make_unique<Simulation>(load_deposited_bed(s, bed));  // before writing
   const std::string started = io::utc_now();
   const fs::path dir = start_run_dir(s, o);
   Simulation sim(SimulationConfig{}, ParticleStore{});
-  const json prep = prepare_into(s, dir, &sim);
+  const json prep = prepare_into(s, dir, &sim, deposited.get());
   json run = provenance(s);
   run.update({{"started", started}, {"finished", io::utc_now()}, {"wall_s", prep["wall_s"]}, {"steps", sim.step_count()},
               {"particles", sim.particles().size()}, {"neighbor_rebuilds", sim.neighbors().rebuild_count()},
@@ -354,7 +376,7 @@ void pull_into(const Scenario& s, Simulation& sim, const fs::path& dir, const st
   const Simulation before = sim;
   const std::uint64_t steps_before = sim.step_count();
   const PullOutcome po = withdraw(s, sim, dir);
-  const json res = results(s, before, dir, *po.fields);
+  const json res = results(s, before.particles(), dir, po.fields.get());
   write_json(dir / "result.json", res);
   json run = provenance(s);
   const double ps = static_cast<double>(sim.particles().size()) * static_cast<double>(po.steps) / po.wall_s;
@@ -384,10 +406,9 @@ void run_experiment(const Scenario& s, const RunOptions& o) {
 }
 
 void run_pull(const Scenario& s, const std::string& bed, const RunOptions& o) {
-  io::SavedState state = io::read_state(bed);  // read before creating anything
+  Simulation sim = load_bed(s, bed);  // read before creating anything
   const std::string started = io::utc_now();
   const fs::path dir = start_run_dir(s, o);
-  Simulation sim = io::restore(std::move(state), scenario::withdrawal_config(s));
   pull_into(s, sim, dir, started, 0.0);
 }
 

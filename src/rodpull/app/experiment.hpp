@@ -4,8 +4,11 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "rodpull/engine/simulation.hpp"
 #include "rodpull/scenario/scenario.hpp"
+#include "rodpull/scenario/withdraw.hpp"
 
 namespace rodpull::app {
 
@@ -21,8 +24,18 @@ struct RunOptions {
 /// `run`: prepare the bed, then withdraw; everything into opts.out.
 void run_experiment(const scenario::Scenario& s, const RunOptions& opts);
 /// `prepare`: only the bed (bed.h5 and the preparation record).
-void run_prepare(const scenario::Scenario& s, const RunOptions& opts);
-/// `pull --bed`: withdrawal from a prepared bed.
+/// With `bed` (a LAMMPS data file of a deposited bed): only the relaxation and final steps.
+void run_prepare(const scenario::Scenario& s, const RunOptions& opts, const std::string& bed = {});
+/// `pull --bed`: withdrawal from a prepared bed (bed.h5, or a LAMMPS data file: see load_bed).
 void run_pull(const scenario::Scenario& s, const std::string& bed, const RunOptions& opts);
+
+/// Header line of timeseries.csv (with its newline).
+std::string timeseries_header();
+/// One row of timeseries.csv (with its newline); `force_unit` scales the last, dimensionless column.
+/// `n_jam` is N_jam of the rod at that sample, NaN where it was not measured (LAMMPS imports).
+std::string timeseries_row(const scenario::Sample& x, double force_unit, double n_jam);
+/// result.json of the run directory `dir` from its timeseries.csv (the steady-force rule) and
+/// the bed before the withdrawal.
+nlohmann::json run_results(const scenario::Scenario& s, const ParticleStore& before, const std::string& dir);
 
 }  // namespace rodpull::app

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   rodpull::app::register_law(app);
   rodpull::app::register_report(app);
   rodpull::app::register_sweep(app);
+  rodpull::app::register_lammps(app);
 
   try {
     app.parse(argc, argv);
