@@ -49,7 +49,7 @@ TEST(Stationarity, FalseAlarmsAreRareForWhiteAndCorrelatedNoise) {
     for (unsigned seed = 1; seed <= 40; ++seed) {
       const Series s = ar1(400, rho, 0.0, seed);
       const DriftTest d = drift_test(s.t, s.f);
-      ASSERT_NE(d.verdict, "too short");
+      ASSERT_EQ(d.basis, "t-test");
       alarms += d.stationary ? 0 : 1;
       // The uncorrected test (n independent samples) would call correlated noise a drift.
       naive_alarms += std::fabs(d.t_statistic * std::sqrt(400.0 / d.effective_samples)) >= 3.0 ? 1 : 0;
@@ -68,21 +68,31 @@ TEST(Stationarity, DriftOfSeveralSigmaAcrossTheWindowIsFound) {
   EXPECT_GE(found, 19);
 }
 
-TEST(Stationarity, TooFewSamplesGiveNoVerdict) {
-  const Series few = ar1(4, 0.0, 0.0, 3);
+TEST(Stationarity, SlowRecordsAreJudgedByTheSizeOfTheDrift) {
+  const Series few = ar1(3, 0.0, 0.0, 3);
   EXPECT_EQ(drift_test(few.t, few.f).verdict, "too short");
-  // 20 samples of one slow oscillation: the residuals are so correlated that fewer than 5
-  // effective samples remain.
-  Series slow;
-  for (int k = 0; k < 20; ++k) {
-    slow.t.push_back(0.05 * k);
-    slow.f.push_back(std::sin(6.0 * slow.t.back()));
-  }
-  const DriftTest d = drift_test(slow.t, slow.f);
+  // 20 samples of a slow oscillation: the residuals are so correlated that fewer than 5
+  // effective samples remain, and the t-test cannot tell noise from drift; the change across
+  // the window relative to the mean decides.
+  auto slow = [](double amplitude) {
+    Series s;
+    for (int k = 0; k < 20; ++k) {
+      s.t.push_back(0.05 * k);
+      s.f.push_back(1.0 + amplitude * std::sin(6.0 * s.t.back()));
+    }
+    return s;
+  };
+  const Series big = slow(0.5), small = slow(0.01);
+  const DriftTest d = drift_test(big.t, big.f);
   EXPECT_LT(d.effective_samples, kMinEffectiveSamples);
-  EXPECT_FALSE(d.stationary);
-  EXPECT_EQ(d.verdict, "too short");
   EXPECT_TRUE(std::isnan(d.t_statistic));
+  EXPECT_EQ(d.basis, "magnitude");
+  EXPECT_GT(d.relative_drift, 0.05);
+  EXPECT_EQ(d.verdict, "drifting");
+  const DriftTest e = drift_test(small.t, small.f);
+  EXPECT_EQ(e.basis, "magnitude");
+  EXPECT_LT(e.relative_drift, 0.05);
+  EXPECT_EQ(e.verdict, "stationary");
 }
 
 }  // namespace

@@ -8,17 +8,22 @@
 
 namespace rodpull::analysis {
 
-DriftTest drift_test(std::span<const double> t, std::span<const double> f, double threshold) {
+DriftTest drift_test(std::span<const double> t, std::span<const double> f, double threshold, double tolerance) {
   DriftTest d;
   d.slope_stderr_N_s = d.t_statistic = std::nan("");
   const std::size_t n = std::min(t.size(), f.size());
   d.samples = n;
   d.verdict = "too short";
+  d.basis = "none";
   if (n < 4) return d;
   double c0 = 0, c1 = 0, cov00 = 0, cov01 = 0, cov11 = 0, sumsq = 0;
   gsl_fit_linear(t.data(), 1, f.data(), 1, n, &c0, &c1, &cov00, &cov01, &cov11, &sumsq);
   d.slope_N_s = c1;
   d.drift_N = c1 * (t[n - 1] - t[0]);
+  double mean = 0;
+  for (std::size_t k = 0; k < n; ++k) mean += f[k];
+  mean /= static_cast<double>(n);
+  d.relative_drift = mean != 0.0 ? std::fabs(d.drift_N / mean) : INFINITY;
   std::vector<double> res(n);
   for (std::size_t k = 0; k < n; ++k) res[k] = f[k] - (c0 + c1 * t[k]);
   double num = 0, den = 0;
@@ -29,7 +34,13 @@ DriftTest drift_test(std::span<const double> t, std::span<const double> f, doubl
   const double rho = den > 0 ? std::clamp(num / den, 0.0, 0.99) : 0.0;
   d.lag1_correlation = rho;
   d.effective_samples = static_cast<double>(n) * (1.0 - rho) / (1.0 + rho);
-  if (d.effective_samples < kMinEffectiveSamples) return d;
+  if (d.effective_samples < kMinEffectiveSamples) {
+    d.basis = "magnitude";
+    d.stationary = d.relative_drift < tolerance;
+    d.verdict = d.stationary ? "stationary" : "drifting";
+    return d;
+  }
+  d.basis = "t-test";
   // Var(b) = s^2 / Sxx with s^2 from n_eff - 2 degrees of freedom; Sxx scales with the sample
   // count, so with n_eff samples it is (n_eff/n) of the full Sxx.
   double tm = 0;

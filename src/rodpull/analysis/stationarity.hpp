@@ -10,23 +10,30 @@ namespace rodpull::analysis {
 
 struct DriftTest {
   double slope_N_s = 0.0;          ///< b of F = a + b t over the window [N/s]
-  double slope_stderr_N_s = 0.0;   ///< its standard error with n_eff samples [N/s]; NaN if too short
+  double slope_stderr_N_s = 0.0;   ///< its standard error with n_eff samples [N/s]; NaN if n_eff < 5
   double drift_N = 0.0;            ///< b times the window's duration: the change across it [N]
-  double t_statistic = 0.0;        ///< b / stderr; NaN if too short
+  double relative_drift = 0.0;     ///< |drift_N| / |mean F|
+  double t_statistic = 0.0;        ///< b / stderr; NaN if n_eff < 5
   double lag1_correlation = 0.0;   ///< rho of the residuals (clamped to [0, 0.99])
   double effective_samples = 0.0;  ///< n (1 - rho) / (1 + rho)
   std::size_t samples = 0;
-  bool stationary = false;         ///< |t| < threshold and enough effective samples
+  bool stationary = false;
   std::string verdict;             ///< "stationary", "drifting" or "too short"
+  std::string basis;               ///< "t-test", "magnitude" or "none": what decided
 };
 
-/// Fewer effective samples than this cannot support a verdict ("too short").
+/// Fewer effective samples than this cannot support a t-test.
 inline constexpr double kMinEffectiveSamples = 5.0;
 
 /// Drift test of force over time, both of the steady window only. The residuals' lag-1
 /// autocorrelation rho shrinks the sample count to n_eff = n (1 - rho)/(1 + rho) (AR(1)
-/// approximation); the slope's standard error uses n_eff - 2 degrees of freedom. The window is
-/// "stationary" when |b| < threshold * stderr.
-DriftTest drift_test(std::span<const double> time_s, std::span<const double> force_N, double threshold = 3.0);
+/// approximation); the slope's standard error uses n_eff - 2 degrees of freedom.
+/// - n_eff >= 5: "stationary" when |b| < threshold * stderr (basis "t-test");
+/// - fewer effective samples (the record fluctuates slowly compared with the window, so noise and
+///   drift cannot be told apart): "stationary" when the change across the window is below
+///   `tolerance` of the mean force (basis "magnitude");
+/// - fewer than 4 samples: "too short".
+DriftTest drift_test(std::span<const double> time_s, std::span<const double> force_N, double threshold = 3.0,
+                     double tolerance = 0.05);
 
 }  // namespace rodpull::analysis

@@ -222,7 +222,8 @@ json jamming_results(const Scenario& s, const fs::path& dir, const analysis::For
   const double h_end = ts.number(ts.rows.size() - 1, ts.require_column("buried_depth_m"));
   const std::span<const double> t_win(rec.time_s.data() + first, rec.time_s.size() - first);
   const std::span<const double> f_win(rec.force_N.data() + first, rec.force_N.size() - first);
-  const analysis::DriftTest drift = analysis::drift_test(t_win, f_win, s.values.real("measure.drift_threshold"));
+  const analysis::DriftTest drift = analysis::drift_test(t_win, f_win, s.values.real("measure.drift_threshold"),
+                                                         s.values.real("measure.drift_tolerance"));
   const measure::FieldSummary fs_ = fields.finish(st.steady_start_s, st.steady_end_s, h_end);
   io::write_fields((dir / "fields.h5").string(), fields, fs_, st.steady_start_s, st.steady_end_s);
   auto ratio = [](double a, double b) { return b > 0 ? a / b : std::nan(""); };
@@ -244,10 +245,12 @@ json jamming_results(const Scenario& s, const fs::path& dir, const analysis::For
           {"steady_drift_N_s", drift.slope_N_s},
           {"steady_drift_stderr_N_s", drift.slope_stderr_N_s},
           {"steady_drift_N", drift.drift_N},
+          {"steady_drift_relative", drift.relative_drift},
           {"steady_drift_t", drift.t_statistic},
           {"steady_effective_samples", drift.effective_samples},
           {"steady_stationary", drift.stationary},
-          {"steady_verdict", drift.verdict}};
+          {"steady_verdict", drift.verdict},
+          {"steady_verdict_basis", drift.basis}};
 }
 
 json results(const Scenario& s, const Simulation& sim_before, const fs::path& dir,

@@ -114,6 +114,10 @@ std::vector<KeySpec> build_table() {
       integer("measure.field_every", 1000, 1, 1e12, "steps between frames of the pressure map during the withdrawal"),
       real("measure.drift_threshold", 3.0, 0, 100, "",
            "the steady window is stationary when its F(t) slope is below this many standard errors", true),
+      real("measure.drift_tolerance", 0.05, 0, 10, "",
+           "when F(t) fluctuates too slowly for that test (< 5 effective samples): stationary when the change "
+           "across the window is below this fraction of <F>",
+           true),
       integer("output.sample_every", 100, 1, 1e12, "steps between timeseries rows"),
       integer("output.dump_every", 0, 0, 1e12, "steps between particle dumps (0: first and last frame only)"),
       integer("output.checkpoint_every", 20000, 0, 1e12, "steps between checkpoints (0: only on signals)"),
