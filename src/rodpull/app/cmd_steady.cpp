@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rodpull/analysis/csv.hpp"
+#include "rodpull/analysis/stationarity.hpp"
 #include "rodpull/analysis/steady.hpp"
 #include "rodpull/app/commands.hpp"
 #include "rodpull/core/error.hpp"
@@ -34,6 +35,7 @@ struct Analysed {
   SteadyForce steady;
   std::optional<YieldPoint> yield;
   double displacement_m = 0;
+  DriftTest drift;  ///< stationarity of the steady window
 };
 
 Analysed analyse(const std::string& path, const SteadyOptions& o) {
@@ -42,6 +44,8 @@ Analysed analyse(const std::string& path, const SteadyOptions& o) {
   a.steady = steady_force(a.record, o.window_s);
   a.yield = find_yield(a.record);
   a.displacement_m = steady_displacement(a.record, a.steady);
+  const std::size_t first = a.steady.first_index, n = a.record.time_s.size() - first;
+  a.drift = drift_test({a.record.time_s.data() + first, n}, {a.record.force_N.data() + first, n});
   return a;
 }
 
@@ -50,7 +54,10 @@ nlohmann::json to_json(const std::string& path, const Analysed& a) {
   nlohmann::json j = {{"force_mean_N", s.force_mean_N}, {"force_std_N", s.force_std_N},
                       {"steady_start_s", s.steady_start_s}, {"steady_end_s", s.steady_end_s},
                       {"F_end_N", s.F_end_N}, {"sigma_end_N", s.sigma_end_N},
-                      {"record", path}, {"steady_samples", s.sample_count}};
+                      {"record", path}, {"steady_samples", s.sample_count},
+                      {"steady_drift_N_s", a.drift.slope_N_s}, {"steady_drift_relative", a.drift.relative_drift},
+                      {"steady_drift_t", a.drift.t_statistic}, {"steady_verdict", a.drift.verdict},
+                      {"steady_verdict_basis", a.drift.basis}};
   if (!a.record.displacement_m.empty()) j["displacement_mean_m"] = a.displacement_m;
   if (a.yield) {
     j["yield_time_s"] = a.yield->time_s;
@@ -68,6 +75,8 @@ void print_text(const std::string& path, const Analysed& a) {
              s.F_end_N, s.sigma_end_N);
   if (!a.record.displacement_m.empty())
     fmt::print("  mean displacement in the steady window = {:.6g} m\n", a.displacement_m);
+  fmt::print("  drift across the window {:.3g} N ({:.2g} of <F>): {} ({})\n", a.drift.drift_N, a.drift.relative_drift,
+             a.drift.verdict, a.drift.basis);
   if (a.yield)
     fmt::print("  yield at t = {:.6g} s, F = {:.6g} N; ramp rate R = {:.4g} N/s\n", a.yield->time_s,
                a.yield->force_N, a.yield->ramp_rate_N_s);
