@@ -190,6 +190,19 @@ TEST(Experiment, ShortenedDefaultRunsEndToEndWithFiniteResults) {
     for (const char* ext : {".png", ".pdf"}) EXPECT_TRUE(fs::exists(out / "report" / (std::string(f) + ext))) << f << ext;
   EXPECT_TRUE(fs::exists(out / "report/index.html"));
   EXPECT_NE(run_cli("report " + out.string()).rc, 0) << "an existing report is not overwritten without --force";
+  // A withdrawal from the saved bed measures the same static reference: bed.h5 holds no pair
+  // forces, so they are evaluated before the fields start.
+  const fs::path pulled = fs::temp_directory_path() / "rodpull_e2e_pull";
+  fs::remove_all(pulled);
+  std::string pull_args = "pull --bed " + (out / "bed.h5").string() + " --out " + pulled.string();
+  for (const auto& s : kSmallBed) pull_args += " --set " + s;
+  const Outcome po = run_cli(pull_args + " --set withdrawal.travel_m=2e-6");
+  ASSERT_EQ(po.rc, 0) << po.output;
+  const auto pres = nlohmann::json::parse(std::ifstream(pulled / "result.json"));
+  EXPECT_GT(pres["N_jam_static_N"].get<double>(), 0.0);
+  EXPECT_NEAR(pres["N_jam_static_N"].get<double>(), result["N_jam_static_N"].get<double>(),
+              1e-9 * result["N_jam_static_N"].get<double>());
+  fs::remove_all(pulled);
   const auto run = nlohmann::json::parse(std::ifstream(out / "run.json"));
   for (const char* k : {"version", "git_commit", "compiler", "threads", "seed", "started", "finished", "wall_s", "steps",
                         "particles", "particle_steps_per_s", "neighbor_rebuilds", "peak_rss_bytes"})

@@ -135,6 +135,15 @@ measure::FieldSetup field_setup(const Scenario& s) {
   return f;
 }
 
+/// The bed with its pair and wall forces evaluated, for the measurements: a state read from a
+/// file (pull --bed, resume) carries only the per-particle totals. A copy, so the run itself
+/// continues untouched.
+Simulation with_contact_forces(const Simulation& sim) {
+  Simulation c = sim;
+  c.refresh_forces();
+  return c;
+}
+
 struct PullOutcome {
   double wall_s = 0.0;
   std::uint64_t steps = 0;
@@ -155,20 +164,22 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir) {
   const auto dump_every = static_cast<std::uint64_t>(s.values.integer("output.dump_every"));
   const auto ckpt_every = static_cast<std::uint64_t>(s.values.integer("output.checkpoint_every"));
   const auto field_every = static_cast<std::uint64_t>(s.values.integer("measure.field_every"));
-  auto fields = std::make_unique<measure::FieldAccumulator>(field_setup(s), sim);
+  auto bed = std::make_unique<Simulation>(with_contact_forces(sim));
+  auto fields = std::make_unique<measure::FieldAccumulator>(field_setup(s), *bed);
   const std::string dump_path = (dir / "dumps" / "withdrawal.dump").string();
   const std::string ckpt_path = (dir / "checkpoints" / "latest.h5").string();
   std::string last_ckpt = "none";
-  auto write_sample = [&] {
+  auto write_sample = [&](const Simulation& measured) {
     const scenario::Sample x = w.sample();
     ts.print("{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{:.6e},{:.9e}\n", x.step, x.time,
              x.displacement, x.depth, x.force, x.normal_force, x.kinetic_energy, x.commanded_force, x.force_x,
-             x.force_y, x.rod_contacts, x.force / force_unit, fields->rod(sim).n_jam);
+             x.force_y, x.rod_contacts, x.force / force_unit, fields->rod(measured).n_jam);
     return x;
   };
   const measure::StressOptions stress = fields->setup().stress;
-  io::append_dump_frame(dump_path, sim, s.container_radius, stress);
-  write_sample();
+  io::append_dump_frame(dump_path, *bed, s.container_radius, stress);
+  write_sample(*bed);
+  bed.reset();
   Progress progress;
   const auto t0 = Clock::now();
   const std::string toml = resolved_toml(s);
@@ -176,7 +187,7 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir) {
     w.step();
     const std::uint64_t done = w.progress().done;
     if (done % every == 0 || w.finished()) {
-      const scenario::Sample x = write_sample();
+      const scenario::Sample x = write_sample(sim);
       numerical_guard(sim, s, last_ckpt);
       progress.report("withdrawal", done, s.withdrawal_steps,
                       fmt::format("t {:.4g} s, dz {:.3e} m, F {:.4e} N", x.time, x.displacement, x.force));
