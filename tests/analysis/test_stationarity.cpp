@@ -55,7 +55,9 @@ TEST(Stationarity, FalseAlarmsAreRareForWhiteAndCorrelatedNoise) {
       naive_alarms += std::fabs(d.t_statistic * std::sqrt(400.0 / d.effective_samples)) >= 3.0 ? 1 : 0;
     }
     EXPECT_LE(alarms, 2) << "rho " << rho;  // 3-sigma test: ~0.3 % expected, 2 of 40 tolerated
-    if (rho > 0) EXPECT_GE(naive_alarms, 10) << "the correction must matter for correlated noise";
+    if (rho > 0) {
+      EXPECT_GE(naive_alarms, 10) << "the correction must matter for correlated noise";
+    }
   }
 }
 
