@@ -135,7 +135,7 @@ TEST(Experiment, ShortenedDefaultRunsEndToEndWithFiniteResults) {
   const Outcome o = run_cli(args);
   ASSERT_EQ(o.rc, 0) << o.output;
   for (const char* f : {"scenario.toml", "run.json", "timeseries.csv", "result.json", "bed.h5", "preparation.json",
-                        "dumps/withdrawal.dump", "checkpoints/latest.h5"})
+                        "dumps/withdrawal.dump", "checkpoints/latest.h5", "checkpoints/fields_state.h5"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   std::ifstream ts(out / "timeseries.csv");
   std::string header;

@@ -198,6 +198,7 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir) {
     if ((ckpt_every > 0 && done % ckpt_every == 0) || stop) {
       ts.flush();
       io::write_state(ckpt_path, sim, toml, true, w.progress().start_step, done);
+      io::write_field_state((dir / "checkpoints" / "fields_state.h5").string(), *fields);
       last_ckpt = ckpt_path;
     }
     if (stop)

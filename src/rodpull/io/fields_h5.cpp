@@ -66,7 +66,107 @@ std::vector<double> edges(const measure::Windows& w) {
   return e;
 }
 
+std::vector<double> read_doubles(hid_t loc, const char* name, const std::string& path) {
+  const hid_t ds = H5Dopen2(loc, name, H5P_DEFAULT);
+  if (ds < 0) throw InputError(fmt::format("{}: not a rodpull field state (dataset '{}' missing)", path, name));
+  const hid_t space = H5Dget_space(ds);
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  std::vector<double> out(static_cast<std::size_t>(n));
+  if (n > 0) H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data());
+  H5Sclose(space);
+  H5Dclose(ds);
+  return out;
+}
+
+double read_number_attr(hid_t obj, const char* name, const std::string& path) {
+  const hid_t at = H5Aopen(obj, name, H5P_DEFAULT);
+  if (at < 0) throw InputError(fmt::format("{}: not a rodpull field state (attribute '{}' missing)", path, name));
+  double v = 0;
+  H5Aread(at, H5T_NATIVE_DOUBLE, &v);
+  H5Aclose(at);
+  return v;
+}
+
+void write_blocks(hid_t file, const char* group, const measure::BlockAverage& avg) {
+  const hid_t g = H5Gcreate2(file, group, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const auto& blocks = avg.blocks();
+  const hsize_t nb = blocks.size(), size = avg.size();
+  std::vector<double> t0, t1, nf, sum, count;
+  for (const auto& b : blocks) {
+    t0.push_back(b.t_first);
+    t1.push_back(b.t_last);
+    nf.push_back(static_cast<double>(b.frames));
+    sum.insert(sum.end(), b.sums.sum.begin(), b.sums.sum.end());
+    count.insert(count.end(), b.sums.count.begin(), b.sums.count.end());
+  }
+  dataset(g, "time_first_s", t0, {nb}, "s", "first frame of each block");
+  dataset(g, "time_last_s", t1, {nb}, "s", "last frame of each block");
+  dataset(g, "frames", nf, {nb}, "1", "frames in each block");
+  dataset(g, "sum_Pa", sum, {nb, size}, "Pa", "sum of P_i per window");
+  dataset(g, "count", count, {nb, size}, "1", "particles per window");
+  number_attr(g, "frames_per_block", static_cast<double>(avg.frames_per_block()));
+  number_attr(g, "size", static_cast<double>(size));
+  H5Gclose(g);
+}
+
+void read_blocks(hid_t file, const char* group, measure::BlockAverage& avg, const std::string& path) {
+  const hid_t g = H5Gopen2(file, group, H5P_DEFAULT);
+  if (g < 0) throw InputError(fmt::format("{}: not a rodpull field state (group '{}' missing)", path, group));
+  const auto size = static_cast<std::size_t>(read_number_attr(g, "size", path));
+  if (size != avg.size())
+    throw RunError(fmt::format("{}: field state for {} windows, this run has {}", path, size, avg.size()));
+  const auto t0 = read_doubles(g, "time_first_s", path), t1 = read_doubles(g, "time_last_s", path);
+  const auto nf = read_doubles(g, "frames", path);
+  const auto sum = read_doubles(g, "sum_Pa", path), count = read_doubles(g, "count", path);
+  if (t1.size() != t0.size() || nf.size() != t0.size() || sum.size() != t0.size() * size ||
+      count.size() != sum.size())
+    throw RunError(fmt::format("{}: inconsistent field state in '{}'", path, group));
+  std::vector<measure::BlockAverage::Block> blocks(t0.size());
+  for (std::size_t b = 0; b < blocks.size(); ++b) {
+    blocks[b].t_first = t0[b];
+    blocks[b].t_last = t1[b];
+    blocks[b].frames = static_cast<std::size_t>(nf[b]);
+    blocks[b].sums.sum.assign(sum.begin() + static_cast<long>(b * size), sum.begin() + static_cast<long>((b + 1) * size));
+    blocks[b].sums.count.assign(count.begin() + static_cast<long>(b * size),
+                                count.begin() + static_cast<long>((b + 1) * size));
+  }
+  avg.restore(std::move(blocks), static_cast<std::size_t>(read_number_attr(g, "frames_per_block", path)));
+  H5Gclose(g);
+}
+
+void rename_into_place(const std::string& tmp, const std::string& path) {
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw RunError(fmt::format("cannot rename {} to {}: {}", tmp, path, ec.message()));
+}
+
 }  // namespace
+
+void write_field_state(const std::string& path, const measure::FieldAccumulator& acc) {
+  const std::string tmp = fmt::format("{}.tmp-{}", path, ::getpid());
+  const hid_t f = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (f < 0) throw RunError(fmt::format("cannot create {}", tmp));
+  write_blocks(f, "map", acc.map_blocks());
+  write_blocks(f, "rod", acc.rod_blocks());
+  number_attr(f, "field_state_version", kFieldsFormatVersion);
+  H5Fclose(f);
+  rename_into_place(tmp, path);
+}
+
+void read_field_state(const std::string& path, measure::FieldAccumulator& acc) {
+  if (!std::filesystem::exists(path)) throw InputError(fmt::format("{}: no such file", path));
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) throw InputError(fmt::format("{}: not an HDF5 file", path));
+  try {
+    read_blocks(f, "map", acc.map_blocks(), path);
+    read_blocks(f, "rod", acc.rod_blocks(), path);
+  } catch (...) {
+    H5Fclose(f);
+    throw;
+  }
+  H5Fclose(f);
+}
 
 void write_fields(const std::string& path, const measure::FieldAccumulator& acc, const measure::FieldSummary& s,
                   double steady_start_s, double steady_end_s) {
@@ -141,9 +241,7 @@ void write_fields(const std::string& path, const measure::FieldAccumulator& acc,
   number_attr(f, "jam_radius_m", s.jam.mean);
   number_attr(f, "jam_radius_spread_m", s.jam.spread);
   H5Fclose(f);
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw RunError(fmt::format("cannot rename {} to {}: {}", tmp, path, ec.message()));
+  rename_into_place(tmp, path);
 }
 
 }  // namespace rodpull::io

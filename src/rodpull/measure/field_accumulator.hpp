@@ -50,6 +50,9 @@ class FieldAccumulator {
   [[nodiscard]] const FieldSetup& setup() const { return setup_; }
   [[nodiscard]] const BlockAverage& map_blocks() const { return map_; }
   [[nodiscard]] const BlockAverage& rod_blocks() const { return rod_; }
+  /// The time averages, for a checkpoint to restore (io::write_field_state / read_field_state).
+  BlockAverage& map_blocks() { return map_; }
+  BlockAverage& rod_blocks() { return rod_; }
 
  private:
   FieldSetup setup_;

@@ -1,6 +1,9 @@
 #include "rodpull/measure/pressure_field.hpp"
 
 #include <limits>
+#include <utility>
+
+#include "rodpull/core/error.hpp"
 #include <numbers>
 
 namespace rodpull::measure {
@@ -125,6 +128,14 @@ void BlockAverage::add(double time_s, const WindowSums& frame) {
   b.t_last = time_s;
   b.frames += 1;
   b.sums.add(frame);
+}
+
+void BlockAverage::restore(std::vector<Block> blocks, std::size_t frames_per_block) {
+  for (const Block& b : blocks)
+    if (b.sums.sum.size() != size_ || b.sums.count.size() != size_)
+      throw RunError("field blocks: a saved block does not match the window layout");
+  blocks_ = std::move(blocks);
+  per_block_ = std::max<std::size_t>(frames_per_block, 1);
 }
 
 WindowSums BlockAverage::average(double t0, double t1, double* first, double* last, std::size_t* frames) const {

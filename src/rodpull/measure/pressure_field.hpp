@@ -92,6 +92,10 @@ class BlockAverage {
   };
   [[nodiscard]] const std::vector<Block>& blocks() const { return blocks_; }
   [[nodiscard]] std::size_t frames_per_block() const { return per_block_; }
+  [[nodiscard]] std::size_t size() const { return size_; }
+  /// Continue from saved blocks (a checkpoint): the same averages as if never interrupted.
+  /// Throws RunError when a block's layout does not match `size`.
+  void restore(std::vector<Block> blocks, std::size_t frames_per_block);
 
  private:
   std::size_t size_, max_blocks_, per_block_ = 1;
