@@ -136,6 +136,15 @@ measure::FieldSetup field_setup(const Scenario& s) {
   return f;
 }
 
+/// The bed with its pair and wall forces evaluated, for the measurements: a state read from a
+/// file (pull --bed, resume) carries only the per-particle totals. A copy, so the run itself
+/// continues untouched.
+Simulation with_contact_forces(const Simulation& sim) {
+  Simulation c = sim;
+  c.refresh_forces();
+  return c;
+}
+
 struct PullOutcome {
   double wall_s = 0.0;
   std::uint64_t steps = 0;
@@ -156,18 +165,20 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir) {
   const auto dump_every = static_cast<std::uint64_t>(s.values.integer("output.dump_every"));
   const auto ckpt_every = static_cast<std::uint64_t>(s.values.integer("output.checkpoint_every"));
   const auto field_every = static_cast<std::uint64_t>(s.values.integer("measure.field_every"));
-  auto fields = std::make_unique<measure::FieldAccumulator>(field_setup(s), sim);
+  auto bed = std::make_unique<Simulation>(with_contact_forces(sim));
+  auto fields = std::make_unique<measure::FieldAccumulator>(field_setup(s), *bed);
   const std::string dump_path = (dir / "dumps" / "withdrawal.dump").string();
   const std::string ckpt_path = (dir / "checkpoints" / "latest.h5").string();
   std::string last_ckpt = "none";
-  auto write_sample = [&] {
+  auto write_sample = [&](const Simulation& measured) {
     const scenario::Sample x = w.sample();
-    ts.print("{}", timeseries_row(x, force_unit, fields->rod(sim).n_jam));
+    ts.print("{}", timeseries_row(x, force_unit, fields->rod(measured).n_jam));
     return x;
   };
   const measure::StressOptions stress = fields->setup().stress;
-  io::append_dump_frame(dump_path, sim, s.container_radius, stress);
-  write_sample();
+  io::append_dump_frame(dump_path, *bed, s.container_radius, stress);
+  write_sample(*bed);
+  bed.reset();
   Progress progress;
   const auto t0 = Clock::now();
   const std::string toml = resolved_toml(s);
@@ -175,7 +186,7 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir) {
     w.step();
     const std::uint64_t done = w.progress().done;
     if (done % every == 0 || w.finished()) {
-      const scenario::Sample x = write_sample();
+      const scenario::Sample x = write_sample(sim);
       numerical_guard(sim, s, last_ckpt);
       progress.report("withdrawal", done, s.withdrawal_steps,
                       fmt::format("t {:.4g} s, dz {:.3e} m, F {:.4e} N", x.time, x.displacement, x.force));
@@ -186,6 +197,7 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir) {
     if ((ckpt_every > 0 && done % ckpt_every == 0) || stop) {
       ts.flush();
       io::write_state(ckpt_path, sim, toml, true, w.progress().start_step, done);
+      io::write_field_state((dir / "checkpoints" / "fields_state.h5").string(), *fields);
       last_ckpt = ckpt_path;
     }
     if (stop)
@@ -221,7 +233,8 @@ json jamming_results(const Scenario& s, const fs::path& dir, const analysis::For
   const double h_end = ts.number(ts.rows.size() - 1, ts.require_column("buried_depth_m"));
   const std::span<const double> t_win(rec.time_s.data() + first, rec.time_s.size() - first);
   const std::span<const double> f_win(rec.force_N.data() + first, rec.force_N.size() - first);
-  const analysis::DriftTest drift = analysis::drift_test(t_win, f_win, s.values.real("measure.drift_threshold"));
+  const analysis::DriftTest drift = analysis::drift_test(t_win, f_win, s.values.real("measure.drift_threshold"),
+                                                         s.values.real("measure.drift_tolerance"));
   const measure::FieldSummary fs_ = fields.finish(st.steady_start_s, st.steady_end_s, h_end);
   io::write_fields((dir / "fields.h5").string(), fields, fs_, st.steady_start_s, st.steady_end_s);
   auto ratio = [](double a, double b) { return b > 0 ? a / b : std::nan(""); };
@@ -243,10 +256,12 @@ json jamming_results(const Scenario& s, const fs::path& dir, const analysis::For
           {"steady_drift_N_s", drift.slope_N_s},
           {"steady_drift_stderr_N_s", drift.slope_stderr_N_s},
           {"steady_drift_N", drift.drift_N},
+          {"steady_drift_relative", drift.relative_drift},
           {"steady_drift_t", drift.t_statistic},
           {"steady_effective_samples", drift.effective_samples},
           {"steady_stationary", drift.stationary},
-          {"steady_verdict", drift.verdict}};
+          {"steady_verdict", drift.verdict},
+          {"steady_verdict_basis", drift.basis}};
 }
 
 /// result.json; `fields` is null for a run without rodpull's own measurements (an imported
