@@ -51,6 +51,7 @@ target_compile_definitions(test_peer PRIVATE RODPULL_PEER_WORKDIR="${CMAKE_CURRE
 rodpull_test_tier(test_scenario scenario
   scenario/test_bad_input.cpp
   scenario/test_packing.cpp
-  scenario/test_experiment.cpp)
+  scenario/test_experiment.cpp
+  scenario/test_resume.cpp)
 target_link_libraries(test_scenario PRIVATE rodpull_scenario rodpull_measure rodpull_io nlohmann_json::nlohmann_json fmt::fmt)
 add_dependencies(test_scenario rodpull)

@@ -40,6 +40,7 @@ target_link_libraries(rodpull_io PUBLIC rodpull_engine fmt::fmt PRIVATE HDF5::HD
 add_executable(rodpull
   app/main.cpp
   app/experiment.cpp
+  app/resume.cpp
   app/cmd_experiment.cpp
   app/cmd_demo.cpp
   app/cmd_steady.cpp

@@ -80,8 +80,12 @@ TEST_F(SmallBed, SavedBedContinuesLikeTheInMemoryBed) {
   double dev = 0.0;
   for (std::size_t i = 0; i < b.particles().size(); ++i)
     dev = std::max(dev, norm(b.particles().x[i] - xa.at(b.particles().id[i])));
-  EXPECT_LT(dev, 1e-13);  // only summation order may differ
-  EXPECT_NEAR(withdrawal_force(a), withdrawal_force(b), 1e-9 * std::fabs(withdrawal_force(a)));
+  // The state keeps the pair list in its order, with the skin it was built with and the
+  // positions at its build: the saved bed continues with the same bits, rebuilding on the same
+  // steps.
+  EXPECT_EQ(dev, 0.0);
+  EXPECT_EQ(withdrawal_force(a), withdrawal_force(b));
+  EXPECT_EQ(a.neighbors().rebuild_count(), b.neighbors().rebuild_count());
 }
 
 TEST_F(SmallBed, ForceControlFollowsTheRampThenSlips) {
@@ -135,7 +139,7 @@ TEST(Experiment, ShortenedDefaultRunsEndToEndWithFiniteResults) {
   const Outcome o = run_cli(args);
   ASSERT_EQ(o.rc, 0) << o.output;
   for (const char* f : {"scenario.toml", "run.json", "timeseries.csv", "result.json", "bed.h5", "preparation.json",
-                        "dumps/withdrawal.dump", "checkpoints/latest.h5"})
+                        "dumps/withdrawal.dump", "checkpoints/latest.h5", "final.h5"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   std::ifstream ts(out / "timeseries.csv");
   std::string header;

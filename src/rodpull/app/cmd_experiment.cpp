@@ -1,4 +1,4 @@
-// Subcommands of the withdrawal experiment: run, prepare, pull, check, scenario.
+// Subcommands of the withdrawal experiment: run, prepare, pull, resume, check, scenario.
 #include <memory>
 #include <string>
 #include <vector>
@@ -51,6 +51,11 @@ void register_experiment(CLI::App& app) {
   add_common(pull, *a, true);
   pull->add_option("--bed", a->bed, "Prepared bed (bed.h5 from prepare or run)")->required();
   pull->callback([a] { run_pull(load_scenario(a->scenario_file, a->sets), a->bed, options(*a)); });
+
+  auto* resume = app.add_subcommand("resume", "Continue an interrupted run or pull from its last checkpoint");
+  resume->add_option("dir", a->out, "Run directory of the interrupted run")->required();
+  resume->add_option("--threads", a->threads, "OpenMP threads (results do not depend on it)")->check(CLI::Range(1, 1024));
+  resume->callback([a] { resume_run(a->out, options(*a)); });
 
   auto* check = app.add_subcommand("check", "Validate a scenario and print it resolved (every default filled in)");
   add_common(check, *a, false);

@@ -1,4 +1,6 @@
 #include "rodpull/app/experiment.hpp"
+#include "rodpull/app/experiment_steps.hpp"
+#include "rodpull/app/resume.hpp"
 
 #include <unistd.h>
 
@@ -67,12 +69,6 @@ class Progress {
   Clock::time_point t0_, last_;
 };
 
-void set_threads(const Scenario& s, const RunOptions& o) {
-  const int t = o.threads > 0 ? o.threads : static_cast<int>(s.values.integer("simulation.threads"));
-  if (t > 0) omp_set_num_threads(t);
-}
-
-std::string resolved_toml(const Scenario& s) { return scenario::render(s.values, true); }
 
 json provenance(const Scenario& s) {
   return {{"version", version()},
@@ -112,25 +108,32 @@ const char* kTimeseriesHeader =
 
 struct PullOutcome {
   double wall_s = 0.0;
-  std::uint64_t steps = 0;
+  std::uint64_t steps = 0;  ///< steps of the phase done by this process
 };
 
-PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir) {
+PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, const io::WithdrawalCheckpoint* from) {
   install_signal_handlers();
   fs::create_directories(dir / "dumps");
   fs::create_directories(dir / "checkpoints");
   const fs::path ts_partial = dir / "timeseries.csv.partial";
-  auto ts = fmt::output_file(ts_partial.string());
-  ts.print("{}", kTimeseriesHeader);
+  const std::string dump_path = (dir / "dumps" / "withdrawal.dump").string();
+  const std::string ckpt_path = (dir / "checkpoints" / "latest.h5").string();
+  // A resumed run cuts its outputs back to the checkpoint; the rows and frames after it are
+  // written again, identically.
+  if (from != nullptr) resume_outputs(ts_partial, dump_path, *from);
+  else fs::remove(dump_path);
+  auto ts = fmt::output_file(ts_partial.string(), fmt::file::WRONLY | fmt::file::CREATE |
+                                                      (from != nullptr ? fmt::file::APPEND : fmt::file::TRUNC));
+  if (from == nullptr) ts.print("{}", kTimeseriesHeader);
   // The paper's force unit rho g d^3 with its length unit d = 1 mm (an extra, dimensionless column).
   const double force_unit = s.density * s.gravity * 1e-9;
-  scenario::Withdrawal w(s, sim, {sim.step_count(), 0});
+  scenario::Withdrawal w(s, sim, from != nullptr ? scenario::WithdrawalProgress{from->start_step, from->done}
+                                                 : scenario::WithdrawalProgress{sim.step_count(), 0});
+  const std::uint64_t done_at_start = w.progress().done;
   const auto every = static_cast<std::uint64_t>(s.values.integer("output.sample_every"));
   const auto dump_every = static_cast<std::uint64_t>(s.values.integer("output.dump_every"));
   const auto ckpt_every = static_cast<std::uint64_t>(s.values.integer("output.checkpoint_every"));
-  const std::string dump_path = (dir / "dumps" / "withdrawal.dump").string();
-  const std::string ckpt_path = (dir / "checkpoints" / "latest.h5").string();
-  std::string last_ckpt = "none";
+  std::string last_ckpt = from != nullptr ? ckpt_path : "none";
   auto write_sample = [&] {
     const scenario::Sample x = w.sample();
     ts.print("{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{:.6e}\n", x.step, x.time,
@@ -138,11 +141,13 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir) {
              x.force_y, x.rod_contacts, x.force / force_unit);
     return x;
   };
-  io::append_dump_frame(dump_path, sim, s.container_radius);
-  write_sample();
+  if (from == nullptr) {
+    io::append_dump_frame(dump_path, sim, s.container_radius);
+    write_sample();
+  }
   Progress progress;
   const auto t0 = Clock::now();
-  const std::string toml = resolved_toml(s);
+  const std::string toml = steps::resolved_toml(s);
   while (!w.finished()) {
     w.step();
     const std::uint64_t done = w.progress().done;
@@ -156,23 +161,27 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir) {
     const bool stop = g_signal != 0;
     if ((ckpt_every > 0 && done % ckpt_every == 0) || stop) {
       ts.flush();
-      io::write_state(ckpt_path, sim, toml, true, w.progress().start_step, done);
+      const io::WithdrawalCheckpoint c = checkpoint_of(w.progress().start_step, done, ts_partial, dump_path);
+      io::write_state(ckpt_path, sim, toml, &c);
       last_ckpt = ckpt_path;
     }
     if (stop)
-      throw RunError(fmt::format("interrupted by signal {} at step {}; checkpoint written to {}", g_signal.load(),
-                                 sim.step_count(), ckpt_path));
+      throw RunError(fmt::format("interrupted by signal {} at step {}; checkpoint written to {} (continue with "
+                                 "`rodpull resume {}`)",
+                                 g_signal.load(), sim.step_count(), ckpt_path, dir.string()));
   }
   PullOutcome out;
   out.wall_s = seconds_since(t0);
-  out.steps = w.progress().done;
-  if (dump_every == 0 || out.steps % dump_every != 0) io::append_dump_frame(dump_path, sim, s.container_radius);
+  out.steps = w.progress().done - done_at_start;
+  if (dump_every == 0 || w.progress().done % dump_every != 0) io::append_dump_frame(dump_path, sim, s.container_radius);
   ts.close();
+  // The final state before the complete timeseries: a run directory with timeseries.csv has both.
+  io::write_state((dir / "final.h5").string(), sim, toml);
   fs::rename(ts_partial, dir / "timeseries.csv");
   return out;
 }
 
-json results(const Scenario& s, const Simulation& sim_before, const fs::path& dir) {
+json results(const Scenario& s, const ParticleStore& bed, const fs::path& dir) {
   analysis::RecordColumns cols;
   cols.displacement = "rod_displacement_m";
   const analysis::ForceRecord rec = analysis::read_force_record((dir / "timeseries.csv").string(), cols);
@@ -180,10 +189,10 @@ json results(const Scenario& s, const Simulation& sim_before, const fs::path& di
   const double window = s.values.real("output.steady_window_fraction") * duration;
   const analysis::SteadyForce st = analysis::steady_force(rec, window);
   const double D = s.rod.effective_diameter();
-  const auto pf = measure::packing_fractions(sim_before.particles(), s.container_radius, D, s.grain_diameter);
+  const auto pf = measure::packing_fractions(bed, s.container_radius, D, s.grain_diameter);
   const double n_hydro = std::numbers::pi * s.density * pf.phi_global * s.gravity * s.depth * s.depth * D / 2.0;
   std::size_t grains = 0;
-  for (std::size_t i = 0; i < sim_before.particles().size(); ++i) grains += sim_before.particles().kinematic[i] ? 0 : 1;
+  for (std::size_t i = 0; i < bed.size(); ++i) grains += bed.kinematic[i] ? 0 : 1;
   return {{"n_grains", grains},
           {"grain_diameter_m", s.grain_diameter},
           {"rod_diameter_m", D},
@@ -208,8 +217,59 @@ json results(const Scenario& s, const Simulation& sim_before, const fs::path& di
           {"force_mean_rho_g_d3", st.force_mean_N / (s.density * s.gravity * 1e-9)}};
 }
 
-void write_common(const Scenario& s, const fs::path& dir) {
-  io::write_file_atomic((dir / "scenario.toml").string(), resolved_toml(s));
+/// Threads, the output directory (validated input only reaches here), scenario.toml and a
+/// run.json that says how the run started.
+fs::path start_run_dir(const Scenario& s, const RunOptions& o, const steps::RunStart& start) {
+  steps::set_threads(s, o);
+  io::create_output_dir(o.out, o.force);
+  const fs::path dir(o.out);
+  io::write_file_atomic((dir / "scenario.toml").string(), steps::resolved_toml(s));
+  steps::write_run_started(s, dir, start);
+  return dir;
+}
+
+/// result.json and run.json once timeseries.csv and final.h5 are complete.
+void finish(const Scenario& s, const Simulation& final_sim, const fs::path& dir, const steps::RunStart& start,
+            const PullOutcome& po, std::uint64_t start_step) {
+  const json res = results(s, io::read_state((dir / "bed.h5").string()).particles, dir);
+  write_json(dir / "result.json", res);
+  json run = provenance(s);
+  const double ps = po.wall_s > 0 ? static_cast<double>(final_sim.particles().size()) *
+                                        static_cast<double>(po.steps) / po.wall_s
+                                  : 0.0;
+  json resumes = json::array();
+  if (fs::exists(dir / "run.json")) {
+    const json old = json::parse(std::ifstream(dir / "run.json"), nullptr, false);
+    if (old.is_object() && old.contains("resumes")) resumes = old["resumes"];
+  }
+  run.update({{"command", start.command}, {"status", "complete"}, {"started", start.started},
+              {"finished", io::utc_now()}, {"wall_s", start.prep_wall_s + po.wall_s}, {"withdrawal_wall_s", po.wall_s},
+              {"steps", final_sim.step_count() - start_step}, {"total_steps", final_sim.step_count()},
+              {"particles", final_sim.particles().size()}, {"particle_steps_per_s", ps},
+              {"neighbor_rebuilds", final_sim.neighbors().rebuild_count()}, {"peak_rss_bytes", io::peak_rss_bytes()},
+              {"resumes", resumes}});
+  write_json(dir / "run.json", run);
+  fmt::print("withdrawal: {} steps in {:.1f} s ({:.3g} particle-steps/s); <F> = {:.4e} N, mu_hydro = {:.3f}, "
+             "phi_global = {:.4f}; wrote {}\n",
+             po.steps, po.wall_s, ps, res["force_mean_N"].get<double>(), res["mu_hydro"].get<double>(),
+             res["phi_global"].get<double>(), dir.string());
+}
+
+}  // namespace
+
+namespace steps {
+
+void set_threads(const Scenario& s, const RunOptions& o) {
+  const int t = o.threads > 0 ? o.threads : static_cast<int>(s.values.integer("simulation.threads"));
+  if (t > 0) omp_set_num_threads(t);
+}
+
+std::string resolved_toml(const Scenario& s) { return scenario::render(s.values, true); }
+
+void write_run_started(const Scenario& s, const fs::path& dir, const RunStart& start) {
+  json run = provenance(s);
+  run.update({{"command", start.command}, {"status", "running"}, {"started", start.started}});
+  write_json(dir / "run.json", run);
 }
 
 json prepare_into(const Scenario& s, const fs::path& dir, Simulation* out_sim) {
@@ -221,7 +281,6 @@ json prepare_into(const Scenario& s, const fs::path& dir, Simulation* out_sim) {
                     fmt::format("KE {:.3e} J, {} contacts", sm.kinetic_energy_translational(), sm.contact_count()));
   });
   const double wall = seconds_since(t0);
-  io::write_state((dir / "bed.h5").string(), sim, resolved_toml(s));
   const auto pf = measure::packing_fractions(sim.particles(), s.container_radius, s.rod.effective_diameter(),
                                              s.grain_diameter);
   json j = {{"grains_created", rep.grains_created}, {"grains_kept", rep.grains_kept}, {"rod_spheres", rep.rod_spheres},
@@ -230,36 +289,42 @@ json prepare_into(const Scenario& s, const fs::path& dir, Simulation* out_sim) {
             {"phi_global", pf.phi_global},            {"phi_core", pf.phi_core},
             {"surface_height_m", pf.surface_height},  {"static_force_N", scenario::withdrawal_force(sim)},
             {"wall_s", wall}};
+  // preparation.json before bed.h5: a directory with bed.h5 has a complete preparation.
   write_json(dir / "preparation.json", j);
+  io::write_state((dir / "bed.h5").string(), sim, resolved_toml(s));
   *out_sim = std::move(sim);
   return j;
 }
 
-}  // namespace
+void pull_into(const Scenario& s, Simulation& sim, const fs::path& dir, const RunStart& start,
+               const io::WithdrawalCheckpoint* from) {
+  if (from == nullptr && !fs::exists(dir / "bed.h5")) io::write_state((dir / "bed.h5").string(), sim, resolved_toml(s));
+  const std::uint64_t start_step = from != nullptr ? from->start_step : sim.step_count();
+  const PullOutcome po = withdraw(s, sim, dir, from);
+  finish(s, sim, dir, start, po, start_step);
+}
+
+void finish_into(const Scenario& s, const fs::path& dir, const RunStart& start) {
+  io::SavedState st = io::read_state((dir / "final.h5").string());
+  const Simulation sim = io::restore(std::move(st), scenario::withdrawal_config(s));
+  finish(s, sim, dir, start, PullOutcome{}, sim.step_count() - s.withdrawal_steps);
+}
+
+}  // namespace steps
 
 scenario::Scenario load_scenario(const std::string& file, const std::vector<std::string>& overrides) {
   if (file.empty()) return scenario::resolve(scenario::parse("", "embedded default", overrides), "embedded default");
   return scenario::resolve(scenario::parse_file(file, overrides), file);
 }
 
-namespace {
-/// Threads, the output directory (validated input only reaches here) and scenario.toml.
-fs::path start_run_dir(const Scenario& s, const RunOptions& o) {
-  set_threads(s, o);
-  io::create_output_dir(o.out, o.force);
-  const fs::path dir(o.out);
-  write_common(s, dir);
-  return dir;
-}
-}  // namespace
-
 void run_prepare(const Scenario& s, const RunOptions& o) {
-  const std::string started = io::utc_now();
-  const fs::path dir = start_run_dir(s, o);
+  const steps::RunStart start{"prepare", io::utc_now(), 0.0};
+  const fs::path dir = start_run_dir(s, o, start);
   Simulation sim(SimulationConfig{}, ParticleStore{});
-  const json prep = prepare_into(s, dir, &sim);
+  const json prep = steps::prepare_into(s, dir, &sim);
   json run = provenance(s);
-  run.update({{"started", started}, {"finished", io::utc_now()}, {"wall_s", prep["wall_s"]}, {"steps", sim.step_count()},
+  run.update({{"command", start.command}, {"status", "complete"}, {"started", start.started},
+              {"finished", io::utc_now()}, {"wall_s", prep["wall_s"]}, {"steps", sim.step_count()},
               {"particles", sim.particles().size()}, {"neighbor_rebuilds", sim.neighbors().rebuild_count()},
               {"peak_rss_bytes", io::peak_rss_bytes()}});
   write_json(dir / "run.json", run);
@@ -267,41 +332,21 @@ void run_prepare(const Scenario& s, const RunOptions& o) {
              prep["phi_global"].get<double>(), prep["phi_core"].get<double>(), (dir / "bed.h5").string());
 }
 
-namespace {
-void pull_into(const Scenario& s, Simulation& sim, const fs::path& dir, const std::string& started, double prep_wall) {
-  const Simulation before = sim;
-  const std::uint64_t steps_before = sim.step_count();
-  const PullOutcome po = withdraw(s, sim, dir);
-  const json res = results(s, before, dir);
-  write_json(dir / "result.json", res);
-  json run = provenance(s);
-  const double ps = static_cast<double>(sim.particles().size()) * static_cast<double>(po.steps) / po.wall_s;
-  run.update({{"started", started}, {"finished", io::utc_now()}, {"wall_s", prep_wall + po.wall_s},
-              {"withdrawal_wall_s", po.wall_s}, {"steps", sim.step_count() - steps_before + 0},
-              {"total_steps", sim.step_count()}, {"particles", sim.particles().size()}, {"particle_steps_per_s", ps},
-              {"neighbor_rebuilds", sim.neighbors().rebuild_count()}, {"peak_rss_bytes", io::peak_rss_bytes()}});
-  write_json(dir / "run.json", run);
-  fmt::print("withdrawal: {} steps in {:.1f} s ({:.3g} particle-steps/s); <F> = {:.4e} N, mu_hydro = {:.3f}, "
-             "phi_global = {:.4f}; wrote {}\n",
-             po.steps, po.wall_s, ps, res["force_mean_N"].get<double>(), res["mu_hydro"].get<double>(),
-             res["phi_global"].get<double>(), dir.string());
-}
-}  // namespace
-
 void run_experiment(const Scenario& s, const RunOptions& o) {
-  const std::string started = io::utc_now();
-  const fs::path dir = start_run_dir(s, o);
+  steps::RunStart start{"run", io::utc_now(), 0.0};
+  const fs::path dir = start_run_dir(s, o, start);
   Simulation sim(SimulationConfig{}, ParticleStore{});
-  const json prep = prepare_into(s, dir, &sim);
-  pull_into(s, sim, dir, started, prep["wall_s"].get<double>());
+  const json prep = steps::prepare_into(s, dir, &sim);
+  start.prep_wall_s = prep["wall_s"].get<double>();
+  steps::pull_into(s, sim, dir, start, nullptr);
 }
 
 void run_pull(const Scenario& s, const std::string& bed, const RunOptions& o) {
   io::SavedState state = io::read_state(bed);  // read before creating anything
-  const std::string started = io::utc_now();
-  const fs::path dir = start_run_dir(s, o);
+  const steps::RunStart start{"pull", io::utc_now(), 0.0};
+  const fs::path dir = start_run_dir(s, o, start);
   Simulation sim = io::restore(std::move(state), scenario::withdrawal_config(s));
-  pull_into(s, sim, dir, started, 0.0);
+  steps::pull_into(s, sim, dir, start, nullptr);
 }
 
 }  // namespace rodpull::app

@@ -24,5 +24,7 @@ void run_experiment(const scenario::Scenario& s, const RunOptions& opts);
 void run_prepare(const scenario::Scenario& s, const RunOptions& opts);
 /// `pull --bed`: withdrawal from a prepared bed.
 void run_pull(const scenario::Scenario& s, const std::string& bed, const RunOptions& opts);
+/// `resume DIR`: continue an interrupted run or pull (app/resume.hpp says how).
+void resume_run(const std::string& dir, const RunOptions& opts);
 
 }  // namespace rodpull::app

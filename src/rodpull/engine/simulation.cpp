@@ -70,6 +70,14 @@ void Simulation::restore_contacts(std::span<const SavedHistory> history, const V
   kinematic_force_ = kinematic_force;
 }
 
+void Simulation::restore_contacts_exact(PairList pairs, std::vector<Vec3> x_at_build, double list_skin,
+                                        const Vec3& kinematic_force, std::uint64_t rebuilds) {
+  // The list keeps the skin it was built with until its next rebuild, as in the saved run.
+  nl_.set_skin(list_skin);
+  nl_.restore(p_, std::move(pairs), std::move(x_at_build), rebuilds);
+  kinematic_force_ = kinematic_force;
+}
+
 void Simulation::reorder(const std::vector<std::uint32_t>& perm) {
   const auto saved = nl_.save_history(p_);
   apply_permutation(perm);

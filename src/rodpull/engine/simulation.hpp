@@ -104,6 +104,11 @@ class Simulation {
   /// keep the saved forces, and restore the rod force and the rebuild counter.
   void restore_contacts(std::span<const SavedHistory> history, const Vec3& kinematic_force,
                         std::uint64_t rebuilds);
+  /// Continue exactly from a saved state: the pair list as it was (pairs, order, history, last
+  /// forces, positions at its build, the skin it was built with), so the run goes on with the
+  /// same bits, rebuilding on the same steps, as if it had never been interrupted.
+  void restore_contacts_exact(PairList pairs, std::vector<Vec3> x_at_build, double list_skin,
+                              const Vec3& kinematic_force, std::uint64_t rebuilds);
   /// Rebuild the pair list now (history carried by ids).
   void force_rebuild() { rebuild_neighbors(); }
   /// Reorder the particles (new index k = old perm[k]) and rebuild; history carried by ids.

@@ -4,6 +4,7 @@
 
 #include <cstring>
 #include <filesystem>
+#include <stdexcept>
 
 #include <fmt/core.h>
 #include <hdf5.h>
@@ -13,7 +14,9 @@
 namespace rodpull::io {
 namespace {
 
-constexpr int kFormatVersion = 1;
+// 1: history keyed by ids only; 2: also the exact pair list, positions at its build, and the
+// withdrawal's output lengths and accumulators (checkpoints that resume bit for bit).
+constexpr int kFormatVersion = 2;
 
 template <class T>
 hid_t h5type();
@@ -30,7 +33,11 @@ template <class T>
 void write_ds(hid_t file, const char* name, const T* data, hsize_t rows, hsize_t cols, const char* unit) {
   const hsize_t dims[2] = {rows, cols};
   const hid_t space = H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr);
-  const hid_t ds = H5Dcreate2(file, name, h5type<T>(), space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  // No modification times in the file: the same state always gives the same bytes.
+  const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+  H5Pset_obj_track_times(dcpl, 0);
+  const hid_t ds = H5Dcreate2(file, name, h5type<T>(), space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  H5Pclose(dcpl);
   if (rows > 0) H5Dwrite(ds, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
   if (unit != nullptr) {
     const hid_t str = H5Tcopy(H5T_C_S1);
@@ -80,6 +87,23 @@ void write_u64_attr(hid_t file, const char* name, std::uint64_t v) {
   H5Sclose(as);
 }
 
+void write_double_attr(hid_t file, const char* name, double v) {
+  const hid_t as = H5Screate(H5S_SCALAR);
+  const hid_t at = H5Acreate2(file, name, H5T_NATIVE_DOUBLE, as, H5P_DEFAULT, H5P_DEFAULT);
+  H5Awrite(at, H5T_NATIVE_DOUBLE, &v);
+  H5Aclose(at);
+  H5Sclose(as);
+}
+
+double read_double_attr(hid_t file, const char* name, const std::string& path) {
+  const hid_t at = H5Aopen(file, name, H5P_DEFAULT);
+  if (at < 0) throw InputError(fmt::format("{}: not a rodpull state (attribute '{}' missing)", path, name));
+  double v = 0.0;
+  H5Aread(at, H5T_NATIVE_DOUBLE, &v);
+  H5Aclose(at);
+  return v;
+}
+
 std::uint64_t read_u64_attr(hid_t file, const char* name, const std::string& path) {
   const hid_t at = H5Aopen(file, name, H5P_DEFAULT);
   if (at < 0) throw InputError(fmt::format("{}: not a rodpull state (attribute '{}' missing)", path, name));
@@ -115,9 +139,12 @@ std::string read_string_attr(hid_t file, const char* name) {
 }  // namespace
 
 void write_state(const std::string& path, const Simulation& sim, const std::string& scenario_toml,
-                 bool in_withdrawal, std::uint64_t withdrawal_start, std::uint64_t withdrawal_done) {
+                 const WithdrawalCheckpoint* withdrawal) {
   const std::string tmp = fmt::format("{}.tmp-{}", path, ::getpid());
-  const hid_t f = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
+  H5Pset_obj_track_times(fcpl, 0);
+  const hid_t f = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
+  H5Pclose(fcpl);
   if (f < 0) throw RunError(fmt::format("cannot create {}", tmp));
   const ParticleStore& p = sim.particles();
   const std::size_t n = p.size();
@@ -148,15 +175,38 @@ void write_state(const std::string& path, const Simulation& sim, const std::stri
   }
   write_ds(f, "pair_key", keys.data(), keys.size(), 1, "(lower id << 32) | higher id");
   write_vec3(f, "pair_shear", shear, "m");
+  // The list itself, in its order: a resumed run sums the forces in the same order and
+  // rebuilds on the same steps (from the positions at the last build).
+  const PairList& pl = sim.neighbors().pairs();
+  write_ds(f, "list_first", pl.first.data(), pl.size(), 1, "particle index (this file's order)");
+  write_ds(f, "list_second", pl.second.data(), pl.size(), 1, "particle index (this file's order)");
+  write_vec3(f, "list_shear", pl.shear, "m");
+  write_vec3(f, "list_force", pl.force, "N");
+  write_vec3(f, "list_n_cross_ft", pl.n_cross_ft, "N");
+  write_vec3(f, "position_at_build", sim.neighbors().positions_at_build(), "m");
+  // The skin the list was built with decides the next rebuild (it takes a changed
+  // configuration's skin only then).
+  write_double_attr(f, "list_skin_m", sim.neighbors().skin());
   const KinematicMotion& m = sim.kinematic_motion();
   write_vec3(f, "kinematic_motion", {m.base, m.velocity, sim.kinematic_force()}, "m, m/s, N");
   write_u64_attr(f, "format_version", kFormatVersion);
   write_u64_attr(f, "step", sim.step_count());
   write_u64_attr(f, "kinematic_origin_step", m.origin_step);
   write_u64_attr(f, "neighbor_rebuilds", sim.neighbors().rebuild_count());
-  write_u64_attr(f, "in_withdrawal", in_withdrawal ? 1 : 0);
-  write_u64_attr(f, "withdrawal_start", withdrawal_start);
-  write_u64_attr(f, "withdrawal_done", withdrawal_done);
+  write_u64_attr(f, "in_withdrawal", withdrawal != nullptr ? 1 : 0);
+  if (withdrawal != nullptr) {
+    write_u64_attr(f, "withdrawal_start", withdrawal->start_step);
+    write_u64_attr(f, "withdrawal_done", withdrawal->done);
+    write_u64_attr(f, "timeseries_bytes", withdrawal->timeseries_bytes);
+    write_u64_attr(f, "dump_bytes", withdrawal->dump_bytes);
+    const hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
+    H5Pset_obj_track_times(gcpl, 0);
+    const hid_t g = H5Gcreate2(f, "accumulators", H5P_DEFAULT, gcpl, H5P_DEFAULT);
+    H5Pclose(gcpl);
+    for (const auto& [name, values] : withdrawal->accumulators)
+      write_ds(g, name.c_str(), values.data(), values.size(), 1, nullptr);
+    H5Gclose(g);
+  }
   write_string_attr(f, "scenario", scenario_toml);
   H5Fclose(f);
   std::error_code ec;
@@ -170,8 +220,10 @@ SavedState read_state(const std::string& path) {
   const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (f < 0) throw InputError(fmt::format("{}: not an HDF5 file", path));
   SavedState s;
-  if (read_u64_attr(f, "format_version", path) != kFormatVersion)
-    throw InputError(fmt::format("{}: unsupported state format", path));
+  const std::uint64_t format = read_u64_attr(f, "format_version", path);
+  if (format < 1 || format > kFormatVersion)
+    throw InputError(fmt::format("{}: unsupported state format {} (this build reads 1 to {})", path, format,
+                                 kFormatVersion));
   const auto id = read_ds<std::uint32_t>(f, "id", 1, path);
   const auto species = read_ds<std::uint8_t>(f, "species", 1, path);
   const auto kin = read_ds<std::uint8_t>(f, "kinematic", 1, path);
@@ -198,9 +250,38 @@ SavedState read_state(const std::string& path) {
   s.motion.origin_step = read_u64_attr(f, "kinematic_origin_step", path);
   s.step = read_u64_attr(f, "step", path);
   s.rebuilds = read_u64_attr(f, "neighbor_rebuilds", path);
-  s.in_withdrawal = read_u64_attr(f, "in_withdrawal", path) != 0;
-  s.withdrawal_start = read_u64_attr(f, "withdrawal_start", path);
-  s.withdrawal_done = read_u64_attr(f, "withdrawal_done", path);
+  if (format >= 2) {
+    s.pairs.first = read_ds<std::uint32_t>(f, "list_first", 1, path);
+    s.pairs.second = read_ds<std::uint32_t>(f, "list_second", 1, path);
+    s.pairs.shear = read_vec3(f, "list_shear", path);
+    s.pairs.force = read_vec3(f, "list_force", path);
+    s.pairs.n_cross_ft = read_vec3(f, "list_n_cross_ft", path);
+    s.x_at_build = read_vec3(f, "position_at_build", path);
+    s.list_skin = read_double_attr(f, "list_skin_m", path);
+    s.exact_pairs = true;
+  }
+  if (read_u64_attr(f, "in_withdrawal", path) != 0) {
+    WithdrawalCheckpoint w;
+    w.start_step = read_u64_attr(f, "withdrawal_start", path);
+    w.done = read_u64_attr(f, "withdrawal_done", path);
+    if (format >= 2) {
+      w.timeseries_bytes = read_u64_attr(f, "timeseries_bytes", path);
+      w.dump_bytes = read_u64_attr(f, "dump_bytes", path);
+      const hid_t g = H5Gopen2(f, "accumulators", H5P_DEFAULT);
+      if (g < 0) throw InputError(fmt::format("{}: not a rodpull state (group 'accumulators' missing)", path));
+      H5G_info_t info{};
+      H5Gget_info(g, &info);
+      for (hsize_t k = 0; k < info.nlinks; ++k) {
+        const ssize_t len = H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, k, nullptr, 0, H5P_DEFAULT);
+        std::string name(static_cast<std::size_t>(len) + 1, '\0');
+        H5Lget_name_by_idx(g, ".", H5_INDEX_NAME, H5_ITER_INC, k, name.data(), name.size(), H5P_DEFAULT);
+        name.resize(static_cast<std::size_t>(len));
+        w.accumulators[name] = read_ds<double>(g, name.c_str(), 1, path);
+      }
+      H5Gclose(g);
+    }
+    s.withdrawal = std::move(w);
+  }
   s.scenario_toml = read_string_attr(f, "scenario");
   H5Fclose(f);
   return s;
@@ -213,7 +294,16 @@ Simulation restore(SavedState s, const SimulationConfig& config) {
   sim.kinematic_reference() = std::move(s.x_ref);
   sim.set_kinematic_motion(s.motion);
   sim.set_step_count(s.step);
-  sim.restore_contacts(s.history, s.kinematic_force, s.rebuilds);
+  if (s.exact_pairs) {
+    try {
+      sim.restore_contacts_exact(std::move(s.pairs), std::move(s.x_at_build), s.list_skin, s.kinematic_force,
+                                 s.rebuilds);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(fmt::format("saved state: inconsistent pair list ({})", e.what()));
+    }
+  } else {
+    sim.restore_contacts(s.history, s.kinematic_force, s.rebuilds);
+  }
   return sim;
 }
 

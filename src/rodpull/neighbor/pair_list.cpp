@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
 
 #include "rodpull/core/parallel.hpp"
 
@@ -167,20 +168,42 @@ void NeighborList::build(const ParticleStore& p, std::span<const SavedHistory> s
     });
   }
 
-  // Transposed index: for each particle, the pairs in which it is the second partner, in pair
-  // order, for the per-particle reduction.
+  build_transposed_index(pl, n);
+  x_at_build_ = p.x;
+  ++builds_;
+}
+
+void NeighborList::build_transposed_index(PairList& pl, std::size_t n) {
+  // For each particle, the pairs in which it is the second partner, in pair order, for the
+  // per-particle reduction.
+  const std::size_t npairs = pl.size();
   pl.rev_offset.assign(n + 1, 0);
   for (std::size_t k = 0; k < npairs; ++k) ++pl.rev_offset[pl.second[k] + 1];
   std::partial_sum(pl.rev_offset.begin(), pl.rev_offset.end(), pl.rev_offset.begin());
   pl.rev_pair.resize(npairs);
-  {
-    std::vector<std::uint32_t> fill(pl.rev_offset.begin(), pl.rev_offset.end() - 1);
-    for (std::size_t k = 0; k < npairs; ++k)
-      pl.rev_pair[fill[pl.second[k]]++] = static_cast<std::uint32_t>(k);
-  }
+  std::vector<std::uint32_t> fill(pl.rev_offset.begin(), pl.rev_offset.end() - 1);
+  for (std::size_t k = 0; k < npairs; ++k) pl.rev_pair[fill[pl.second[k]]++] = static_cast<std::uint32_t>(k);
+}
 
-  x_at_build_ = p.x;
-  ++builds_;
+void NeighborList::restore(const ParticleStore& p, PairList pairs, std::vector<Vec3> x_at_build,
+                           std::uint64_t rebuilds) {
+  const std::size_t n = p.size();
+  const std::size_t npairs = pairs.first.size();
+  if (pairs.second.size() != npairs || pairs.shear.size() != npairs || pairs.force.size() != npairs ||
+      pairs.n_cross_ft.size() != npairs || x_at_build.size() != n)
+    throw std::invalid_argument("pair list arrays of different lengths");
+  pairs.offset.assign(n + 1, 0);
+  for (std::size_t k = 0; k < npairs; ++k) {
+    const std::uint32_t i = pairs.first[k], j = pairs.second[k];
+    if (j >= n || i >= j || (k > 0 && i < pairs.first[k - 1]))
+      throw std::invalid_argument("pair list not in build order");
+    ++pairs.offset[i + 1];
+  }
+  std::partial_sum(pairs.offset.begin(), pairs.offset.end(), pairs.offset.begin());
+  build_transposed_index(pairs, n);
+  pairs_ = std::move(pairs);
+  x_at_build_ = std::move(x_at_build);
+  builds_ = rebuilds + 1;
 }
 
 }  // namespace rodpull

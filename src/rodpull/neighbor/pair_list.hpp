@@ -64,6 +64,17 @@ class NeighborList {
   /// Rebuild keeping the current list's history (no reordering in between).
   void rebuild(const ParticleStore& p) { build(p, save_history(p)); }
 
+  /// Positions at the last build (same index order as the particles): they decide when the
+  /// next rebuild happens, so a resumed run needs them to rebuild on the same steps.
+  [[nodiscard]] const std::vector<Vec3>& positions_at_build() const { return x_at_build_; }
+
+  /// Reinstate a list exactly as it was saved: the same pairs in the same order (the order
+  /// fixes the summation order of the forces, hence the bits), their history and last forces,
+  /// and the positions at that build. `pairs.first` must be sorted (as build() leaves it);
+  /// offsets and the transposed index are derived. Throws std::invalid_argument if the arrays
+  /// do not fit the particles.
+  void restore(const ParticleStore& p, PairList pairs, std::vector<Vec3> x_at_build, std::uint64_t rebuilds);
+
   [[nodiscard]] const PairList& pairs() const { return pairs_; }
   [[nodiscard]] PairList& pairs() { return pairs_; }
   /// Builds after the first one (the first is part of setup, as LAMMPS counts).
@@ -79,6 +90,7 @@ class NeighborList {
     [[nodiscard]] int index(const Vec3& x) const;
   };
   [[nodiscard]] Grid make_grid(const ParticleStore& p) const;
+  static void build_transposed_index(PairList& pl, std::size_t n);
 
   double skin_;
   PairList pairs_;

@@ -119,7 +119,9 @@ std::string format_number(double x) { return fmt::format("{:.10g}", x); }
 
 std::string value_text(const Value& v) {
   struct {
-    std::string operator()(double x) const { return format_number(x); }
+    // Shortest text that reads back to the same double: a scenario.toml written by a run
+    // re-runs (and resumes) with the very same values, bit for bit.
+    std::string operator()(double x) const { return fmt::format("{}", x); }
     std::string operator()(long long x) const { return std::to_string(x); }
     std::string operator()(bool x) const { return x ? "true" : "false"; }
     std::string operator()(const std::string& s) const { return "\"" + s + "\""; }

@@ -1,0 +1,36 @@
+#pragma once
+/// \file The steps of the experiment that `run`, `pull` and `resume` share (internal to app/).
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "rodpull/app/experiment.hpp"
+#include "rodpull/io/state_h5.hpp"
+
+namespace rodpull::app::steps {
+
+/// How the run directory came about, kept in run.json from the start so that `resume` knows.
+struct RunStart {
+  std::string command;  ///< "run" or "pull"
+  std::string started;  ///< UTC time of the first start
+  double prep_wall_s = 0.0;
+};
+
+/// OpenMP threads from the options, else simulation.threads.
+void set_threads(const scenario::Scenario& s, const RunOptions& o);
+/// The resolved scenario as written to scenario.toml and into every state file.
+std::string resolved_toml(const scenario::Scenario& s);
+/// run.json of a run that has started but not finished (status "running").
+void write_run_started(const scenario::Scenario& s, const std::filesystem::path& dir, const RunStart& start);
+/// Prepare the bed into dir (bed.h5, preparation.json); returns preparation.json's content.
+nlohmann::json prepare_into(const scenario::Scenario& s, const std::filesystem::path& dir, Simulation* out_sim);
+/// Withdraw from `sim` (fresh, or continuing the checkpoint `from`), then result.json and
+/// run.json. A fresh withdrawal first keeps its starting bed as dir/bed.h5 unless it is there.
+void pull_into(const scenario::Scenario& s, Simulation& sim, const std::filesystem::path& dir, const RunStart& start,
+               const io::WithdrawalCheckpoint* from);
+/// result.json and run.json of a withdrawal whose timeseries.csv and final.h5 are complete.
+void finish_into(const scenario::Scenario& s, const std::filesystem::path& dir, const RunStart& start);
+
+}  // namespace rodpull::app::steps

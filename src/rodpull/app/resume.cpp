@@ -1,0 +1,118 @@
+#include "rodpull/app/resume.hpp"
+
+#include <fstream>
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "rodpull/app/experiment_steps.hpp"
+#include "rodpull/core/error.hpp"
+#include "rodpull/io/files.hpp"
+
+namespace rodpull::app {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+io::WithdrawalCheckpoint checkpoint_of(std::uint64_t start_step, std::uint64_t done, const fs::path& timeseries,
+                                       const fs::path& dump) {
+  io::WithdrawalCheckpoint c;
+  c.start_step = start_step;
+  c.done = done;
+  c.timeseries_bytes = fs::file_size(timeseries);
+  c.dump_bytes = fs::exists(dump) ? fs::file_size(dump) : 0;
+  return c;
+}
+
+void resume_outputs(const fs::path& timeseries, const fs::path& dump, const io::WithdrawalCheckpoint& c) {
+  auto length = [](const fs::path& p) -> std::uintmax_t { return fs::exists(p) ? fs::file_size(p) : 0; };
+  if (length(timeseries) < c.timeseries_bytes || length(dump) < c.dump_bytes)
+    throw RunError(fmt::format("cannot resume: {} ({} bytes) or {} ({} bytes) is shorter than at the checkpoint "
+                               "({} and {} bytes); the run directory lost data",
+                               timeseries.string(), length(timeseries), dump.string(), length(dump),
+                               c.timeseries_bytes, c.dump_bytes));
+  fs::resize_file(timeseries, c.timeseries_bytes);
+  if (fs::exists(dump)) fs::resize_file(dump, c.dump_bytes);
+}
+
+void resume_run(const std::string& dir_name, const RunOptions& o) {
+  const fs::path dir(dir_name);
+  if (!fs::exists(dir / "scenario.toml") || !fs::exists(dir / "run.json"))
+    throw InputError(fmt::format("'{}': not a run directory (scenario.toml or run.json missing)", dir_name));
+  if (fs::exists(dir / "result.json"))
+    throw InputError(fmt::format("'{}': the run is complete (result.json exists); nothing to resume", dir_name));
+  json run = json::parse(std::ifstream(dir / "run.json"), nullptr, false);
+  if (!run.is_object() || !run.contains("command") || !run.contains("started"))
+    throw InputError(fmt::format("'{}': run.json does not say how the run started (written by an older rodpull?)",
+                                 (dir / "run.json").string()));
+  const std::string command = run["command"].get<std::string>();
+  if (command != "run" && command != "pull")
+    throw InputError(fmt::format("'{}': a '{}' directory; only run and pull directories can be resumed", dir_name,
+                                 command));
+  const scenario::Scenario s = load_scenario((dir / "scenario.toml").string(), {});
+  steps::set_threads(s, o);
+  steps::RunStart start{command, run["started"].get<std::string>(), 0.0};
+  if (fs::exists(dir / "preparation.json")) {
+    const json prep = json::parse(std::ifstream(dir / "preparation.json"), nullptr, false);
+    if (prep.is_object() && prep.contains("wall_s")) start.prep_wall_s = prep["wall_s"].get<double>();
+  }
+
+  // Decide where to continue before touching anything.
+  enum class From { finished, checkpoint, bed, preparation } from;
+  io::SavedState ckpt;
+  const fs::path ckpt_path = dir / "checkpoints" / "latest.h5";
+  if (fs::exists(dir / "timeseries.csv")) {
+    from = From::finished;
+  } else if (fs::exists(ckpt_path)) {
+    from = From::checkpoint;
+    ckpt = io::read_state(ckpt_path.string());
+    if (!ckpt.withdrawal || !ckpt.exact_pairs)
+      throw InputError(fmt::format("{}: not a withdrawal checkpoint that resumes exactly (written by an older "
+                                   "rodpull?)",
+                                   ckpt_path.string()));
+    if (ckpt.scenario_toml != steps::resolved_toml(s))
+      throw InputError(fmt::format("{}: differs from the scenario of {}; restore the original scenario.toml",
+                                   (dir / "scenario.toml").string(), ckpt_path.string()));
+  } else if (fs::exists(dir / "bed.h5")) {
+    from = From::bed;
+  } else if (command == "run") {
+    from = From::preparation;
+  } else {
+    throw InputError(fmt::format("'{}': the withdrawal had not started and the bed is not here; run `rodpull pull` "
+                                 "again",
+                                 dir_name));
+  }
+
+  const char* what[] = {"the complete withdrawal (writing the results)", "the last checkpoint",
+                        "the prepared bed (the withdrawal had not reached a checkpoint)",
+                        "the start (the preparation has no checkpoints and had not finished)"};
+  const std::uint64_t at = from == From::checkpoint ? ckpt.withdrawal->done : 0;
+  fmt::print(stderr, "resume {}: from {}{}\n", dir_name, what[static_cast<int>(from)],
+             from == From::checkpoint ? fmt::format(", withdrawal step {} of {}", at, s.withdrawal_steps) : "");
+  if (!run.contains("resumes")) run["resumes"] = json::array();
+  run["resumes"].push_back({{"at", io::utc_now()}, {"from", what[static_cast<int>(from)]}, {"withdrawal_step", at}});
+  io::write_file_atomic((dir / "run.json").string(), run.dump(2) + "\n");
+
+  switch (from) {
+    case From::finished: steps::finish_into(s, dir, start); break;
+    case From::checkpoint: {
+      const io::WithdrawalCheckpoint c = *ckpt.withdrawal;
+      Simulation sim = io::restore(std::move(ckpt), scenario::withdrawal_config(s));
+      steps::pull_into(s, sim, dir, start, &c);
+      break;
+    }
+    case From::bed: {
+      Simulation sim = io::restore(io::read_state((dir / "bed.h5").string()), scenario::withdrawal_config(s));
+      steps::pull_into(s, sim, dir, start, nullptr);
+      break;
+    }
+    case From::preparation: {
+      Simulation sim(SimulationConfig{}, ParticleStore{});
+      const json prep = steps::prepare_into(s, dir, &sim);
+      start.prep_wall_s = prep["wall_s"].get<double>();
+      steps::pull_into(s, sim, dir, start, nullptr);
+      break;
+    }
+  }
+}
+
+}  // namespace rodpull::app

@@ -1,0 +1,145 @@
+// Resume: a withdrawal killed with SIGKILL and resumed from its last periodic checkpoint ends
+// with the same timeseries, final state and results, byte for byte, as the same withdrawal
+// run without interruption.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <fmt/core.h>
+
+#include "rodpull/io/state_h5.hpp"
+#include "rodpull_test/cli.hpp"
+
+namespace rodpull {
+namespace {
+
+namespace fs = std::filesystem;
+using test::run_cli;
+
+// The small bed of test_experiment, a withdrawal of 24000 steps (about 50 neighbour
+// rebuilds, each re-sorting the particles) with a checkpoint every 3000.
+const std::vector<std::string> kArgs = {
+    "container.diameter_m=0.012",       "container.fill_height_m=0.02",  "rod.depth_m=0.008",
+    "rod.above_m=0.004",                "preparation.relax_block_steps=5000", "preparation.final_steps=5000",
+    "withdrawal.travel_m=2.4e-5",       "output.checkpoint_every=3000",  "output.dump_every=5000",
+    "output.sample_every=100"};
+
+std::string set_args() {
+  std::string out;
+  for (const auto& a : kArgs) out += " --set " + a;
+  return out;
+}
+
+std::string read_bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// Starts `rodpull pull` as a child process (fork/exec), so that the test can kill it.
+pid_t spawn_pull(const fs::path& bed, const fs::path& out) {
+  std::vector<std::string> args = {RODPULL_BINARY, "pull", "--bed", bed.string(), "--out", out.string()};
+  for (const auto& a : kArgs) {
+    args.push_back("--set");
+    args.push_back(a);
+  }
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const int devnull = ::open("/dev/null", O_WRONLY);
+    ::dup2(devnull, STDOUT_FILENO);
+    ::dup2(devnull, STDERR_FILENO);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+TEST(Resume, KilledWithdrawalResumesToTheSameBytes) {
+  const fs::path base = fs::temp_directory_path() / fmt::format("rodpull_resume_{}", ::getpid());
+  fs::remove_all(base);
+  fs::create_directories(base);
+  const fs::path bed_dir = base / "bed", whole = base / "whole", killed = base / "killed";
+  ASSERT_EQ(run_cli("prepare --out " + bed_dir.string() + set_args()).rc, 0);
+  const fs::path bed = bed_dir / "bed.h5";
+  const auto uninterrupted = run_cli("pull --bed " + bed.string() + " --out " + whole.string() + set_args());
+  ASSERT_EQ(uninterrupted.rc, 0) << uninterrupted.output;
+
+  // Kill once a checkpoint exists and the timeseries has rows beyond it, which the resume must
+  // cut off and compute again.
+  const pid_t pid = spawn_pull(bed, killed);
+  ASSERT_GT(pid, 0);
+  const fs::path ckpt = killed / "checkpoints" / "latest.h5";
+  const fs::path partial = killed / "timeseries.csv.partial";
+  std::uint64_t ckpt_step = 0;
+  bool ready = false;
+  for (int k = 0; k < 6000 && !ready; ++k) {  // at most 60 s
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    if (!fs::exists(ckpt)) continue;
+    const io::SavedState st = io::read_state(ckpt.string());
+    ckpt_step = st.withdrawal->done;
+    std::error_code ec;
+    const auto len = fs::file_size(partial, ec);
+    ready = !ec && len > st.withdrawal->timeseries_bytes + 2000;
+  }
+  ASSERT_TRUE(ready) << "no checkpoint with rows after it appeared";
+  ASSERT_EQ(::kill(pid, SIGKILL), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "the run ended before it was killed";
+  ASSERT_FALSE(fs::exists(killed / "timeseries.csv"));
+  ASSERT_GT(ckpt_step, 0u);
+
+  const auto resumed = run_cli("resume " + killed.string());
+  ASSERT_EQ(resumed.rc, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find(fmt::format("withdrawal step {} of 24000", ckpt_step)), std::string::npos)
+      << resumed.output;
+  for (const char* f : {"timeseries.csv", "final.h5", "result.json", "dumps/withdrawal.dump", "bed.h5"}) {
+    const std::string a = read_bytes(whole / f), b = read_bytes(killed / f);
+    EXPECT_FALSE(a.empty()) << f;
+    EXPECT_TRUE(a == b) << f << " differs between the uninterrupted and the resumed run";
+  }
+  // The final states hold the same particles in the same order with the same bits.
+  const io::SavedState a = io::read_state((whole / "final.h5").string());
+  const io::SavedState b = io::read_state((killed / "final.h5").string());
+  ASSERT_EQ(a.particles.size(), b.particles.size());
+  EXPECT_EQ(a.step, b.step);
+  EXPECT_EQ(a.particles.id, b.particles.id);
+  EXPECT_EQ(0, std::memcmp(a.particles.x.data(), b.particles.x.data(), a.particles.size() * sizeof(Vec3)));
+  EXPECT_EQ(0, std::memcmp(a.particles.v.data(), b.particles.v.data(), a.particles.size() * sizeof(Vec3)));
+  EXPECT_EQ(a.rebuilds, b.rebuilds);
+
+  // A complete run has nothing to resume: exit 1, nothing changed.
+  const std::string before = read_bytes(killed / "run.json");
+  const auto again = run_cli("resume " + killed.string());
+  EXPECT_EQ(again.rc, 1) << again.output;
+  EXPECT_NE(again.output.find("nothing to resume"), std::string::npos) << again.output;
+  EXPECT_EQ(read_bytes(killed / "run.json"), before);
+  fs::remove_all(base);
+}
+
+TEST(Resume, RejectsADirectoryThatIsNoRun) {
+  const fs::path dir = fs::temp_directory_path() / fmt::format("rodpull_resume_none_{}", ::getpid());
+  fs::create_directories(dir);
+  const auto o = run_cli("resume " + dir.string());
+  EXPECT_EQ(o.rc, 1);
+  EXPECT_NE(o.output.find("not a run directory"), std::string::npos) << o.output;
+  EXPECT_TRUE(fs::is_empty(dir));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace rodpull
