@@ -15,7 +15,9 @@ target_compile_definitions(rodpull_test_support INTERFACE
 function(rodpull_test_tier name label)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE rodpull_engine rodpull_test_support GTest::gtest_main)
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive"
+  # The packing calibration cache (app/packing_calibration.hpp) of tests stays in the build tree.
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label}
+                       ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive;RODPULL_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/cache"
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -52,6 +54,16 @@ rodpull_test_tier(test_scenario scenario
   scenario/test_bad_input.cpp
   scenario/test_packing.cpp
   scenario/test_experiment.cpp
-  scenario/test_resume.cpp)
+  scenario/test_resume.cpp
+  scenario/test_packing_control.cpp)
 target_link_libraries(test_scenario PRIVATE rodpull_scenario rodpull_measure rodpull_io nlohmann_json::nlohmann_json fmt::fmt)
 add_dependencies(test_scenario rodpull)
+
+# Slow tier, off by default (2-3 minutes on one core): packing targets reached end to end.
+# cmake --preset release -DRODPULL_SLOW_TESTS=ON && cmake --build build && ctest --test-dir build -L slow
+option(RODPULL_SLOW_TESTS "Build and register the slow tests (label slow)" OFF)
+if(RODPULL_SLOW_TESTS)
+  rodpull_test_tier(test_slow slow scenario/test_packing_targets.cpp)
+  target_link_libraries(test_slow PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
+  add_dependencies(test_slow rodpull)
+endif()

@@ -31,7 +31,8 @@ target_link_libraries(rodpull_analysis PUBLIC rodpull_core PRIVATE GSL::gsl fmt:
 add_library(rodpull_measure measure/packing.cpp)
 target_link_libraries(rodpull_measure PUBLIC rodpull_engine GSL::gsl)
 
-add_library(rodpull_scenario scenario/keys.cpp scenario/scenario.cpp scenario/prepare.cpp scenario/withdraw.cpp)
+add_library(rodpull_scenario scenario/keys.cpp scenario/scenario.cpp scenario/prepare.cpp scenario/withdraw.cpp
+  scenario/packing_control.cpp)
 target_link_libraries(rodpull_scenario PUBLIC rodpull_engine fmt::fmt PRIVATE tomlplusplus::tomlplusplus)
 
 add_library(rodpull_io io/lammps_data.cpp io/lammps_deck.cpp io/files.cpp io/state_h5.cpp io/dump.cpp)
@@ -41,6 +42,7 @@ add_executable(rodpull
   app/main.cpp
   app/experiment.cpp
   app/resume.cpp
+  app/packing_calibration.cpp
   app/cmd_experiment.cpp
   app/cmd_demo.cpp
   app/cmd_steady.cpp

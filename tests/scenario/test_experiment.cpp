@@ -89,11 +89,16 @@ TEST_F(SmallBed, SavedBedContinuesLikeTheInMemoryBed) {
 }
 
 TEST_F(SmallBed, ForceControlFollowsTheRampThenSlips) {
-  // Creep meter: commanded force R t; the rod advances at most at v_max while F < R t.
-  // v_max must mobilise friction faster than R: here ~2 N/s at 1 cm/s against R = 0.15 N/s.
-  const double R = 0.15, duration = 0.025;  // the ramp passes the bed's largest resistance
+  // Creep meter: commanded force R t; the rod advances, at most at v_max, only while F < R t.
+  // The bed first pushes the rod up (F < 0), so the rod moves at v_max until the grains hold
+  // it; from then the rod is stuck and creeps only as much as keeps F at R t, until the ramp
+  // passes what the grains can hold and the rod slips away at v_max. Here v_max is the default
+  // pull speed (1 mm/s: it mobilises friction much faster than R = 0.02 N/s, and the rod stops
+  // without overshooting the command) and the ramp reaches the bed's resistance (~0.7 mN) at
+  // about 0.035 s.
+  const double R = 0.02, duration = 0.05, v_max = 1e-3;
   Scenario s = small_scenario({"withdrawal.mode=\"force\"", fmt::format("withdrawal.force_rate_N_s={}", R),
-                               "withdrawal.speed_m_s=0.01",
+                               fmt::format("withdrawal.speed_m_s={}", v_max),
                                fmt::format("withdrawal.duration_s={}", duration)});
   Simulation sim = *bed_;
   Withdrawal w(s, sim, {sim.step_count(), 0});
@@ -106,25 +111,47 @@ TEST_F(SmallBed, ForceControlFollowsTheRampThenSlips) {
     last_dz = x.displacement;
     if (x.step % 50 == 0) rec.push_back(x);
   }
-  double f_max = 0.0;
-  for (const Sample& x : rec) f_max = std::max(f_max, x.force);
-  // While the grains can hold it, the rod creeps just enough to keep F at R t (delta z tiny).
-  // The bed may start pushing the rod up (F < 0): tracking begins once F has caught up with R t.
-  std::size_t start = 0;
-  while (start < rec.size() && rec[start].force < rec[start].commanded_force) ++start;
-  std::size_t tracking_checks = 0;
-  for (std::size_t k = start; k < rec.size(); ++k) {
-    const Sample& x = rec[k];
-    if (x.commanded_force < 0.2 * f_max || x.commanded_force > 0.6 * f_max) continue;
-    EXPECT_NEAR(x.force, x.commanded_force, 0.05 * x.commanded_force) << "t = " << x.time;
-    EXPECT_LT(x.displacement, 0.01 * s.grain_diameter);
-    ++tracking_checks;
+  ASSERT_GT(rec.size(), 100u);
+  // Catch-up: the first sample where the grains hold the command.
+  std::size_t caught = 0;
+  while (caught < rec.size() && rec[caught].force < rec[caught].commanded_force) ++caught;
+  ASSERT_LT(caught, rec.size()) << "the grains never held the command";
+  // Slip: from here on the grains hold less than the command, to the end.
+  std::size_t slip = rec.size();
+  while (slip > caught + 1 && rec[slip - 1].force < rec[slip - 1].commanded_force) --slip;
+  ASSERT_LT(slip, rec.size()) << "the rod never slipped";
+  const double f_slip = rec[slip].commanded_force;
+  // The stuck phase covers most of the ramp below the slip.
+  EXPECT_LT(rec[caught].commanded_force, 0.15 * f_slip);
+  ASSERT_GT(slip - caught, 100u);
+
+  // Stuck: the rod creeps less than 1 % of a grain diameter while the command ramps up...
+  EXPECT_LT(rec[slip].displacement - rec[caught].displacement, 0.01 * s.grain_diameter);
+  // ... and F follows R t: least-squares slope of F against R t near 1, small deviations, and
+  // the grains hold clearly less than the command only in rare micro-slips (which the rod
+  // answers by creeping on).
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, dev = 0, below = 0;
+  const double n = static_cast<double>(slip - caught);
+  for (std::size_t k = caught; k < slip; ++k) {
+    const double x = rec[k].commanded_force, y = rec[k].force;
+    sx += x, sy += y, sxx += x * x, sxy += x * y;
+    dev += std::fabs(y - x) / n;
+    if (x - y > 0.05 * f_slip) below += 1.0 / n;
   }
-  RecordProperty("tracking_checks", static_cast<int>(tracking_checks));
-  const Sample end = w.sample();
-  // At the end the command exceeds what the grains can resist: the rod slides at v_max.
+  const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+  EXPECT_NEAR(slope, 1.0, 0.2);
+  EXPECT_LT(dev, 0.1 * f_slip);
+  EXPECT_LT(below, 0.05);
+  RecordProperty("slope", fmt::format("{:.3f}", slope));
+  RecordProperty("mean_deviation_N", fmt::format("{:.3g}", dev));
+  RecordProperty("fraction_below", fmt::format("{:.3f}", below));
+
+  // Slip: the rod moves at v_max from then on, and the command stays above the force.
+  const Sample& end = rec.back();
+  const double v_slip = (end.displacement - rec[slip].displacement) / (end.time - rec[slip].time);
+  EXPECT_NEAR(v_slip, v_max, 0.05 * v_max);
   EXPECT_LT(end.force, end.commanded_force);
-  EXPECT_GT(end.displacement, 0.1 * s.pull_speed * duration);
+  RecordProperty("slip_force_N", fmt::format("{:.4g}", f_slip));
 }
 
 using test::run_cli;

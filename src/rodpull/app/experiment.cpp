@@ -1,5 +1,6 @@
 #include "rodpull/app/experiment.hpp"
 #include "rodpull/app/experiment_steps.hpp"
+#include "rodpull/app/packing_calibration.hpp"
 #include "rodpull/app/resume.hpp"
 
 #include <unistd.h>
@@ -272,7 +273,7 @@ void write_run_started(const Scenario& s, const fs::path& dir, const RunStart& s
   write_json(dir / "run.json", run);
 }
 
-json prepare_into(const Scenario& s, const fs::path& dir, Simulation* out_sim) {
+json prepare_into(const Scenario& s, const fs::path& dir, Simulation* out_sim, const json& calibration) {
   scenario::PreparationReport rep;
   Progress progress;
   const auto t0 = Clock::now();
@@ -289,6 +290,7 @@ json prepare_into(const Scenario& s, const fs::path& dir, Simulation* out_sim) {
             {"phi_global", pf.phi_global},            {"phi_core", pf.phi_core},
             {"surface_height_m", pf.surface_height},  {"static_force_N", scenario::withdrawal_force(sim)},
             {"wall_s", wall}};
+  if (!calibration.is_null()) j["calibration"] = calibration;
   // preparation.json before bed.h5: a directory with bed.h5 has a complete preparation.
   write_json(dir / "preparation.json", j);
   io::write_state((dir / "bed.h5").string(), sim, resolved_toml(s));
@@ -317,11 +319,14 @@ scenario::Scenario load_scenario(const std::string& file, const std::vector<std:
   return scenario::resolve(scenario::parse_file(file, overrides), file);
 }
 
-void run_prepare(const Scenario& s, const RunOptions& o) {
+void run_prepare(const Scenario& given, const RunOptions& o) {
+  steps::set_threads(given, o);
+  const CalibratedScenario cal = calibrate_packing(given);  // may reject the target: before any output
+  const Scenario& s = cal.scenario;
   const steps::RunStart start{"prepare", io::utc_now(), 0.0};
   const fs::path dir = start_run_dir(s, o, start);
   Simulation sim(SimulationConfig{}, ParticleStore{});
-  const json prep = steps::prepare_into(s, dir, &sim);
+  const json prep = steps::prepare_into(s, dir, &sim, cal.record);
   json run = provenance(s);
   run.update({{"command", start.command}, {"status", "complete"}, {"started", start.started},
               {"finished", io::utc_now()}, {"wall_s", prep["wall_s"]}, {"steps", sim.step_count()},
@@ -332,11 +337,14 @@ void run_prepare(const Scenario& s, const RunOptions& o) {
              prep["phi_global"].get<double>(), prep["phi_core"].get<double>(), (dir / "bed.h5").string());
 }
 
-void run_experiment(const Scenario& s, const RunOptions& o) {
+void run_experiment(const Scenario& given, const RunOptions& o) {
+  steps::set_threads(given, o);
+  const CalibratedScenario cal = calibrate_packing(given);  // may reject the target: before any output
+  const Scenario& s = cal.scenario;
   steps::RunStart start{"run", io::utc_now(), 0.0};
   const fs::path dir = start_run_dir(s, o, start);
   Simulation sim(SimulationConfig{}, ParticleStore{});
-  const json prep = steps::prepare_into(s, dir, &sim);
+  const json prep = steps::prepare_into(s, dir, &sim, cal.record);
   start.prep_wall_s = prep["wall_s"].get<double>();
   steps::pull_into(s, sim, dir, start, nullptr);
 }

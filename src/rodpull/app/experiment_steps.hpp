@@ -24,8 +24,10 @@ void set_threads(const scenario::Scenario& s, const RunOptions& o);
 std::string resolved_toml(const scenario::Scenario& s);
 /// run.json of a run that has started but not finished (status "running").
 void write_run_started(const scenario::Scenario& s, const std::filesystem::path& dir, const RunStart& start);
-/// Prepare the bed into dir (bed.h5, preparation.json); returns preparation.json's content.
-nlohmann::json prepare_into(const scenario::Scenario& s, const std::filesystem::path& dir, Simulation* out_sim);
+/// Prepare the bed into dir (bed.h5, preparation.json, which also gets `calibration` when it is
+/// not null); returns preparation.json's content.
+nlohmann::json prepare_into(const scenario::Scenario& s, const std::filesystem::path& dir, Simulation* out_sim,
+                            const nlohmann::json& calibration = nullptr);
 /// Withdraw from `sim` (fresh, or continuing the checkpoint `from`), then result.json and
 /// run.json. A fresh withdrawal first keeps its starting bed as dir/bed.h5 unless it is there.
 void pull_into(const scenario::Scenario& s, Simulation& sim, const std::filesystem::path& dir, const RunStart& start,

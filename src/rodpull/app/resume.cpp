@@ -106,6 +106,7 @@ void resume_run(const std::string& dir_name, const RunOptions& o) {
       break;
     }
     case From::preparation: {
+      // scenario.toml holds the mu_prep that a target's calibration found: no new calibration.
       Simulation sim(SimulationConfig{}, ParticleStore{});
       const json prep = steps::prepare_into(s, dir, &sim);
       start.prep_wall_s = prep["wall_s"].get<double>();

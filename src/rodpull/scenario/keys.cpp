@@ -74,6 +74,10 @@ std::vector<KeySpec> build_table() {
            "spec §1.6, §6.2"),
       real("preparation.mu_prep", 0.2, 0, 1e4, "",
            "friction during deposition; mu is restored before relaxation (lower gives denser beds)", false, "spec D8"),
+      real("preparation.target_phi_core", 0.0, 0, 0.64, "",
+           "target packing fraction phi_core; 0: none (mu_prep as given). Otherwise mu_prep is found by bisection on "
+           "small calibration beds (cached, see docs/scenario.md); the friction protocol reaches [0.575, 0.615]",
+           false, "spec §4.1 D8, §6.4"),
       real("preparation.time_step_factor", 5, 1, 10, "", "deposition and relaxation use this multiple of the time step"),
       real("preparation.terminal_velocity_m_s", 2.0 * std::sqrt(g * d), 0, 100, "m/s",
            "drag-limited sedimentation: terminal velocity of the viscous drag (0 = free fall)"),
@@ -173,6 +177,8 @@ const char* type_name(KeyType t) {
 }
 
 }  // namespace
+
+std::string render_value(const Value& v) { return value_text(v); }
 
 const std::vector<KeySpec>& key_table() {
   static const std::vector<KeySpec> table = build_table();

@@ -64,6 +64,8 @@ Values parse_file(const std::string& path, const std::vector<std::string>& overr
 std::string render(const Values& v, bool comments);
 /// Markdown reference of every key (docs/scenario.md).
 std::string markdown_reference();
+/// A value as TOML text (numbers in shortest round-trip form).
+std::string render_value(const Value& v);
 /// Human text of a key's allowed range, e.g. "(0, 1] m" or "one of: speed, force".
 std::string allowed_range(const KeySpec& k);
 

@@ -47,6 +47,13 @@ Scenario resolve(const Values& v, const std::string& source) {
     fail(fmt::format("key 'material.kt_pa' = {}: must be > 0 when friction is on (the Coulomb rescaling "
                      "divides by Kt); allowed: (0, 1e13] Pa",
                      s.contact.k_t));
+  const double target = v.real("preparation.target_phi_core");
+  if (target != 0.0 && (target < kTargetPhiMin || target > kTargetPhiMax))
+    fail(fmt::format("key 'preparation.target_phi_core' = {}: outside what the preparation protocol reaches "
+                     "(deposition friction preparation.mu_prep in [0.05, 1] gives phi_core from 0.573 to 0.618 on "
+                     "the calibration beds; denser beds would need tapping, which rodpull does not do); allowed: 0 "
+                     "(no target) or [{}, {}]",
+                     target, kTargetPhiMin, kTargetPhiMax));
   s.dt = v.real("simulation.time_step_s");
   s.skin = v.real("simulation.skin_m");
   s.grain_diameter = v.real("grains.diameter_m");

@@ -42,6 +42,11 @@ double hertz_contact_time(double k_n, double r_eff, double m_eff, double v);
 /// Smallest contact time of any contact the scenario can produce at speed v [s].
 double shortest_contact_time(const Scenario& s, double v);
 
+/// Targets of preparation.target_phi_core that the friction protocol reaches (with room for the
+/// tolerance) on its calibration beds: measured phi_core 0.573 at mu_prep = 1, 0.618 at 0.05.
+inline constexpr double kTargetPhiMin = 0.575;
+inline constexpr double kTargetPhiMax = 0.615;
+
 /// Steps per contact required by the stability check.
 inline constexpr double kStepsPerContact = 10.0;
 

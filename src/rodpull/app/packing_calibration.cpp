@@ -1,0 +1,132 @@
+#include "rodpull/app/packing_calibration.hpp"
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include <fmt/core.h>
+
+#include "rodpull/core/error.hpp"
+#include "rodpull/io/files.hpp"
+#include "rodpull/measure/packing.hpp"
+#include "rodpull/scenario/packing_control.hpp"
+#include "rodpull/scenario/prepare.hpp"
+
+namespace rodpull::app {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+/// Within the +-0.003 asked for, with a little room: the bed that is prepared is the calibration
+/// bed itself when the scenario is small, and a larger bed differs from it anyway (its walls
+/// take a smaller share of the core).
+constexpr double kTolerance = 0.0025;
+
+/// The cache, or an empty one; `ok` false when a file exists that cannot be read as a cache.
+json load_cache(const std::string& path, bool* ok) {
+  *ok = true;
+  if (path.empty() || !fs::exists(path)) return json::object({{"format", 1}, {"beds", json::array()}});
+  std::ifstream in(path);
+  json j = json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || j.value("format", 0) != 1 || !j.contains("beds") || !j["beds"].is_array()) {
+    *ok = false;
+    return json::object({{"format", 1}, {"beds", json::array()}});
+  }
+  return j;
+}
+
+std::vector<scenario::PhiPoint> cached_points(const json& cache, const std::string& identity) {
+  std::vector<scenario::PhiPoint> pts;
+  for (const json& bed : cache["beds"])
+    if (bed.value("identity", "") == identity)
+      for (const json& p : bed["points"]) pts.push_back({p.at(0).get<double>(), p.at(1).get<double>()});
+  return pts;
+}
+
+/// Merge new points into the file as it is now, then replace it atomically.
+void save_points(const std::string& path, const std::string& identity, const scenario::Scenario& s,
+                 const std::vector<scenario::PhiPoint>& fresh) {
+  if (path.empty() || fresh.empty()) return;
+  bool ok = true;
+  json cache = load_cache(path, &ok);
+  if (!ok) return;  // never replace a file we cannot read
+  json* entry = nullptr;
+  for (json& bed : cache["beds"])
+    if (bed.value("identity", "") == identity) entry = &bed;
+  if (entry == nullptr) {
+    cache["beds"].push_back({{"identity", identity},
+                             {"grain_diameter_m", s.grain_diameter},
+                             {"polydispersity", s.polydispersity},
+                             {"points", json::array()}});
+    entry = &cache["beds"].back();
+  }
+  for (const auto& p : fresh) {
+    bool have = false;
+    for (const json& q : (*entry)["points"]) have = have || q.at(0).get<double>() == p.mu_prep;
+    if (!have) (*entry)["points"].push_back({p.mu_prep, p.phi_core});
+  }
+  try {
+    fs::create_directories(fs::path(path).parent_path());
+    io::write_file_atomic(path, cache.dump(1) + "\n");
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "rodpull: warning: calibration cache not saved ({})\n", e.what());
+  }
+}
+
+}  // namespace
+
+std::string calibration_cache_path() {
+  if (const char* d = std::getenv("RODPULL_CACHE_DIR"); d != nullptr && *d != '\0')
+    return (fs::path(d) / "phi_calibration.json").string();
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x != nullptr && *x != '\0')
+    return (fs::path(x) / "rodpull" / "phi_calibration.json").string();
+  if (const char* h = std::getenv("HOME"); h != nullptr && *h != '\0')
+    return (fs::path(h) / ".cache" / "rodpull" / "phi_calibration.json").string();
+  return {};
+}
+
+CalibratedScenario calibrate_packing(const scenario::Scenario& s) {
+  const double target = s.values.real("preparation.target_phi_core");
+  if (target == 0.0) return {s, json()};
+  const std::string path = calibration_cache_path();
+  bool ok = true;
+  const json cache = load_cache(path, &ok);
+  if (!ok) fmt::print(stderr, "rodpull: warning: {} is not a calibration cache; calibrating without it\n", path);
+  const std::string identity = scenario::calibration_identity(s);
+  const auto known = cached_points(cache, identity);
+
+  auto phi_of = [&](double mu) {
+    const scenario::Scenario c = scenario::calibration_scenario(s, mu);
+    scenario::PreparationReport rep;
+    const Simulation bed = scenario::prepare_bed(c, &rep);
+    const double phi = measure::packing_fractions(bed.particles(), c.container_radius, c.rod.effective_diameter(),
+                                                  c.grain_diameter)
+                           .phi_core;
+    fmt::print(stderr, "calibration bed: mu_prep {:.5f} -> phi_core {:.4f}\n", mu, phi);
+    return phi;
+  };
+  const scenario::MuPrepSearch r = scenario::find_mu_prep(target, kTolerance, known, phi_of, 14);
+  save_points(path, identity, s, r.evaluated);
+  if (!r.reached)
+    throw InputError(fmt::format(
+        "{}: key 'preparation.target_phi_core' = {}: not reached by the preparation protocol for these grains "
+        "(calibration beds: phi_core {:.4f} at mu_prep {} to {:.4f} at mu_prep {}; closest {:.4f} at mu_prep {:.4g}); "
+        "allowed: [{:.4f}, {:.4f}]",
+        s.source, target, r.phi_loosest, scenario::kMuPrepMax, r.phi_densest, scenario::kMuPrepMin, r.phi_core,
+        r.mu_prep, r.phi_loosest + kTolerance, r.phi_densest - kTolerance));
+  scenario::Values v = s.values;
+  v.set("preparation.mu_prep", r.mu_prep, "calibration");
+  CalibratedScenario out{scenario::resolve(v, s.source), json()};
+  out.record = {{"target_phi_core", target},
+                {"mu_prep", r.mu_prep},
+                {"calibration_bed_phi_core", r.phi_core},
+                {"calibration_beds_prepared", r.evaluated.size()},
+                {"calibration_beds_cached", known.size()},
+                {"cache", path}};
+  fmt::print(stderr, "target phi_core {}: mu_prep {:.5g} (calibration bed phi_core {:.4f}; {} new beds, {} cached)\n",
+             target, r.mu_prep, r.phi_core, r.evaluated.size(), known.size());
+  return out;
+}
+
+}  // namespace rodpull::app
