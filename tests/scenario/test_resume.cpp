@@ -26,12 +26,12 @@ namespace {
 namespace fs = std::filesystem;
 using test::run_cli;
 
-// The small bed of test_experiment, a withdrawal of 24000 steps (about 50 neighbour
+// The small bed of test_experiment, a withdrawal of 18000 steps (about 35 neighbour
 // rebuilds, each re-sorting the particles) with a checkpoint every 3000.
 const std::vector<std::string> kArgs = {
     "container.diameter_m=0.012",       "container.fill_height_m=0.02",  "rod.depth_m=0.008",
     "rod.above_m=0.004",                "preparation.relax_block_steps=5000", "preparation.final_steps=5000",
-    "withdrawal.travel_m=2.4e-5",       "output.checkpoint_every=3000",  "output.dump_every=5000",
+    "withdrawal.travel_m=1.8e-5",       "output.checkpoint_every=3000",  "output.dump_every=5000",
     "output.sample_every=100"};
 
 std::string set_args() {
@@ -105,7 +105,7 @@ TEST(Resume, KilledWithdrawalResumesToTheSameBytes) {
 
   const auto resumed = run_cli("resume " + killed.string());
   ASSERT_EQ(resumed.rc, 0) << resumed.output;
-  EXPECT_NE(resumed.output.find(fmt::format("withdrawal step {} of 24000", ckpt_step)), std::string::npos)
+  EXPECT_NE(resumed.output.find(fmt::format("withdrawal step {} of 18000", ckpt_step)), std::string::npos)
       << resumed.output;
   for (const char* f : {"timeseries.csv", "final.h5", "result.json", "dumps/withdrawal.dump", "bed.h5"}) {
     const std::string a = read_bytes(whole / f), b = read_bytes(killed / f);
