@@ -27,11 +27,11 @@ namespace fs = std::filesystem;
 using test::run_cli;
 
 // The small bed of test_experiment, a withdrawal of 18000 steps (about 35 neighbour
-// rebuilds, each re-sorting the particles) with a checkpoint every 3000.
+// rebuilds, each re-sorting the particles) with a checkpoint every 2000.
 const std::vector<std::string> kArgs = {
     "container.diameter_m=0.012",       "container.fill_height_m=0.02",  "rod.depth_m=0.008",
     "rod.above_m=0.004",                "preparation.relax_block_steps=5000", "preparation.final_steps=5000",
-    "withdrawal.travel_m=1.8e-5",       "output.checkpoint_every=3000",  "output.dump_every=5000",
+    "withdrawal.travel_m=1.8e-5",       "output.checkpoint_every=2000",  "output.dump_every=5000",
     "output.sample_every=100"};
 
 std::string set_args() {
@@ -79,29 +79,35 @@ TEST(Resume, KilledWithdrawalResumesToTheSameBytes) {
   ASSERT_EQ(uninterrupted.rc, 0) << uninterrupted.output;
 
   // Kill once a checkpoint exists and the timeseries has rows beyond it, which the resume must
-  // cut off and compute again.
-  const pid_t pid = spawn_pull(bed, killed);
-  ASSERT_GT(pid, 0);
+  // cut off and compute again. On a loaded machine the run may get past its last checkpoint
+  // before the kill lands: then try again (at most three times).
   const fs::path ckpt = killed / "checkpoints" / "latest.h5";
   const fs::path partial = killed / "timeseries.csv.partial";
   std::uint64_t ckpt_step = 0;
-  bool ready = false;
-  for (int k = 0; k < 6000 && !ready; ++k) {  // at most 60 s
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    if (!fs::exists(ckpt)) continue;
+  bool mid_run = false;
+  for (int attempt = 0; attempt < 3 && !mid_run; ++attempt) {
+    fs::remove_all(killed);
+    const pid_t pid = spawn_pull(bed, killed);
+    ASSERT_GT(pid, 0);
+    bool ready = false;
+    for (int k = 0; k < 6000 && !ready; ++k) {  // at most 60 s
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      if (!fs::exists(ckpt)) continue;
+      const io::SavedState st = io::read_state(ckpt.string());
+      std::error_code ec;
+      const auto len = fs::file_size(partial, ec);
+      ready = !ec && len > st.withdrawal->timeseries_bytes + 2000;
+    }
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    if (!ready || !WIFSIGNALED(status) || fs::exists(killed / "timeseries.csv")) continue;
+    // Where the killed run stood: its last checkpoint before the end, rows after it on disk.
     const io::SavedState st = io::read_state(ckpt.string());
     ckpt_step = st.withdrawal->done;
-    std::error_code ec;
-    const auto len = fs::file_size(partial, ec);
-    ready = !ec && len > st.withdrawal->timeseries_bytes + 2000;
+    mid_run = ckpt_step > 0 && ckpt_step < 18000 && fs::file_size(partial) > st.withdrawal->timeseries_bytes;
   }
-  ASSERT_TRUE(ready) << "no checkpoint with rows after it appeared";
-  ASSERT_EQ(::kill(pid, SIGKILL), 0);
-  int status = 0;
-  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
-  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "the run ended before it was killed";
-  ASSERT_FALSE(fs::exists(killed / "timeseries.csv"));
-  ASSERT_GT(ckpt_step, 0u);
+  ASSERT_TRUE(mid_run) << "three runs ended before they could be killed between two checkpoints";
 
   const auto resumed = run_cli("resume " + killed.string());
   ASSERT_EQ(resumed.rc, 0) << resumed.output;
