@@ -321,6 +321,8 @@ scenario::Scenario load_scenario(const std::string& file, const std::vector<std:
 
 void run_prepare(const Scenario& given, const RunOptions& o) {
   steps::set_threads(given, o);
+  // An existing --out is refused (exit 1) before the calibration, which may take minutes.
+  if (!o.force && fs::exists(o.out)) io::create_output_dir(o.out, false);
   const CalibratedScenario cal = calibrate_packing(given);  // may reject the target: before any output
   const Scenario& s = cal.scenario;
   const steps::RunStart start{"prepare", io::utc_now(), 0.0};
@@ -339,6 +341,8 @@ void run_prepare(const Scenario& given, const RunOptions& o) {
 
 void run_experiment(const Scenario& given, const RunOptions& o) {
   steps::set_threads(given, o);
+  // An existing --out is refused (exit 1) before the calibration, which may take minutes.
+  if (!o.force && fs::exists(o.out)) io::create_output_dir(o.out, false);
   const CalibratedScenario cal = calibrate_packing(given);  // may reject the target: before any output
   const Scenario& s = cal.scenario;
   steps::RunStart start{"run", io::utc_now(), 0.0};
