@@ -33,7 +33,8 @@ add_library(rodpull_measure measure/packing.cpp measure/stress.cpp measure/press
             measure/field_accumulator.cpp)
 target_link_libraries(rodpull_measure PUBLIC rodpull_engine GSL::gsl PRIVATE fmt::fmt)
 
-add_library(rodpull_scenario scenario/keys.cpp scenario/scenario.cpp scenario/prepare.cpp scenario/withdraw.cpp)
+add_library(rodpull_scenario scenario/keys.cpp scenario/scenario.cpp scenario/prepare.cpp scenario/withdraw.cpp
+  scenario/packing_control.cpp)
 target_link_libraries(rodpull_scenario PUBLIC rodpull_engine fmt::fmt PRIVATE tomlplusplus::tomlplusplus)
 
 add_library(rodpull_io io/lammps_data.cpp io/lammps_deck.cpp io/lammps_experiment.cpp io/lammps_dump.cpp
@@ -49,6 +50,8 @@ add_executable(rodpull
   app/main.cpp
   app/cmd_sweep.cpp
   app/experiment.cpp
+  app/resume.cpp
+  app/packing_calibration.cpp
   app/cmd_experiment.cpp
   app/cmd_demo.cpp
   app/cmd_steady.cpp

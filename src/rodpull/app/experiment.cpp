@@ -1,5 +1,8 @@
 #include "rodpull/app/experiment.hpp"
+#include "rodpull/app/experiment_steps.hpp"
 #include "rodpull/app/lammps_interop.hpp"
+#include "rodpull/app/packing_calibration.hpp"
+#include "rodpull/app/resume.hpp"
 
 #include <unistd.h>
 
@@ -74,12 +77,6 @@ class Progress {
   Clock::time_point t0_, last_;
 };
 
-void set_threads(const Scenario& s, const RunOptions& o) {
-  const int t = o.threads > 0 ? o.threads : static_cast<int>(s.values.integer("simulation.threads"));
-  if (t > 0) omp_set_num_threads(t);
-}
-
-std::string resolved_toml(const Scenario& s) { return scenario::render(s.values, true); }
 
 json provenance(const Scenario& s) {
   return {{"version", version()},
@@ -145,43 +142,76 @@ Simulation with_contact_forces(const Simulation& sim) {
   return c;
 }
 
+/// The field state saved beside the checkpoint of withdrawal step `done` (named by the step,
+/// so a checkpoint and its field averages always belong together), and after the last step.
+fs::path field_state_path(const fs::path& dir, std::uint64_t done) {
+  return dir / "checkpoints" / fmt::format("fields_state-{}.h5", done);
+}
+fs::path final_field_state_path(const fs::path& dir) { return dir / "checkpoints" / "fields_final.h5"; }
+
+/// The accumulator of a withdrawal from the bed dir/bed.h5: fresh, or with the averages of
+/// `state` (a resumed run).
+std::unique_ptr<measure::FieldAccumulator> field_accumulator(const Scenario& s, const Simulation& bed_with_forces,
+                                                             const fs::path& state) {
+  auto acc = std::make_unique<measure::FieldAccumulator>(field_setup(s), bed_with_forces);
+  if (!state.empty()) io::read_field_state(state.string(), *acc);
+  return acc;
+}
+
+Simulation saved_bed_with_forces(const Scenario& s, const fs::path& dir) {
+  Simulation bed = io::restore(io::read_state((dir / "bed.h5").string()), scenario::withdrawal_config(s));
+  bed.refresh_forces();
+  return bed;
+}
+
 struct PullOutcome {
   double wall_s = 0.0;
-  std::uint64_t steps = 0;
+  std::uint64_t steps = 0;  ///< steps of the phase done by this process
   std::unique_ptr<measure::FieldAccumulator> fields;
 };
 
-PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir) {
+PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, const io::WithdrawalCheckpoint* from) {
   install_signal_handlers();
   fs::create_directories(dir / "dumps");
   fs::create_directories(dir / "checkpoints");
   const fs::path ts_partial = dir / "timeseries.csv.partial";
-  auto ts = fmt::output_file(ts_partial.string());
-  ts.print("{}", kTimeseriesHeader);
+  const std::string dump_path = (dir / "dumps" / "withdrawal.dump").string();
+  const std::string ckpt_path = (dir / "checkpoints" / "latest.h5").string();
+  // A resumed run cuts its outputs back to the checkpoint; the rows and frames after it are
+  // written again, identically.
+  if (from != nullptr) resume_outputs(ts_partial, dump_path, *from);
+  else fs::remove(dump_path);
+  auto ts = fmt::output_file(ts_partial.string(), fmt::file::WRONLY | fmt::file::CREATE |
+                                                      (from != nullptr ? fmt::file::APPEND : fmt::file::TRUNC));
+  if (from == nullptr) ts.print("{}", kTimeseriesHeader);
   // The paper's force unit rho g d^3 with its length unit d = 1 mm (an extra, dimensionless column).
   const double force_unit = s.density * s.gravity * 1e-9;
-  scenario::Withdrawal w(s, sim, {sim.step_count(), 0});
+  scenario::Withdrawal w(s, sim, from != nullptr ? scenario::WithdrawalProgress{from->start_step, from->done}
+                                                 : scenario::WithdrawalProgress{sim.step_count(), 0});
+  const std::uint64_t done_at_start = w.progress().done;
   const auto every = static_cast<std::uint64_t>(s.values.integer("output.sample_every"));
   const auto dump_every = static_cast<std::uint64_t>(s.values.integer("output.dump_every"));
   const auto ckpt_every = static_cast<std::uint64_t>(s.values.integer("output.checkpoint_every"));
   const auto field_every = static_cast<std::uint64_t>(s.values.integer("measure.field_every"));
-  auto bed = std::make_unique<Simulation>(with_contact_forces(sim));
-  auto fields = std::make_unique<measure::FieldAccumulator>(field_setup(s), *bed);
-  const std::string dump_path = (dir / "dumps" / "withdrawal.dump").string();
-  const std::string ckpt_path = (dir / "checkpoints" / "latest.h5").string();
-  std::string last_ckpt = "none";
+  std::string last_ckpt = from != nullptr ? ckpt_path : "none";
+  // The static reference of the fields is the bed before the withdrawal, with its contact
+  // forces evaluated (a state read from a file carries only per-particle totals).
+  auto bed = std::make_unique<Simulation>(from != nullptr ? saved_bed_with_forces(s, dir) : with_contact_forces(sim));
+  auto fields = field_accumulator(s, *bed, from != nullptr ? field_state_path(dir, from->done) : fs::path());
+  const measure::StressOptions stress = fields->setup().stress;
   auto write_sample = [&](const Simulation& measured) {
     const scenario::Sample x = w.sample();
     ts.print("{}", timeseries_row(x, force_unit, fields->rod(measured).n_jam));
     return x;
   };
-  const measure::StressOptions stress = fields->setup().stress;
-  io::append_dump_frame(dump_path, *bed, s.container_radius, stress);
-  write_sample(*bed);
+  if (from == nullptr) {
+    io::append_dump_frame(dump_path, *bed, s.container_radius, stress);
+    write_sample(*bed);
+  }
   bed.reset();
   Progress progress;
   const auto t0 = Clock::now();
-  const std::string toml = resolved_toml(s);
+  const std::string toml = steps::resolved_toml(s);
   while (!w.finished()) {
     w.step();
     const std::uint64_t done = w.progress().done;
@@ -196,20 +226,31 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir) {
     const bool stop = g_signal != 0;
     if ((ckpt_every > 0 && done % ckpt_every == 0) || stop) {
       ts.flush();
-      io::write_state(ckpt_path, sim, toml, true, w.progress().start_step, done);
-      io::write_field_state((dir / "checkpoints" / "fields_state.h5").string(), *fields);
+      const io::WithdrawalCheckpoint c = checkpoint_of(w.progress().start_step, done, ts_partial, dump_path);
+      io::write_field_state(field_state_path(dir, done).string(), *fields);
+      io::write_state(ckpt_path, sim, toml, &c);
       last_ckpt = ckpt_path;
+      // Older field states belong to checkpoints that no longer exist.
+      for (const auto& e : fs::directory_iterator(dir / "checkpoints")) {
+        const std::string name = e.path().filename().string();
+        if (name.rfind("fields_state-", 0) == 0 && e.path() != field_state_path(dir, done)) fs::remove(e.path());
+      }
     }
     if (stop)
-      throw RunError(fmt::format("interrupted by signal {} at step {}; checkpoint written to {}", g_signal.load(),
-                                 sim.step_count(), ckpt_path));
+      throw RunError(fmt::format("interrupted by signal {} at step {}; checkpoint written to {} (continue with "
+                                 "`rodpull resume {}`)",
+                                 g_signal.load(), sim.step_count(), ckpt_path, dir.string()));
   }
   PullOutcome out;
   out.wall_s = seconds_since(t0);
-  out.steps = w.progress().done;
-  if (dump_every == 0 || out.steps % dump_every != 0) io::append_dump_frame(dump_path, sim, s.container_radius, stress);
-  out.fields = std::move(fields);
+  out.steps = w.progress().done - done_at_start;
+  if (dump_every == 0 || w.progress().done % dump_every != 0)
+    io::append_dump_frame(dump_path, sim, s.container_radius, stress);
   ts.close();
+  io::write_field_state(final_field_state_path(dir).string(), *fields);
+  out.fields = std::move(fields);
+  // The final state before the complete timeseries: a run directory with timeseries.csv has both.
+  io::write_state((dir / "final.h5").string(), sim, toml);
   fs::rename(ts_partial, dir / "timeseries.csv");
   return out;
 }
@@ -222,10 +263,12 @@ double column_mean(const analysis::CsvTable& t, const std::string& name, std::si
   return t.rows.size() > first ? sum / static_cast<double>(t.rows.size() - first) : std::nan("");
 }
 
-/// N_jam, N_direct and their friction coefficients over the steady window, its drift test, the
-/// fields (written to fields.h5) and the jammed radius (paper §3.3-3.4).
+/// N_jam, N_direct and their friction coefficients over the steady window and its drift test,
+/// from timeseries.csv alone; with `fields`, also the fields (written to fields.h5) and the
+/// jammed radius (paper §3.3-3.4). Without them (an imported LAMMPS run, whose dumps hold no
+/// per-contact forces) those keys are null, so both kinds of run directory have the same keys.
 json jamming_results(const Scenario& s, const fs::path& dir, const analysis::ForceRecord& rec,
-                     const analysis::SteadyForce& st, const measure::FieldAccumulator& fields) {
+                     const analysis::SteadyForce& st, const measure::FieldAccumulator* fields) {
   const analysis::CsvTable ts = analysis::read_csv((dir / "timeseries.csv").string());
   const std::size_t first = st.first_index;
   const double n_jam = column_mean(ts, "N_jam_N", first);
@@ -235,37 +278,46 @@ json jamming_results(const Scenario& s, const fs::path& dir, const analysis::For
   const std::span<const double> f_win(rec.force_N.data() + first, rec.force_N.size() - first);
   const analysis::DriftTest drift = analysis::drift_test(t_win, f_win, s.values.real("measure.drift_threshold"),
                                                          s.values.real("measure.drift_tolerance"));
-  const measure::FieldSummary fs_ = fields.finish(st.steady_start_s, st.steady_end_s, h_end);
-  io::write_fields((dir / "fields.h5").string(), fields, fs_, st.steady_start_s, st.steady_end_s);
   auto ratio = [](double a, double b) { return b > 0 ? a / b : std::nan(""); };
-  return {{"N_jam_N", n_jam},
-          {"N_direct_N", n_direct},
-          {"mu_jam", ratio(st.force_mean_N, n_jam)},
-          {"mu_direct", ratio(st.force_mean_N, n_direct)},
-          {"N_jam_static_N", fs_.n_jam_static},
-          {"stress_split", s.values.text("measure.stress_split")},
-          {"stress_walls", s.values.flag("measure.stress_walls")},
-          {"jam_radius_m", fs_.jam.mean},
-          {"jam_radius_spread_m", fs_.jam.spread},
-          {"n_jam", fs_.jam.mean / s.grain_diameter},
-          {"jam_radius_origin", s.values.text("measure.radial_origin")},
-          {"jam_depths_found", fs_.jam.found},
-          {"jam_depths_no_excess", fs_.jam.no_excess},
-          {"jam_depths_beyond", fs_.jam.beyond},
-          {"fields_frames_averaged", fs_.frames_averaged},
-          {"steady_drift_N_s", drift.slope_N_s},
-          {"steady_drift_stderr_N_s", drift.slope_stderr_N_s},
-          {"steady_drift_N", drift.drift_N},
-          {"steady_drift_relative", drift.relative_drift},
-          {"steady_drift_t", drift.t_statistic},
-          {"steady_effective_samples", drift.effective_samples},
-          {"steady_stationary", drift.stationary},
-          {"steady_verdict", drift.verdict},
-          {"steady_verdict_basis", drift.basis}};
+  json out = {{"N_jam_N", n_jam},
+              {"N_direct_N", n_direct},
+              {"mu_jam", ratio(st.force_mean_N, n_jam)},
+              {"mu_direct", ratio(st.force_mean_N, n_direct)},
+              {"stress_split", s.values.text("measure.stress_split")},
+              {"stress_walls", s.values.flag("measure.stress_walls")},
+              {"jam_radius_origin", s.values.text("measure.radial_origin")},
+              {"steady_drift_N_s", drift.slope_N_s},
+              {"steady_drift_stderr_N_s", drift.slope_stderr_N_s},
+              {"steady_drift_N", drift.drift_N},
+              {"steady_drift_relative", drift.relative_drift},
+              {"steady_drift_t", drift.t_statistic},
+              {"steady_effective_samples", drift.effective_samples},
+              {"steady_stationary", drift.stationary},
+              {"steady_verdict", drift.verdict},
+              {"steady_verdict_basis", drift.basis}};
+  if (fields == nullptr) {
+    for (const char* k : {"N_jam_static_N", "jam_radius_m", "jam_radius_spread_m", "n_jam", "jam_depths_found",
+                          "jam_depths_no_excess", "jam_depths_beyond", "fields_frames_averaged"})
+      out[k] = nullptr;
+    out["fields_note"] = "not measured: no per-contact forces in the run's dumps";
+    return out;
+  }
+  const measure::FieldSummary fs_ = fields->finish(st.steady_start_s, st.steady_end_s, h_end);
+  io::write_fields((dir / "fields.h5").string(), *fields, fs_, st.steady_start_s, st.steady_end_s);
+  out.update({{"N_jam_static_N", fs_.n_jam_static},
+              {"jam_radius_m", fs_.jam.mean},
+              {"jam_radius_spread_m", fs_.jam.spread},
+              {"n_jam", fs_.jam.mean / s.grain_diameter},
+              {"jam_depths_found", fs_.jam.found},
+              {"jam_depths_no_excess", fs_.jam.no_excess},
+              {"jam_depths_beyond", fs_.jam.beyond},
+              {"fields_frames_averaged", fs_.frames_averaged},
+              {"fields_note", "fields.h5"}});
+  return out;
 }
 
-/// result.json; `fields` is null for a run without rodpull's own measurements (an imported
-/// LAMMPS run), which then has no jamming keys.
+/// result.json; `fields` is null for a run without rodpull's field measurements (an imported
+/// LAMMPS run): its field keys are null.
 json results(const Scenario& s, const ParticleStore& before, const fs::path& dir,
              const measure::FieldAccumulator* fields) {
   analysis::RecordColumns cols;
@@ -302,16 +354,72 @@ json results(const Scenario& s, const ParticleStore& before, const fs::path& dir
           {"N_hydro_N", n_hydro},
           {"mu_hydro", n_hydro > 0 ? st.force_mean_N / n_hydro : 0.0},
           {"force_mean_rho_g_d3", st.force_mean_N / (s.density * s.gravity * 1e-9)}};
-  if (fields != nullptr) out.update(jamming_results(s, dir, rec, st, *fields));
+  out.update(jamming_results(s, dir, rec, st, fields));
   return out;
 }
 
-void write_common(const Scenario& s, const fs::path& dir) {
-  io::write_file_atomic((dir / "scenario.toml").string(), resolved_toml(s));
+/// Threads, the output directory (validated input only reaches here), scenario.toml and a
+/// run.json that says how the run started.
+fs::path start_run_dir(const Scenario& s, const RunOptions& o, const steps::RunStart& start) {
+  steps::set_threads(s, o);
+  io::create_output_dir(o.out, o.force);
+  const fs::path dir(o.out);
+  io::write_file_atomic((dir / "scenario.toml").string(), steps::resolved_toml(s));
+  steps::write_run_started(s, dir, start);
+  return dir;
 }
 
-/// Prepares the bed; with `deposited`, only relaxes that bed (a LAMMPS data file, see load_deposited_bed).
-json prepare_into(const Scenario& s, const fs::path& dir, Simulation* out_sim, Simulation* deposited = nullptr) {
+/// result.json and run.json once timeseries.csv and final.h5 are complete.
+void finish(const Scenario& s, const Simulation& final_sim, const fs::path& dir, const steps::RunStart& start,
+            const PullOutcome& po, std::uint64_t start_step) {
+  const json res = results(s, io::read_state((dir / "bed.h5").string()).particles, dir, po.fields.get());
+  write_json(dir / "result.json", res);
+  json run = provenance(s);
+  const double ps = po.wall_s > 0 ? static_cast<double>(final_sim.particles().size()) *
+                                        static_cast<double>(po.steps) / po.wall_s
+                                  : 0.0;
+  json resumes = json::array();
+  if (fs::exists(dir / "run.json")) {
+    const json old = json::parse(std::ifstream(dir / "run.json"), nullptr, false);
+    if (old.is_object() && old.contains("resumes")) resumes = old["resumes"];
+  }
+  run.update({{"command", start.command}, {"status", "complete"}, {"started", start.started},
+              {"finished", io::utc_now()}, {"wall_s", start.prep_wall_s + po.wall_s}, {"withdrawal_wall_s", po.wall_s},
+              {"steps", final_sim.step_count() - start_step}, {"total_steps", final_sim.step_count()},
+              {"particles", final_sim.particles().size()}, {"particle_steps_per_s", ps},
+              {"neighbor_rebuilds", final_sim.neighbors().rebuild_count()}, {"peak_rss_bytes", io::peak_rss_bytes()},
+              {"resumes", resumes}});
+  write_json(dir / "run.json", run);
+  fmt::print("withdrawal: {} steps in {:.1f} s ({:.3g} particle-steps/s); <F> = {:.4e} N, mu_hydro = {:.3f}, "
+             "phi_global = {:.4f}; wrote {}\n",
+             po.steps, po.wall_s, ps, res["force_mean_N"].get<double>(), res["mu_hydro"].get<double>(),
+             res["phi_global"].get<double>(), dir.string());
+  const auto num = [](const json& j) { return j.is_number() ? j.get<double>() : std::nan(""); };
+  fmt::print("jamming: N_jam = {:.4e} N, N_direct = {:.4e} N, mu_jam = {:.3f}, mu_direct = {:.3f}, jammed radius = "
+             "{:.3g} m ({} depths), steady window {}\n",
+             num(res["N_jam_N"]), num(res["N_direct_N"]), num(res["mu_jam"]), num(res["mu_direct"]),
+             num(res["jam_radius_m"]), res["jam_depths_found"].get<std::size_t>(), res["steady_verdict"].get<std::string>());
+}
+
+}  // namespace
+
+namespace steps {
+
+void set_threads(const Scenario& s, const RunOptions& o) {
+  const int t = o.threads > 0 ? o.threads : static_cast<int>(s.values.integer("simulation.threads"));
+  if (t > 0) omp_set_num_threads(t);
+}
+
+std::string resolved_toml(const Scenario& s) { return scenario::render(s.values, true); }
+
+void write_run_started(const Scenario& s, const fs::path& dir, const RunStart& start) {
+  json run = provenance(s);
+  run.update({{"command", start.command}, {"status", "running"}, {"started", start.started}});
+  write_json(dir / "run.json", run);
+}
+
+json prepare_into(const Scenario& s, const fs::path& dir, Simulation* out_sim, const json& calibration,
+                  Simulation* deposited) {
   scenario::PreparationReport rep;
   Progress progress;
   const auto t0 = Clock::now();
@@ -319,6 +427,7 @@ json prepare_into(const Scenario& s, const fs::path& dir, Simulation* out_sim, S
     progress.report(fmt::format("prepare/{}", phase), done, done + 1,
                     fmt::format("KE {:.3e} J, {} contacts", sm.kinetic_energy_translational(), sm.contact_count()));
   };
+  // With `deposited` (a LAMMPS data file, see load_deposited_bed) the bed is only relaxed.
   Simulation sim = deposited ? std::move(*deposited) : scenario::prepare_bed(s, &rep, report);
   if (deposited) {
     for (std::size_t i = 0; i < sim.particles().size(); ++i)
@@ -326,7 +435,6 @@ json prepare_into(const Scenario& s, const fs::path& dir, Simulation* out_sim, S
     scenario::relax_bed(s, sim, &rep, report);
   }
   const double wall = seconds_since(t0);
-  io::write_state((dir / "bed.h5").string(), sim, resolved_toml(s));
   const auto pf = measure::packing_fractions(sim.particles(), s.container_radius, s.rod.effective_diameter(),
                                              s.grain_diameter);
   json j = {{"grains_created", rep.grains_created}, {"grains_kept", rep.grains_kept}, {"rod_spheres", rep.rod_spheres},
@@ -335,12 +443,31 @@ json prepare_into(const Scenario& s, const fs::path& dir, Simulation* out_sim, S
             {"phi_global", pf.phi_global},            {"phi_core", pf.phi_core},
             {"surface_height_m", pf.surface_height},  {"static_force_N", scenario::withdrawal_force(sim)},
             {"wall_s", wall}};
+  if (!calibration.is_null()) j["calibration"] = calibration;
+  // preparation.json before bed.h5: a directory with bed.h5 has a complete preparation.
   write_json(dir / "preparation.json", j);
+  io::write_state((dir / "bed.h5").string(), sim, resolved_toml(s));
   *out_sim = std::move(sim);
   return j;
 }
 
-}  // namespace
+void pull_into(const Scenario& s, Simulation& sim, const fs::path& dir, const RunStart& start,
+               const io::WithdrawalCheckpoint* from) {
+  if (from == nullptr && !fs::exists(dir / "bed.h5")) io::write_state((dir / "bed.h5").string(), sim, resolved_toml(s));
+  const std::uint64_t start_step = from != nullptr ? from->start_step : sim.step_count();
+  const PullOutcome po = withdraw(s, sim, dir, from);
+  finish(s, sim, dir, start, po, start_step);
+}
+
+void finish_into(const Scenario& s, const fs::path& dir, const RunStart& start) {
+  io::SavedState st = io::read_state((dir / "final.h5").string());
+  const Simulation sim = io::restore(std::move(st), scenario::withdrawal_config(s));
+  PullOutcome po;
+  po.fields = field_accumulator(s, saved_bed_with_forces(s, dir), final_field_state_path(dir));
+  finish(s, sim, dir, start, po, sim.step_count() - s.withdrawal_steps);
+}
+
+}  // namespace steps
 
 std::string timeseries_header() { return kTimeseriesHeader; }
 
@@ -359,26 +486,21 @@ scenario::Scenario load_scenario(const std::string& file, const std::vector<std:
   return scenario::resolve(scenario::parse_file(file, overrides), file);
 }
 
-namespace {
-/// Threads, the output directory (validated input only reaches here) and scenario.toml.
-fs::path start_run_dir(const Scenario& s, const RunOptions& o) {
-  set_threads(s, o);
-  io::create_output_dir(o.out, o.force);
-  const fs::path dir(o.out);
-  write_common(s, dir);
-  return dir;
-}
-}  // namespace
-
-void run_prepare(const Scenario& s, const RunOptions& o, const std::string& bed) {
+void run_prepare(const Scenario& given, const RunOptions& o, const std::string& bed) {
+  steps::set_threads(given, o);
+  // An existing --out is refused (exit 1) before the calibration, which may take minutes.
+  if (!o.force && fs::exists(o.out)) io::create_output_dir(o.out, false);
+  const CalibratedScenario cal = calibrate_packing(given);  // may reject the target: before any output
+  const Scenario& s = cal.scenario;
   std::unique_ptr<Simulation> deposited;
   if (!bed.empty()) deposited = std::make_unique<Simulation>(load_deposited_bed(s, bed));  // before writing
-  const std::string started = io::utc_now();
-  const fs::path dir = start_run_dir(s, o);
+  const steps::RunStart start{"prepare", io::utc_now(), 0.0};
+  const fs::path dir = start_run_dir(s, o, start);
   Simulation sim(SimulationConfig{}, ParticleStore{});
-  const json prep = prepare_into(s, dir, &sim, deposited.get());
+  const json prep = steps::prepare_into(s, dir, &sim, cal.record, deposited.get());
   json run = provenance(s);
-  run.update({{"started", started}, {"finished", io::utc_now()}, {"wall_s", prep["wall_s"]}, {"steps", sim.step_count()},
+  run.update({{"command", start.command}, {"status", "complete"}, {"started", start.started},
+              {"finished", io::utc_now()}, {"wall_s", prep["wall_s"]}, {"steps", sim.step_count()},
               {"particles", sim.particles().size()}, {"neighbor_rebuilds", sim.neighbors().rebuild_count()},
               {"peak_rss_bytes", io::peak_rss_bytes()}});
   write_json(dir / "run.json", run);
@@ -386,45 +508,25 @@ void run_prepare(const Scenario& s, const RunOptions& o, const std::string& bed)
              prep["phi_global"].get<double>(), prep["phi_core"].get<double>(), (dir / "bed.h5").string());
 }
 
-namespace {
-void pull_into(const Scenario& s, Simulation& sim, const fs::path& dir, const std::string& started, double prep_wall) {
-  const Simulation before = sim;
-  const std::uint64_t steps_before = sim.step_count();
-  const PullOutcome po = withdraw(s, sim, dir);
-  const json res = results(s, before.particles(), dir, po.fields.get());
-  write_json(dir / "result.json", res);
-  json run = provenance(s);
-  const double ps = static_cast<double>(sim.particles().size()) * static_cast<double>(po.steps) / po.wall_s;
-  run.update({{"started", started}, {"finished", io::utc_now()}, {"wall_s", prep_wall + po.wall_s},
-              {"withdrawal_wall_s", po.wall_s}, {"steps", sim.step_count() - steps_before + 0},
-              {"total_steps", sim.step_count()}, {"particles", sim.particles().size()}, {"particle_steps_per_s", ps},
-              {"neighbor_rebuilds", sim.neighbors().rebuild_count()}, {"peak_rss_bytes", io::peak_rss_bytes()}});
-  write_json(dir / "run.json", run);
-  fmt::print("withdrawal: {} steps in {:.1f} s ({:.3g} particle-steps/s); <F> = {:.4e} N, mu_hydro = {:.3f}, "
-             "phi_global = {:.4f}; wrote {}\n",
-             po.steps, po.wall_s, ps, res["force_mean_N"].get<double>(), res["mu_hydro"].get<double>(),
-             res["phi_global"].get<double>(), dir.string());
-  const auto num = [](const json& j) { return j.is_number() ? j.get<double>() : std::nan(""); };
-  fmt::print("jamming: N_jam = {:.4e} N, N_direct = {:.4e} N, mu_jam = {:.3f}, mu_direct = {:.3f}, jammed radius = "
-             "{:.3g} m ({} depths), steady window {}\n",
-             num(res["N_jam_N"]), num(res["N_direct_N"]), num(res["mu_jam"]), num(res["mu_direct"]),
-             num(res["jam_radius_m"]), res["jam_depths_found"].get<std::size_t>(), res["steady_verdict"].get<std::string>());
-}
-}  // namespace
-
-void run_experiment(const Scenario& s, const RunOptions& o) {
-  const std::string started = io::utc_now();
-  const fs::path dir = start_run_dir(s, o);
+void run_experiment(const Scenario& given, const RunOptions& o) {
+  steps::set_threads(given, o);
+  // An existing --out is refused (exit 1) before the calibration, which may take minutes.
+  if (!o.force && fs::exists(o.out)) io::create_output_dir(o.out, false);
+  const CalibratedScenario cal = calibrate_packing(given);  // may reject the target: before any output
+  const Scenario& s = cal.scenario;
+  steps::RunStart start{"run", io::utc_now(), 0.0};
+  const fs::path dir = start_run_dir(s, o, start);
   Simulation sim(SimulationConfig{}, ParticleStore{});
-  const json prep = prepare_into(s, dir, &sim);
-  pull_into(s, sim, dir, started, prep["wall_s"].get<double>());
+  const json prep = steps::prepare_into(s, dir, &sim, cal.record);
+  start.prep_wall_s = prep["wall_s"].get<double>();
+  steps::pull_into(s, sim, dir, start, nullptr);
 }
 
 void run_pull(const Scenario& s, const std::string& bed, const RunOptions& o) {
-  Simulation sim = load_bed(s, bed);  // read before creating anything
-  const std::string started = io::utc_now();
-  const fs::path dir = start_run_dir(s, o);
-  pull_into(s, sim, dir, started, 0.0);
+  Simulation sim = load_bed(s, bed);  // bed.h5 or a LAMMPS data file; read before creating anything
+  const steps::RunStart start{"pull", io::utc_now(), 0.0};
+  const fs::path dir = start_run_dir(s, o, start);
+  steps::pull_into(s, sim, dir, start, nullptr);
 }
 
 }  // namespace rodpull::app

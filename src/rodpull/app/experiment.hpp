@@ -28,6 +28,8 @@ void run_experiment(const scenario::Scenario& s, const RunOptions& opts);
 void run_prepare(const scenario::Scenario& s, const RunOptions& opts, const std::string& bed = {});
 /// `pull --bed`: withdrawal from a prepared bed (bed.h5, or a LAMMPS data file: see load_bed).
 void run_pull(const scenario::Scenario& s, const std::string& bed, const RunOptions& opts);
+/// `resume DIR`: continue an interrupted run or pull (app/resume.hpp says how).
+void resume_run(const std::string& dir, const RunOptions& opts);
 
 /// Header line of timeseries.csv (with its newline).
 std::string timeseries_header();

@@ -146,7 +146,7 @@ void export_lammps(const ExportRequest& rq) {
   std::string variant;
   if (!bed.empty() && is_hdf5_file(bed)) {
     io::SavedState st = io::read_state(bed);
-    if (st.in_withdrawal)
+    if (st.withdrawal.has_value())
       throw InputError(bed + " is a checkpoint taken during a withdrawal; export a bed (bed.h5 of prepare or run)");
     s = rq.input == bed ? scenario::resolve(scenario::parse(st.scenario_toml, bed + " (its scenario)", rq.sets),
                                             bed + " (its scenario)")

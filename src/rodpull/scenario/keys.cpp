@@ -74,6 +74,10 @@ std::vector<KeySpec> build_table() {
            "spec §1.6, §6.2"),
       real("preparation.mu_prep", 0.2, 0, 1e4, "",
            "friction during deposition; mu is restored before relaxation (lower gives denser beds)", false, "spec D8"),
+      real("preparation.target_phi_core", 0.0, 0, 0.64, "",
+           "target packing fraction phi_core; 0: none (mu_prep as given). Otherwise mu_prep is found by bisection on "
+           "small calibration beds (cached, see docs/scenario.md); the friction protocol reaches [0.575, 0.615]",
+           false, "spec §4.1 D8, §6.4"),
       real("preparation.time_step_factor", 5, 1, 10, "", "deposition and relaxation use this multiple of the time step"),
       real("preparation.terminal_velocity_m_s", 2.0 * std::sqrt(g * d), 0, 100, "m/s",
            "drag-limited sedimentation: terminal velocity of the viscous drag (0 = free fall)"),
@@ -142,7 +146,9 @@ std::string format_number(double x) { return fmt::format("{:.10g}", x); }
 
 std::string value_text(const Value& v) {
   struct {
-    std::string operator()(double x) const { return format_number(x); }
+    // Shortest text that reads back to the same double: a scenario.toml written by a run
+    // re-runs (and resumes) with the very same values, bit for bit.
+    std::string operator()(double x) const { return fmt::format("{}", x); }
     std::string operator()(long long x) const { return std::to_string(x); }
     std::string operator()(bool x) const { return x ? "true" : "false"; }
     std::string operator()(const std::string& s) const { return "\"" + s + "\""; }
@@ -194,6 +200,8 @@ const char* type_name(KeyType t) {
 }
 
 }  // namespace
+
+std::string render_value(const Value& v) { return value_text(v); }
 
 const std::vector<KeySpec>& key_table() {
   static const std::vector<KeySpec> table = build_table();

@@ -158,8 +158,17 @@ RunnerResult run_plan(const Plan& plan, const RunnerOptions& o) {
       ++result.skipped;
       continue;
     }
-    set_aside(run_dir(o.dir, r.name));
     Task t{r.name, {}, log_of(r.name)};
+    const fs::path d = run_dir(o.dir, r.name);
+    // A run killed after it started (run.json says how) continues from its last checkpoint,
+    // giving the same results as an uninterrupted run; anything else starts again.
+    if (fs::exists(d / "run.json") && fs::exists(d / "scenario.toml")) {
+      t.argv = {exe, "resume", d.string(), "--threads", threads};
+      fmt::print(stderr, "sweep: {} was interrupted; it will be resumed\n", r.name);
+      tasks.push_back(std::move(t));
+      continue;
+    }
+    set_aside(d);
     if (r.bed.empty()) {
       t.argv = {exe, "run", scenario_file(o.dir, r.name), "--out", run_dir(o.dir, r.name), "--threads", threads};
     } else {
