@@ -89,7 +89,7 @@ TEST(Sweep, TinySweepKilledMidwayResumesWithOneRowPerRun) {
           static_cast<char*>(nullptr));
     _exit(127);
   }
-  const fs::path first = out / "runs" / "run-000" / "run.json";
+  const fs::path first = out / "runs" / "run-000" / "result.json";
   bool killed = false;
   for (int k = 0; k < 3000 && !killed; ++k) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
