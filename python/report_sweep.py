@@ -6,7 +6,8 @@ Usage: /usr/bin/python3 python/report_sweep.py SWEEP_DIR OUT_DIR
 Reads SWEEP_DIR/summary.csv (written by `rodpull sweep` / `rodpull sweep --collect`: one row per
 run, its axis values and every result.json key). Runs that differ only in simulation.seed are
 replicas: each point is their mean, the error bar their standard deviation (a single run shows
-the standard deviation of its steady force instead). Writes fig6a_force, fig6b_normal_force,
+the standard deviation of its steady force, or for the jammed radius the spread of its crossings
+over the buried depths). Writes fig6a_force, fig6b_normal_force,
 fig6c_mu_jam and fig7c_jam_radius as PNG and PDF, and OUT_DIR/index.html. A quantity the runs
 did not record is listed as missing on the index page rather than drawn.
 """
@@ -57,6 +58,9 @@ def points(rows, axes, ykey, yerr_key=None, scale=1.0):
         ys = np.array([number(m, ykey) for m in members]) * scale
         if len(members) > 1:
             ye = ys.std(ddof=1)
+        elif yerr_key == "n_jam_spread":
+            # The jammed radius of one run: the spread of its crossings over the buried depths.
+            ye = number(members[0], "jam_radius_spread_m") / number(members[0], "grain_diameter_m")
         elif yerr_key is not None:
             ye = number(members[0], yerr_key) * scale
         else:
@@ -128,7 +132,7 @@ def main(sweep_dir, out_dir):
     absent = needs("n_jam")
     if not absent:
         draw("fig7c_jam_radius", r"Fig. 7c: jammed radius $n$ (grain diameters) vs $\phi$",
-             r"jammed radius $n = r_{jam}/D_g$", [(ratio_label, "n_jam", None, "o-", 1.0)])
+             r"jammed radius $n = r_{jam}/D_g$", [(ratio_label, "n_jam", "n_jam_spread", "o-", 1.0)])
     else:
         missing.append("Fig. 7c: " + ", ".join(absent))
 
