@@ -95,6 +95,19 @@ class PeerWithdrawal : public ::testing::Test {
     fs::create_directories(dir.parent_path());
     return dir;
   }
+  /// The same withdrawal from the shared small bed by both engines: export, lmp, import
+  /// (DIR/lammps_run) and rodpull's pull --bed (DIR/rodpull_run).
+  static void withdraw_with_both(const fs::path& dir, const std::string& sets) {
+    const auto ex = test::run_cli("export-lammps --bed " + kBed + " --out " + (dir / "lammps").string() + sets);
+    ASSERT_EQ(ex.rc, 0) << ex.output;
+    ASSERT_EQ(peer::run_lammps(dir / "lammps", "in.rodpull"), 0) << "see " << (dir / "lammps" / "log.lammps");
+    const auto im =
+        test::run_cli("import-lammps " + (dir / "lammps").string() + " --out " + (dir / "lammps_run").string());
+    ASSERT_EQ(im.rc, 0) << im.output;
+    const auto pu =
+        test::run_cli("pull --bed " + kBed + " --out " + (dir / "rodpull_run").string() + sets + " --threads 1");
+    ASSERT_EQ(pu.rc, 0) << pu.output;
+  }
 };
 
 TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedError) {
@@ -103,13 +116,8 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
   // 20,000 steps of 1.0101525e-6 s at 9.8995e-4 m/s.
   const std::string sets =
       " --set withdrawal.rest_steps=500 --set withdrawal.travel_m=2.0e-5 --set output.sample_every=100";
-  const auto ex = test::run_cli("export-lammps --bed " + kBed + " --out " + (dir / "lammps").string() + sets);
-  ASSERT_EQ(ex.rc, 0) << ex.output;
-  ASSERT_EQ(peer::run_lammps(dir / "lammps", "in.rodpull"), 0) << "see " << (dir / "lammps" / "log.lammps");
-  const auto im = test::run_cli("import-lammps " + (dir / "lammps").string() + " --out " + (dir / "lammps_run").string());
-  ASSERT_EQ(im.rc, 0) << im.output;
-  const auto pu = test::run_cli("pull --bed " + kBed + " --out " + (dir / "rodpull_run").string() + sets + " --threads 1");
-  ASSERT_EQ(pu.rc, 0) << pu.output;
+  withdraw_with_both(dir, sets);
+  if (HasFatalFailure()) return;
 
   const Record l = read_timeseries(dir / "lammps_run" / "timeseries.csv");
   const Record r = read_timeseries(dir / "rodpull_run" / "timeseries.csv");
@@ -190,13 +198,8 @@ TEST_F(PeerWithdrawal, OwnMassRodWithoutFixFreezeGivesTheSameRecord) {
   const fs::path dir = fresh("own_mass");
   const std::string sets = " --set rod.mass_rule=own_mass --set preparation.time_step_factor=1 "
                            "--set simulation.time_step_s=5e-7 --set withdrawal.travel_m=1e-6 --set output.sample_every=20";
-  const auto ex = test::run_cli("export-lammps --bed " + kBed + " --out " + (dir / "lammps").string() + sets);
-  ASSERT_EQ(ex.rc, 0) << ex.output;
-  ASSERT_EQ(peer::run_lammps(dir / "lammps", "in.rodpull"), 0) << "see " << (dir / "lammps" / "log.lammps");
-  const auto im = test::run_cli("import-lammps " + (dir / "lammps").string() + " --out " + (dir / "lammps_run").string());
-  ASSERT_EQ(im.rc, 0) << im.output;
-  const auto pu = test::run_cli("pull --bed " + kBed + " --out " + (dir / "rodpull_run").string() + sets + " --threads 1");
-  ASSERT_EQ(pu.rc, 0) << pu.output;
+  withdraw_with_both(dir, sets);
+  if (HasFatalFailure()) return;
   const Record l = read_timeseries(dir / "lammps_run" / "timeseries.csv");
   const Record r = read_timeseries(dir / "rodpull_run" / "timeseries.csv");
   ASSERT_EQ(l.step.size(), r.step.size());

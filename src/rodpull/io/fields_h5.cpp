@@ -10,30 +10,15 @@
 #include <hdf5.h>
 
 #include "rodpull/core/error.hpp"
+#include "rodpull/io/h5_attributes.hpp"
 
 namespace rodpull::io {
 namespace {
 
 constexpr int kFieldsFormatVersion = 1;
 
-void string_attr(hid_t obj, const char* name, const std::string& s) {
-  const hid_t str = H5Tcopy(H5T_C_S1);
-  H5Tset_size(str, s.size() + 1);
-  const hid_t as = H5Screate(H5S_SCALAR);
-  const hid_t at = H5Acreate2(obj, name, str, as, H5P_DEFAULT, H5P_DEFAULT);
-  H5Awrite(at, str, s.c_str());
-  H5Aclose(at);
-  H5Sclose(as);
-  H5Tclose(str);
-}
-
-void number_attr(hid_t obj, const char* name, double v) {
-  const hid_t as = H5Screate(H5S_SCALAR);
-  const hid_t at = H5Acreate2(obj, name, H5T_NATIVE_DOUBLE, as, H5P_DEFAULT, H5P_DEFAULT);
-  H5Awrite(at, H5T_NATIVE_DOUBLE, &v);
-  H5Aclose(at);
-  H5Sclose(as);
-}
+void string_attr(hid_t obj, const char* name, const std::string& s) { h5::write_string_attr(obj, name, s); }
+void number_attr(hid_t obj, const char* name, double v) { h5::write_attr(obj, name, v); }
 
 /// A double dataset of the given shape (1 to 3 dimensions) with unit and description.
 void dataset(hid_t file, const char* name, const std::vector<double>& data, std::vector<hsize_t> dims,
@@ -79,12 +64,7 @@ std::vector<double> read_doubles(hid_t loc, const char* name, const std::string&
 }
 
 double read_number_attr(hid_t obj, const char* name, const std::string& path) {
-  const hid_t at = H5Aopen(obj, name, H5P_DEFAULT);
-  if (at < 0) throw InputError(fmt::format("{}: not a rodpull field state (attribute '{}' missing)", path, name));
-  double v = 0;
-  H5Aread(at, H5T_NATIVE_DOUBLE, &v);
-  H5Aclose(at);
-  return v;
+  return h5::read_attr<double>(obj, name, path, "rodpull field state");
 }
 
 void write_blocks(hid_t file, const char* group, const measure::BlockAverage& avg) {

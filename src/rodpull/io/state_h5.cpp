@@ -10,6 +10,7 @@
 #include <hdf5.h>
 
 #include "rodpull/core/error.hpp"
+#include "rodpull/io/h5_attributes.hpp"
 
 namespace rodpull::io {
 namespace {
@@ -79,50 +80,15 @@ std::vector<Vec3> read_vec3(hid_t file, const char* name, const std::string& pat
   return out;
 }
 
-void write_u64_attr(hid_t file, const char* name, std::uint64_t v) {
-  const hid_t as = H5Screate(H5S_SCALAR);
-  const hid_t at = H5Acreate2(file, name, H5T_NATIVE_UINT64, as, H5P_DEFAULT, H5P_DEFAULT);
-  H5Awrite(at, H5T_NATIVE_UINT64, &v);
-  H5Aclose(at);
-  H5Sclose(as);
-}
-
-void write_double_attr(hid_t file, const char* name, double v) {
-  const hid_t as = H5Screate(H5S_SCALAR);
-  const hid_t at = H5Acreate2(file, name, H5T_NATIVE_DOUBLE, as, H5P_DEFAULT, H5P_DEFAULT);
-  H5Awrite(at, H5T_NATIVE_DOUBLE, &v);
-  H5Aclose(at);
-  H5Sclose(as);
-}
-
+void write_u64_attr(hid_t file, const char* name, std::uint64_t v) { h5::write_attr(file, name, v); }
+void write_double_attr(hid_t file, const char* name, double v) { h5::write_attr(file, name, v); }
 double read_double_attr(hid_t file, const char* name, const std::string& path) {
-  const hid_t at = H5Aopen(file, name, H5P_DEFAULT);
-  if (at < 0) throw InputError(fmt::format("{}: not a rodpull state (attribute '{}' missing)", path, name));
-  double v = 0.0;
-  H5Aread(at, H5T_NATIVE_DOUBLE, &v);
-  H5Aclose(at);
-  return v;
+  return h5::read_attr<double>(file, name, path, "rodpull state");
 }
-
 std::uint64_t read_u64_attr(hid_t file, const char* name, const std::string& path) {
-  const hid_t at = H5Aopen(file, name, H5P_DEFAULT);
-  if (at < 0) throw InputError(fmt::format("{}: not a rodpull state (attribute '{}' missing)", path, name));
-  std::uint64_t v = 0;
-  H5Aread(at, H5T_NATIVE_UINT64, &v);
-  H5Aclose(at);
-  return v;
+  return h5::read_attr<std::uint64_t>(file, name, path, "rodpull state");
 }
-
-void write_string_attr(hid_t file, const char* name, const std::string& s) {
-  const hid_t str = H5Tcopy(H5T_C_S1);
-  H5Tset_size(str, s.size() + 1);
-  const hid_t as = H5Screate(H5S_SCALAR);
-  const hid_t at = H5Acreate2(file, name, str, as, H5P_DEFAULT, H5P_DEFAULT);
-  H5Awrite(at, str, s.c_str());
-  H5Aclose(at);
-  H5Sclose(as);
-  H5Tclose(str);
-}
+void write_string_attr(hid_t file, const char* name, const std::string& s) { h5::write_string_attr(file, name, s); }
 
 std::string read_string_attr(hid_t file, const char* name) {
   const hid_t at = H5Aopen(file, name, H5P_DEFAULT);
