@@ -21,6 +21,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from report_common import save_figure  # noqa: E402
 
 MM = 1e3  # metres to millimetres for the axes
 MN = 1e3  # newtons to millinewtons
@@ -50,12 +51,7 @@ def main(run, out):
     written = []
 
     def save(fig, name, title):
-        fig.suptitle(title, fontsize=10)
-        fig.tight_layout()
-        for ext in ("png", "pdf"):
-            fig.savefig(out / f"{name}.{ext}", dpi=150)
-        plt.close(fig)
-        written.append((name, title))
+        save_figure(fig, out, name, title, written)
 
     t = ts["time_s"]
     t0, t1 = number(res, "steady_start_s"), number(res, "steady_end_s")

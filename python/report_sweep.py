@@ -22,6 +22,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from report_common import save_figure  # noqa: E402
 
 
 def read_summary(path):
@@ -103,12 +104,7 @@ def main(sweep_dir, out_dir):
         ax.set_xlabel(x_label)
         ax.set_ylabel(ylabel)
         ax.legend(fontsize=7)
-        fig.suptitle(title, fontsize=10)
-        fig.tight_layout()
-        for ext in ("png", "pdf"):
-            fig.savefig(out / f"{name}.{ext}", dpi=150)
-        plt.close(fig)
-        written.append((name, title))
+        save_figure(fig, out, name, title, written)
 
     ratio_label = r"$D_g/D$ = {ratio:g}"
     if not needs("force_mean_N"):

@@ -9,6 +9,8 @@
 #include <fmt/core.h>
 #include <toml++/toml.h>
 
+#include "rodpull/scenario/toml_text.hpp"
+
 #include "rodpull/core/error.hpp"
 
 namespace rodpull::scenario {
@@ -334,13 +336,7 @@ void Values::set_from_string(const std::string& path, const std::string& value, 
 
 Values parse(const std::string& toml_text, const std::string& source, const std::vector<std::string>& overrides) {
   Values v;
-  toml::table tbl;
-  try {
-    tbl = toml::parse(toml_text, source);
-  } catch (const toml::parse_error& e) {
-    throw InputError(fmt::format("{}:{}:{}: TOML syntax error: {}", source, e.source().begin.line,
-                                 e.source().begin.column, e.description()));
-  }
+  const toml::table tbl = parse_toml(toml_text, source);
   for (const auto& [section, node] : tbl) {
     const std::string sec(section.str());
     const toml::table* inner = node.as_table();

@@ -9,6 +9,8 @@
 #include <fmt/core.h>
 #include <toml++/toml.h>
 
+#include "rodpull/scenario/toml_text.hpp"
+
 #include "rodpull/core/error.hpp"
 #include "rodpull/scenario/scenario.hpp"
 
@@ -75,13 +77,7 @@ Plan read_plan(const std::string& sweep_file) {
   Plan plan;
   plan.sweep_file = sweep_file;
   const std::string text = read_text(sweep_file, "sweep file");
-  toml::table tbl;
-  try {
-    tbl = toml::parse(text, sweep_file);
-  } catch (const toml::parse_error& e) {
-    throw InputError(fmt::format("{}:{}:{}: TOML syntax error: {}", sweep_file, e.source().begin.line,
-                                 e.source().begin.column, e.description()));
-  }
+  const toml::table tbl = scenario::parse_toml(text, sweep_file);
   for (const auto& [k, v] : tbl) {
     const std::string s(k.str());
     if (s != "sweep" && s != "set" && s != "axes")
