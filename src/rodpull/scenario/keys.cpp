@@ -97,8 +97,8 @@ std::vector<KeySpec> build_table() {
       real("withdrawal.speed_m_s", 1e-2 * std::sqrt(g * d), 0, 100, "m/s",
            "pull speed (paper: 1e-3 sqrt(g d); the default is 10x faster, inertial number ~1e-4); "
            "in force mode the largest speed", true),
-      // 0.3 d: the force of the default bed peaks after ~0.03 d and has settled by ~0.25 d, so the
-      // steady window (the last fifth) passes the drift test; 0.1 d still drifts.
+      // 0.3 d: the force of the default bed peaks after ~0.03 d, falls until ~0.25 d and then
+      // fluctuates; over 0.1 d the steady window lay on the falling flank (drift test: drifting).
       real("withdrawal.travel_m", 0.3 * d, 0, 100, "m", "speed mode: rod travel to pull", true),
       real("withdrawal.force_rate_N_s", 0.05, 0, 1e9, "N/s", "force mode: ramp rate R of the commanded force R t", true),
       real("withdrawal.duration_s", 0.05, 0, 1e6, "s", "force mode: simulated duration of the withdrawal", true),
