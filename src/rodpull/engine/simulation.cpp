@@ -94,10 +94,11 @@ void Simulation::setup() {
   compute_forces(false);
 }
 
-void Simulation::compute_forces(bool update_history) {
+void Simulation::compute_forces(bool update_history, bool second_kick) {
   PairList& pl = nl_.pairs();
   const std::size_t npairs = pl.size();
   const double dt = cfg_.dt;
+  const double half_dt = 0.5 * dt;
   const ContactParams cp = cfg_.contact;
   const bool infinite_kin = cfg_.kinematic_mass == KinematicMass::infinite;
   const auto& x = p_.x;
@@ -172,6 +173,12 @@ void Simulation::compute_forces(bool update_history) {
     p_.torque[i] = torque;
     wall_force_side_[i] = f_side;
     wall_force_floor_[i] = f_floor;
+    // The second half-kick of velocity Verlet, in the same pass: particle i's wall forces above
+    // used its half-step velocity, and nothing later in this pass reads v or omega.
+    if (second_kick && !kin[i]) {
+      p_.v[i] += (half_dt / mass[i]) * f;
+      p_.omega[i] += (half_dt / sphere_inertia(mass[i], rad[i])) * torque;
+    }
   }
 
   kinematic_force_ = deterministic_sum<Vec3>(n, [&](std::size_t i) {
@@ -188,28 +195,31 @@ void Simulation::step() {
   auto& v = p_.v;
   auto& om = p_.omega;
 
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (std::size_t i = 0; i < n; ++i) {
-    if (p_.kinematic[i]) continue;
-    const double dtfm = half / p_.mass[i];
-    v[i] += dtfm * p_.force[i];
-    x[i] += dt * v[i];
-    const double dtirot = half / sphere_inertia(p_.mass[i], p_.radius[i]);
-    om[i] += dtirot * p_.torque[i];
-  }
+  // One pass for the first half-kick and drift, the rod's placement at the new step and the
+  // largest displacement since the neighbour build: every parallel region is a barrier, and
+  // on a busy machine each barrier can stall (the result is the same as with separate passes).
   ++step_;
-  place_kinematic();
-  if (nl_.needs_rebuild(p_)) rebuild_neighbors();
-  compute_forces(true);
-
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+  const Vec3 off = kinematic_offset();
+  const Vec3 vel = motion_.velocity;
+  const std::vector<Vec3>& x_build = nl_.positions_at_build();
+  const bool can_check = x_build.size() == n;
+  double max_d2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : max_d2) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
-    if (p_.kinematic[i]) continue;
-    const double dtfm = half / p_.mass[i];
-    v[i] += dtfm * p_.force[i];
-    const double dtirot = half / sphere_inertia(p_.mass[i], p_.radius[i]);
-    om[i] += dtirot * p_.torque[i];
+    if (p_.kinematic[i]) {
+      x[i] = x_ref_[i] + off;
+      v[i] = vel;
+    } else {
+      const double dtfm = half / p_.mass[i];
+      v[i] += dtfm * p_.force[i];
+      x[i] += dt * v[i];
+      const double dtirot = half / sphere_inertia(p_.mass[i], p_.radius[i]);
+      om[i] += dtirot * p_.torque[i];
+    }
+    if (can_check) max_d2 = std::max(max_d2, norm2(x[i] - x_build[i]));
   }
+  if (!can_check || max_d2 > 0.25 * nl_.skin() * nl_.skin()) rebuild_neighbors();
+  compute_forces(true, true);  // with the second half-kick
 }
 
 void Simulation::run(std::uint64_t nsteps) {

@@ -132,7 +132,7 @@ class Simulation {
   void place_kinematic();
   void rebuild_neighbors();
   void apply_permutation(const std::vector<std::uint32_t>& perm);
-  void compute_forces(bool update_history);
+  void compute_forces(bool update_history, bool second_kick = false);
 
   SimulationConfig cfg_;
   ParticleStore p_;
