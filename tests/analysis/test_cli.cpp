@@ -14,18 +14,13 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include "rodpull_test/scratch.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-/// Removes this process's scratch folder when the test program exits.
-struct ScratchCleanup {
-  fs::path dir;
-  ~ScratchCleanup() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-};
+using rodpull::test::ScratchCleanup;
 
 struct Result {
   int rc;
@@ -45,7 +40,7 @@ Result run(const std::string& args) {
 std::string example(const std::string& name) { return std::string(RODPULL_SOURCE_DIR) + "/examples/" + name; }
 
 fs::path scratch() {
-  static const ScratchCleanup cleanup{fs::temp_directory_path() / ("rodpull_test_cli_" + std::to_string(::getpid()))};
+  static const ScratchCleanup cleanup{rodpull::test::scratch_path("rodpull_test_cli")};
   fs::create_directories(cleanup.dir);
   return cleanup.dir;
 }

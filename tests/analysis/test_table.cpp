@@ -8,6 +8,7 @@
 
 #include <unistd.h>
 
+#include "rodpull_test/scratch.hpp"
 #include "rodpull/analysis/law.hpp"
 #include "rodpull/analysis/table.hpp"
 #include "rodpull/core/error.hpp"
@@ -17,17 +18,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// Removes this process's scratch folder when the test program exits.
-struct ScratchCleanup {
-  fs::path dir;
-  ~ScratchCleanup() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-};
+using rodpull::test::ScratchCleanup;
 
 fs::path scratch(const std::string& name) {
-  static const ScratchCleanup cleanup{fs::temp_directory_path() / ("rodpull_test_table_" + std::to_string(::getpid()))};
+  static const ScratchCleanup cleanup{rodpull::test::scratch_path("rodpull_test_table")};
   fs::create_directories(cleanup.dir);
   return cleanup.dir / name;
 }

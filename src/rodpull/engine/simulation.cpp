@@ -218,7 +218,7 @@ void Simulation::step() {
     }
     if (can_check) max_d2 = std::max(max_d2, norm2(x[i] - x_build[i]));
   }
-  if (!can_check || max_d2 > 0.25 * nl_.skin() * nl_.skin()) rebuild_neighbors();
+  if (!can_check || nl_.moved_beyond_half_skin(max_d2)) rebuild_neighbors();
   compute_forces(true, true);  // with the second half-kick
 }
 

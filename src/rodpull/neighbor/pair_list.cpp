@@ -9,14 +9,15 @@
 
 namespace rodpull {
 
+bool NeighborList::moved_beyond_half_skin(double max_d2) const { return max_d2 > 0.25 * skin_ * skin_; }
+
 bool NeighborList::needs_rebuild(const ParticleStore& p) const {
   if (builds_ == 0 || x_at_build_.size() != p.size()) return true;
-  const double limit = 0.25 * skin_ * skin_;
   double max_d2 = 0.0;
   const std::size_t n = p.size();
 #pragma omp parallel for schedule(static) reduction(max : max_d2) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) max_d2 = std::max(max_d2, norm2(p.x[i] - x_at_build_[i]));
-  return max_d2 > limit;
+  return moved_beyond_half_skin(max_d2);
 }
 
 int NeighborList::Grid::index(const Vec3& x) const {

@@ -50,6 +50,9 @@ class NeighborList {
 
   /// True when the largest displacement since the last build exceeds skin/2.
   [[nodiscard]] bool needs_rebuild(const ParticleStore& p) const;
+  /// The rebuild criterion itself, for a caller that measured the largest squared
+  /// displacement since the build in its own pass (Simulation::step).
+  [[nodiscard]] bool moved_beyond_half_skin(double max_d2) const;
 
   /// Spatial order (particles sorted by grid cell), to apply with ParticleStore::permute before
   /// build() for memory locality. The history is kept by ids, so any order is safe.

@@ -153,8 +153,9 @@ Plan read_plan(const std::string& sweep_file) {
   if (total > 100000) throw InputError(fmt::format("{}: {} runs; at most 100000", sweep_file, total));
   const std::string base_text = plan.base.empty() ? "" : read_text(plan.base, "base scenario (sweep.base)");
   const std::string base_source = plan.base.empty() ? "embedded default" : plan.base;
-  std::map<std::string, std::size_t> bed_of_signature;
-  std::vector<std::string> signatures;
+  std::map<std::string, std::size_t> bed_of_signature;  // bed signature -> group
+  std::vector<std::string> signatures;                  // scenario of each group's first run
+  std::vector<std::vector<std::size_t>> groups;         // runs of each group, in run order
   for (std::size_t r = 0; r < total; ++r) {
     PlannedRun run;
     run.name = fmt::format("run-{:03d}", r);
@@ -177,24 +178,20 @@ Plan read_plan(const std::string& sweep_file) {
     }
     run.scenario_toml = scenario::render(s.values, false);
     const std::string sig = bed_signature(s.values);
-    auto [it, fresh] = bed_of_signature.emplace(sig, bed_of_signature.size());
-    if (fresh) signatures.push_back(run.scenario_toml);
-    run.bed = std::to_string(it->second);  // renamed below once the group sizes are known
+    auto [it, fresh] = bed_of_signature.emplace(sig, groups.size());
+    if (fresh) {
+      signatures.push_back(run.scenario_toml);
+      groups.emplace_back();
+    }
+    groups[it->second].push_back(plan.runs.size());
     plan.runs.push_back(std::move(run));
   }
   // Only beds used by two or more runs are prepared separately; a bed of one run is its run's.
-  std::map<std::string, std::vector<std::size_t>> members;
-  for (std::size_t r = 0; r < plan.runs.size(); ++r) members[plan.runs[r].bed].push_back(r);
   std::size_t shared = 0;
-  std::vector<std::pair<std::size_t, std::vector<std::size_t>>> groups;
-  for (auto& [id, runs] : members) groups.emplace_back(std::stoul(id), runs);
-  std::sort(groups.begin(), groups.end());
-  for (auto& [id, runs] : groups) {
-    if (runs.size() < 2) {
-      plan.runs[runs[0]].bed.clear();
-      continue;
-    }
-    SharedBed bed{fmt::format("bed-{:02d}", shared++), signatures[id], {}};
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    const std::vector<std::size_t>& runs = groups[g];
+    if (runs.size() < 2) continue;
+    SharedBed bed{fmt::format("bed-{:02d}", shared++), signatures[g], {}};
     for (std::size_t r : runs) {
       plan.runs[r].bed = bed.name;
       bed.runs.push_back(plan.runs[r].name);

@@ -31,7 +31,8 @@ std::string bed_dir(const std::string& dir, const std::string& bed) { return (fs
 std::string scenario_file(const std::string& dir, const std::string& name) {
   return (fs::path(dir) / "scenarios" / (name + ".toml")).string();
 }
-// run.json is the last file a run or a preparation writes.
+// result.json is written only when the withdrawal is complete; run.json (written at the start
+// of a run and again at its end) marks a directory rodpull itself made.
 bool run_finished(const std::string& dir, const std::string& run) {
   const fs::path d = run_dir(dir, run);
   return fs::exists(d / "result.json") && fs::exists(d / "run.json");

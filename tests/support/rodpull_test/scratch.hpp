@@ -5,11 +5,21 @@
 
 #include <filesystem>
 #include <string>
+#include <system_error>
 
 namespace rodpull::test {
 
 inline std::filesystem::path scratch_path(const std::string& name) {
   return std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()));
 }
+
+/// Removes a scratch folder when it goes out of scope (held as a static: at program exit).
+struct ScratchCleanup {
+  std::filesystem::path dir;
+  ~ScratchCleanup() {
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+  }
+};
 
 }  // namespace rodpull::test
