@@ -3,6 +3,9 @@
 #include <utility>
 
 #include "rodpull/core/parallel.hpp"
+#include "rodpull/engine/pair_forces.hpp"
+
+#include <algorithm>
 
 namespace rodpull {
 
@@ -94,13 +97,54 @@ void Simulation::setup() {
   compute_forces(false);
 }
 
+void Simulation::derive_from_list() {
+  if (derived_.generation == nl_.generation() && derived_.rule == cfg_.kinematic_mass) return;
+  const PairList& pl = nl_.pairs();
+  const std::size_t npairs = pl.size();
+  const bool infinite_kin = cfg_.kinematic_mass == KinematicMass::infinite;
+  const auto& rad = p_.radius;
+  const auto& mass = p_.mass;
+  const auto& kin = p_.kinematic;
+  derived_.r_eff.resize(npairs);
+  derived_.m_eff.resize(npairs);
+  for (std::size_t k = 0; k < npairs; ++k) {
+    const std::uint32_t i = pl.first[k], j = pl.second[k];
+    derived_.r_eff[k] = rad[i] * rad[j] / (rad[i] + rad[j]);
+    derived_.m_eff[k] = effective_mass(mass[i], mass[j], infinite_kin && kin[i], infinite_kin && kin[j]);
+  }
+
+  // A grain whose gap to a wall at the build exceeds its radius by more than the skin cannot
+  // touch that wall before the next rebuild; it is not touching now either, so its history with
+  // that wall is the zero a lost contact leaves.
+  const std::size_t n = p_.size();
+  const std::vector<Vec3>& xb = nl_.positions_at_build();
+  const Container& box = cfg_.container;
+  const double reach = nl_.skin();
+  derived_.near_side.assign(n, 0);
+  derived_.near_floor.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (kin[i]) continue;
+    const Vec3& x = xb.size() == n ? xb[i] : p_.x[i];
+    if (box.radius > 0.0) {
+      const double gap = box.radius - std::sqrt(x.x * x.x + x.y * x.y);
+      derived_.near_side[i] = gap <= rad[i] + reach;
+      if (!derived_.near_side[i]) shear_side_[i] = {};
+    }
+    if (box.has_floor) {
+      derived_.near_floor[i] = std::fabs(x.z - box.floor_z) <= rad[i] + reach;
+      if (!derived_.near_floor[i]) shear_floor_[i] = {};
+    }
+  }
+  derived_.generation = nl_.generation();
+  derived_.rule = cfg_.kinematic_mass;
+}
+
 void Simulation::compute_forces(bool update_history, bool second_kick) {
+  derive_from_list();
   PairList& pl = nl_.pairs();
   const std::size_t npairs = pl.size();
   const double dt = cfg_.dt;
   const double half_dt = 0.5 * dt;
-  const ContactParams cp = cfg_.contact;
-  const bool infinite_kin = cfg_.kinematic_mass == KinematicMass::infinite;
   const auto& x = p_.x;
   const auto& v = p_.v;
   const auto& om = p_.omega;
@@ -108,27 +152,20 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
   const auto& mass = p_.mass;
   const auto& kin = p_.kinematic;
 
-#pragma omp parallel for schedule(static) if (npairs >= kParallelMin)
-  for (std::size_t k = 0; k < npairs; ++k) {
-    const std::uint32_t i = pl.first[k], j = pl.second[k];
-    const Vec3 del = x[i] - x[j];
-    const double rsq = norm2(del);
-    const double radsum = rad[i] + rad[j];
-    if (rsq >= radsum * radsum) {
-      pl.shear[k] = {};
-      pl.force[k] = {};
-      pl.n_cross_ft[k] = {};
-      continue;
+  const PairPass pass{pl.first.data(), pl.second.data(), derived_.r_eff.data(), derived_.m_eff.data(),
+                      x.data(), v.data(), om.data(), rad.data(), pl.shear.data(), pl.force.data(),
+                      pl.n_cross_ft.data(), cfg_.contact, dt};
+  if (npairs < kParallelMin) {
+    evaluate_pairs(pass, 0, npairs, update_history);
+  } else {
+#pragma omp parallel
+    {
+      // Static contiguous blocks, one per thread: each pair is independent, so the split
+      // changes nothing but who computes what.
+      const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
+      const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
+      evaluate_pairs(pass, npairs * t / nt, npairs * (t + 1) / nt, update_history);
     }
-    const double r = std::sqrt(rsq);
-    const double m_eff =
-        effective_mass(mass[i], mass[j], infinite_kin && kin[i], infinite_kin && kin[j]);
-    const Vec3 w_sum = rad[i] * om[i] + rad[j] * om[j];
-    const ContactForce cf =
-        hertz_history(del, r, radsum - r, rad[i] * rad[j] / radsum, v[i] - v[j], w_sum, m_eff,
-                      pl.shear[k], cp, dt, update_history);
-    pl.force[k] = cf.force;
-    pl.n_cross_ft[k] = cf.n_cross_ft;
   }
 
   const Container& box = cfg_.container;
@@ -150,7 +187,11 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
     Vec3 torque = -rad[i] * t;
     Vec3 f_side{}, f_floor{};
     if (!kin[i]) {
-      if (box.radius > 0.0) {
+      // Between rebuilds only the wall candidates can touch a wall; an evaluation outside a step
+      // (setup, a refresh after the state was edited) checks every grain.
+      const bool side = box.radius > 0.0 && (!update_history || derived_.near_side[i]);
+      const bool floor = box.has_floor && (!update_history || derived_.near_floor[i]);
+      if (side) {
         const WallContact c = cylinder_contact(x[i], rad[i], box.radius);
         const ContactForce cf = wall_force(c, rad[i], mass[i], v[i], om[i], shear_side_[i],
                                            box.wall, dt, update_history);
@@ -158,7 +199,7 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
         f += cf.force;
         torque -= rad[i] * cf.n_cross_ft;
       }
-      if (box.has_floor) {
+      if (floor) {
         const WallContact c = floor_contact(x[i], rad[i], box.floor_z);
         const ContactForce cf = wall_force(c, rad[i], mass[i], v[i], om[i], shear_floor_[i],
                                            box.wall, dt, update_history);

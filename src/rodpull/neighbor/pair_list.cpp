@@ -172,6 +172,7 @@ void NeighborList::build(const ParticleStore& p, std::span<const SavedHistory> s
   build_transposed_index(pl, n);
   x_at_build_ = p.x;
   ++builds_;
+  ++generation_;
 }
 
 void NeighborList::build_transposed_index(PairList& pl, std::size_t n) {
@@ -205,6 +206,7 @@ void NeighborList::restore(const ParticleStore& p, PairList pairs, std::vector<V
   pairs_ = std::move(pairs);
   x_at_build_ = std::move(x_at_build);
   builds_ = rebuilds + 1;
+  ++generation_;
 }
 
 }  // namespace rodpull

@@ -84,6 +84,9 @@ class NeighborList {
   [[nodiscard]] std::uint64_t rebuild_count() const { return builds_ > 0 ? builds_ - 1 : 0; }
   void set_rebuild_count(std::uint64_t n) { builds_ = n + 1; }
   [[nodiscard]] bool built() const { return builds_ > 0; }
+  /// Changes whenever the pairs change (build or restore), so that data derived from the list
+  /// (per-pair constants, wall candidates) knows when to be derived again.
+  [[nodiscard]] std::uint64_t generation() const { return generation_; }
 
  private:
   struct Grid {
@@ -99,6 +102,7 @@ class NeighborList {
   PairList pairs_;
   std::vector<Vec3> x_at_build_;
   std::uint64_t builds_ = 0;
+  std::uint64_t generation_ = 0;
 };
 
 }  // namespace rodpull

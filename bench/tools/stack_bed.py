@@ -1,0 +1,65 @@
+#!/usr/bin/python3
+"""Stack copies of a settled LAMMPS bed (atom_style sphere data file) on top of each other.
+
+    stack_bed.py IN.data COPIES OUT.data
+
+Copy m is shifted up by m times the bed's height (highest grain top), so copies do not overlap;
+the rod spheres are stacked with the grains, making one longer rod. The result keeps the bed's
+composition (grains per rod sphere, contacts per grain) at COPIES times its size: the cost
+scaling benchmark (bench/README.md) uses it to run the same kind of bed from 4e3 to 4e5
+particles. Velocities are kept. Ids are renumbered copy by copy.
+"""
+import sys
+
+import numpy as np
+
+
+def read(path):
+    lines = open(path).read().splitlines()
+    natoms = int(next(l for l in lines if l.strip().endswith("atoms")).split()[0])
+    box = {}
+    for l in lines:
+        parts = l.split()
+        if len(parts) == 4 and parts[2].endswith("lo"):
+            box[parts[2][0]] = (float(parts[0]), float(parts[1]))
+    a0 = next(i for i, l in enumerate(lines) if l.startswith("Atoms")) + 2
+    atoms = np.array([l.split() for l in lines[a0:a0 + natoms]], dtype=float)
+    vel = None
+    if any(l.startswith("Velocities") for l in lines):
+        v0 = next(i for i, l in enumerate(lines) if l.startswith("Velocities")) + 2
+        vel = np.array([l.split() for l in lines[v0:v0 + natoms]], dtype=float)
+    return atoms, vel, box
+
+
+def main():
+    src, copies, out = sys.argv[1], int(sys.argv[2]), sys.argv[3]
+    atoms, vel, box = read(src)
+    grains = atoms[:, 1] == 1
+    height = float(np.max(atoms[grains, 6] + 0.5 * atoms[grains, 2]))
+    n = len(atoms)
+    blocks, vblocks = [], []
+    for m in range(copies):
+        a = atoms.copy()
+        a[:, 0] = np.arange(1, n + 1) + m * n
+        a[:, 6] += m * height
+        blocks.append(a)
+        if vel is not None:
+            v = vel.copy()
+            v[:, 0] = a[:, 0]
+            vblocks.append(v)
+    a = np.vstack(blocks)
+    zhi = max(box["z"][1] + (copies - 1) * height, float(np.max(a[:, 6])) + 0.01)
+    with open(out, "w") as f:
+        f.write(f"LAMMPS data file: {copies} stacked copies of {src}\n\n{len(a)} atoms\n2 atom types\n\n")
+        f.write(f"{box['x'][0]} {box['x'][1]} xlo xhi\n{box['y'][0]} {box['y'][1]} ylo yhi\n")
+        f.write(f"{box['z'][0]} {zhi} zlo zhi\n\nAtoms # sphere\n\n")
+        for r in a:
+            f.write(f"{int(r[0])} {int(r[1])} {r[2]!r} {r[3]!r} {r[4]!r} {r[5]!r} {r[6]!r} 0 0 0\n")
+        if vblocks:
+            f.write("\nVelocities\n\n")
+            for r in np.vstack(vblocks):
+                f.write(f"{int(r[0])} " + " ".join(repr(x) for x in r[1:]) + "\n")
+
+
+if __name__ == "__main__":
+    main()
