@@ -38,19 +38,23 @@ for rep in $(seq 1 "$reps"); do
   for np in $NPS; do
     extra=()
     [[ $rep == 1 && $np == 1 && -f $ref ]] && extra=(--reference "$ref")
-    "$bench" --data "$data" --container-diameter "$dc" --steps "$steps" --threads "$np" \
+    /usr/bin/time -f "%M" -o "$work/rss_rp_${np}_${rep}.txt" \
+      "$bench" --data "$data" --container-diameter "$dc" --steps "$steps" --threads "$np" \
       --record "$work/fw_rodpull_$np.dat" "${extra[@]}" > "$work/rp_${np}_${rep}.txt"
-    awk -v np="$np" -v rep="$rep" '/^particle_steps_per_s/{r=$2} /^Fw_end/{f=$2}
-      END{print "rodpull", np, rep, r, f}' "$work/rp_${np}_${rep}.txt" >> "$runs"
+    awk -v np="$np" -v rep="$rep" -v rss="$(tail -1 "$work/rss_rp_${np}_${rep}.txt")" \
+      '/^particle_steps_per_s/{r=$2} /^Fw_end/{f=$2} END{print "rodpull", np, rep, r, f, rss}' \
+      "$work/rp_${np}_${rep}.txt" >> "$runs"
     [[ ${#extra[@]} -gt 0 ]] && cp "$work/rp_${np}_${rep}.txt" "$work/reference_check.txt"
     echo "[$(date +%T)] rodpull  $np thread(s), repeat $rep: $(tail -1 "$runs" | cut -d' ' -f4) particle-steps/s" >&2
 
     lcmd=(lmp -in "$ROOT/bench/cases/in.pull_bench" -var data "$data" -var Dc "$dc"
           -var nsteps "$steps" -var rec "$work/fw_lammps_$np.dat" -log "$work/lmp_${np}_${rep}.log" -screen none)
     [[ $np -gt 1 ]] && lcmd=(mpirun --allow-run-as-root --bind-to core -np "$np" "${lcmd[@]}")
-    (cd "$work" && "${lcmd[@]}")
-    awk -v np="$np" -v rep="$rep" '/^Loop time/{t=$4; n=$(NF-1); s=$9} /^BENCH: Fw_end/{f=$3}
-      END{printf "lammps %s %s %.6e %s\n", np, rep, n*s/t, f}' "$work/lmp_${np}_${rep}.log" >> "$runs"
+    # Peak RSS: of the one process at 1 rank (for mpirun, of the launcher only: not reported).
+    (cd "$work" && /usr/bin/time -f "%M" -o "$work/rss_lmp_${np}_${rep}.txt" "${lcmd[@]}")
+    rss=$(tail -1 "$work/rss_lmp_${np}_${rep}.txt"); [[ $np -gt 1 ]] && rss=-
+    awk -v np="$np" -v rep="$rep" -v rss="$rss" '/^Loop time/{t=$4; n=$(NF-1); s=$9} /^BENCH: Fw_end/{f=$3}
+      END{printf "lammps %s %s %.6e %s %s\n", np, rep, n*s/t, f, rss}' "$work/lmp_${np}_${rep}.log" >> "$runs"
     echo "[$(date +%T)] LAMMPS   $np rank(s),   repeat $rep: $(tail -1 "$runs" | cut -d' ' -f4) particle-steps/s" >&2
   done
 done
@@ -64,10 +68,13 @@ import sys, statistics, datetime
 runs, bed, particles, steps, reps, commit, cpu, ncpu = sys.argv[1:]
 data = {}
 fw = {}
+rss = {}
 for line in open(runs):
-    eng, np, rep, rate, f = line.split()
+    eng, np, rep, rate, f, kib = line.split()
     data.setdefault((eng, int(np)), []).append(float(rate))
     fw[(eng, int(np))] = f
+    if kib != "-":
+        rss.setdefault(eng, []).append(int(kib))
 print(f"## Withdrawal phase, {bed} bed ({int(particles):,} particles, {int(steps):,} steps, {reps} repeats)\n")
 print(f"{datetime.date.today()}, {cpu} ({ncpu} CPUs), rodpull commit {commit}, "
       "LAMMPS `lmp` (gran/hertz/history, newton off, skin 0.1 d, no contact history at start)\n")
@@ -79,6 +86,12 @@ for np in sorted({k[1] for k in data}):
     rb, rm, lb, lm = max(r), statistics.median(r), max(l), statistics.median(l)
     print(f"| {np} | {rb/1e6:.2f} M | {rm/1e6:.2f} M | {lb/1e6:.2f} M | {lm/1e6:.2f} M | "
           f"{rb/lb:.2f} | {rm/lm:.2f} | {float(fw[('rodpull', np)]):.4f} / {float(fw[('lammps', np)]):.4f} |")
+if "rodpull" in rss and "lammps" in rss:
+    r, l = min(rss["rodpull"]), min(rss["lammps"])
+    n = int(particles)
+    print(f"\nPeak RSS, 1 thread / 1 rank (smallest of the repeats): rodpull {r/1024:.1f} MiB "
+          f"({r*1024/n:.0f} B/particle), LAMMPS {l/1024:.1f} MiB ({l*1024/n:.0f} B/particle); "
+          f"ratio rodpull/LAMMPS {r/l:.2f}. Both include the executable and its libraries.")
 print("\nParticle-steps/s; all repeats:\n")
 for k in sorted(data):
     print(f"- {k[0]} {k[1]}: " + ", ".join(f"{v/1e6:.2f} M" for v in data[k]))

@@ -2,8 +2,9 @@
 /// \file The paper's contact law, Eqs. (1)-(2): LAMMPS `gran/hertz/history` (spec §1.2-1.5),
 /// for sphere-sphere pairs and for the container walls (spec §1.8).
 ///
-/// Kept as pure inline functions of the contact's kinematics so that the serial reference,
-/// the threaded loops and any later device backend share one body. The arithmetic follows the
+/// Kept as pure inline functions of the contact's kinematics: the walls, the tests and the
+/// vectorised pair pass (engine/pair_forces.cpp, which repeats this body branch-free and is
+/// tested against it bit for bit) rest on this one. The arithmetic follows the
 /// order of the spec's formulas (ccel = h (Kn delta/r - m_eff gamma_n v_nn/r^2), force = del*ccel)
 /// so that comparisons with LAMMPS hold to rounding.
 #include <cmath>
