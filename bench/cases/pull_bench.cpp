@@ -34,13 +34,14 @@ struct Options {
   double skin_d = 0.1;                 ///< [d]
   std::uint64_t steps = 50000;
   int threads = 1;
+  double gravity = 9.8;  ///< [m/s^2]; 0 keeps stacked beds (bench/tools/stack_bed.py) in place
 };
 
 [[noreturn]] void usage(const char* msg) {
   std::fprintf(stderr,
                "rodpull_pull_bench: %s\nusage: rodpull_pull_bench --data FILE [--container-diameter "
-               "D_in_d] [--steps N] [--threads T] [--skin S_in_d] [--record FILE] [--reference "
-               "FILE]\n",
+               "D_in_d] [--steps N] [--threads T] [--skin S_in_d] [--gravity G_m_s2] [--record FILE] "
+               "[--reference FILE]\n",
                msg);
   std::exit(1);
 }
@@ -58,6 +59,7 @@ Options parse(int argc, char** argv) {
     else if (a == "--skin") o.skin_d = std::atof(v);
     else if (a == "--steps") o.steps = std::strtoull(v, nullptr, 10);
     else if (a == "--threads") o.threads = std::atoi(v);
+    else if (a == "--gravity") o.gravity = std::atof(v);
     else usage(("unknown option " + a).c_str());
   }
   if (o.data.empty()) usage("--data is required");
@@ -115,7 +117,8 @@ int main(int argc, char** argv) try {
   omp_set_num_threads(o.threads);
 
   LammpsData data = read_lammps_data(o.data);
-  const SimulationConfig cfg = table1(o.container_diameter_d * d, o.skin_d * d);
+  SimulationConfig cfg = table1(o.container_diameter_d * d, o.skin_d * d);
+  cfg.gravity = {0.0, 0.0, -o.gravity};
   for (std::size_t i = 0; i < data.particles.size(); ++i)
     if (!data.particles.kinematic[i] &&
         std::hypot(data.particles.x[i].x, data.particles.x[i].y) > cfg.container.radius)

@@ -4,7 +4,8 @@
     stack_bed.py IN.data COPIES OUT.data
 
 Copy m is shifted up by m times the bed's height (highest grain top), so copies do not overlap;
-the rod spheres are stacked with the grains, making one longer rod. The result keeps the bed's
+rod spheres above that height are dropped (the rod sticks out of the bed, and would pierce the
+copy above), so the stack holds COPIES rod segments, one in each copy. The result keeps the bed's
 composition (grains per rod sphere, contacts per grain) at COPIES times its size: the cost
 scaling benchmark (bench/README.md) uses it to run the same kind of bed from 4e3 to 4e5
 particles. Velocities are kept. Ids are renumbered copy by copy.
@@ -36,6 +37,10 @@ def main():
     atoms, vel, box = read(src)
     grains = atoms[:, 1] == 1
     height = float(np.max(atoms[grains, 6] + 0.5 * atoms[grains, 2]))
+    inside = grains | (atoms[:, 6] + 0.5 * atoms[:, 2] <= height)
+    atoms = atoms[inside]
+    if vel is not None:
+        vel = vel[inside]
     n = len(atoms)
     blocks, vblocks = [], []
     for m in range(copies):

@@ -122,18 +122,14 @@ void Simulation::derive_from_list() {
   const double reach = nl_.skin();
   derived_.near_side.assign(n, 0);
   derived_.near_floor.assign(n, 0);
+  // The wall forces of the others stay zero until the next build, and are not stored each step.
   for (std::size_t i = 0; i < n; ++i) {
-    if (kin[i]) continue;
     const Vec3& x = xb.size() == n ? xb[i] : p_.x[i];
-    if (box.radius > 0.0) {
-      const double gap = box.radius - std::sqrt(x.x * x.x + x.y * x.y);
-      derived_.near_side[i] = gap <= rad[i] + reach;
-      if (!derived_.near_side[i]) shear_side_[i] = {};
-    }
-    if (box.has_floor) {
-      derived_.near_floor[i] = std::fabs(x.z - box.floor_z) <= rad[i] + reach;
-      if (!derived_.near_floor[i]) shear_floor_[i] = {};
-    }
+    const double gap = box.radius - std::sqrt(x.x * x.x + x.y * x.y);
+    derived_.near_side[i] = !kin[i] && box.radius > 0.0 && gap <= rad[i] + reach;
+    derived_.near_floor[i] = !kin[i] && box.has_floor && std::fabs(x.z - box.floor_z) <= rad[i] + reach;
+    if (!derived_.near_side[i]) shear_side_[i] = wall_force_side_[i] = {};
+    if (!derived_.near_floor[i]) shear_floor_[i] = wall_force_floor_[i] = {};
   }
   derived_.generation = nl_.generation();
   derived_.rule = cfg_.kinematic_mass;
@@ -185,7 +181,6 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
       t += pl.n_cross_ft[k];
     }
     Vec3 torque = -rad[i] * t;
-    Vec3 f_side{}, f_floor{};
     if (!kin[i]) {
       // Between rebuilds only the wall candidates can touch a wall; an evaluation outside a step
       // (setup, a refresh after the state was edited) checks every grain.
@@ -195,7 +190,7 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
         const WallContact c = cylinder_contact(x[i], rad[i], box.radius);
         const ContactForce cf = wall_force(c, rad[i], mass[i], v[i], om[i], shear_side_[i],
                                            box.wall, dt, update_history);
-        f_side = cf.force;
+        wall_force_side_[i] = cf.force;
         f += cf.force;
         torque -= rad[i] * cf.n_cross_ft;
       }
@@ -203,7 +198,7 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
         const WallContact c = floor_contact(x[i], rad[i], box.floor_z);
         const ContactForce cf = wall_force(c, rad[i], mass[i], v[i], om[i], shear_floor_[i],
                                            box.wall, dt, update_history);
-        f_floor = cf.force;
+        wall_force_floor_[i] = cf.force;
         f += cf.force;
         torque -= rad[i] * cf.n_cross_ft;
       }
@@ -212,8 +207,6 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
     }
     p_.force[i] = f;
     p_.torque[i] = torque;
-    wall_force_side_[i] = f_side;
-    wall_force_floor_[i] = f_floor;
     // The second half-kick of velocity Verlet, in the same pass: particle i's wall forces above
     // used its half-step velocity, and nothing later in this pass reads v or omega.
     if (second_kick && !kin[i]) {

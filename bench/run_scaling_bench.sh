@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Cost scaling of rodpull's withdrawal step with the number of particles (issue 7).
+#
+#   bench/run_scaling_bench.sh [copies...]       (default: 1 10 100)
+#
+# The shared small bed (4,348 particles: grains and rod spheres) is stacked COPIES times
+# (bench/tools/stack_bed.py: same composition and contacts per particle, a longer rod), and each
+# stack is pulled for about PS particle-steps (default 2e8; at least 100 steps) with THREADS
+# threads (default 1), REPS repeats (default 3). Writes a Markdown table of time per particle-step
+# (best of the repeats) and peak RSS per particle to $OUT (default bench/results/scaling.md).
+set -euo pipefail
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+SHARED=${RODPULL_SHARED:-$ROOT/../shared}
+BUILD=${RODPULL_BUILD_DIR:-$ROOT/build}
+PS=${PS:-2e8}; THREADS=${THREADS:-1}; REPS=${REPS:-3}
+OUT=${OUT:-$ROOT/bench/results/scaling.md}
+copies=("$@"); [[ ${#copies[@]} -gt 0 ]] || copies=(1 10 100)
+bench=$BUILD/rodpull_pull_bench
+src=$SHARED/peer/lammps/small_settled.data
+[[ -f $src ]] || { echo "run_scaling_bench: missing $src (set RODPULL_SHARED)" >&2; exit 1; }
+[[ -x $bench ]] || { echo "run_scaling_bench: build rodpull_pull_bench first ($bench)" >&2; exit 1; }
+work=$(mktemp -d "${TMPDIR:-/tmp}/scaling_bench.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+runs=$work/runs.txt
+for c in "${copies[@]}"; do
+  /usr/bin/python3 "$ROOT/bench/tools/stack_bed.py" "$src" "$c" "$work/bed_$c.data"
+  n=$(awk '/ atoms$/{print $1; exit}' "$work/bed_$c.data")
+  steps=$(/usr/bin/python3 -c "print(max(100, int(float('$PS') / $n)))")
+  for rep in $(seq 1 "$REPS"); do
+    /usr/bin/time -f "%M" -o "$work/rss.txt" env OMP_NUM_THREADS="$THREADS" "$bench" --data "$work/bed_$c.data" \
+      --container-diameter 20 --steps "$steps" --threads "$THREADS" > "$work/out.txt"
+    awk -v c="$c" -v rss="$(tail -1 "$work/rss.txt")" '/^particles/{n=$2} /^steps/{s=$2}
+      /^particle_steps_per_s/{r=$2} /^rebuilds/{b=$2} /^pairs/{p=$2}
+      END{print c, n, s, r, b, p, rss}' "$work/out.txt" >> "$runs"
+    echo "[$(date +%T)] $c copies, $n particles, $steps steps, repeat $rep: $(tail -1 "$runs" | cut -d' ' -f4) particle-steps/s" >&2
+  done
+done
+mkdir -p "$(dirname "$OUT")"
+commit=$(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown)
+/usr/bin/python3 - "$runs" "$THREADS" "$commit" > "$OUT" <<'PY'
+import sys, datetime
+runs, threads, commit = sys.argv[1:]
+best = {}
+for line in open(runs):
+    c, n, s, r, b, p, rss = line.split()
+    key = int(c)
+    rec = best.get(key)
+    if rec is None or float(r) > rec["rate"]:
+        best[key] = {"n": int(n), "steps": int(s), "rate": float(r), "rebuilds": b, "pairs": int(p),
+                     "rss": int(rss) if rec is None else min(rec["rss"], int(rss))}
+    else:
+        rec["rss"] = min(rec["rss"], int(rss))
+print(f"## Cost scaling, stacked small beds, {threads} thread(s)\n")
+print(f"{datetime.date.today()}, rodpull commit {commit}; best of the repeats\n")
+print("| copies | particles | steps | pairs/particle | particle-steps/s | ns per particle-step | vs smallest | rebuilds | peak RSS | bytes/particle |")
+print("|---|---|---|---|---|---|---|---|---|---|")
+base = None
+for c in sorted(best):
+    b = best[c]
+    ns = 1e9 / b["rate"]
+    base = base or ns
+    print(f"| {c} | {b['n']:,} | {b['steps']:,} | {b['pairs']/b['n']:.2f} | {b['rate']/1e6:.2f} M | {ns:.1f} | "
+          f"{ns/base:.2f} | {b['rebuilds']} | {b['rss']/1024:.0f} MiB | {b['rss']*1024/b['n']:.0f} |")
+PY
+cat "$OUT"
