@@ -52,7 +52,7 @@ add_dependencies(test_analysis rodpull)
 
 # Peer tier: rodpull against the installed LAMMPS (lmp). Fails, never skips, when lmp is missing.
 rodpull_test_tier(test_peer peer peer/test_peer.cpp peer/test_peer_withdrawal.cpp)
-target_link_libraries(test_peer PRIVATE rodpull_io rodpull_analysis nlohmann_json::nlohmann_json)
+target_link_libraries(test_peer PRIVATE rodpull_io rodpull_analysis nlohmann_json::nlohmann_json HDF5::HDF5)
 # The withdrawal peer tests run the CLI (export-lammps, import-lammps, pull).
 add_dependencies(test_peer rodpull)
 target_compile_definitions(test_peer PRIVATE RODPULL_PEER_WORKDIR="${CMAKE_CURRENT_BINARY_DIR}/peer_runs")

@@ -37,7 +37,7 @@ add_library(rodpull_scenario scenario/keys.cpp scenario/scenario.cpp scenario/pr
   scenario/packing_control.cpp)
 target_link_libraries(rodpull_scenario PUBLIC rodpull_engine fmt::fmt PRIVATE tomlplusplus::tomlplusplus)
 
-add_library(rodpull_io io/lammps_data.cpp io/lammps_deck.cpp io/lammps_experiment.cpp io/lammps_dump.cpp
+add_library(rodpull_io io/lammps_data.cpp io/lammps_deck.cpp io/lammps_experiment.cpp io/lammps_dump.cpp io/lammps_contacts.cpp
   io/lammps_log.cpp io/files.cpp io/state_h5.cpp io/dump.cpp io/fields_h5.cpp)
 target_link_libraries(rodpull_io PUBLIC rodpull_engine rodpull_measure rodpull_scenario fmt::fmt PRIVATE HDF5::HDF5)
 

@@ -21,10 +21,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <string>
 #include <vector>
 
+#include <hdf5.h>
 #include <nlohmann/json.hpp>
 
 #include "lammps_run.hpp"
@@ -40,16 +42,22 @@ using nlohmann::json;
 
 const std::string kBed = std::string(RODPULL_SHARED_DIR) + "/peer/lammps/small_settled.data";
 constexpr int kBlocks = 10;
+/// Field measurements of the two engines (pressures, N_jam, the normal load): the per-atom forces
+/// of both agree to ~1e-11 relative after 2,300 steps and the rod-force records to ~5e-10 after
+/// 20,500 (docs/validation.md); pressures and N_jam are sums of the same contact forces, so 1e-8
+/// leaves a margin of 20 over that divergence while a lost or mis-timed contact (~1e-4) fails.
+constexpr double kFieldTolerance = 1e-8;
 
 struct Record {
-  std::vector<double> step, time, dz, force, normal, contacts;
+  std::vector<double> step, time, dz, force, normal, contacts, n_jam;
 };
 
 Record read_timeseries(const fs::path& file) {
   const analysis::CsvTable t = analysis::read_csv(file.string());
   const std::size_t cs = t.require_column("step"), ct = t.require_column("time_s"),
                     cd = t.require_column("rod_displacement_m"), cf = t.require_column("force_N"),
-                    cn = t.require_column("normal_force_N"), cc = t.require_column("rod_contacts");
+                    cn = t.require_column("normal_force_N"), cc = t.require_column("rod_contacts"),
+                    cj = t.require_column("N_jam_N");
   Record r;
   for (std::size_t i = 0; i < t.rows.size(); ++i) {
     r.step.push_back(t.number(i, cs));
@@ -58,11 +66,98 @@ Record read_timeseries(const fs::path& file) {
     r.force.push_back(t.number(i, cf));
     r.normal.push_back(t.number(i, cn));
     r.contacts.push_back(t.number(i, cc));
+    r.n_jam.push_back(t.number(i, cj));
   }
   return r;
 }
 
 json read_json(const fs::path& file) { return json::parse(std::ifstream(file)); }
+
+/// Every dataset of an HDF5 file's root group, as doubles (flattened), by name.
+std::map<std::string, std::vector<double>> read_h5_datasets(const fs::path& file) {
+  std::map<std::string, std::vector<double>> out;
+  const hid_t f = H5Fopen(file.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) return out;
+  H5Literate(
+      f, H5_INDEX_NAME, H5_ITER_INC, nullptr,
+      [](hid_t g, const char* name, const H5L_info_t*, void* data) -> herr_t {
+        const hid_t ds = H5Dopen(g, name, H5P_DEFAULT);
+        if (ds < 0) return 0;
+        const hid_t space = H5Dget_space(ds);
+        const auto n = static_cast<std::size_t>(H5Sget_simple_extent_npoints(space));
+        std::vector<double> v(n);
+        if (n > 0) H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+        H5Sclose(space);
+        H5Dclose(ds);
+        (*static_cast<std::map<std::string, std::vector<double>>*>(data))[name] = std::move(v);
+        return 0;
+      },
+      &out);
+  H5Fclose(f);
+  return out;
+}
+
+/// Largest |a - b| over the entries finite in both, and whether both have NaN at the same places.
+struct Deviation {
+  double max_abs = 0.0, scale = 0.0;
+  bool same_nan = true;
+};
+Deviation compare(const std::vector<double>& a, const std::vector<double>& b) {
+  Deviation d;
+  for (std::size_t k = 0; k < a.size() && k < b.size(); ++k) {
+    if (std::isfinite(a[k]) != std::isfinite(b[k])) d.same_nan = false;
+    if (!std::isfinite(a[k]) || !std::isfinite(b[k])) continue;
+    d.max_abs = std::max(d.max_abs, std::fabs(a[k] - b[k]));
+    d.scale = std::max(d.scale, std::fabs(a[k]));
+  }
+  return d;
+}
+
+/// The field measurements of two run directories of the same withdrawal (rodpull's `pull` and a
+/// LAMMPS run imported): fields.h5 dataset by dataset and the field keys of result.json, to
+/// `tolerance` relative to each dataset's largest value (window geometry and counts: exactly).
+void expect_same_fields(const fs::path& rodpull_run, const fs::path& lammps_run, double tolerance) {
+  const auto fr = read_h5_datasets(rodpull_run / "fields.h5");
+  const auto fl = read_h5_datasets(lammps_run / "fields.h5");
+  ASSERT_GT(fr.size(), 10u) << "fields.h5 of the rodpull run";
+  ASSERT_EQ(fl.size(), fr.size()) << "fields.h5 of the imported LAMMPS run has other datasets";
+  double worst_pressure = 0.0;
+  for (const auto& [name, r] : fr) {
+    ASSERT_TRUE(fl.contains(name)) << name;
+    const auto& l = fl.at(name);
+    ASSERT_EQ(l.size(), r.size()) << name;
+    const Deviation d = compare(r, l);
+    EXPECT_TRUE(d.same_nan) << name << ": empty windows differ";
+    const bool exact = name.find("count") != std::string::npos || name.find("status") != std::string::npos ||
+                       name.find("_m") == name.size() - 2 || name.find("edges") != std::string::npos ||
+                       name.find("frames") != std::string::npos || name.find("time") != std::string::npos;
+    const double rel = d.scale > 0.0 ? d.max_abs / d.scale : d.max_abs;
+    if (name != "jam_crossing_m" && exact) {
+      EXPECT_EQ(d.max_abs, 0.0) << name;
+    } else {
+      EXPECT_LE(rel, tolerance) << name;
+      if (name.find("_Pa") != std::string::npos) worst_pressure = std::max(worst_pressure, rel);
+    }
+    std::printf("peer fields: %-22s %5zu values, max |diff| %.3e (%.3e of max %.4e)\n", name.c_str(), r.size(),
+                d.max_abs, rel, d.scale);
+  }
+  std::printf("peer fields: largest pressure deviation %.3e relative\n", worst_pressure);
+
+  const json jr = read_json(rodpull_run / "result.json");
+  const json jl = read_json(lammps_run / "result.json");
+  for (const char* k : {"N_jam_N", "N_jam_static_N", "mu_jam", "N_direct_N", "mu_direct", "jam_radius_m",
+                        "jam_radius_spread_m", "n_jam"}) {
+    ASSERT_EQ(jr[k].is_null(), jl[k].is_null()) << k;
+    if (jr[k].is_null()) continue;
+    const double a = jr[k].get<double>(), b = jl[k].get<double>();
+    std::printf("peer fields: result.json %-20s rodpull %.12e LAMMPS %.12e (%.2e relative)\n", k, a, b,
+                std::fabs(a - b) / std::fabs(a));
+    EXPECT_LE(std::fabs(a - b), tolerance * std::fabs(a)) << k;
+  }
+  for (const char* k : {"jam_depths_found", "jam_depths_no_excess", "jam_depths_beyond", "fields_frames_averaged",
+                        "stress_split", "stress_walls", "jam_radius_origin"})
+    EXPECT_EQ(jr[k], jl[k]) << k;
+}
 
 /// Standard error of the mean force over [t0, t1] from kBlocks contiguous block averages.
 double block_error(const Record& r, double t0, double t1) {
@@ -123,13 +218,14 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
   const Record r = read_timeseries(dir / "rodpull_run" / "timeseries.csv");
   ASSERT_EQ(l.step.size(), r.step.size());
   ASSERT_GT(r.step.size(), 200u);
-  double fmax = 0.0, max_df = 0.0, max_ddz = 0.0, max_dn = 0.0;
+  double fmax = 0.0, max_df = 0.0, max_ddz = 0.0, max_dn = 0.0, max_dj = 0.0;
   for (std::size_t i = 0; i < r.step.size(); ++i) {
     ASSERT_EQ(l.step[i], r.step[i]) << "row " << i;
     EXPECT_EQ(l.contacts[i], r.contacts[i]) << "grain-rod contacts, row " << i;
-    // LAMMPS evaluates the normal load after the step (pair single(), full-step velocities in the
-    // damping term), rodpull in the force pass (half-step velocities): a small damping difference.
+    // The import sums the grain-rod normal forces of its rod-zone dumps, corrected to the force
+    // pass's half-step velocities (io/lammps_contacts.hpp), as rodpull sums its own.
     max_dn = std::max(max_dn, std::fabs(l.normal[i] - r.normal[i]) / r.normal[i]);
+    max_dj = std::max(max_dj, std::fabs(l.n_jam[i] - r.n_jam[i]) / r.n_jam[i]);
     EXPECT_NEAR(l.time[i], r.time[i], 1e-12 * r.time.back()) << "row " << i;
     fmax = std::max(fmax, std::fabs(r.force[i]));
     max_df = std::max(max_df, std::fabs(l.force[i] - r.force[i]));
@@ -149,9 +245,10 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
               "%.3e / %.3e N, combined %.3e N\n",
               fr, fl, std::fabs(fl - fr), std::fabs(fl - fr) / fr, er, el, combined);
   std::printf("peer withdrawal: samples %zu, max |dF| %.3e N (%.3e of max |F| %.4e N); normal load: max relative "
-              "deviation %.3e\n",
-              r.step.size(), max_df, max_df / fmax, fmax, max_dn);
-  EXPECT_LT(max_dn, 1e-3);
+              "deviation %.3e; N_jam: %.3e\n",
+              r.step.size(), max_df, max_df / fmax, fmax, max_dn, max_dj);
+  EXPECT_LT(max_dn, kFieldTolerance);
+  EXPECT_LT(max_dj, kFieldTolerance);
   ASSERT_TRUE(std::isfinite(combined));
   EXPECT_GT(fr, 0.0);
   EXPECT_LE(std::fabs(fl - fr), 2.0 * combined);
@@ -190,6 +287,41 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
   std::printf("peer withdrawal dumps: max |dx| %.3e d, max |dF_i| / max |F_i| %.3e\n", max_dx, max_dfi);
   EXPECT_LT(max_dx, 1e-8);
   EXPECT_LT(max_dfi, 1e-5);
+
+  // The fields (paper §3.3) of the same withdrawal, by rodpull's measurement code in both.
+  expect_same_fields(dir / "rodpull_run", dir / "lammps_run", kFieldTolerance);
+  const json check = read_json(dir / "lammps_run" / "run.json")["contact_forces"];
+  std::printf("peer fields: import check: %d field frames, %d rod frames, pressure vs LAMMPS stress/atom %.3e, "
+              "half-step correction up to %.3e of the largest normal force\n",
+              check["field_frames"].get<int>(), check["rod_frames"].get<int>(),
+              check["pressure_vs_stress_atom_max_relative"].get<double>(),
+              check["half_step_correction_max_relative"].get<double>());
+  EXPECT_EQ(check["field_frames"].get<int>(), 21);  // step 0 and every 1,000 steps
+  EXPECT_EQ(check["rod_frames"].get<int>(), static_cast<int>(r.step.size()));
+  EXPECT_LE(check["pressure_vs_stress_atom_max_relative"].get<double>(), 1e-9);
+  // The correction is applied and matters at the tolerance above (without it: ~1e-4).
+  EXPECT_GT(check["half_step_correction_max_relative"].get<double>(), 100 * kFieldTolerance);
+
+  // A contact missing from the pair dump is caught by the stress/atom check: exit 1, nothing written.
+  const fs::path broken = dir / "lammps_broken";
+  fs::copy(dir / "lammps", broken, fs::copy_options::recursive);
+  {
+    std::ifstream in(broken / "field_pairs.dump");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    // Drop the first pair of the first frame and decrement its entry count.
+    const std::size_t count_at = text.find("ITEM: NUMBER OF ENTRIES\n") + 24;
+    const std::size_t count_end = text.find('\n', count_at);
+    const long n = std::stol(text.substr(count_at, count_end - count_at));
+    const std::size_t row = text.find('\n', text.find("ITEM: ENTRIES")) + 1;
+    text.erase(row, text.find('\n', row) + 1 - row);
+    text.replace(count_at, count_end - count_at, std::to_string(n - 1));
+    std::ofstream(broken / "field_pairs.dump") << text;
+  }
+  const auto bad = test::run_cli("import-lammps " + broken.string() + " --out " + (dir / "broken_run").string());
+  EXPECT_EQ(bad.rc, 1) << bad.output;
+  EXPECT_NE(bad.output.find("stress/atom"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "broken_run"));
+  fs::remove_all(broken);
 }
 
 TEST_F(PeerWithdrawal, OwnMassRodWithoutFixFreezeGivesTheSameRecord) {

@@ -108,7 +108,7 @@ scenario::Scenario scenario_with(const std::vector<std::string>& sets) {
 
 TEST(LammpsExperimentDeck, RefusesForceControlledWithdrawal) {
   try {
-    (void)io::lammps_experiment_deck(scenario_with({"withdrawal.mode=force"}), false);
+    (void)io::lammps_experiment_deck(scenario_with({"withdrawal.mode=force"}), false, 2e-3);
     FAIL() << "force control was exported";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("withdrawal.mode"), std::string::npos) << e.what();
@@ -116,13 +116,13 @@ TEST(LammpsExperimentDeck, RefusesForceControlledWithdrawal) {
 }
 
 TEST(LammpsExperimentDeck, MassRuleSelectsFixFreeze) {
-  const std::string heavy = io::lammps_experiment_deck(scenario_with({}), false);
-  const std::string own = io::lammps_experiment_deck(scenario_with({"rod.mass_rule=own_mass", "preparation.time_step_factor=1"}), false);
+  const std::string heavy = io::lammps_experiment_deck(scenario_with({}), false, 2e-3);
+  const std::string own = io::lammps_experiment_deck(scenario_with({"rod.mass_rule=own_mass", "preparation.time_step_factor=1"}), false, 2e-3);
   EXPECT_NE(heavy.find("fix frz rod freeze"), std::string::npos);
   EXPECT_EQ(own.find("freeze"), std::string::npos);
   // Preparation: mu_prep while sedimenting, mu afterwards; drag c = g / v_t per unit mass.
   const std::string prep =
-      io::lammps_experiment_deck(scenario_with({"preparation.mu_prep=0.05", "preparation.terminal_velocity_m_s=0.05"}), true);
+      io::lammps_experiment_deck(scenario_with({"preparation.mu_prep=0.05", "preparation.terminal_velocity_m_s=0.05"}), true, 2e-3);
   const auto first = prep.find("pair_style gran/hertz/history");
   const auto second = prep.find("pair_style gran/hertz/history", first + 1);
   ASSERT_NE(second, std::string::npos);

@@ -115,7 +115,7 @@ const char* kTimeseriesHeader =
     "commanded_force_N,force_x_N,force_y_N,rod_contacts,force_rho_g_d3,N_jam_N\n";
 
 /// The measurement set-up of the scenario's `measure.*` keys (spec §2.2-2.3).
-measure::FieldSetup field_setup(const Scenario& s) {
+measure::FieldSetup field_setup_of(const Scenario& s) {
   const scenario::Values& v = s.values;
   measure::FieldSetup f;
   f.stress.split = measure::split_from_name(v.text("measure.stress_split"));
@@ -153,7 +153,7 @@ fs::path final_field_state_path(const fs::path& dir) { return dir / "checkpoints
 /// `state` (a resumed run).
 std::unique_ptr<measure::FieldAccumulator> field_accumulator(const Scenario& s, const Simulation& bed_with_forces,
                                                              const fs::path& state) {
-  auto acc = std::make_unique<measure::FieldAccumulator>(field_setup(s), bed_with_forces);
+  auto acc = std::make_unique<measure::FieldAccumulator>(field_setup_of(s), bed_with_forces);
   if (!state.empty()) io::read_field_state(state.string(), *acc);
   return acc;
 }
@@ -264,11 +264,11 @@ double column_mean(const analysis::CsvTable& t, const std::string& name, std::si
 }
 
 /// N_jam, N_direct and their friction coefficients over the steady window and its drift test,
-/// from timeseries.csv alone; with `fields`, also the fields (written to fields.h5) and the
-/// jammed radius (paper §3.3-3.4). Without them (an imported LAMMPS run, whose dumps hold no
-/// per-contact forces) those keys are null, so both kinds of run directory have the same keys.
+/// from timeseries.csv, and the fields (written to fields.h5) with the jammed radius (paper
+/// §3.3-3.4) from `fields`: a native run's accumulator, or an imported LAMMPS run's (fed from its
+/// per-contact dumps, io/lammps_contacts.hpp).
 json jamming_results(const Scenario& s, const fs::path& dir, const analysis::ForceRecord& rec,
-                     const analysis::SteadyForce& st, const measure::FieldAccumulator* fields) {
+                     const analysis::SteadyForce& st, const measure::FieldAccumulator& fields) {
   const analysis::CsvTable ts = analysis::read_csv((dir / "timeseries.csv").string());
   const std::size_t first = st.first_index;
   const double n_jam = column_mean(ts, "N_jam_N", first);
@@ -295,15 +295,8 @@ json jamming_results(const Scenario& s, const fs::path& dir, const analysis::For
               {"steady_stationary", drift.stationary},
               {"steady_verdict", drift.verdict},
               {"steady_verdict_basis", drift.basis}};
-  if (fields == nullptr) {
-    for (const char* k : {"N_jam_static_N", "jam_radius_m", "jam_radius_spread_m", "n_jam", "jam_depths_found",
-                          "jam_depths_no_excess", "jam_depths_beyond", "fields_frames_averaged"})
-      out[k] = nullptr;
-    out["fields_note"] = "not measured: no per-contact forces in the run's dumps";
-    return out;
-  }
-  const measure::FieldSummary fs_ = fields->finish(st.steady_start_s, st.steady_end_s, h_end);
-  io::write_fields((dir / "fields.h5").string(), *fields, fs_, st.steady_start_s, st.steady_end_s);
+  const measure::FieldSummary fs_ = fields.finish(st.steady_start_s, st.steady_end_s, h_end);
+  io::write_fields((dir / "fields.h5").string(), fields, fs_, st.steady_start_s, st.steady_end_s);
   out.update({{"N_jam_static_N", fs_.n_jam_static},
               {"jam_radius_m", fs_.jam.mean},
               {"jam_radius_spread_m", fs_.jam.spread},
@@ -311,15 +304,13 @@ json jamming_results(const Scenario& s, const fs::path& dir, const analysis::For
               {"jam_depths_found", fs_.jam.found},
               {"jam_depths_no_excess", fs_.jam.no_excess},
               {"jam_depths_beyond", fs_.jam.beyond},
-              {"fields_frames_averaged", fs_.frames_averaged},
-              {"fields_note", "fields.h5"}});
+              {"fields_frames_averaged", fs_.frames_averaged}});
   return out;
 }
 
-/// result.json; `fields` is null for a run without rodpull's field measurements (an imported
-/// LAMMPS run): its field keys are null.
+/// result.json of a finished run directory.
 json results(const Scenario& s, const ParticleStore& before, const fs::path& dir,
-             const measure::FieldAccumulator* fields) {
+             const measure::FieldAccumulator& fields) {
   analysis::RecordColumns cols;
   cols.displacement = "rod_displacement_m";
   const analysis::ForceRecord rec = analysis::read_force_record((dir / "timeseries.csv").string(), cols);
@@ -372,7 +363,7 @@ fs::path start_run_dir(const Scenario& s, const RunOptions& o, const steps::RunS
 /// result.json and run.json once timeseries.csv and final.h5 are complete.
 void finish(const Scenario& s, const Simulation& final_sim, const fs::path& dir, const steps::RunStart& start,
             const PullOutcome& po, std::uint64_t start_step) {
-  const json res = results(s, io::read_state((dir / "bed.h5").string()).particles, dir, po.fields.get());
+  const json res = results(s, io::read_state((dir / "bed.h5").string()).particles, dir, *po.fields);
   write_json(dir / "result.json", res);
   json run = provenance(s);
   const double ps = po.wall_s > 0 ? static_cast<double>(final_sim.particles().size()) *
@@ -477,9 +468,12 @@ std::string timeseries_row(const scenario::Sample& x, double force_unit, double 
                      x.force_x, x.force_y, x.rod_contacts, x.force / force_unit, n_jam);
 }
 
-json run_results(const Scenario& s, const ParticleStore& before, const std::string& dir) {
-  return results(s, before, dir, nullptr);
+json run_results(const Scenario& s, const ParticleStore& before, const std::string& dir,
+                 const measure::FieldAccumulator& fields) {
+  return results(s, before, dir, fields);
 }
+
+measure::FieldSetup field_setup(const Scenario& s) { return field_setup_of(s); }
 
 scenario::Scenario load_scenario(const std::string& file, const std::vector<std::string>& overrides) {
   if (file.empty()) return scenario::resolve(scenario::parse("", "embedded default", overrides), "embedded default");

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rodpull/engine/simulation.hpp"
+#include "rodpull/measure/field_accumulator.hpp"
 #include "rodpull/scenario/scenario.hpp"
 #include "rodpull/scenario/withdraw.hpp"
 
@@ -34,10 +35,14 @@ void resume_run(const std::string& dir, const RunOptions& opts);
 /// Header line of timeseries.csv (with its newline).
 std::string timeseries_header();
 /// One row of timeseries.csv (with its newline); `force_unit` scales the last, dimensionless column.
-/// `n_jam` is N_jam of the rod at that sample, NaN where it was not measured (LAMMPS imports).
+/// `n_jam` is N_jam of the rod at that sample [N].
 std::string timeseries_row(const scenario::Sample& x, double force_unit, double n_jam);
-/// result.json of the run directory `dir` from its timeseries.csv (the steady-force rule) and
-/// the bed before the withdrawal.
-nlohmann::json run_results(const scenario::Scenario& s, const ParticleStore& before, const std::string& dir);
+/// result.json of the run directory `dir` from its timeseries.csv (the steady-force rule), the
+/// bed before the withdrawal and the withdrawal's field averages (also written to dir/fields.h5).
+nlohmann::json run_results(const scenario::Scenario& s, const ParticleStore& before, const std::string& dir,
+                           const measure::FieldAccumulator& fields);
+/// The field measurement of the scenario's `measure.*` keys (spec §2.2-2.3), for native and
+/// imported runs alike.
+measure::FieldSetup field_setup(const scenario::Scenario& s);
 
 }  // namespace rodpull::app

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <memory>
 #include <sstream>
 
 #include <fmt/core.h>
@@ -17,6 +18,7 @@
 #include "rodpull/core/error.hpp"
 #include "rodpull/core/version.hpp"
 #include "rodpull/io/files.hpp"
+#include "rodpull/io/lammps_contacts.hpp"
 #include "rodpull/io/lammps_data.hpp"
 #include "rodpull/io/lammps_experiment.hpp"
 #include "rodpull/io/lammps_log.hpp"
@@ -106,6 +108,17 @@ LammpsBox export_box(const Scenario& s, const ParticleStore& p) {
   return {{-half, -half, -margin}, {half, half, top + s.depth + margin}};
 }
 
+/// Radius about the axis inside which every grain touching the rod has its centre: the rod's
+/// reach plus the largest grain radius, 10 % of it spare (the deck's per-row contact zone).
+double rod_zone_radius(const ParticleStore& p) {
+  double reach = 0.0, largest = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.kinematic[i]) reach = std::max(reach, std::hypot(p.x[i].x, p.x[i].y) + p.radius[i]);
+    else largest = std::max(largest, p.radius[i]);
+  }
+  return reach + 1.1 * largest;
+}
+
 }  // namespace
 
 Simulation load_bed(const Scenario& s, const std::string& path) {
@@ -177,7 +190,8 @@ void export_lammps(const ExportRequest& rq) {
     variant = "scenario";
   }
   const bool prepare = variant == "scenario";
-  const std::string deck = io::lammps_experiment_deck(s, prepare);  // throws for what LAMMPS cannot express
+  const double rod_zone = rod_zone_radius(particles);
+  const std::string deck = io::lammps_experiment_deck(s, prepare, rod_zone);  // throws for what LAMMPS cannot express
   const LammpsBox box = export_box(s, particles);
   if (prepare) {
     not_carried.push_back(
@@ -209,6 +223,7 @@ void export_lammps(const ExportRequest& rq) {
       {"withdrawal_steps", s.withdrawal_steps},
       {"time_step_s", s.dt},
       {"rod_mass_rule", s.values.text("rod.mass_rule")},
+      {"rod_zone_radius_m", rod_zone},
       {"not_carried", not_carried},
       {"run", {fmt::format("cd {} && lmp -in {}", rq.out, files::deck),
                fmt::format("cd {} && mpirun -np 2 lmp -in {}", rq.out, files::deck)}},
@@ -329,9 +344,137 @@ std::size_t for_each_lammps_frame(const LammpsImport& run, const std::function<v
   return frames;
 }
 
+namespace {
+
+/// The field measurements of a LAMMPS run, by rodpull's code (the same FieldAccumulator as a
+/// native withdrawal) from the deck's per-contact dumps (io/lammps_contacts.hpp): the static
+/// reference and the map frames from the field dumps, N_jam of each timeseries row from the
+/// rod-zone dumps. `check`: how well the contact forces reproduce LAMMPS's own stress/atom.
+struct ImportedFields {
+  std::unique_ptr<measure::FieldAccumulator> acc;
+  std::map<std::uint64_t, double> n_jam;        ///< by LAMMPS step
+  std::map<std::uint64_t, double> normal_load;  ///< sum of |F_n| of the grain-rod contacts, by LAMMPS step [N]
+  json check;
+};
+
+/// Largest deviation allowed between LAMMPS's stress/atom pressure and the one of Eq. (3) with
+/// its split from the dumped contact forces, relative to the frame's largest pressure: both sum
+/// the same forces, so beyond rounding a deviation means a contact is missing or mis-corrected.
+constexpr double kStressAtomTolerance = 1e-9;
+
+ImportedFields measure_fields(const LammpsImport& run) {
+  const Scenario& s = run.scenario;
+  const fs::path dir(run.dir);
+  for (const char* f : {files::field_atoms, files::field_pairs, files::rod_atoms, files::rod_pairs})
+    if (!fs::exists(dir / f))
+      throw InputError(fmt::format("{}: no {} (the per-contact output of the field measurements): the deck was "
+                                   "written by an older rodpull; export and run it again",
+                                   run.dir, f));
+  if (!run.manifest.contains("rod_zone_radius_m"))
+    throw InputError(run.dir + "/" + files::manifest + ": no rod_zone_radius_m; export and run it again");
+  const double zone = run.manifest.at("rod_zone_radius_m").get<double>();
+  const measure::FieldSetup setup = field_setup(s);
+  const Container box = scenario::withdrawal_config(s).container;
+  const io::LammpsContactLaw law{s.values.real("material.gamma_n"), run.dt, s.mass_rule == KinematicMass::infinite};
+  measure::StressOptions as_lammps;
+  as_lammps.split = measure::StressSplit::lammps;
+  as_lammps.include_walls = false;
+  as_lammps.include_kinetic = false;
+
+  ImportedFields out;
+  double worst_stress = 0.0, worst_correction = 0.0;
+  std::size_t field_frames = 0;
+  io::for_each_contact_frame(
+      dir / files::field_atoms, dir / files::field_pairs, run.bed, kLammpsIdShift, law, true, {},
+      [&](const io::ContactFrame& f) {
+        const ParticleStore& p = *f.particles;
+        for (std::size_t i = 0; i < p.size(); ++i)
+          if (!f.present[i])
+            throw InputError(fmt::format("{}: particle id {} is missing at step {} (LAMMPS lost it?)",
+                                         (dir / files::field_atoms).string(), p.id[i] + kLammpsIdShift, f.step));
+        for (const measure::PairForce& c : f.contacts.pairs) {
+          if (p.kinematic[c.first] == p.kinematic[c.second]) continue;
+          const std::uint32_t g = p.kinematic[c.first] ? c.second : c.first;
+          if (std::hypot(p.x[g].x, p.x[g].y) >= zone)
+            throw InputError(fmt::format("{}: grain id {} touches the rod at step {} outside the rod zone ({:.6g} m "
+                                       "from the axis): the per-row dumps miss its contact",
+                                       run.dir, p.id[g] + kLammpsIdShift, f.step, zone));
+        }
+        // Self-check against LAMMPS's own per-atom virial of the same forces.
+        measure::ContactForces pairs_only;
+        pairs_only.pairs = f.contacts.pairs;
+        const auto pl = measure::particle_pressure(p, box, pairs_only, as_lammps);
+        double scale = 0.0, dev = 0.0;
+        for (std::size_t i = 0; i < p.size(); ++i) {
+          scale = std::max(scale, std::fabs(f.lammps_pressure[i]));
+          dev = std::max(dev, std::fabs(pl[i] - f.lammps_pressure[i]));
+        }
+        const double rel = scale > 0.0 ? dev / scale : dev;
+        if (!(rel <= kStressAtomTolerance))
+          throw InputError(fmt::format("{}: at step {} the contact forces of {} give pressures {:.3g} (relative) away "
+                                     "from LAMMPS's stress/atom (allowed {:.1g})",
+                                     run.dir, f.step, files::field_pairs, rel, kStressAtomTolerance));
+        worst_stress = std::max(worst_stress, rel);
+        worst_correction = std::max(worst_correction, f.max_correction);
+        const auto pressure = measure::particle_pressure(p, box, f.contacts, setup.stress);
+        if (!out.acc) {
+          if (f.step != 0)
+            throw InputError(fmt::format("{}: the first frame is at step {}; the static reference needs step 0",
+                                         (dir / files::field_atoms).string(), f.step));
+          out.acc = std::make_unique<measure::FieldAccumulator>(setup, p, pressure);
+        } else {
+          out.acc->frame(static_cast<double>(f.step) * run.dt, p, pressure);
+        }
+        ++field_frames;
+      });
+  if (!out.acc) throw InputError((dir / files::field_atoms).string() + ": no frames");
+
+  std::map<std::uint64_t, double> dz;
+  for (const scenario::Sample& x : run.samples) dz[x.step - run.start_step] = x.displacement;
+  const std::size_t rod_frames = io::for_each_contact_frame(
+      dir / files::rod_atoms, dir / files::rod_pairs, run.bed, kLammpsIdShift, law, false,
+      [&](std::uint64_t step) {
+        const auto it = dz.find(step);
+        if (it == dz.end())
+          throw InputError(fmt::format("{}: a frame at step {}, which is not a row of the rod-force record",
+                                       (dir / files::rod_atoms).string(), step));
+        return it->second;
+      },
+      [&](const io::ContactFrame& f) {
+        worst_correction = std::max(worst_correction, f.max_correction);
+        const ParticleStore& p = *f.particles;
+        const auto pressure = measure::particle_pressure(p, box, f.contacts, setup.stress);
+        out.n_jam[f.step] = out.acc->rod(p, pressure).n_jam;
+        // The normal load on the rod as rodpull's Withdrawal sums it (scenario/withdraw.cpp), from
+        // the force pass's normal forces (the record's sum is pair single()'s, end-of-step).
+        double load = 0.0;
+        for (const measure::PairForce& c : f.contacts.pairs) {
+          if (p.kinematic[c.first] == p.kinematic[c.second]) continue;
+          const Vec3 del = p.x[c.first] - p.x[c.second];
+          load += std::fabs(dot(c.force, del)) / norm(del);
+        }
+        out.normal_load[f.step] = load;
+      });
+  for (const auto& [step, unused] : dz)
+    if (!out.n_jam.contains(step))
+      throw InputError(fmt::format("{}: no frame at step {}, a row of the rod-force record",
+                                   (dir / files::rod_atoms).string(), step));
+  out.check = {{"field_frames", field_frames},
+               {"rod_frames", rod_frames},
+               {"pressure_vs_stress_atom_max_relative", worst_stress},
+               {"half_step_correction_max_relative", worst_correction},
+               {"convention", "pair normal forces of compute pair/local (pair single(), end-of-step velocities) "
+                              "corrected to the force pass's half-step velocities; wall forces of fix wall/gran "
+                              "contacts (exact); see io/lammps_contacts.hpp"}};
+  return out;
+}
+
+}  // namespace
+
 void import_lammps(const std::string& dir_in, const std::string& out, bool force) {
   const LammpsImport run = read_lammps_import(dir_in);  // read and checked before anything is written
   const Scenario& s = run.scenario;
+  const ImportedFields fields = measure_fields(run);  // also before anything is written
   const io::LammpsRun& pull = run.log.runs.back();  // the withdrawal is the deck's last run
   const std::string started = io::utc_now();
   io::create_output_dir(out, force);
@@ -339,9 +482,12 @@ void import_lammps(const std::string& dir_in, const std::string& out, bool force
   io::write_file_atomic((rd / "scenario.toml").string(), scenario::render(s.values, true));
   const double force_unit = s.density * s.gravity * 1e-9;  // rho g d^3 with d = 1 mm, as `run`
   std::string ts = timeseries_header();
-  for (const scenario::Sample& x : run.samples) ts += timeseries_row(x, force_unit, std::nan(""));
+  for (scenario::Sample x : run.samples) {
+    x.normal_force = fields.normal_load.at(x.step - run.start_step);
+    ts += timeseries_row(x, force_unit, fields.n_jam.at(x.step - run.start_step));
+  }
   io::write_file_atomic((rd / "timeseries.csv").string(), ts);
-  const json res = run_results(s, run.bed, out);
+  const json res = run_results(s, run.bed, out, *fields.acc);
   io::write_file_atomic((rd / "result.json").string(), res.dump(2) + "\n");
 
   // Particle frames in rodpull's dump layout; pressure from LAMMPS's stress/atom (equal split).
@@ -386,6 +532,7 @@ void import_lammps(const std::string& dir_in, const std::string& out, bool force
              {"particle_steps_per_s", ps},
              {"neighbor_rebuilds", pull.neighbor_builds},
              {"dump_frames", frames},
+             {"contact_forces", fields.check},
              {"not_carried", run.manifest.value("not_carried", json::array())}};
   io::write_file_atomic((rd / "run.json").string(), rj.dump(2) + "\n");
   fmt::print("imported the LAMMPS run {} ({} steps, {} frames): <F> = {:.4e} N, mu_hydro = {:.3f}, phi_global = "

@@ -70,8 +70,12 @@ LammpsImport read_lammps_import(const std::string& dir);
 std::size_t for_each_lammps_frame(const LammpsImport& run, const std::function<void(const io::ParticleFrame&)>& on_frame);
 
 /// `import-lammps`: read_lammps_import, then the run directory OUT: scenario.toml, timeseries.csv,
-/// result.json (rodpull's steady-force analysis, the keys of `run`), run.json, and
-/// dumps/withdrawal.dump in rodpull's layout (pressure from stress/atom).
+/// result.json (rodpull's steady-force analysis, the keys of `run`), fields.h5, run.json, and
+/// dumps/withdrawal.dump in rodpull's layout (pressure from stress/atom). The fields, N_jam and
+/// the normal load on the rod come from the deck's per-contact dumps through rodpull's own
+/// FieldAccumulator (io/lammps_contacts.hpp gives the one timing correction); each field frame
+/// is checked against LAMMPS's stress/atom of the same forces (InputError, nothing written,
+/// when they differ by more than rounding), and run.json's `contact_forces` records the check.
 void import_lammps(const std::string& dir, const std::string& out, bool force);
 
 }  // namespace rodpull::app

@@ -18,12 +18,14 @@ struct Layout {
   int id = -1, type = -1, radius = -1, diameter = -1;
   std::array<int, 3> x{-1, -1, -1}, v{-1, -1, -1}, f{-1, -1, -1};
   std::array<int, 6> stress{-1, -1, -1, -1, -1, -1};
+  std::vector<int> extra;
   std::size_t width = 0;
 };
 
 Layout layout_of(const std::vector<std::string>& names, const DumpColumns& c) {
   Layout l;
   l.width = names.size();
+  l.extra.assign(c.extra.size(), -1);
   for (std::size_t k = 0; k < names.size(); ++k) {
     const std::string& n = names[k];
     const int i = static_cast<int>(k);
@@ -38,6 +40,8 @@ Layout layout_of(const std::vector<std::string>& names, const DumpColumns& c) {
                                  : n == c.force_prefix + "[" + std::to_string(a + 1) + "]")
         l.f[a] = i;
     }
+    for (std::size_t e = 0; e < c.extra.size(); ++e)
+      if (n == c.extra[e]) l.extra[e] = i;
     if (!c.stress_prefix.empty())
       for (int a = 0; a < 6; ++a)
         if (n == c.stress_prefix + "[" + std::to_string(a + 1) + "]") l.stress[a] = i;
@@ -98,6 +102,8 @@ void for_each_dump_frame(const std::filesystem::path& file, const DumpColumns& c
     bool have_s = !columns.stress_prefix.empty();
     for (int a = 0; a < 6 && have_s; ++a) have_s = l.stress[a] >= 0;
     if (!columns.stress_prefix.empty() && !have_s) fail("no stress columns " + columns.stress_prefix + "[1..6]");
+    for (std::size_t e = 0; e < columns.extra.size(); ++e)
+      if (l.extra[e] < 0) fail("no column " + columns.extra[e]);
     ParticleStore& p = frame.particles;
     p.reserve(static_cast<std::size_t>(n));
     if (have_s) frame.stress_volume.reserve(static_cast<std::size_t>(n));
@@ -123,9 +129,62 @@ void for_each_dump_frame(const std::filesystem::path& file, const DumpColumns& c
         for (int c = 0; c < 6; ++c) t[c] = number(w[l.stress[c]]);
         frame.stress_volume.push_back(t);
       }
+      for (int e : l.extra) frame.extra.push_back(number(w[e]));
     }
     on_frame(frame);
   }
+}
+
+LocalDumpReader::LocalDumpReader(const std::filesystem::path& file) : file_(file), in_(file) {
+  if (!in_) throw InputError("cannot open LAMMPS local dump " + file.string());
+}
+
+bool LocalDumpReader::next(LocalFrame& frame) {
+  std::string line;
+  auto fail = [&](const std::string& what) {
+    throw InputError(file_.string() + ":" + std::to_string(line_no_) + ": " + what);
+  };
+  auto read = [&](std::string& s) {
+    if (!std::getline(in_, s)) return false;
+    ++line_no_;
+    return true;
+  };
+  do {
+    if (!read(line)) return false;
+  } while (line.empty());
+  if (line.rfind("ITEM: TIMESTEP", 0) != 0) fail("expected 'ITEM: TIMESTEP', got '" + line + "'");
+  if (!read(line)) fail("truncated frame");
+  frame.step = static_cast<std::uint64_t>(std::strtoull(line.c_str(), nullptr, 10));
+  if (!read(line) || line.rfind("ITEM: NUMBER OF ENTRIES", 0) != 0) fail("expected 'ITEM: NUMBER OF ENTRIES'");
+  if (!read(line)) fail("truncated frame");
+  const long long n = std::strtoll(line.c_str(), nullptr, 10);
+  if (n < 0) fail("negative entry count");
+  if (!read(line) || line.rfind("ITEM: BOX BOUNDS", 0) != 0) fail("expected 'ITEM: BOX BOUNDS'");
+  for (int k = 0; k < 3; ++k)
+    if (!read(line)) fail("truncated box");
+  if (!read(line) || line.rfind("ITEM: ENTRIES", 0) != 0) fail("expected 'ITEM: ENTRIES'");
+  frame.columns.clear();
+  {
+    std::istringstream s(line.substr(13));
+    for (std::string w; s >> w;) frame.columns.push_back(w);
+  }
+  if (frame.columns.empty()) fail("no columns in 'ITEM: ENTRIES'");
+  frame.values.clear();
+  frame.values.reserve(static_cast<std::size_t>(n) * frame.columns.size());
+  for (long long a = 0; a < n; ++a) {
+    if (!read(line)) fail("frame at step " + std::to_string(frame.step) + " ends after " + std::to_string(a) + " entries");
+    const char* c = line.c_str();
+    for (std::size_t k = 0; k < frame.columns.size(); ++k) {
+      char* end = nullptr;
+      const double v = std::strtod(c, &end);
+      if (end == c) fail("entry line has fewer than " + std::to_string(frame.columns.size()) + " numbers");
+      frame.values.push_back(v);
+      c = end;
+    }
+    while (*c == ' ' || *c == '\t' || *c == '\r') ++c;
+    if (*c != '\0') fail("entry line has more than " + std::to_string(frame.columns.size()) + " numbers");
+  }
+  return true;
 }
 
 std::vector<double> frame_pressure(const ParticleFrame& frame) {

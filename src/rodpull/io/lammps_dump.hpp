@@ -10,8 +10,10 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "rodpull/core/particles.hpp"
@@ -20,8 +22,11 @@ namespace rodpull::io {
 
 /// Names of the columns that hold the force and the stress/atom tensor.
 struct DumpColumns {
-  std::string force_prefix = "f_fall";    ///< `PREFIX[1..3]`; "fx" means the plain fx fy fz columns
-  std::string stress_prefix = "c_stress";  ///< `PREFIX[1..6]`; empty: no stress columns expected
+  DumpColumns(std::string force = "f_fall", std::string stress = "c_stress", std::vector<std::string> more = {})
+      : force_prefix(std::move(force)), stress_prefix(std::move(stress)), extra(std::move(more)) {}
+  std::string force_prefix;          ///< `PREFIX[1..3]`; "fx" means the plain fx fy fz columns
+  std::string stress_prefix;         ///< `PREFIX[1..6]`; empty: no stress columns expected
+  std::vector<std::string> extra;    ///< further columns by exact name, all required (ParticleFrame::extra)
 };
 
 /// One frame: the particle state at `step` (store in file order: `dump_modify sort id` keeps ids
@@ -30,6 +35,32 @@ struct ParticleFrame {
   std::uint64_t step = 0;
   ParticleStore particles;                       ///< id, species, radius, x, v, force
   std::vector<std::array<double, 6>> stress_volume;  ///< per atom, stress/atom [Pa m^3]; empty if absent
+  std::vector<double> extra;  ///< DumpColumns::extra of each atom: extra[atom * extra.size() + k]
+};
+
+/// One frame of a `dump local` file: `rows` x `columns.size()` values, row-major.
+struct LocalFrame {
+  std::uint64_t step = 0;
+  std::vector<std::string> columns;  ///< the names of `ITEM: ENTRIES`
+  std::vector<double> values;
+  [[nodiscard]] std::size_t rows() const { return columns.empty() ? 0 : values.size() / columns.size(); }
+  [[nodiscard]] double at(std::size_t row, std::size_t column) const { return values[row * columns.size() + column]; }
+};
+
+/// Frames of a `dump local` file, read one at a time on demand (to walk it beside another dump).
+class LocalDumpReader {
+ public:
+  /// Throws InputError when the file cannot be opened.
+  explicit LocalDumpReader(const std::filesystem::path& file);
+  /// The next frame into `frame`; false at the end of the file. Throws InputError naming the
+  /// file and line for a malformed frame.
+  bool next(LocalFrame& frame);
+  [[nodiscard]] const std::filesystem::path& file() const { return file_; }
+
+ private:
+  std::filesystem::path file_;
+  std::ifstream in_;
+  long long line_no_ = 0;
 };
 
 /// Calls `on_frame` for every frame of `file`, in order, holding one frame in memory at a time.

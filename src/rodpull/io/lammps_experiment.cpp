@@ -1,6 +1,7 @@
 #include "rodpull/io/lammps_experiment.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 
@@ -36,8 +37,10 @@ std::string interactions(const scenario::Scenario& s, double mu, double dt, doub
   d += "neigh_modify delay 0 every 1 check yes exclude type 2 2\n";
   d += "timestep " + num(dt) + "\n";
   const std::string wall = law(s, s.wall.mu);
-  d += "fix walls grains wall/gran hertz/history " + wall + " zcylinder " + num(s.container_radius) + "\n";
-  d += "fix floor grains wall/gran hertz/history " + wall + " zplane 0.0 NULL\n";
+  // `contacts`: each grain's force from the wall, kept per atom (f_walls[2..4], f_floor[2..4]) for
+  // the stress of Eq. (3); it changes nothing in the forces.
+  d += "fix walls grains wall/gran hertz/history " + wall + " zcylinder " + num(s.container_radius) + " contacts\n";
+  d += "fix floor grains wall/gran hertz/history " + wall + " zplane 0.0 NULL contacts\n";
   d += "fix grav grains gravity " + num(s.gravity) + " vector 0 0 -1\n";
   d += "fix integ grains nve/sphere\n";
   return d;
@@ -115,7 +118,51 @@ std::string next_dump(std::uint64_t every) {
   return a + "*(" + a + "<" + S + ")+" + S + "*(" + a + ">=" + S + ")*(step<" + S + ")+" + never;
 }
 
-std::string withdrawal(const scenario::Scenario& s) {
+/// Equal-style expression of the next multiple of `every` after `step`, up to ${steps}; never
+/// again afterwards.
+std::string next_multiple(std::uint64_t every) {
+  const std::string S = "${steps}";
+  const std::string a = "(floor(step/" + std::to_string(every) + ")+1)*" + std::to_string(every);
+  return a + "*(" + a + "<=" + S + ")+(" + S + "+1000000000)*(" + a + ">" + S + ")";
+}
+
+/// The per-contact output of the withdrawal that `import-lammps` feeds to rodpull's field
+/// measurements (lammps_contacts.hpp reads it): pair normal forces from pair single(), each
+/// atom's total force and wall forces, on two schedules as rodpull's own withdrawal measures:
+///  - every measure.field_every steps (and at step 0): every atom and every touching pair
+///    (the pressure map);
+///  - at every timeseries row: the grains within reach of the rod and the pairs among the rod
+///    and those grains (N_jam of the row).
+std::string contact_output(const scenario::Scenario& s, double rod_zone_radius) {
+  const scenario::Values& v = s.values;
+  std::string d;
+  d += "# ---- per-contact output for rodpull's field measurements (import-lammps) ----\n";
+  d += "variable strace atom c_stress[1]+c_stress[2]+c_stress[3]\n";
+  d += "compute fpair all pair/local force cutoff radius\n";
+  d += "compute fpid all property/local patom1 patom2 cutoff radius\n";
+  d += "variable fieldnext equal " + next_multiple(static_cast<std::uint64_t>(v.integer("measure.field_every"))) + "\n";
+  d += "dump fatoms all custom 1 " + std::string(lammps_files::field_atoms) +
+       " id type radius x y z f_fall[1] f_fall[2] f_fall[3] f_walls[2] f_walls[3] f_walls[4] f_floor[2] f_floor[3] "
+       "f_floor[4] v_strace\n";
+  d += "dump_modify fatoms every v_fieldnext first yes sort id format float %.17g\n";
+  d += "dump fpairs all local 1 " + std::string(lammps_files::field_pairs) + " c_fpid[1] c_fpid[2] c_fpair\n";
+  d += "dump_modify fpairs every v_fieldnext first yes format float %.17g\n";
+  // Every grain that can touch the rod has its centre within the rod's reach plus its radius.
+  d += "region rodzone cylinder z 0 0 " + num(rod_zone_radius) + " INF INF units box\n";
+  d += "group rodnear dynamic grains region rodzone every 1\n";
+  d += "group rodzone dynamic all region rodzone every 1\n";
+  d += "compute rpair rodzone pair/local force cutoff radius\n";
+  d += "compute rpid rodzone property/local patom1 patom2 cutoff radius\n";
+  d += "variable rodnext equal " + next_dump(static_cast<std::uint64_t>(v.integer("output.sample_every"))) + "\n";
+  d += "dump ratoms rodnear custom 1 " + std::string(lammps_files::rod_atoms) +
+       " id type radius x y z f_fall[1] f_fall[2] f_fall[3]\n";
+  d += "dump_modify ratoms every v_rodnext first yes sort id format float %.17g\n";
+  d += "dump rpairs rodzone local 1 " + std::string(lammps_files::rod_pairs) + " c_rpid[1] c_rpid[2] c_rpair\n";
+  d += "dump_modify rpairs every v_rodnext first yes format float %.17g\n";
+  return d;
+}
+
+std::string withdrawal(const scenario::Scenario& s, double rod_zone_radius) {
   const scenario::Values& v = s.values;
   const auto rest = static_cast<std::uint64_t>(s.rest_steps);
   const std::string vp = num(s.pull_speed);
@@ -165,6 +212,7 @@ std::string withdrawal(const scenario::Scenario& s) {
        " id type radius x y z vx vy vz f_fall[1] f_fall[2] f_fall[3] c_stress[1] c_stress[2] c_stress[3] "
        "c_stress[4] c_stress[5] c_stress[6]\n";
   d += "dump_modify traj every v_dumpnext first yes sort id format float %.17g\n";
+  d += contact_output(s, rod_zone_radius);
   d += "thermo " + std::to_string(std::max<long long>(1000, v.integer("output.sample_every"))) + "\n";
   d += "thermo_style custom step atoms v_dz v_rfz v_ke cpu\nthermo_modify norm no flush yes\n";
   d += "print \"RODPULL: withdrawal_start ${steps} $(count(grains)) $(count(rod))\"\n";
@@ -175,7 +223,7 @@ std::string withdrawal(const scenario::Scenario& s) {
 
 }  // namespace
 
-std::string lammps_experiment_deck(const scenario::Scenario& s, bool prepare) {
+std::string lammps_experiment_deck(const scenario::Scenario& s, bool prepare, double rod_zone_radius) {
   if (s.force_control)
     throw InputError(
         s.source + ": key 'withdrawal.mode' = \"force\" cannot be exported to LAMMPS: the creep meter advances the "
@@ -204,7 +252,7 @@ std::string lammps_experiment_deck(const scenario::Scenario& s, bool prepare) {
     d += interactions(s, s.contact.mu, s.dt, s.skin);
     d += rod_fixes(s);
   }
-  d += withdrawal(s);
+  d += withdrawal(s, rod_zone_radius);
   return d;
 }
 

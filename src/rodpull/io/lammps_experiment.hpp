@@ -21,7 +21,9 @@
 /// rod_contacts`, SI; fx..fz the total contact force of the grains on the rod; normal_force the sum
 /// of the grain-rod normal forces, from pair single() at the end of the step), `withdrawal.dump` (id type radius x y z vx vy
 /// vz, f_fall[1..3] = each atom's force before fix freeze zeroes the rod's, c_stress[1..6] =
-/// compute stress/atom NULL pair), and `RODPULL:` lines in the log that `import-lammps` reads.
+/// compute stress/atom NULL pair), the per-contact dumps of the field measurements (field_atoms,
+/// field_pairs, rod_atoms, rod_pairs: see lammps_contacts.hpp) and `RODPULL:` lines in the log
+/// that `import-lammps` reads.
 /// The withdrawal's step counter starts at 0 (steps are counted from the start of the withdrawal).
 #include <string>
 
@@ -39,15 +41,21 @@ inline constexpr const char* record = "rodforce.txt";
 inline constexpr const char* record_last = "rodforce_last.txt";
 inline constexpr const char* dump = "withdrawal.dump";
 inline constexpr const char* manifest = "export.json";
+inline constexpr const char* field_atoms = "field_atoms.dump";  ///< every atom, every measure.field_every steps
+inline constexpr const char* field_pairs = "field_pairs.dump";  ///< every touching pair, same steps
+inline constexpr const char* rod_atoms = "rod_atoms.dump";      ///< grains near the rod, every timeseries row
+inline constexpr const char* rod_pairs = "rod_pairs.dump";      ///< pairs near the rod, same steps
 inline constexpr const char* log = "log.lammps";
 }  // namespace lammps_files
 
 /// The deck as text. `prepare`: the scenario variant (reads lammps_files::initial), otherwise
-/// the bed variant (reads lammps_files::bed). Throws InputError, with the reason, for what LAMMPS
+/// the bed variant (reads lammps_files::bed). `rod_zone_radius` [m]: the distance from the axis
+/// within which every grain that touches the rod has its centre (the rod's reach plus the largest
+/// grain radius, with a margin): the zone of the per-row contact output. Throws InputError, with the reason, for what LAMMPS
 /// cannot run as rodpull does instead of writing a different experiment:
 ///   - withdrawal.mode = force (the creep meter advances the rod only while the measured force
 ///     is below R t: the rod's path depends on the force history, and fix move prescribes the
 ///     motion as a function of time only).
-std::string lammps_experiment_deck(const scenario::Scenario& s, bool prepare);
+std::string lammps_experiment_deck(const scenario::Scenario& s, bool prepare, double rod_zone_radius);
 
 }  // namespace rodpull::io

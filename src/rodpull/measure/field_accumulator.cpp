@@ -5,25 +5,34 @@
 namespace rodpull::measure {
 
 FieldAccumulator::FieldAccumulator(FieldSetup setup, const Simulation& before)
+    : FieldAccumulator(setup, before.particles(), particle_pressure(before, setup.stress)) {}
+
+FieldAccumulator::FieldAccumulator(FieldSetup setup, const ParticleStore& before, std::span<const double> p)
     : setup_(std::move(setup)),
       map_(setup_.grid.depth.count * setup_.grid.radial.count),
       rod_(setup_.rod_bins.count) {
-  const auto p = particle_pressure(before, setup_.stress);
-  hydro_ = depth_profile(before.particles(), p, setup_.grid);
-  static_map_ = pressure_map(before.particles(), p, setup_.grid);
-  const RodProfile rp = rod_profile(before.particles(), p, setup_.rod_bins, setup_.rod_diameter);
+  hydro_ = depth_profile(before, p, setup_.grid);
+  static_map_ = pressure_map(before, p, setup_.grid);
+  const RodProfile rp = rod_profile(before, p, setup_.rod_bins, setup_.rod_diameter);
   static_rod_ = rp.bins;
   n_jam_static_ = rp.n_jam;
 }
 
 RodProfile FieldAccumulator::rod(const Simulation& sim) const {
-  return rod_profile(sim.particles(), particle_pressure(sim, setup_.stress), setup_.rod_bins, setup_.rod_diameter);
+  return rod(sim.particles(), particle_pressure(sim, setup_.stress));
+}
+
+RodProfile FieldAccumulator::rod(const ParticleStore& p, std::span<const double> pressure) const {
+  return rod_profile(p, pressure, setup_.rod_bins, setup_.rod_diameter);
 }
 
 void FieldAccumulator::frame(double time_s, const Simulation& sim) {
-  const auto p = particle_pressure(sim, setup_.stress);
-  map_.add(time_s, pressure_map(sim.particles(), p, setup_.grid));
-  rod_.add(time_s, rod_profile(sim.particles(), p, setup_.rod_bins, setup_.rod_diameter).bins);
+  frame(time_s, sim.particles(), particle_pressure(sim, setup_.stress));
+}
+
+void FieldAccumulator::frame(double time_s, const ParticleStore& p, std::span<const double> pressure) {
+  map_.add(time_s, pressure_map(p, pressure, setup_.grid));
+  rod_.add(time_s, rod_profile(p, pressure, setup_.rod_bins, setup_.rod_diameter).bins);
 }
 
 FieldSummary FieldAccumulator::finish(double t0, double t1, double buried_depth) const {

@@ -4,6 +4,7 @@
 /// the rod, N_jam of each sample, and at the end R_jam and the jammed radius over the steady
 /// window. The withdrawal loop calls `rod` at every timeseries sample and `frame` every few
 /// steps; `finish` takes the steady window once the run is over.
+#include <span>
 #include <string>
 #include <vector>
 
@@ -39,11 +40,16 @@ class FieldAccumulator {
  public:
   /// `before`: the bed before the withdrawal (the static reference of Eq. 4).
   FieldAccumulator(FieldSetup setup, const Simulation& before);
+  /// The same from a state and its particle pressures P_i [Pa] computed elsewhere (an imported
+  /// LAMMPS run: particle_pressure of its contact forces).
+  FieldAccumulator(FieldSetup setup, const ParticleStore& before, std::span<const double> pressure);
 
   /// Pressure on the rod now, and N_jam (one timeseries sample).
   [[nodiscard]] RodProfile rod(const Simulation& sim) const;
+  [[nodiscard]] RodProfile rod(const ParticleStore& p, std::span<const double> pressure) const;
   /// Add one frame of the pressure map and of the rod profile at withdrawal time t [s].
   void frame(double time_s, const Simulation& sim);
+  void frame(double time_s, const ParticleStore& p, std::span<const double> pressure);
   /// Averages over the frames inside [t0, t1], R_jam and the jammed radius for that buried depth.
   [[nodiscard]] FieldSummary finish(double t0, double t1, double buried_depth) const;
 

@@ -31,15 +31,17 @@ void add_wall(Tensor3& t, const WallContact& c, double radius, const Vec3& f) {
 
 double sphere_volume(double radius) { return 4.0 / 3.0 * std::numbers::pi * radius * radius * radius; }
 
-std::vector<Tensor3> particle_stress(const Simulation& sim, const StressOptions& o) {
-  const auto& p = sim.particles();
-  const auto& pl = sim.neighbors().pairs();
+namespace {
+
+/// The stress of Eq. (3) from any source of contacts: `for_each_pair(visit)` calls
+/// visit(i, j, f) with the force f on i, `side(i)` and `floor(i)` give each particle's wall forces.
+template <class Pairs, class Side, class Floor>
+std::vector<Tensor3> accumulate_stress(const ParticleStore& p, const Container& box, const StressOptions& o,
+                                       Pairs&& for_each_pair, bool walls, Side&& side, Floor&& floor) {
   std::vector<Tensor3> s(p.size());
-  for (std::size_t k = 0; k < pl.size(); ++k) {
-    const Vec3& f = pl.force[k];
-    if (f.x == 0.0 && f.y == 0.0 && f.z == 0.0) continue;  // not touching at the last evaluation
-    const auto i = pl.first[k], j = pl.second[k];
-    if (p.kinematic[i] && p.kinematic[j]) continue;
+  for_each_pair([&](std::size_t i, std::size_t j, const Vec3& f) {
+    if (f.x == 0.0 && f.y == 0.0 && f.z == 0.0) return;  // not touching at the last evaluation
+    if (p.kinematic[i] && p.kinematic[j]) return;
     const Vec3 del = p.x[i] - p.x[j];
     const double r = norm(del);
     const Vec3 n = (1.0 / r) * del;
@@ -54,15 +56,12 @@ std::vector<Tensor3> particle_stress(const Simulation& sim, const StressOptions&
     // r_ij = -a_i n for i; j sees -f at r_ji = +a_j n, so both get -a f (x) n.
     add_outer(s[i], -a_i, f, n);
     add_outer(s[j], -(r - a_i), f, n);
-  }
-  if (o.include_walls) {
-    const Container& box = sim.config().container;
-    const auto& f_side = sim.wall_force_side();
-    const auto& f_floor = sim.wall_force_floor();
+  });
+  if (o.include_walls && walls) {
     for (std::size_t i = 0; i < p.size(); ++i) {
       if (p.kinematic[i]) continue;
-      if (box.radius > 0.0) add_wall(s[i], cylinder_contact(p.x[i], p.radius[i], box.radius), p.radius[i], f_side[i]);
-      if (box.has_floor) add_wall(s[i], floor_contact(p.x[i], p.radius[i], box.floor_z), p.radius[i], f_floor[i]);
+      if (box.radius > 0.0) add_wall(s[i], cylinder_contact(p.x[i], p.radius[i], box.radius), p.radius[i], side(i));
+      if (box.has_floor) add_wall(s[i], floor_contact(p.x[i], p.radius[i], box.floor_z), p.radius[i], floor(i));
     }
   }
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -73,11 +72,51 @@ std::vector<Tensor3> particle_stress(const Simulation& sim, const StressOptions&
   return s;
 }
 
-std::vector<double> particle_pressure(const Simulation& sim, const StressOptions& o) {
-  const auto s = particle_stress(sim, o);
+std::vector<double> pressures(const std::vector<Tensor3>& s) {
   std::vector<double> out(s.size());
   for (std::size_t i = 0; i < s.size(); ++i) out[i] = s[i].pressure();
   return out;
+}
+
+}  // namespace
+
+std::vector<Tensor3> particle_stress(const Simulation& sim, const StressOptions& o) {
+  const auto& pl = sim.neighbors().pairs();
+  const auto& f_side = sim.wall_force_side();
+  const auto& f_floor = sim.wall_force_floor();
+  return accumulate_stress(
+      sim.particles(), sim.config().container, o,
+      [&](auto&& visit) {
+        for (std::size_t k = 0; k < pl.size(); ++k) visit(pl.first[k], pl.second[k], pl.force[k]);
+      },
+      true, [&](std::size_t i) { return f_side[i]; }, [&](std::size_t i) { return f_floor[i]; });
+}
+
+std::vector<double> particle_pressure(const Simulation& sim, const StressOptions& o) {
+  return pressures(particle_stress(sim, o));
+}
+
+std::vector<Tensor3> particle_stress(const ParticleStore& p, const Container& box, const ContactForces& c,
+                                     const StressOptions& o) {
+  const bool walls = !c.wall_side.empty() || !c.wall_floor.empty();
+  if ((!c.wall_side.empty() && c.wall_side.size() != p.size()) ||
+      (!c.wall_floor.empty() && c.wall_floor.size() != p.size()))
+    throw RunError("particle_stress: wall forces do not match the particles");
+  for (const PairForce& f : c.pairs)
+    if (f.first >= p.size() || f.second >= p.size()) throw RunError("particle_stress: a pair index is out of range");
+  const Vec3 zero{};
+  return accumulate_stress(
+      p, box, o,
+      [&](auto&& visit) {
+        for (const PairForce& f : c.pairs) visit(f.first, f.second, f.force);
+      },
+      walls, [&](std::size_t i) { return c.wall_side.empty() ? zero : c.wall_side[i]; },
+      [&](std::size_t i) { return c.wall_floor.empty() ? zero : c.wall_floor[i]; });
+}
+
+std::vector<double> particle_pressure(const ParticleStore& p, const Container& box, const ContactForces& c,
+                                      const StressOptions& o) {
+  return pressures(particle_stress(p, box, c, o));
 }
 
 const char* split_name(StressSplit s) {

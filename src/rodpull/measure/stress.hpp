@@ -10,6 +10,7 @@
 /// pairs is sum_pairs f_ij (x) (x_j - x_i) whatever the split (spec T8). LAMMPS's S_i / V_i is the
 /// transpose of sigma_i in the lammps split (it stores del (x) F).
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,29 @@ std::vector<Tensor3> particle_stress(const Simulation& sim, const StressOptions&
 
 /// P_i = -tr(sigma_i)/3 of every particle [Pa].
 std::vector<double> particle_pressure(const Simulation& sim, const StressOptions& opts = {});
+
+/// One contact of a state whose forces come from elsewhere than a Simulation (an imported
+/// LAMMPS run): the force on particle `first` from particle `second` [N] (indices).
+struct PairForce {
+  std::uint32_t first = 0, second = 0;
+  Vec3 force;
+};
+
+/// The contact forces of one state given explicitly: the pairs, and each particle's force from
+/// the side wall and from the floor [N] (same index as the particles; empty: no wall forces).
+struct ContactForces {
+  std::vector<PairForce> pairs;
+  std::vector<Vec3> wall_side, wall_floor;
+};
+
+/// sigma_i from explicit contact forces, by the same rule as for a Simulation: `box` gives the
+/// wall geometry (the lever of each wall contact); pairs with zero force and rod-rod pairs are
+/// skipped.
+std::vector<Tensor3> particle_stress(const ParticleStore& p, const Container& box, const ContactForces& c,
+                                     const StressOptions& opts = {});
+/// P_i = -tr(sigma_i)/3 from explicit contact forces [Pa].
+std::vector<double> particle_pressure(const ParticleStore& p, const Container& box, const ContactForces& c,
+                                      const StressOptions& opts = {});
 
 /// Name of a split as scenario keys and files spell it ("contact_point", "radical_plane", "lammps").
 const char* split_name(StressSplit s);

@@ -1,0 +1,137 @@
+#include "rodpull/io/lammps_contacts.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <string>
+#include <unordered_map>
+
+#include <fmt/core.h>
+
+#include "rodpull/core/error.hpp"
+#include "rodpull/io/lammps_dump.hpp"
+#include "rodpull/measure/stress.hpp"
+
+namespace rodpull::io {
+
+namespace {
+
+/// The columns of a pairs dump: the two atom ids and the normal force, by position (the deck
+/// writes `c_ID[1] c_ID[2] c_FORCE`, whatever the compute ids).
+struct PairColumns {
+  std::size_t a = 0, b = 1, fn = 2;
+};
+
+PairColumns pair_columns(const LocalFrame& f, const std::filesystem::path& file) {
+  if (f.columns.size() != 3)
+    throw InputError(fmt::format("{}: frame at step {} has {} columns; expected 3 (atom 1, atom 2, normal force)",
+                                 file.string(), f.step, f.columns.size()));
+  return {};
+}
+
+}  // namespace
+
+std::size_t for_each_contact_frame(const std::filesystem::path& atoms, const std::filesystem::path& pairs,
+                                   const ParticleStore& bed, ParticleId id_shift, const LammpsContactLaw& law,
+                                   bool field_dumps, const std::function<double(std::uint64_t)>& rod_dz,
+                                   const std::function<void(const ContactFrame&)>& on_frame) {
+  std::unordered_map<ParticleId, std::uint32_t> index;
+  for (std::size_t i = 0; i < bed.size(); ++i) index[bed.id[i]] = static_cast<std::uint32_t>(i);
+  const bool walls = field_dumps, want_trace = field_dumps;
+  DumpColumns cols{"f_fall", "", {}};
+  if (field_dumps)
+    cols.extra = {"f_walls[2]", "f_walls[3]", "f_walls[4]", "f_floor[2]", "f_floor[3]", "f_floor[4]", "v_strace"};
+  const std::size_t n_extra = cols.extra.size();
+
+  LocalDumpReader pair_reader(pairs);
+  LocalFrame pf;
+  ParticleStore p = bed;
+  std::vector<Vec3> dv(bed.size());
+  std::size_t frames = 0;
+  for_each_dump_frame(atoms, cols, [&](const ParticleFrame& af) {
+    if (!pair_reader.next(pf))
+      throw InputError(fmt::format("{} ends before step {} of {}", pairs.string(), af.step, atoms.string()));
+    if (pf.step != af.step)
+      throw InputError(fmt::format("{} has step {} where {} has step {}: the two dumps must hold the same steps",
+                                   pairs.string(), pf.step, atoms.string(), af.step));
+    ContactFrame out;
+    out.step = af.step;
+    out.particles = &p;
+    out.present.assign(p.size(), 0);
+    if (walls) {
+      out.contacts.wall_side.assign(p.size(), Vec3{});
+      out.contacts.wall_floor.assign(p.size(), Vec3{});
+    }
+    if (want_trace) out.lammps_pressure.assign(p.size(), std::numeric_limits<double>::quiet_NaN());
+    std::fill(dv.begin(), dv.end(), Vec3{});
+    // The half kick after the force pass: none at the setup (step 0), none for the rod.
+    const double half_dt = af.step == 0 ? 0.0 : 0.5 * law.dt;
+    const ParticleStore& a = af.particles;
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      const auto it = index.find(a.id[k] - id_shift);
+      if (it == index.end())
+        throw InputError(fmt::format("{}: atom id {} at step {} is not in the bed", atoms.string(), a.id[k], af.step));
+      const std::uint32_t i = it->second;
+      p.x[i] = a.x[k];
+      p.force[i] = a.force[k];
+      out.present[i] = 1;
+      if (!p.kinematic[i]) dv[i] = (half_dt / p.mass[i]) * a.force[k];
+      const double* e = af.extra.data() + k * n_extra;
+      if (walls) {
+        out.contacts.wall_side[i] = {e[0], e[1], e[2]};
+        out.contacts.wall_floor[i] = {e[3], e[4], e[5]};
+      }
+      if (want_trace) {
+        const double r = p.radius[i];
+        out.lammps_pressure[i] = -e[6] / (3.0 * (4.0 / 3.0 * std::numbers::pi * r * r * r));
+      }
+    }
+    if (rod_dz) {
+      const double dz = rod_dz(af.step);
+      for (std::size_t i = 0; i < p.size(); ++i)
+        if (p.kinematic[i]) {
+          p.x[i] = bed.x[i] + Vec3{0.0, 0.0, dz};
+          out.present[i] = 1;
+        }
+    }
+    const PairColumns c = pair_columns(pf, pairs);
+    out.contacts.pairs.reserve(pf.rows());
+    double fmax = 0.0, dmax = 0.0;
+    for (std::size_t row = 0; row < pf.rows(); ++row) {
+      std::uint32_t ij[2];
+      for (int s = 0; s < 2; ++s) {
+        const double id = pf.at(row, s == 0 ? c.a : c.b);
+        const auto it = index.find(static_cast<ParticleId>(id) - id_shift);
+        if (it == index.end() || !out.present[it->second])
+          throw InputError(fmt::format("{}: pair atom id {} at step {} is not in {}", pairs.string(), id, pf.step,
+                                       atoms.string()));
+        ij[s] = it->second;
+      }
+      const std::uint32_t i = ij[0], j = ij[1];
+      const Vec3 del = p.x[i] - p.x[j];
+      const double r = norm(del);
+      if (r == 0.0) continue;
+      const double ri = p.radius[i], rj = p.radius[j], radsum = ri + rj;
+      // m_eff of pair gran: the other partner's mass against a frozen rod sphere.
+      double meff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+      if (law.rod_frozen && p.kinematic[i]) meff = p.mass[j];
+      if (law.rod_frozen && p.kinematic[j]) meff = p.mass[i];
+      const double polyhertz = std::sqrt(std::max(0.0, radsum - r) * ri * rj / radsum);
+      const double correction = polyhertz * meff * law.gamma_n * dot(dv[i] - dv[j], del) / r;
+      const double fn = pf.at(row, c.fn) + correction;
+      fmax = std::max(fmax, std::fabs(fn));
+      dmax = std::max(dmax, std::fabs(correction));
+      out.contacts.pairs.push_back({i, j, (fn / r) * del});
+    }
+    out.max_correction = fmax > 0.0 ? dmax / fmax : 0.0;
+    on_frame(out);
+    ++frames;
+  });
+  if (pair_reader.next(pf))
+    throw InputError(fmt::format("{} has a frame at step {} beyond the last of {}", pairs.string(), pf.step,
+                                 atoms.string()));
+  return frames;
+}
+
+}  // namespace rodpull::io
