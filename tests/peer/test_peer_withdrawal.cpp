@@ -222,8 +222,8 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
   for (std::size_t i = 0; i < r.step.size(); ++i) {
     ASSERT_EQ(l.step[i], r.step[i]) << "row " << i;
     EXPECT_EQ(l.contacts[i], r.contacts[i]) << "grain-rod contacts, row " << i;
-    // The import sums the grain-rod normal forces of its rod-zone dumps, corrected to the force
-    // pass's half-step velocities (io/lammps_contacts.hpp), as rodpull sums its own.
+    // The import sums the force pass's grain-rod normal forces from its rod-zone dumps
+    // (io/lammps_contacts.hpp), as rodpull sums its own.
     max_dn = std::max(max_dn, std::fabs(l.normal[i] - r.normal[i]) / r.normal[i]);
     max_dj = std::max(max_dj, std::fabs(l.n_jam[i] - r.n_jam[i]) / r.n_jam[i]);
     EXPECT_NEAR(l.time[i], r.time[i], 1e-12 * r.time.back()) << "row " << i;
@@ -292,15 +292,15 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
   expect_same_fields(dir / "rodpull_run", dir / "lammps_run", kFieldTolerance);
   const json check = read_json(dir / "lammps_run" / "run.json")["contact_forces"];
   std::printf("peer fields: import check: %d field frames, %d rod frames, pressure vs LAMMPS stress/atom %.3e, "
-              "half-step correction up to %.3e of the largest normal force\n",
+              "end-of-step velocities would change normal forces by up to %.3e of the largest\n",
               check["field_frames"].get<int>(), check["rod_frames"].get<int>(),
               check["pressure_vs_stress_atom_max_relative"].get<double>(),
-              check["half_step_correction_max_relative"].get<double>());
+              check["half_step_effect_max_relative"].get<double>());
   EXPECT_EQ(check["field_frames"].get<int>(), 21);  // step 0 and every 1,000 steps
   EXPECT_EQ(check["rod_frames"].get<int>(), static_cast<int>(r.step.size()));
   EXPECT_LE(check["pressure_vs_stress_atom_max_relative"].get<double>(), 1e-9);
-  // The correction is applied and matters at the tolerance above (without it: ~1e-4).
-  EXPECT_GT(check["half_step_correction_max_relative"].get<double>(), 100 * kFieldTolerance);
+  // The force pass's velocities matter at the tolerance above (end-of-step ones: ~1e-4).
+  EXPECT_GT(check["half_step_effect_max_relative"].get<double>(), 100 * kFieldTolerance);
 
   // A contact missing from the pair dump is caught by the stress/atom check: exit 1, nothing written.
   const fs::path broken = dir / "lammps_broken";
@@ -342,6 +342,8 @@ TEST_F(PeerWithdrawal, OwnMassRodWithoutFixFreezeGivesTheSameRecord) {
   }
   std::printf("peer own-mass rod: %zu samples, max |dF| / max |F| = %.3e\n", r.step.size(), max_df / fmax);
   EXPECT_LT(max_df / fmax, 1e-6);
+  // The half-step correction with m_eff = m_grain m_rod / (m_grain + m_rod) (no fix freeze).
+  expect_same_fields(dir / "rodpull_run", dir / "lammps_run", kFieldTolerance);
 }
 
 TEST_F(PeerWithdrawal, ScenarioExportPreparesTheBedLikeRodpull) {
@@ -377,7 +379,10 @@ TEST_F(PeerWithdrawal, ScenarioExportPreparesTheBedLikeRodpull) {
 
 TEST_F(PeerWithdrawal, ExportedDeckGivesTheSameRecordWithTwoMpiRanks) {
   const fs::path dir = fresh("mpi");
-  const std::string sets = " --set withdrawal.travel_m=3.0e-7 --set output.sample_every=10";  // 300 steps
+  // 300 steps; field frames every 100 steps, so that the import checks its contact forces against
+  // LAMMPS's stress/atom on two ranks after steps too (ghosts' velocities lag there).
+  const std::string sets =
+      " --set withdrawal.travel_m=3.0e-7 --set output.sample_every=10 --set measure.field_every=100";
   for (const char* run : {"np1", "np2"}) {
     const auto ex = test::run_cli("export-lammps --bed " + kBed + " --out " + (dir / run).string() + sets);
     ASSERT_EQ(ex.rc, 0) << ex.output;
@@ -389,6 +394,7 @@ TEST_F(PeerWithdrawal, ExportedDeckGivesTheSameRecordWithTwoMpiRanks) {
     ASSERT_EQ(im.rc, 0) << im.output;
   }
   EXPECT_EQ(read_json(dir / "np2_run" / "run.json")["mpi_ranks"], 2);
+  EXPECT_EQ(read_json(dir / "np2_run" / "run.json")["contact_forces"]["field_frames"], 4);
   const Record a = read_timeseries(dir / "np1_run" / "timeseries.csv");
   const Record b = read_timeseries(dir / "np2_run" / "timeseries.csv");
   ASSERT_EQ(a.step.size(), b.step.size());
@@ -399,6 +405,8 @@ TEST_F(PeerWithdrawal, ExportedDeckGivesTheSameRecordWithTwoMpiRanks) {
   }
   std::printf("peer mpi: 1 vs 2 ranks over %zu samples: max |dF| / max |F| = %.3e\n", a.step.size(), max_df / fmax);
   EXPECT_LT(max_df / fmax, 1e-9);
+  // Pair and property/local on two ranks (ghost pairs output once) give the same fields.
+  expect_same_fields(dir / "np1_run", dir / "np2_run", kFieldTolerance);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <utility>
 #include <sstream>
 
 #include <fmt/core.h>
@@ -109,14 +110,16 @@ LammpsBox export_box(const Scenario& s, const ParticleStore& p) {
 }
 
 /// Radius about the axis inside which every grain touching the rod has its centre: the rod's
-/// reach plus the largest grain radius, 10 % of it spare (the deck's per-row contact zone).
-double rod_zone_radius(const ParticleStore& p) {
+/// reach plus the largest grain radius, plus a margin of at least the skin (the deck's per-row
+/// contact zone: with MPI, a grain entering it is seen by the other ranks only from the next
+/// reneighbouring on, which comes before it can move a skin/2 further).
+double rod_zone_radius(const ParticleStore& p, double skin) {
   double reach = 0.0, largest = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (p.kinematic[i]) reach = std::max(reach, std::hypot(p.x[i].x, p.x[i].y) + p.radius[i]);
     else largest = std::max(largest, p.radius[i]);
   }
-  return reach + 1.1 * largest;
+  return reach + largest + std::max(0.1 * largest, skin);
 }
 
 }  // namespace
@@ -190,7 +193,7 @@ void export_lammps(const ExportRequest& rq) {
     variant = "scenario";
   }
   const bool prepare = variant == "scenario";
-  const double rod_zone = rod_zone_radius(particles);
+  const double rod_zone = rod_zone_radius(particles, s.skin);
   const std::string deck = io::lammps_experiment_deck(s, prepare, rod_zone);  // throws for what LAMMPS cannot express
   const LammpsBox box = export_box(s, particles);
   if (prepare) {
@@ -362,6 +365,20 @@ struct ImportedFields {
 /// the same forces, so beyond rounding a deviation means a contact is missing or mis-corrected.
 constexpr double kStressAtomTolerance = 1e-9;
 
+/// The grain-rod contacts of a frame: their number and the sum of |F_n|, as rodpull's Withdrawal
+/// sums the normal load on the rod (scenario/withdraw.cpp).
+std::pair<std::size_t, double> rod_normal_load(const ParticleStore& p, const measure::ContactForces& c) {
+  std::size_t n = 0;
+  double load = 0.0;
+  for (const measure::PairForce& f : c.pairs) {
+    if (p.kinematic[f.first] == p.kinematic[f.second]) continue;
+    const Vec3 del = p.x[f.first] - p.x[f.second];
+    load += std::fabs(dot(f.force, del)) / norm(del);
+    ++n;
+  }
+  return {n, load};
+}
+
 ImportedFields measure_fields(const LammpsImport& run) {
   const Scenario& s = run.scenario;
   const fs::path dir(run.dir);
@@ -375,7 +392,8 @@ ImportedFields measure_fields(const LammpsImport& run) {
   const double zone = run.manifest.at("rod_zone_radius_m").get<double>();
   const measure::FieldSetup setup = field_setup(s);
   const Container box = scenario::withdrawal_config(s).container;
-  const io::LammpsContactLaw law{s.values.real("material.gamma_n"), run.dt, s.mass_rule == KinematicMass::infinite};
+  const io::LammpsContactLaw law{s.values.real("material.kn_pa"), s.values.real("material.gamma_n"), run.dt,
+                                 s.mass_rule == KinematicMass::infinite};
   measure::StressOptions as_lammps;
   as_lammps.split = measure::StressSplit::lammps;
   as_lammps.include_walls = false;
@@ -383,6 +401,7 @@ ImportedFields measure_fields(const LammpsImport& run) {
 
   ImportedFields out;
   double worst_stress = 0.0, worst_correction = 0.0;
+  std::map<std::uint64_t, std::pair<std::size_t, double>> full_rod_load;  // grain-rod contacts of the field frames
   std::size_t field_frames = 0;
   io::for_each_contact_frame(
       dir / files::field_atoms, dir / files::field_pairs, run.bed, kLammpsIdShift, law, true, {},
@@ -415,8 +434,9 @@ ImportedFields measure_fields(const LammpsImport& run) {
                                      "from LAMMPS's stress/atom (allowed {:.1g})",
                                      run.dir, f.step, files::field_pairs, rel, kStressAtomTolerance));
         worst_stress = std::max(worst_stress, rel);
-        worst_correction = std::max(worst_correction, f.max_correction);
+        worst_correction = std::max(worst_correction, f.max_half_step_effect);
         const auto pressure = measure::particle_pressure(p, box, f.contacts, setup.stress);
+        full_rod_load[f.step] = rod_normal_load(p, f.contacts);
         if (!out.acc) {
           if (f.step != 0)
             throw InputError(fmt::format("{}: the first frame is at step {}; the static reference needs step 0",
@@ -431,6 +451,12 @@ ImportedFields measure_fields(const LammpsImport& run) {
 
   std::map<std::uint64_t, double> dz;
   for (const scenario::Sample& x : run.samples) dz[x.step - run.start_step] = x.displacement;
+  // The rod of the rod-zone frames: displaced as the record says, moving as fix move prescribes
+  // (the deck's schedule: at rest up to withdrawal.rest_steps, then the pull speed), and at the
+  // setup (step 0) with the data file's velocity.
+  double bed_rod_vz = 0.0;
+  for (std::size_t i = 0; i < run.bed.size(); ++i)
+    if (run.bed.kinematic[i]) bed_rod_vz = run.bed.v[i].z;
   const std::size_t rod_frames = io::for_each_contact_frame(
       dir / files::rod_atoms, dir / files::rod_pairs, run.bed, kLammpsIdShift, law, false,
       [&](std::uint64_t step) {
@@ -438,21 +464,23 @@ ImportedFields measure_fields(const LammpsImport& run) {
         if (it == dz.end())
           throw InputError(fmt::format("{}: a frame at step {}, which is not a row of the rod-force record",
                                        (dir / files::rod_atoms).string(), step));
-        return it->second;
+        const double vz = step == 0 ? bed_rod_vz : step > s.rest_steps ? s.pull_speed : 0.0;
+        return io::RodPlacement{it->second, vz};
       },
       [&](const io::ContactFrame& f) {
-        worst_correction = std::max(worst_correction, f.max_correction);
+        worst_correction = std::max(worst_correction, f.max_half_step_effect);
         const ParticleStore& p = *f.particles;
         const auto pressure = measure::particle_pressure(p, box, f.contacts, setup.stress);
         out.n_jam[f.step] = out.acc->rod(p, pressure).n_jam;
-        // The normal load on the rod as rodpull's Withdrawal sums it (scenario/withdraw.cpp), from
-        // the force pass's normal forces (the record's sum is pair single()'s, end-of-step).
-        double load = 0.0;
-        for (const measure::PairForce& c : f.contacts.pairs) {
-          if (p.kinematic[c.first] == p.kinematic[c.second]) continue;
-          const Vec3 del = p.x[c.first] - p.x[c.second];
-          load += std::fabs(dot(c.force, del)) / norm(del);
-        }
+        // The normal load from the force pass's normal forces (the record's sum is pair single()'s,
+        // end-of-step); where a field frame has the same step, the zone must have all the rod's contacts.
+        const auto [contacts, load] = rod_normal_load(p, f.contacts);
+        const auto full = full_rod_load.find(f.step);
+        if (full != full_rod_load.end() &&
+            (full->second.first != contacts || std::fabs(full->second.second - load) > 1e-10 * full->second.second))
+          throw InputError(fmt::format("{}: at step {} the rod-zone dumps hold {} grain-rod contacts (normal load "
+                                       "{:.9e} N), the field dumps {} ({:.9e} N)",
+                                       run.dir, f.step, contacts, load, full->second.first, full->second.second));
         out.normal_load[f.step] = load;
       });
   for (const auto& [step, unused] : dz)
@@ -462,10 +490,10 @@ ImportedFields measure_fields(const LammpsImport& run) {
   out.check = {{"field_frames", field_frames},
                {"rod_frames", rod_frames},
                {"pressure_vs_stress_atom_max_relative", worst_stress},
-               {"half_step_correction_max_relative", worst_correction},
-               {"convention", "pair normal forces of compute pair/local (pair single(), end-of-step velocities) "
-                              "corrected to the force pass's half-step velocities; wall forces of fix wall/gran "
-                              "contacts (exact); see io/lammps_contacts.hpp"}};
+               {"half_step_effect_max_relative", worst_correction},
+               {"convention", "pair normal forces by pair gran/hertz/history's normal law from the dumped state, "
+                              "with the force pass's (half-step) velocities, checked against LAMMPS's stress/atom; "
+                              "wall forces of fix wall/gran contacts; see io/lammps_contacts.hpp"}};
   return out;
 }
 

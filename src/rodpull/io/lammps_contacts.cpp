@@ -17,24 +17,17 @@ namespace rodpull::io {
 
 namespace {
 
-/// The columns of a pairs dump: the two atom ids and the normal force, by position (the deck
-/// writes `c_ID[1] c_ID[2] c_FORCE`, whatever the compute ids).
-struct PairColumns {
-  std::size_t a = 0, b = 1, fn = 2;
-};
-
-PairColumns pair_columns(const LocalFrame& f, const std::filesystem::path& file) {
-  if (f.columns.size() != 3)
-    throw InputError(fmt::format("{}: frame at step {} has {} columns; expected 3 (atom 1, atom 2, normal force)",
+void require_pair_columns(const LocalFrame& f, const std::filesystem::path& file) {
+  if (f.columns.size() != 2)
+    throw InputError(fmt::format("{}: frame at step {} has {} columns; expected 2 (the atom ids of each pair)",
                                  file.string(), f.step, f.columns.size()));
-  return {};
 }
 
 }  // namespace
 
 std::size_t for_each_contact_frame(const std::filesystem::path& atoms, const std::filesystem::path& pairs,
                                    const ParticleStore& bed, ParticleId id_shift, const LammpsContactLaw& law,
-                                   bool field_dumps, const std::function<double(std::uint64_t)>& rod_dz,
+                                   bool field_dumps, const std::function<RodPlacement(std::uint64_t)>& rod,
                                    const std::function<void(const ContactFrame&)>& on_frame) {
   std::unordered_map<ParticleId, std::uint32_t> index;
   for (std::size_t i = 0; i < bed.size(); ++i) index[bed.id[i]] = static_cast<std::uint32_t>(i);
@@ -47,7 +40,7 @@ std::size_t for_each_contact_frame(const std::filesystem::path& atoms, const std
   LocalDumpReader pair_reader(pairs);
   LocalFrame pf;
   ParticleStore p = bed;
-  std::vector<Vec3> dv(bed.size());
+  std::vector<Vec3> dv(bed.size());  // full-step minus force-pass velocity
   std::size_t frames = 0;
   for_each_dump_frame(atoms, cols, [&](const ParticleFrame& af) {
     if (!pair_reader.next(pf))
@@ -74,6 +67,7 @@ std::size_t for_each_contact_frame(const std::filesystem::path& atoms, const std
         throw InputError(fmt::format("{}: atom id {} at step {} is not in the bed", atoms.string(), a.id[k], af.step));
       const std::uint32_t i = it->second;
       p.x[i] = a.x[k];
+      p.v[i] = a.v[k];
       p.force[i] = a.force[k];
       out.present[i] = 1;
       if (!p.kinematic[i]) dv[i] = (half_dt / p.mass[i]) * a.force[k];
@@ -87,21 +81,22 @@ std::size_t for_each_contact_frame(const std::filesystem::path& atoms, const std
         out.lammps_pressure[i] = -e[6] / (3.0 * (4.0 / 3.0 * std::numbers::pi * r * r * r));
       }
     }
-    if (rod_dz) {
-      const double dz = rod_dz(af.step);
+    if (rod) {
+      const RodPlacement at = rod(af.step);
       for (std::size_t i = 0; i < p.size(); ++i)
         if (p.kinematic[i]) {
-          p.x[i] = bed.x[i] + Vec3{0.0, 0.0, dz};
+          p.x[i] = bed.x[i] + Vec3{0.0, 0.0, at.dz};
+          p.v[i] = {0.0, 0.0, at.vz};
           out.present[i] = 1;
         }
     }
-    const PairColumns c = pair_columns(pf, pairs);
+    require_pair_columns(pf, pairs);
     out.contacts.pairs.reserve(pf.rows());
     double fmax = 0.0, dmax = 0.0;
     for (std::size_t row = 0; row < pf.rows(); ++row) {
       std::uint32_t ij[2];
       for (int s = 0; s < 2; ++s) {
-        const double id = pf.at(row, s == 0 ? c.a : c.b);
+        const double id = pf.at(row, s);
         const auto it = index.find(static_cast<ParticleId>(id) - id_shift);
         if (it == index.end() || !out.present[it->second])
           throw InputError(fmt::format("{}: pair atom id {} at step {} is not in {}", pairs.string(), id, pf.step,
@@ -117,14 +112,17 @@ std::size_t for_each_contact_frame(const std::filesystem::path& atoms, const std
       double meff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
       if (law.rod_frozen && p.kinematic[i]) meff = p.mass[j];
       if (law.rod_frozen && p.kinematic[j]) meff = p.mass[i];
-      const double polyhertz = std::sqrt(std::max(0.0, radsum - r) * ri * rj / radsum);
-      const double correction = polyhertz * meff * law.gamma_n * dot(dv[i] - dv[j], del) / r;
-      const double fn = pf.at(row, c.fn) + correction;
+      // pair gran/hertz/history's normal force, with the force pass's velocities.
+      const double overlap = radsum - r;
+      const double polyhertz = std::sqrt(std::max(0.0, overlap) * ri * rj / radsum);
+      const double vnnr = dot((p.v[i] - dv[i]) - (p.v[j] - dv[j]), del);
+      const double fn = polyhertz * (law.k_n * overlap - meff * law.gamma_n * vnnr / r);
+      const double fn_full_step = polyhertz * (law.k_n * overlap - meff * law.gamma_n * dot(p.v[i] - p.v[j], del) / r);
       fmax = std::max(fmax, std::fabs(fn));
-      dmax = std::max(dmax, std::fabs(correction));
+      dmax = std::max(dmax, std::fabs(fn_full_step - fn));
       out.contacts.pairs.push_back({i, j, (fn / r) * del});
     }
-    out.max_correction = fmax > 0.0 ? dmax / fmax : 0.0;
+    out.max_half_step_effect = fmax > 0.0 ? dmax / fmax : 0.0;
     on_frame(out);
     ++frames;
   });

@@ -127,37 +127,40 @@ std::string next_multiple(std::uint64_t every) {
 }
 
 /// The per-contact output of the withdrawal that `import-lammps` feeds to rodpull's field
-/// measurements (lammps_contacts.hpp reads it): pair normal forces from pair single(), each
-/// atom's total force and wall forces, on two schedules as rodpull's own withdrawal measures:
+/// measurements (lammps_contacts.hpp reads it): the touching pairs, each atom's state (position,
+/// velocity, total force) and wall forces, on two schedules as rodpull's own withdrawal measures:
 ///  - every measure.field_every steps (and at step 0): every atom and every touching pair
-///    (the pressure map);
+///    (the pressure map), with the trace of stress/atom to check the import against;
 ///  - at every timeseries row: the grains within reach of the rod and the pairs among the rod
-///    and those grains (N_jam of the row).
+///    and those grains (N_jam and the normal load of the row).
 std::string contact_output(const scenario::Scenario& s, double rod_zone_radius) {
   const scenario::Values& v = s.values;
   std::string d;
   d += "# ---- per-contact output for rodpull's field measurements (import-lammps) ----\n";
   d += "variable strace atom c_stress[1]+c_stress[2]+c_stress[3]\n";
-  d += "compute fpair all pair/local force cutoff radius\n";
   d += "compute fpid all property/local patom1 patom2 cutoff radius\n";
   d += "variable fieldnext equal " + next_multiple(static_cast<std::uint64_t>(v.integer("measure.field_every"))) + "\n";
   d += "dump fatoms all custom 1 " + std::string(lammps_files::field_atoms) +
-       " id type radius x y z f_fall[1] f_fall[2] f_fall[3] f_walls[2] f_walls[3] f_walls[4] f_floor[2] f_floor[3] "
-       "f_floor[4] v_strace\n";
+       " id type radius x y z vx vy vz f_fall[1] f_fall[2] f_fall[3] f_walls[2] f_walls[3] f_walls[4] f_floor[2] "
+       "f_floor[3] f_floor[4] v_strace\n";
   d += "dump_modify fatoms every v_fieldnext first yes sort id format float %.17g\n";
-  d += "dump fpairs all local 1 " + std::string(lammps_files::field_pairs) + " c_fpid[1] c_fpid[2] c_fpair\n";
-  d += "dump_modify fpairs every v_fieldnext first yes format float %.17g\n";
+  d += "dump fpairs all local 1 " + std::string(lammps_files::field_pairs) + " c_fpid[1] c_fpid[2]\n";
+  d += "dump_modify fpairs every v_fieldnext first yes format float %.17g\n";  // exact ids beyond 1e6
   // Every grain that can touch the rod has its centre within the rod's reach plus its radius.
   d += "region rodzone cylinder z 0 0 " + num(rod_zone_radius) + " INF INF units box\n";
   d += "group rodnear dynamic grains region rodzone every 1\n";
+  // property/local tests the group of ghost atoms too, and a dynamic group updates only owned
+  // atoms: ghosts take their masks at each reneighbouring (a grain that entered the zone since
+  // cannot touch the rod yet: the zone's margin exceeds the skin) and, at the setup, from this
+  // static assignment, made before the run creates them.
+  d += "group rodzone region rodzone\n";
   d += "group rodzone dynamic all region rodzone every 1\n";
-  d += "compute rpair rodzone pair/local force cutoff radius\n";
   d += "compute rpid rodzone property/local patom1 patom2 cutoff radius\n";
   d += "variable rodnext equal " + next_dump(static_cast<std::uint64_t>(v.integer("output.sample_every"))) + "\n";
   d += "dump ratoms rodnear custom 1 " + std::string(lammps_files::rod_atoms) +
-       " id type radius x y z f_fall[1] f_fall[2] f_fall[3]\n";
+       " id type radius x y z vx vy vz f_fall[1] f_fall[2] f_fall[3]\n";
   d += "dump_modify ratoms every v_rodnext first yes sort id format float %.17g\n";
-  d += "dump rpairs rodzone local 1 " + std::string(lammps_files::rod_pairs) + " c_rpid[1] c_rpid[2] c_rpair\n";
+  d += "dump rpairs rodzone local 1 " + std::string(lammps_files::rod_pairs) + " c_rpid[1] c_rpid[2]\n";
   d += "dump_modify rpairs every v_rodnext first yes format float %.17g\n";
   return d;
 }
