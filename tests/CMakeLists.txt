@@ -35,7 +35,8 @@ rodpull_test_tier(test_unit unit
   unit/test_stress.cpp
   unit/test_pressure_field.cpp
   unit/test_lammps_readers.cpp
-  unit/test_field_state.cpp)
+  unit/test_field_state.cpp
+  unit/test_lammps_contacts.cpp)
 target_link_libraries(test_unit PRIVATE rodpull_io rodpull_measure)
 add_test(NAME cli.version COMMAND rodpull --version)
 set_tests_properties(cli.version PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION "rodpull [0-9]+\\.[0-9]+\\.[0-9]+ \\(commit")

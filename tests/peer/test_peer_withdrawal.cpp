@@ -321,6 +321,12 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
   EXPECT_EQ(bad.rc, 1) << bad.output;
   EXPECT_NE(bad.output.find("stress/atom"), std::string::npos) << bad.output;
   EXPECT_FALSE(fs::exists(dir / "broken_run"));
+  // A run of a deck without the per-contact output (an older export) is refused the same way.
+  fs::remove(broken / "rod_pairs.dump");
+  const auto old = test::run_cli("import-lammps " + broken.string() + " --out " + (dir / "broken_run").string());
+  EXPECT_EQ(old.rc, 1) << old.output;
+  EXPECT_NE(old.output.find("rod_pairs.dump"), std::string::npos) << old.output;
+  EXPECT_FALSE(fs::exists(dir / "broken_run"));
   fs::remove_all(broken);
 }
 

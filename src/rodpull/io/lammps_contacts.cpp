@@ -32,9 +32,11 @@ std::size_t for_each_contact_frame(const std::filesystem::path& atoms, const std
   std::unordered_map<ParticleId, std::uint32_t> index;
   for (std::size_t i = 0; i < bed.size(); ++i) index[bed.id[i]] = static_cast<std::uint32_t>(i);
   const bool walls = field_dumps, want_trace = field_dumps;
-  DumpColumns cols{"f_fall", "", {}};
+  // Velocities are required (the damping term): as the first extra columns.
+  DumpColumns cols{"f_fall", "", {"vx", "vy", "vz"}};
   if (field_dumps)
-    cols.extra = {"f_walls[2]", "f_walls[3]", "f_walls[4]", "f_floor[2]", "f_floor[3]", "f_floor[4]", "v_strace"};
+    for (const char* c : {"f_walls[2]", "f_walls[3]", "f_walls[4]", "f_floor[2]", "f_floor[3]", "f_floor[4]", "v_strace"})
+      cols.extra.push_back(c);
   const std::size_t n_extra = cols.extra.size();
 
   LocalDumpReader pair_reader(pairs);
@@ -71,7 +73,7 @@ std::size_t for_each_contact_frame(const std::filesystem::path& atoms, const std
       p.force[i] = a.force[k];
       out.present[i] = 1;
       if (!p.kinematic[i]) dv[i] = (half_dt / p.mass[i]) * a.force[k];
-      const double* e = af.extra.data() + k * n_extra;
+      const double* e = af.extra.data() + k * n_extra + 3;  // after vx vy vz
       if (walls) {
         out.contacts.wall_side[i] = {e[0], e[1], e[2]};
         out.contacts.wall_floor[i] = {e[3], e[4], e[5]};
