@@ -8,8 +8,8 @@
 #include <limits>
 #include <map>
 #include <memory>
-#include <utility>
 #include <sstream>
+#include <utility>
 
 #include <fmt/core.h>
 #include <fmt/os.h>
@@ -362,7 +362,8 @@ struct ImportedFields {
 
 /// Largest deviation allowed between LAMMPS's stress/atom pressure and the one of Eq. (3) with
 /// its split from the dumped contact forces, relative to the frame's largest pressure: both sum
-/// the same forces, so beyond rounding a deviation means a contact is missing or mis-corrected.
+/// the same forces, so beyond rounding a deviation means a missing contact or normal forces that
+/// are not those of LAMMPS's force pass.
 constexpr double kStressAtomTolerance = 1e-9;
 
 /// The grain-rod contacts of a frame: their number and the sum of |F_n|, as rodpull's Withdrawal
@@ -400,7 +401,7 @@ ImportedFields measure_fields(const LammpsImport& run) {
   as_lammps.include_kinetic = false;
 
   ImportedFields out;
-  double worst_stress = 0.0, worst_correction = 0.0;
+  double worst_stress = 0.0, worst_half_step = 0.0;
   std::map<std::uint64_t, std::pair<std::size_t, double>> full_rod_load;  // grain-rod contacts of the field frames
   std::size_t field_frames = 0;
   io::for_each_contact_frame(
@@ -416,8 +417,8 @@ ImportedFields measure_fields(const LammpsImport& run) {
           const std::uint32_t g = p.kinematic[c.first] ? c.second : c.first;
           if (std::hypot(p.x[g].x, p.x[g].y) >= zone)
             throw InputError(fmt::format("{}: grain id {} touches the rod at step {} outside the rod zone ({:.6g} m "
-                                       "from the axis): the per-row dumps miss its contact",
-                                       run.dir, p.id[g] + kLammpsIdShift, f.step, zone));
+                                         "from the axis): the per-row dumps miss its contact",
+                                         run.dir, p.id[g] + kLammpsIdShift, f.step, zone));
         }
         // Self-check against LAMMPS's own per-atom virial of the same forces.
         measure::ContactForces pairs_only;
@@ -431,10 +432,10 @@ ImportedFields measure_fields(const LammpsImport& run) {
         const double rel = scale > 0.0 ? dev / scale : dev;
         if (!(rel <= kStressAtomTolerance))
           throw InputError(fmt::format("{}: at step {} the contact forces of {} give pressures {:.3g} (relative) away "
-                                     "from LAMMPS's stress/atom (allowed {:.1g})",
-                                     run.dir, f.step, files::field_pairs, rel, kStressAtomTolerance));
+                                       "from LAMMPS's stress/atom (allowed {:.1g})",
+                                       run.dir, f.step, files::field_pairs, rel, kStressAtomTolerance));
         worst_stress = std::max(worst_stress, rel);
-        worst_correction = std::max(worst_correction, f.max_half_step_effect);
+        worst_half_step = std::max(worst_half_step, f.max_half_step_effect);
         const auto pressure = measure::particle_pressure(p, box, f.contacts, setup.stress);
         full_rod_load[f.step] = rod_normal_load(p, f.contacts);
         if (!out.acc) {
@@ -468,7 +469,7 @@ ImportedFields measure_fields(const LammpsImport& run) {
         return io::RodPlacement{it->second, vz};
       },
       [&](const io::ContactFrame& f) {
-        worst_correction = std::max(worst_correction, f.max_half_step_effect);
+        worst_half_step = std::max(worst_half_step, f.max_half_step_effect);
         const ParticleStore& p = *f.particles;
         const auto pressure = measure::particle_pressure(p, box, f.contacts, setup.stress);
         out.n_jam[f.step] = out.acc->rod(p, pressure).n_jam;
@@ -490,7 +491,7 @@ ImportedFields measure_fields(const LammpsImport& run) {
   out.check = {{"field_frames", field_frames},
                {"rod_frames", rod_frames},
                {"pressure_vs_stress_atom_max_relative", worst_stress},
-               {"half_step_effect_max_relative", worst_correction},
+               {"half_step_effect_max_relative", worst_half_step},
                {"convention", "pair normal forces by pair gran/hertz/history's normal law from the dumped state, "
                               "with the force pass's (half-step) velocities, checked against LAMMPS's stress/atom; "
                               "wall forces of fix wall/gran contacts; see io/lammps_contacts.hpp"}};
