@@ -36,7 +36,8 @@ rodpull_test_tier(test_unit unit
   unit/test_pressure_field.cpp
   unit/test_lammps_readers.cpp
   unit/test_field_state.cpp
-  unit/test_pair_forces.cpp)
+  unit/test_pair_forces.cpp
+  unit/test_lammps_contacts.cpp)
 target_link_libraries(test_unit PRIVATE rodpull_io rodpull_measure)
 add_test(NAME cli.version COMMAND rodpull --version)
 set_tests_properties(cli.version PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION "rodpull [0-9]+\\.[0-9]+\\.[0-9]+ \\(commit")
@@ -53,7 +54,7 @@ add_dependencies(test_analysis rodpull)
 
 # Peer tier: rodpull against the installed LAMMPS (lmp). Fails, never skips, when lmp is missing.
 rodpull_test_tier(test_peer peer peer/test_peer.cpp peer/test_peer_withdrawal.cpp)
-target_link_libraries(test_peer PRIVATE rodpull_io rodpull_analysis nlohmann_json::nlohmann_json)
+target_link_libraries(test_peer PRIVATE rodpull_io rodpull_analysis nlohmann_json::nlohmann_json HDF5::HDF5)
 # The withdrawal peer tests run the CLI (export-lammps, import-lammps, pull).
 add_dependencies(test_peer rodpull)
 target_compile_definitions(test_peer PRIVATE RODPULL_PEER_WORKDIR="${CMAKE_CURRENT_BINARY_DIR}/peer_runs")
