@@ -22,50 +22,40 @@ struct Block {
   alignas(64) double tx[kBlock], ty[kBlock], tz[kBlock];
 };
 
+/// One contact's kinematics, as hertz_history takes them.
+struct LaneIn {
+  double dx, dy, dz, r, overlap, r_eff, vrx, vry, vrz, wsx, wsy, wsz, m_eff;
+};
+struct LaneOut {
+  double sx, sy, sz, fx, fy, fz, tx, ty, tz;
+};
+
+/// hertz_history for one lane, branch-free: each statement mirrors it term by term (same
+/// operands, same order of operations) and its branches become selects. History in and out
+/// through o.sx..sz.
 template <bool Update>
-[[gnu::always_inline]] inline void pair_body(const PairPass& pp, std::size_t k, Block& blk, std::size_t b) {
-  const ContactParams& p = pp.law;
-  const std::uint32_t i = pp.first[k], j = pp.second[k];
-  const Vec3 xi = pp.x[i], xj = pp.x[j];
-  const double dx = xi.x - xj.x, dy = xi.y - xj.y, dz = xi.z - xj.z;
-  const double rsq = dx * dx + dy * dy + dz * dz;
-  const double ri = pp.radius[i], rj = pp.radius[j];
-  const double radsum = ri + rj;
-  const bool touching = rsq < radsum * radsum;
-
-  const double r = std::sqrt(rsq);
-  // Lanes out of contact compute on a zero overlap (no NaN from the square root); their results
-  // are discarded at the end.
-  const double overlap = touching ? radsum - r : 0.0;
-  const double m_eff = pp.m_eff[k];
-
-  const Vec3 vi = pp.v[i], vj = pp.v[j];
-  const double vrx = vi.x - vj.x, vry = vi.y - vj.y, vrz = vi.z - vj.z;
-  const Vec3 oi = pp.omega[i], oj = pp.omega[j];
-  const double wsx = oi.x * ri + oj.x * rj;
-  const double wsy = oi.y * ri + oj.y * rj;
-  const double wsz = oi.z * ri + oj.z * rj;
-
+[[gnu::always_inline]] inline void contact_lane(const LaneIn& c, const ContactParams& p, double dt, LaneOut& o) {
+  const double dx = c.dx, dy = c.dy, dz = c.dz, r = c.r;
   const double rinv = 1.0 / r;
   const double rsqinv = rinv * rinv;
-  const double vnnr = vrx * dx + vry * dy + vrz * dz;
+  const double vnnr = c.vrx * dx + c.vry * dy + c.vrz * dz;
   const double vn_scale = vnnr * rsqinv;
-  const double vtx = vrx - dx * vn_scale, vty = vry - dy * vn_scale, vtz = vrz - dz * vn_scale;
-  const double wrx = wsx * rinv, wry = wsy * rinv, wrz = wsz * rinv;
+  const double vtx = c.vrx - dx * vn_scale, vty = c.vry - dy * vn_scale, vtz = c.vrz - dz * vn_scale;
+  const double wrx = c.wsx * rinv, wry = c.wsy * rinv, wrz = c.wsz * rinv;
 
-  const double damp = m_eff * p.gamma_n * vnnr * rsqinv;
-  const double polyhertz = std::sqrt(overlap * pp.r_eff[k]);
-  const double ccel = (p.k_n * overlap * rinv - damp) * polyhertz;
+  const double damp = c.m_eff * p.gamma_n * vnnr * rsqinv;
+  const double polyhertz = std::sqrt(c.overlap * c.r_eff);
+  const double ccel = (p.k_n * c.overlap * rinv - damp) * polyhertz;
 
   const double vtrx = vtx - (wry * dz - wrz * dy);
   const double vtry = vty - (wrz * dx - wrx * dz);
   const double vtrz = vtz - (wrx * dy - wry * dx);
 
-  double sx = blk.sx[b], sy = blk.sy[b], sz = blk.sz[b];
+  double sx = o.sx, sy = o.sy, sz = o.sz;
   if constexpr (Update) {
-    sx += vtrx * pp.dt;
-    sy += vtry * pp.dt;
-    sz += vtrz * pp.dt;
+    sx += vtrx * dt;
+    sy += vtry * dt;
+    sz += vtrz * dt;
   }
   const double shrmag = std::sqrt(sx * sx + sy * sy + sz * sz);
   if constexpr (Update) {
@@ -75,7 +65,7 @@ template <bool Update>
     sz -= dz * rsht;
   }
 
-  const double damp_t = m_eff * p.gamma_t;
+  const double damp_t = c.m_eff * p.gamma_t;
   const double minus_ph = -polyhertz;
   double fsx = (sx * p.k_t + vtrx * damp_t) * minus_ph;
   double fsy = (sy * p.k_t + vtry * damp_t) * minus_ph;
@@ -88,27 +78,76 @@ template <bool Update>
   const double ratio = fn_cap / fs_mag;
   const double dash_scale = damp_t / p.k_t;
   const double dashx = vtrx * dash_scale, dashy = vtry * dash_scale, dashz = vtrz * dash_scale;
-  sx = rescale ? (sx + dashx) * ratio - dashx : sx;
-  sy = rescale ? (sy + dashy) * ratio - dashy : sy;
-  sz = rescale ? (sz + dashz) * ratio - dashz : sz;
+  o.sx = rescale ? (sx + dashx) * ratio - dashx : sx;
+  o.sy = rescale ? (sy + dashy) * ratio - dashy : sy;
+  o.sz = rescale ? (sz + dashz) * ratio - dashz : sz;
   fsx = slide ? (rescale ? fsx * ratio : 0.0) : fsx;
   fsy = slide ? (rescale ? fsy * ratio : 0.0) : fsy;
   fsz = slide ? (rescale ? fsz * ratio : 0.0) : fsz;
 
-  const double fx = dx * ccel + fsx, fy = dy * ccel + fsy, fz = dz * ccel + fsz;
-  const double tx = (dy * fsz - dz * fsy) * rinv;
-  const double ty = (dz * fsx - dx * fsz) * rinv;
-  const double tz = (dx * fsy - dy * fsx) * rinv;
+  o.fx = dx * ccel + fsx;
+  o.fy = dy * ccel + fsy;
+  o.fz = dz * ccel + fsz;
+  o.tx = (dy * fsz - dz * fsy) * rinv;
+  o.ty = (dz * fsx - dx * fsz) * rinv;
+  o.tz = (dx * fsy - dy * fsx) * rinv;
+}
 
-  blk.sx[b] = touching ? sx : 0.0;
-  blk.sy[b] = touching ? sy : 0.0;
-  blk.sz[b] = touching ? sz : 0.0;
-  blk.fx[b] = touching ? fx : 0.0;
-  blk.fy[b] = touching ? fy : 0.0;
-  blk.fz[b] = touching ? fz : 0.0;
-  blk.tx[b] = touching ? tx : 0.0;
-  blk.ty[b] = touching ? ty : 0.0;
-  blk.tz[b] = touching ? tz : 0.0;
+/// A lane out of contact: no force, and the history a lost contact leaves.
+[[gnu::always_inline]] inline void keep_if(bool touching, LaneOut& o) {
+  o.sx = touching ? o.sx : 0.0;
+  o.sy = touching ? o.sy : 0.0;
+  o.sz = touching ? o.sz : 0.0;
+  o.fx = touching ? o.fx : 0.0;
+  o.fy = touching ? o.fy : 0.0;
+  o.fz = touching ? o.fz : 0.0;
+  o.tx = touching ? o.tx : 0.0;
+  o.ty = touching ? o.ty : 0.0;
+  o.tz = touching ? o.tz : 0.0;
+}
+
+template <bool Update>
+[[gnu::always_inline]] inline void pair_body(const PairPass& pp, std::size_t k, Block& blk, std::size_t b) {
+  const std::uint32_t i = pp.first[k], j = pp.second[k];
+  const Vec3 xi = pp.x[i], xj = pp.x[j];
+  LaneIn c;
+  c.dx = xi.x - xj.x;
+  c.dy = xi.y - xj.y;
+  c.dz = xi.z - xj.z;
+  const double rsq = c.dx * c.dx + c.dy * c.dy + c.dz * c.dz;
+  const double ri = pp.radius[i], rj = pp.radius[j];
+  const double radsum = ri + rj;
+  const bool touching = rsq < radsum * radsum;
+  c.r = std::sqrt(rsq);
+  // Lanes out of contact compute on a zero overlap (no NaN from the square root); their results
+  // are discarded at the end.
+  c.overlap = touching ? radsum - c.r : 0.0;
+  c.r_eff = pp.r_eff[k];
+  c.m_eff = pp.m_eff[k];
+  const Vec3 vi = pp.v[i], vj = pp.v[j];
+  c.vrx = vi.x - vj.x;
+  c.vry = vi.y - vj.y;
+  c.vrz = vi.z - vj.z;
+  const Vec3 oi = pp.omega[i], oj = pp.omega[j];
+  c.wsx = oi.x * ri + oj.x * rj;
+  c.wsy = oi.y * ri + oj.y * rj;
+  c.wsz = oi.z * ri + oj.z * rj;
+
+  LaneOut o;
+  o.sx = blk.sx[b];
+  o.sy = blk.sy[b];
+  o.sz = blk.sz[b];
+  contact_lane<Update>(c, pp.law, pp.dt, o);
+  keep_if(touching, o);
+  blk.sx[b] = o.sx;
+  blk.sy[b] = o.sy;
+  blk.sz[b] = o.sz;
+  blk.fx[b] = o.fx;
+  blk.fy[b] = o.fy;
+  blk.fz[b] = o.fz;
+  blk.tx[b] = o.tx;
+  blk.ty[b] = o.ty;
+  blk.tz[b] = o.tz;
 }
 
 template <bool Update>
