@@ -65,7 +65,8 @@ rodpull_test_tier(test_scenario scenario
   scenario/test_jamming.cpp
   scenario/test_lammps_cli.cpp
   scenario/test_resume.cpp
-  scenario/test_packing_control.cpp)
+  scenario/test_packing_control.cpp
+  scenario/test_tapping.cpp)
 target_link_libraries(test_scenario PRIVATE rodpull_scenario rodpull_measure rodpull_io nlohmann_json::nlohmann_json fmt::fmt)
 add_dependencies(test_scenario rodpull)
 

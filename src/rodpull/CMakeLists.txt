@@ -34,7 +34,7 @@ add_library(rodpull_measure measure/packing.cpp measure/stress.cpp measure/press
 target_link_libraries(rodpull_measure PUBLIC rodpull_engine GSL::gsl PRIVATE fmt::fmt)
 
 add_library(rodpull_scenario scenario/keys.cpp scenario/scenario.cpp scenario/prepare.cpp scenario/withdraw.cpp
-  scenario/packing_control.cpp)
+  scenario/packing_control.cpp scenario/tapping.cpp)
 target_link_libraries(rodpull_scenario PUBLIC rodpull_engine fmt::fmt PRIVATE tomlplusplus::tomlplusplus)
 
 add_library(rodpull_io io/lammps_data.cpp io/lammps_deck.cpp io/lammps_experiment.cpp io/lammps_dump.cpp

@@ -51,6 +51,11 @@ const BadCase kCases[] = {
     {"gravity_huge", "[material]\ngravity_m_s2 = 200.0\n", "", "material.gravity_m_s2", "[0, 100]"},
     {"array_value", "[grains]\ndiameter_m = [0.001, 0.002]\n", "", "grains.diameter_m", "wrong type"},
     {"infinite", "[grains]\ndiameter_m = inf\n", "", "grains.diameter_m", "(0, 1]"},
+    {"tap_period_short", "[preparation]\ntaps = 3\ntap_period_s = 0.01\n", "", "preparation.tap_period_s",
+     "free flight"},
+    {"tap_amplitude_zero", "[preparation]\ntap_amplitude = 0.0\n", "", "preparation.tap_amplitude", "(0, 10]"},
+    {"target_too_dense", "[preparation]\ntarget_phi_core = 0.636\n", "", "preparation.target_phi_core",
+     "[0.575, 0.632]"},
 };
 
 class BadScenario : public ::testing::TestWithParam<BadCase> {};

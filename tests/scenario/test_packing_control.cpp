@@ -66,13 +66,94 @@ TEST(PackingControl, UnreachableTargetReportsTheRange) {
 }
 
 TEST(PackingControl, TargetOutsideTheProtocolIsRejectedBeforeAnything) {
-  const auto out = std::filesystem::temp_directory_path() / "rodpull_target_063";
-  std::filesystem::remove_all(out);
-  const auto o = test::run_cli("run --out " + out.string() + " --set preparation.target_phi_core=0.63");
-  EXPECT_EQ(o.rc, 1);
-  EXPECT_NE(o.output.find("key 'preparation.target_phi_core' = 0.63"), std::string::npos) << o.output;
-  EXPECT_NE(o.output.find("allowed: 0 (no target) or [0.575, 0.615]"), std::string::npos) << o.output;
-  EXPECT_FALSE(std::filesystem::exists(out));
+  for (const char* target : {"0.635", "0.57"}) {
+    const auto out = std::filesystem::temp_directory_path() / (std::string("rodpull_target_") + target);
+    std::filesystem::remove_all(out);
+    const auto o = test::run_cli("run --out " + out.string() + " --set preparation.target_phi_core=" + target);
+    EXPECT_EQ(o.rc, 1);
+    EXPECT_NE(o.output.find(std::string("key 'preparation.target_phi_core' = ") + target), std::string::npos)
+        << o.output;
+    EXPECT_NE(o.output.find("allowed: 0 (no target) or [0.575, 0.632]"), std::string::npos) << o.output;
+    EXPECT_FALSE(std::filesystem::exists(out));
+  }
+}
+
+// A tap curve like the measured one: a fast rise from 0.618, levelling off at 0.630.
+double tap_curve(std::uint64_t n) { return 0.618 + 0.012 * (1.0 - std::exp(-static_cast<double>(n) / 3.0)); }
+
+TEST(PackingControl, TapScanStopsAtTheClosestOfTheFirstBedsWithinTheTolerance) {
+  for (double target : {0.618, 0.622, 0.626, 0.629}) {
+    std::vector<std::uint64_t> asked;
+    const TapSearch r = find_taps(target, 0.0025, {}, [&](std::uint64_t n) {
+      asked.push_back(n);
+      return tap_curve(n);
+    });
+    ASSERT_TRUE(r.reached) << target;
+    EXPECT_NEAR(r.phi_core, target, 0.0025);
+    EXPECT_DOUBLE_EQ(r.phi_core, tap_curve(r.taps));
+    // Counts asked in order 0, 1, 2, ... (one bed tapped further and further) ...
+    for (std::size_t k = 0; k < asked.size(); ++k) EXPECT_EQ(asked[k], k);
+    // ... up to one past the best: the next tap was farther from the target (or the scan ended).
+    ASSERT_EQ(asked.size(), r.taps + 2) << target;
+    EXPECT_GT(std::fabs(tap_curve(r.taps + 1) - target), std::fabs(r.phi_core - target) - 1e-15);
+    // And the best is the closest of every count asked.
+    for (std::uint64_t n : asked) EXPECT_LE(std::fabs(r.phi_core - target), std::fabs(tap_curve(n) - target));
+  }
+  // 0.629: first within 0.0025 at 4 taps (0.6268); the scan goes on while the beds get closer and
+  // ends at 8 (0.6292).
+  const TapSearch r = find_taps(0.629, 0.0025, {}, tap_curve);
+  std::uint64_t first_inside = 0;
+  while (std::fabs(tap_curve(first_inside) - 0.629) > 0.0025) ++first_inside;
+  EXPECT_GT(r.taps, first_inside);
+}
+
+TEST(PackingControl, TapScanUsesKnownBedsAndReportsAnUnreachedTarget) {
+  const TapSearch first = find_taps(0.627, 0.0025, {}, tap_curve);
+  std::vector<TapPoint> known = first.evaluated;
+  int calls = 0;
+  const TapSearch again = find_taps(0.627, 0.0025, known, [&](std::uint64_t n) {
+    ++calls;
+    return tap_curve(n);
+  });
+  EXPECT_EQ(calls, 0);
+  EXPECT_EQ(again.taps, first.taps);
+  // Above the plateau: every count up to kTapsMax is tried, the densest and the untapped bed reported.
+  const TapSearch high = find_taps(0.636, 0.0025, {}, tap_curve);
+  EXPECT_FALSE(high.reached);
+  EXPECT_EQ(high.evaluated.size(), kTapsMax + 1);
+  EXPECT_DOUBLE_EQ(high.phi_untapped, tap_curve(0));
+  EXPECT_DOUBLE_EQ(high.phi_densest, tap_curve(kTapsMax));
+  EXPECT_EQ(high.taps, kTapsMax);
+}
+
+TEST(PackingControl, DenseTargetsAreCalibratedWithTapsWhichTheCacheKeyNames) {
+  EXPECT_EQ(knob_for_target(0.59), PackingKnob::friction);
+  EXPECT_EQ(knob_for_target(kTargetPhiFrictionMax), PackingKnob::friction);
+  EXPECT_EQ(knob_for_target(0.62), PackingKnob::taps);
+  const std::vector<std::string> small = {"container.diameter_m=0.012", "container.fill_height_m=0.02",
+                                          "rod.depth_m=0.008", "preparation.target_phi_core=0.63"};
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> o = small;
+    o.insert(o.end(), extra.begin(), extra.end());
+    return resolve(parse("", "test", o), "test");
+  };
+  const Scenario s = with({});
+  const Scenario t = tap_calibration_scenario(s, 7);
+  EXPECT_EQ(t.values.integer("preparation.taps"), 7);
+  EXPECT_EQ(t.values.real("preparation.mu_prep"), kMuPrepMin);
+  EXPECT_EQ(t.values.real("preparation.target_phi_core"), 0.0);
+  EXPECT_EQ(t.container_radius, s.container_radius);
+  const std::string tapped = calibration_identity(s, PackingKnob::taps);
+  EXPECT_NE(tapped, calibration_identity(s, PackingKnob::friction));
+  EXPECT_EQ(tapped.rfind("knob=preparation.taps\n", 0), 0u);
+  // The knob's own key and mu_prep (fixed by the tap protocol) do not split the tap key ...
+  EXPECT_EQ(tapped, calibration_identity(with({"preparation.taps=3", "preparation.mu_prep=0.4"}), PackingKnob::taps));
+  // ... the tap settings do, and split the friction key too.
+  for (const char* k : {"preparation.tap_amplitude=0.5", "preparation.tap_period_s=0.06", "preparation.tap_mu=0.1"}) {
+    EXPECT_NE(tapped, calibration_identity(with({k}), PackingKnob::taps)) << k;
+    EXPECT_NE(calibration_identity(s), calibration_identity(with({k}))) << k;
+  }
+  EXPECT_NE(calibration_identity(s), calibration_identity(with({"preparation.taps=3"})));
 }
 
 TEST(PackingControl, CalibrationBedIsTheScenarioWhenItIsSmall) {

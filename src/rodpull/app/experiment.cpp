@@ -439,6 +439,7 @@ json prepare_into(const Scenario& s, const fs::path& dir, Simulation* out_sim, c
                                              s.grain_diameter);
   json j = {{"grains_created", rep.grains_created}, {"grains_kept", rep.grains_kept}, {"rod_spheres", rep.rod_spheres},
             {"sediment_steps", rep.sediment_steps},   {"relax_blocks", rep.relax_blocks}, {"final_steps", rep.final_steps},
+            {"taps", rep.taps},                       {"tap_steps", rep.tap_steps},
             {"settled", rep.settled},                 {"ke_translational_over_MgDg", rep.ke_translational_final},
             {"phi_global", pf.phi_global},            {"phi_core", pf.phi_core},
             {"surface_height_m", pf.surface_height},  {"static_force_N", scenario::withdrawal_force(sim)},

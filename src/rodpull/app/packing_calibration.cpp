@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 
 #include <fmt/core.h>
 
@@ -36,17 +37,20 @@ json load_cache(const std::string& path, bool* ok) {
   return j;
 }
 
-std::vector<scenario::PhiPoint> cached_points(const json& cache, const std::string& identity) {
-  std::vector<scenario::PhiPoint> pts;
+/// (knob value, phi_core) pairs of a calibration bed: (mu_prep, phi) or (taps, phi).
+using Points = std::vector<std::pair<double, double>>;
+
+Points cached_points(const json& cache, const std::string& identity) {
+  Points pts;
   for (const json& bed : cache["beds"])
     if (bed.value("identity", "") == identity)
-      for (const json& p : bed["points"]) pts.push_back({p.at(0).get<double>(), p.at(1).get<double>()});
+      for (const json& p : bed["points"]) pts.emplace_back(p.at(0).get<double>(), p.at(1).get<double>());
   return pts;
 }
 
 /// Merge new points into the file as it is now, then replace it atomically.
-void save_points(const std::string& path, const std::string& identity, const scenario::Scenario& s,
-                 const std::vector<scenario::PhiPoint>& fresh) {
+void save_points(const std::string& path, const std::string& identity, const char* knob, const scenario::Scenario& s,
+                 const Points& fresh) {
   if (path.empty() || fresh.empty()) return;
   bool ok = true;
   json cache = load_cache(path, &ok);
@@ -56,15 +60,16 @@ void save_points(const std::string& path, const std::string& identity, const sce
     if (bed.value("identity", "") == identity) entry = &bed;
   if (entry == nullptr) {
     cache["beds"].push_back({{"identity", identity},
+                             {"knob", knob},
                              {"grain_diameter_m", s.grain_diameter},
                              {"polydispersity", s.polydispersity},
                              {"points", json::array()}});
     entry = &cache["beds"].back();
   }
-  for (const auto& p : fresh) {
+  for (const auto& [x, phi] : fresh) {
     bool have = false;
-    for (const json& q : (*entry)["points"]) have = have || q.at(0).get<double>() == p.mu_prep;
-    if (!have) (*entry)["points"].push_back({p.mu_prep, p.phi_core});
+    for (const json& q : (*entry)["points"]) have = have || q.at(0).get<double>() == x;
+    if (!have) (*entry)["points"].push_back({x, phi});
   }
   try {
     fs::create_directories(fs::path(path).parent_path());
@@ -72,6 +77,115 @@ void save_points(const std::string& path, const std::string& identity, const sce
   } catch (const std::exception& e) {
     fmt::print(stderr, "rodpull: warning: calibration cache not saved ({})\n", e.what());
   }
+}
+
+double phi_core_of(const scenario::Scenario& c, const Simulation& bed) {
+  return measure::packing_fractions(bed.particles(), c.container_radius, c.rod.effective_diameter(), c.grain_diameter)
+      .phi_core;
+}
+
+/// Tapped calibration beds for increasing tap counts from one deposition: the bed is tapped
+/// further and further, and each count is finished (trim, relax) on a copy. prepare_bed runs
+/// the same calls, so the bed of a count is the one `prepare` makes with that many taps.
+class TapSeries {
+ public:
+  explicit TapSeries(const scenario::Scenario& s) : c_(scenario::tap_calibration_scenario(s, 0)) {}
+
+  double phi(std::uint64_t taps) {
+    if (!bed_ || taps < rep_.taps) {
+      rep_ = {};
+      bed_.emplace(scenario::deposit_bed(c_, &rep_));
+    }
+    scenario::tap_deposited_bed(c_, *bed_, taps - rep_.taps, &rep_);
+    Simulation finished = *bed_;
+    scenario::PreparationReport r = rep_;
+    scenario::trim_bed(c_, finished);
+    scenario::relax_bed(c_, finished, &r);
+    const double phi = phi_core_of(c_, finished);
+    fmt::print(stderr, "calibration bed: mu_prep {}, {} taps -> phi_core {:.4f}\n", scenario::kMuPrepMin, taps, phi);
+    return phi;
+  }
+
+ private:
+  scenario::Scenario c_;
+  std::optional<Simulation> bed_;
+  scenario::PreparationReport rep_;
+};
+
+CalibratedScenario calibrate_friction(const scenario::Scenario& s, double target, const std::string& path,
+                                      const json& cache) {
+  const std::string identity = scenario::calibration_identity(s, scenario::PackingKnob::friction);
+  std::vector<scenario::PhiPoint> known;
+  for (const auto& [mu, phi] : cached_points(cache, identity)) known.push_back({mu, phi});
+
+  auto phi_of = [&](double mu) {
+    const scenario::Scenario c = scenario::calibration_scenario(s, mu);
+    scenario::PreparationReport rep;
+    const double phi = phi_core_of(c, scenario::prepare_bed(c, &rep));
+    fmt::print(stderr, "calibration bed: mu_prep {:.5f} -> phi_core {:.4f}\n", mu, phi);
+    return phi;
+  };
+  const scenario::MuPrepSearch r = scenario::find_mu_prep(target, kTolerance, known, phi_of, 14);
+  Points fresh;
+  for (const auto& p : r.evaluated) fresh.emplace_back(p.mu_prep, p.phi_core);
+  save_points(path, identity, "preparation.mu_prep", s, fresh);
+  if (!r.reached)
+    throw InputError(fmt::format(
+        "{}: key 'preparation.target_phi_core' = {}: not reached by the preparation protocol for these grains "
+        "(calibration beds: phi_core {:.4f} at mu_prep {} to {:.4f} at mu_prep {}; closest {:.4f} at mu_prep {:.4g}); "
+        "allowed: [{:.4f}, {:.4f}]",
+        s.source, target, r.phi_loosest, scenario::kMuPrepMax, r.phi_densest, scenario::kMuPrepMin, r.phi_core,
+        r.mu_prep, r.phi_loosest + kTolerance, r.phi_densest - kTolerance));
+  scenario::Values v = s.values;
+  v.set("preparation.mu_prep", r.mu_prep, "calibration");
+  CalibratedScenario out{scenario::resolve(v, s.source), json()};
+  out.record = {{"target_phi_core", target},
+                {"knob", "preparation.mu_prep"},
+                {"mu_prep", r.mu_prep},
+                {"calibration_bed_phi_core", r.phi_core},
+                {"calibration_beds_prepared", r.evaluated.size()},
+                {"calibration_beds_cached", known.size()},
+                {"cache", path}};
+  fmt::print(stderr, "target phi_core {}: mu_prep {:.5g} (calibration bed phi_core {:.4f}; {} new beds, {} cached)\n",
+             target, r.mu_prep, r.phi_core, r.evaluated.size(), known.size());
+  return out;
+}
+
+CalibratedScenario calibrate_taps(const scenario::Scenario& s, double target, const std::string& path,
+                                  const json& cache) {
+  const std::string identity = scenario::calibration_identity(s, scenario::PackingKnob::taps);
+  std::vector<scenario::TapPoint> known;
+  for (const auto& [n, phi] : cached_points(cache, identity))
+    known.push_back({static_cast<std::uint64_t>(std::llround(n)), phi});
+  TapSeries series(s);
+  const scenario::TapSearch r =
+      scenario::find_taps(target, kTolerance, known, [&](std::uint64_t n) { return series.phi(n); });
+  Points fresh;
+  for (const auto& p : r.evaluated) fresh.emplace_back(static_cast<double>(p.taps), p.phi_core);
+  save_points(path, identity, "preparation.taps", s, fresh);
+  if (!r.reached)
+    throw InputError(fmt::format(
+        "{}: key 'preparation.target_phi_core' = {}: not reached by the preparation protocol for these grains "
+        "(tapped calibration beds, mu_prep {}: phi_core {:.4f} untapped, at most {:.4f} in 0 to {} taps; closest "
+        "{:.4f} with {} taps); allowed: [{:.4f}, {:.4f}]",
+        s.source, target, scenario::kMuPrepMin, r.phi_untapped, r.phi_densest, scenario::kTapsMax, r.phi_core, r.taps,
+        scenario::kTargetPhiMin, r.phi_densest - kTolerance));
+  scenario::Values v = s.values;
+  v.set("preparation.mu_prep", scenario::kMuPrepMin, "calibration");
+  v.set("preparation.taps", static_cast<long long>(r.taps), "calibration");
+  CalibratedScenario out{scenario::resolve(v, s.source), json()};
+  out.record = {{"target_phi_core", target},
+                {"knob", "preparation.taps"},
+                {"mu_prep", scenario::kMuPrepMin},
+                {"taps", r.taps},
+                {"calibration_bed_phi_core", r.phi_core},
+                {"calibration_beds_prepared", r.evaluated.size()},
+                {"calibration_beds_cached", known.size()},
+                {"cache", path}};
+  fmt::print(stderr,
+             "target phi_core {}: {} taps after mu_prep {} (calibration bed phi_core {:.4f}; {} new beds, {} cached)\n",
+             target, r.taps, scenario::kMuPrepMin, r.phi_core, r.evaluated.size(), known.size());
+  return out;
 }
 
 }  // namespace
@@ -93,40 +207,8 @@ CalibratedScenario calibrate_packing(const scenario::Scenario& s) {
   bool ok = true;
   const json cache = load_cache(path, &ok);
   if (!ok) fmt::print(stderr, "rodpull: warning: {} is not a calibration cache; calibrating without it\n", path);
-  const std::string identity = scenario::calibration_identity(s);
-  const auto known = cached_points(cache, identity);
-
-  auto phi_of = [&](double mu) {
-    const scenario::Scenario c = scenario::calibration_scenario(s, mu);
-    scenario::PreparationReport rep;
-    const Simulation bed = scenario::prepare_bed(c, &rep);
-    const double phi = measure::packing_fractions(bed.particles(), c.container_radius, c.rod.effective_diameter(),
-                                                  c.grain_diameter)
-                           .phi_core;
-    fmt::print(stderr, "calibration bed: mu_prep {:.5f} -> phi_core {:.4f}\n", mu, phi);
-    return phi;
-  };
-  const scenario::MuPrepSearch r = scenario::find_mu_prep(target, kTolerance, known, phi_of, 14);
-  save_points(path, identity, s, r.evaluated);
-  if (!r.reached)
-    throw InputError(fmt::format(
-        "{}: key 'preparation.target_phi_core' = {}: not reached by the preparation protocol for these grains "
-        "(calibration beds: phi_core {:.4f} at mu_prep {} to {:.4f} at mu_prep {}; closest {:.4f} at mu_prep {:.4g}); "
-        "allowed: [{:.4f}, {:.4f}]",
-        s.source, target, r.phi_loosest, scenario::kMuPrepMax, r.phi_densest, scenario::kMuPrepMin, r.phi_core,
-        r.mu_prep, r.phi_loosest + kTolerance, r.phi_densest - kTolerance));
-  scenario::Values v = s.values;
-  v.set("preparation.mu_prep", r.mu_prep, "calibration");
-  CalibratedScenario out{scenario::resolve(v, s.source), json()};
-  out.record = {{"target_phi_core", target},
-                {"mu_prep", r.mu_prep},
-                {"calibration_bed_phi_core", r.phi_core},
-                {"calibration_beds_prepared", r.evaluated.size()},
-                {"calibration_beds_cached", known.size()},
-                {"cache", path}};
-  fmt::print(stderr, "target phi_core {}: mu_prep {:.5g} (calibration bed phi_core {:.4f}; {} new beds, {} cached)\n",
-             target, r.mu_prep, r.phi_core, r.evaluated.size(), known.size());
-  return out;
+  return scenario::knob_for_target(target) == scenario::PackingKnob::taps ? calibrate_taps(s, target, path, cache)
+                                                                          : calibrate_friction(s, target, path, cache);
 }
 
 }  // namespace rodpull::app

@@ -77,9 +77,19 @@ std::vector<KeySpec> build_table() {
       real("preparation.mu_prep", 0.2, 0, 1e4, "",
            "friction during deposition; mu is restored before relaxation (lower gives denser beds)", false, "spec D8"),
       real("preparation.target_phi_core", 0.0, 0, 0.64, "",
-           "target packing fraction phi_core; 0: none (mu_prep as given). Otherwise mu_prep is found by bisection on "
-           "small calibration beds (cached, see docs/scenario.md); the friction protocol reaches [0.575, 0.615]",
+           "target packing fraction phi_core; 0: none (mu_prep and taps as given). Otherwise found on small "
+           "calibration beds (cached, see docs/scenario.md): up to 0.615 mu_prep by bisection, above it the number "
+           "of taps after a deposition at mu_prep = 0.05; accepted: [0.575, 0.632]",
            false, "spec §4.1 D8, §6.4"),
+      integer("preparation.taps", 0, 0, 100000,
+              "taps after deposition, before the trim (0: none); each gives every grain the upward velocity "
+              "tap_amplitude sqrt(g Dg) in the container frame, then the bed flies, lands and is quenched"),
+      real("preparation.tap_amplitude", 1.0, 0, 10, "",
+           "tap strength Gamma: upward velocity of a tap in units of sqrt(g Dg); the bed rises Gamma^2 Dg / 2", true,
+           "spec §4.1 D8"),
+      real("preparation.tap_period_s", 0.05, 0, 100, "s",
+           "time from one tap to the next: at least the free flight 2 Gamma sqrt(Dg/g), plus landing and settling", true),
+      real("preparation.tap_mu", 0.0, 0, 1e4, "", "grain-grain and grain-rod friction while tapping"),
       real("preparation.time_step_factor", 5, 1, 10, "", "deposition and relaxation use this multiple of the time step"),
       real("preparation.terminal_velocity_m_s", 2.0 * std::sqrt(g * d), 0, 100, "m/s",
            "drag-limited sedimentation: terminal velocity of the viscous drag (0 = free fall)"),

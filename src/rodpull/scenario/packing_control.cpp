@@ -76,6 +76,40 @@ MuPrepSearch find_mu_prep(double target, double tolerance, const std::vector<Phi
   return out;
 }
 
+TapSearch find_taps(double target, double tolerance, const std::vector<TapPoint>& known,
+                    const std::function<double(std::uint64_t)>& phi_of, std::uint64_t max_taps) {
+  TapSearch out;
+  bool have_best = false;
+  for (std::uint64_t n = 0; n <= max_taps; ++n) {
+    double phi = 0.0;
+    bool cached = false;
+    for (const TapPoint& p : known)
+      if (p.taps == n) phi = p.phi_core, cached = true;
+    if (!cached) {
+      phi = phi_of(n);
+      out.evaluated.push_back({n, phi});
+    }
+    if (n == 0) out.phi_untapped = phi;
+    out.phi_densest = n == 0 ? phi : std::max(out.phi_densest, phi);
+    if (!have_best || std::fabs(phi - target) < std::fabs(out.phi_core - target)) {
+      out.taps = n;
+      out.phi_core = phi;
+      have_best = true;
+    }
+    // phi_core rises tap by tap, so the first bed within the tolerance tends to lie at its near
+    // edge: go on while the next tap brings the bed closer, then stop (each tap costs a flight
+    // and a landing of the whole bed).
+    const bool inside = std::fabs(phi - target) <= tolerance;
+    if (out.reached && (!inside || out.taps != n)) return out;
+    out.reached = out.reached || inside;
+  }
+  return out;
+}
+
+PackingKnob knob_for_target(double target) {
+  return target > kTargetPhiFrictionMax ? PackingKnob::taps : PackingKnob::friction;
+}
+
 Scenario calibration_scenario(const Scenario& s, double mu_prep) {
   Values v = s.values;
   const double dg = s.grain_diameter;
@@ -88,14 +122,22 @@ Scenario calibration_scenario(const Scenario& s, double mu_prep) {
   return resolve(v, s.source + " (calibration bed)");
 }
 
-std::string calibration_identity(const Scenario& s) {
+Scenario tap_calibration_scenario(const Scenario& s, std::uint64_t taps) {
+  Values v = calibration_scenario(s, kMuPrepMin).values;
+  v.set("preparation.taps", static_cast<long long>(taps), "calibration bed");
+  return resolve(v, s.source + " (calibration bed)");
+}
+
+std::string calibration_identity(const Scenario& s, PackingKnob knob) {
   // Only what shapes the bed: the withdrawal, the output and the thread count do not.
-  const Scenario c = calibration_scenario(s, 0.0);
-  std::string id;
+  const bool tapped = knob == PackingKnob::taps;
+  const Scenario c = tapped ? tap_calibration_scenario(s, 0) : calibration_scenario(s, 0.0);
+  const std::string knob_key = tapped ? "preparation.taps" : "preparation.mu_prep";
+  std::string id = tapped ? "knob=preparation.taps\n" : "";
   for (const auto& [path, value] : c.values.all()) {
     const std::string section = path.substr(0, path.find('.'));
-    if (section == "withdrawal" || section == "output" || path == "simulation.threads" ||
-        path == "preparation.mu_prep" || path == "preparation.target_phi_core")
+    if (section == "withdrawal" || section == "output" || path == "simulation.threads" || path == knob_key ||
+        path == "preparation.target_phi_core")
       continue;
     id += path + "=" + render_value(value) + "\n";
   }

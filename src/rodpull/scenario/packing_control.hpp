@@ -7,7 +7,9 @@
 /// bisects (with regula falsi steps while they make progress) until a bed is within the
 /// tolerance. Every bed it prepared is returned, so callers can cache them: the curve of a
 /// calibration bed is deterministic (same seed, same bits).
+#include <cstdint>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "rodpull/scenario/scenario.hpp"
@@ -34,6 +36,42 @@ struct MuPrepSearch {
   std::vector<PhiPoint> evaluated;  ///< beds prepared by this search (not those given as known)
 };
 
+/// Tapping, for targets denser than friction alone gives (above kTargetPhiFrictionMax): the bed
+/// is deposited at kMuPrepMin, then tapped preparation.taps times (scenario/tapping.hpp, with the
+/// scenario's tap_amplitude, tap_period_s and tap_mu). phi_core rises with the taps and levels
+/// off: on the 7.5 Dg calibration bed (Gamma 1, frictionless taps) from 0.618 untapped to 0.629
+/// after 4 taps and 0.628-0.632 from 7 to 24 taps (0.608 -> 0.628-0.631 for another seed).
+/// The search scans the tap count up from 0 (at most kTapsMax, scenario.hpp) and stops after
+/// the first bed within the tolerance as soon as a further tap brings phi_core no closer.
+
+/// One tapped calibration bed: its number of taps and the phi_core it reached.
+struct TapPoint {
+  std::uint64_t taps = 0;
+  double phi_core = 0.0;
+};
+
+struct TapSearch {
+  bool reached = false;       ///< a bed within the tolerance was found
+  std::uint64_t taps = 0;     ///< the chosen bed's taps (the closest one the scan saw)
+  double phi_core = 0.0;      ///< and its phi_core
+  double phi_untapped = 0.0;  ///< phi_core with no taps
+  double phi_densest = 0.0;   ///< the largest phi_core of the beds looked at
+  std::vector<TapPoint> evaluated;  ///< beds prepared by this search (not those given as known)
+};
+
+/// Scan taps = 0, 1, ... max_taps (phi_of is called with increasing counts, so a caller can tap
+/// one bed further and further) until a bed is within the tolerance and the next is no closer.
+/// `known` as for find_mu_prep.
+TapSearch find_taps(double target, double tolerance, const std::vector<TapPoint>& known,
+                    const std::function<double(std::uint64_t)>& phi_of, std::uint64_t max_taps = kTapsMax);
+
+/// The preparation knob a target is calibrated with.
+enum class PackingKnob {
+  friction,  ///< preparation.mu_prep (bisection), the scenario's own taps
+  taps,      ///< preparation.taps (scan) at mu_prep = kMuPrepMin
+};
+PackingKnob knob_for_target(double target);
+
 /// Find mu_prep with |phi_core(mu_prep) - target| <= tolerance. `known` are beds already
 /// prepared (e.g. from a cache); `phi_of` prepares a calibration bed. At most `max_beds` new beds.
 MuPrepSearch find_mu_prep(double target, double tolerance, const std::vector<PhiPoint>& known,
@@ -43,9 +81,13 @@ MuPrepSearch find_mu_prep(double target, double tolerance, const std::vector<Phi
 /// container (at most 7.5 Dg wide, filled at most 12.5 Dg high, rod at most 5 Dg deep) — the
 /// scenario itself when it is that small — with the given mu_prep and no target.
 Scenario calibration_scenario(const Scenario& s, double mu_prep);
+/// The tapped calibration bed: calibration_scenario(s, kMuPrepMin) with that many taps.
+Scenario tap_calibration_scenario(const Scenario& s, std::uint64_t taps);
 
 /// The scenario's keys that decide a calibration bed, as text: two scenarios with the same text
-/// have the same phi_core(mu_prep) curve (the cache key).
-std::string calibration_identity(const Scenario& s);
+/// have the same phi_core(knob) curve (the cache key). Every key but the knob's, the target and
+/// those of the withdrawal, the output and the threads; the tap knob's text starts with a line
+/// naming it, so the two curves of one scenario never share a key.
+std::string calibration_identity(const Scenario& s, PackingKnob knob = PackingKnob::friction);
 
 }  // namespace rodpull::scenario

@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "rodpull/geometry/lattice_fill.hpp"
+#include "rodpull/scenario/tapping.hpp"
 
 namespace rodpull::scenario {
 
@@ -50,18 +51,17 @@ Simulation initial_state(const Scenario& s, PreparationReport* report) {
   return Simulation(cfg, std::move(p));
 }
 
-Simulation prepare_bed(const Scenario& s, PreparationReport* report, const PreparationProgress& progress) {
+Simulation deposit_bed(const Scenario& s, PreparationReport* report, const PreparationProgress& progress) {
   const Values& v = s.values;
   Simulation sim = initial_state(s, report);
   const double g = s.gravity;
   const double energy_unit = grain_mass(sim) * g * s.grain_diameter;  // M g Dg
-  const double dt_prep = s.dt * v.real("preparation.time_step_factor");
   const std::uint64_t check = 1000;
 
   // 1. Sedimentation: viscous drag F = -m v g / v_t limits the speed to v_t, so grains rain
   // gently onto the pile (a free-fall collapse locks stresses in around the rod).
   SimulationConfig& cfg = sim.config();
-  cfg.dt = dt_prep;
+  cfg.dt = s.dt * v.real("preparation.time_step_factor");
   cfg.skin = v.real("preparation.skin_m");
   cfg.contact.mu = v.real("preparation.mu_prep");
   const double vt = v.real("preparation.terminal_velocity_m_s");
@@ -76,11 +76,38 @@ Simulation prepare_bed(const Scenario& s, PreparationReport* report, const Prepa
     const double ke = sim.kinetic_energy_translational() + sim.kinetic_energy_rotational();
     if (ke / energy_unit < ke_sed) break;
   }
+  return sim;
+}
 
-  // 2. Trim to a flat free surface at the fill height.
+void tap_deposited_bed(const Scenario& s, Simulation& sim, std::uint64_t taps, PreparationReport* report,
+                       const PreparationProgress& progress) {
+  if (taps == 0) return;
+  const Values& v = s.values;
+  TapProtocol tp;
+  tp.taps = taps;
+  tp.v0 = v.real("preparation.tap_amplitude") * std::sqrt(s.gravity * s.grain_diameter);
+  tp.period_steps =
+      static_cast<std::uint64_t>(std::llround(v.real("preparation.tap_period_s") / sim.config().dt));
+  sim.config().contact.mu = v.real("preparation.tap_mu");
+  tap_bed(sim, tp, [&](std::uint64_t) {
+    report->taps += 1;
+    report->tap_steps += tp.period_steps;
+    if (progress) progress("tap", report->tap_steps, sim);
+  });
+}
+
+void trim_bed(const Scenario& s, Simulation& sim) {
   const double h = s.fill_height;
   sim.remove_particles([&](std::size_t i) { return !sim.particles().kinematic[i] && sim.particles().x[i].z > h; });
+}
 
+Simulation prepare_bed(const Scenario& s, PreparationReport* report, const PreparationProgress& progress) {
+  Simulation sim = deposit_bed(s, report, progress);
+  // 1b. Tapping (spec §4.1) compacts the poured bed beyond what the deposition friction gives;
+  // before the trim, so the loose layer at a tapped surface goes with the overfill.
+  tap_deposited_bed(s, sim, static_cast<std::uint64_t>(s.values.integer("preparation.taps")), report, progress);
+  // 2. Trim to a flat free surface at the fill height.
+  trim_bed(s, sim);
   relax_bed(s, sim, report, progress);
   return sim;
 }

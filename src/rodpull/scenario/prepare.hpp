@@ -1,7 +1,7 @@
 #pragma once
 /// \file Bed preparation as in the paper and the reference LAMMPS deck (in.settle): the rod is
 /// placed first, grains rain gently (drag-limited sedimentation) around it with the temporary
-/// friction mu_prep, the bed is trimmed flat at the fill height, mu is restored, and the bed is
+/// friction mu_prep, the bed is optionally tapped (scenario/tapping.hpp), trimmed flat at the fill height, mu is restored, and the bed is
 /// relaxed in quenched blocks and finally at the withdrawal time step.
 #include <cstdint>
 #include <functional>
@@ -15,6 +15,7 @@ namespace rodpull::scenario {
 struct PreparationReport {
   std::size_t grains_created = 0, grains_kept = 0, rod_spheres = 0;
   std::uint64_t sediment_steps = 0, relax_blocks = 0, relax_steps = 0, final_steps = 0;
+  std::uint64_t taps = 0, tap_steps = 0;  ///< taps done and their steps (preparation.taps)
   double ke_translational_final = 0.0;  ///< KE_trans / (M g Dg) at the end
   bool settled = false;                 ///< the relaxation criterion was met
 };
@@ -28,6 +29,19 @@ Simulation initial_state(const Scenario& s, PreparationReport* report);
 /// Prepare the bed; the returned simulation is configured for the withdrawal (time step,
 /// skin, friction) with the rod at rest.
 Simulation prepare_bed(const Scenario& s, PreparationReport* report, const PreparationProgress& progress = {});
+
+/// The phases of prepare_bed, for callers that branch off a deposited bed (the tap calibration
+/// taps one bed further and further and finishes copies of it): prepare_bed is deposit_bed,
+/// tap_deposited_bed(preparation.taps), trim_bed, relax_bed, and doing the same calls on a copy
+/// gives the same bits.
+///
+/// The rod and the poured grains sedimented with mu_prep until the KE criterion holds, untrimmed.
+Simulation deposit_bed(const Scenario& s, PreparationReport* report, const PreparationProgress& progress = {});
+/// `taps` more taps (scenario/tapping.hpp) with the preparation.tap_* keys, at preparation.tap_mu.
+void tap_deposited_bed(const Scenario& s, Simulation& sim, std::uint64_t taps, PreparationReport* report,
+                       const PreparationProgress& progress = {});
+/// Remove the grains above the fill height.
+void trim_bed(const Scenario& s, Simulation& sim);
 
 /// The relaxation of prepare_bed (quenched blocks at the preparation time step, then the final
 /// steps at the withdrawal time step) of a bed already deposited and trimmed, e.g. a LAMMPS data

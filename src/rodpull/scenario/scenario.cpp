@@ -50,10 +50,10 @@ Scenario resolve(const Values& v, const std::string& source) {
   const double target = v.real("preparation.target_phi_core");
   if (target != 0.0 && (target < kTargetPhiMin || target > kTargetPhiMax))
     fail(fmt::format("key 'preparation.target_phi_core' = {}: outside what the preparation protocol reaches "
-                     "(deposition friction preparation.mu_prep in [0.05, 1] gives phi_core from 0.573 to 0.618 on "
-                     "the calibration beds; denser beds would need tapping, which rodpull does not do); allowed: 0 "
-                     "(no target) or [{}, {}]",
-                     target, kTargetPhiMin, kTargetPhiMax));
+                     "(on the calibration beds the deposition friction preparation.mu_prep in [0.05, 1] gives "
+                     "phi_core from 0.573 to 0.618, and up to {} taps after it level off at 0.628-0.632); "
+                     "allowed: 0 (no target) or [{}, {}]",
+                     target, kTapsMax, kTargetPhiMin, kTargetPhiMax));
   s.dt = v.real("simulation.time_step_s");
   s.skin = v.real("simulation.skin_m");
   s.grain_diameter = v.real("grains.diameter_m");
@@ -123,10 +123,19 @@ Scenario resolve(const Values& v, const std::string& source) {
 
   // Stability: at least kStepsPerContact steps per contact at the fastest impacts expected.
   const double g = s.gravity;
+  // A tapped bed lands at the tap's speed v0.
+  const double v_tap = v.integer("preparation.taps") > 0
+                           ? v.real("preparation.tap_amplitude") * std::sqrt(g * s.grain_diameter)
+                           : 0.0;
   const double v_prep = std::max({v.real("preparation.terminal_velocity_m_s") > 0
                                       ? v.real("preparation.terminal_velocity_m_s")
                                       : std::sqrt(2.0 * g * s.fill_height),
-                                  std::sqrt(g * s.grain_diameter), 1e-3});
+                                  std::sqrt(g * s.grain_diameter), v_tap, 1e-3});
+  if (v_tap > 0.0 && v.real("preparation.tap_period_s") <= 2.0 * v_tap / g)
+    fail(fmt::format("key 'preparation.tap_period_s' = {:.6g}: shorter than the free flight of a tap, 2 v0 / g = "
+                     "{:.4g} s (v0 = preparation.tap_amplitude sqrt(g Dg) = {:.4g} m/s), so the next tap would "
+                     "hit a bed in the air; allowed: ({:.4g}, 100] s",
+                     v.real("preparation.tap_period_s"), 2.0 * v_tap / g, v_tap, 2.0 * v_tap / g));
   const double v_pull = std::max({s.pull_speed, std::sqrt(g * s.grain_diameter), 1e-3});
   const double tc_pull = shortest_contact_time(s, v_pull);
   if (s.dt > tc_pull / kStepsPerContact)
