@@ -129,6 +129,23 @@ TEST(LammpsExperimentDeck, MassRuleSelectsFixFreeze) {
   EXPECT_NE(prep.substr(first, 200).find(" 0.050000000000000003 1\n"), std::string::npos) << prep.substr(first, 200);
   EXPECT_NE(prep.substr(second, 200).find(" 0.20000000000000001 1\n"), std::string::npos);
   EXPECT_NE(prep.find("variable dragz atom -196*mass*vz"), std::string::npos);
+  EXPECT_EQ(prep.find("label tap"), std::string::npos);  // no taps by default
+}
+
+TEST(LammpsExperimentDeck, TapsAreALoopOfVelocityKicksBetweenSedimentAndTrim) {
+  const std::string d = io::lammps_experiment_deck(
+      scenario_with({"preparation.taps=3", "preparation.tap_amplitude=0.5", "preparation.tap_mu=0.01"}), true);
+  const auto sed = d.find("RODPULL: sedimented"), tap = d.find("label tap"), trim = d.find("delete_atoms group trim");
+  ASSERT_NE(tap, std::string::npos) << d;
+  EXPECT_LT(sed, tap);
+  EXPECT_LT(tap, trim);
+  EXPECT_NE(d.find("variable itap loop 3\n"), std::string::npos);
+  // v0 = 0.5 sqrt(g Dg) with the default grains (1.6 mm, g = 9.8): 0.0626099033699941 m/s.
+  EXPECT_NE(d.find("velocity grains set NULL NULL 0.06260990336999" ), std::string::npos) << d.substr(tap, 300);
+  // One period, 0.05 s, at the preparation time step 5 dt.
+  const std::string run = "run " + std::to_string(std::llround(0.05 / (5.0 * 1e-4 * std::sqrt(1e-3 / 9.8)))) + "\n";
+  EXPECT_NE(d.substr(tap, 300).find(run), std::string::npos) << d.substr(tap, 300);
+  EXPECT_NE(d.substr(d.rfind("pair_style", tap), 200).find(" 0.01 1\n"), std::string::npos);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "rodpull/io/lammps_experiment.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -60,7 +61,7 @@ std::string preparation(const scenario::Scenario& s) {
   const auto max_sed = static_cast<std::uint64_t>(v.integer("preparation.max_sediment_steps"));
   const std::uint64_t sed_steps = (max_sed + check - 1) / check * check;  // rodpull runs whole 1000-step chunks
   std::string d;
-  d += "# ---- preparation (rodpull scenario/prepare: sediment, trim, relax, final) ----\n";
+  d += "# ---- preparation (rodpull scenario/prepare: sediment, taps, trim, relax, final) ----\n";
   d += interactions(s, v.real("preparation.mu_prep"), dt_prep, v.real("preparation.skin_m"));
   if (vt > 0.0) {
     // rodpull's drag F = -c m v (c = g / v_t): a rate times each grain's own mass, so as atom-style
@@ -82,6 +83,19 @@ std::string preparation(const scenario::Scenario& s) {
   d += "unfix halt\n";
   if (vt > 0.0) d += "unfix drag\n";
   d += "print \"RODPULL: sedimented $(step)\"\n";
+  if (const auto taps = v.integer("preparation.taps"); taps > 0) {
+    // rodpull scenario/tapping: every grain gets v0 upward at once, the bed flies and lands, and
+    // is quenched before the next tap.
+    const double v0 = v.real("preparation.tap_amplitude") * std::sqrt(g * Dg);
+    const auto period = std::llround(v.real("preparation.tap_period_s") / dt_prep);
+    d += "pair_style gran/hertz/history " + law(s, v.real("preparation.tap_mu")) + "\npair_coeff * *\n";
+    d += "variable itap loop " + std::to_string(taps) + "\nlabel tap\n";
+    d += "velocity grains set NULL NULL " + num(v0) + " sum yes units box\n";
+    d += "run " + std::to_string(period) + "\n";
+    d += "velocity grains set 0.0 0.0 0.0\nset group grains omega 0.0 0.0 0.0\n";
+    d += "next itap\njump SELF tap\n";
+    d += "print \"RODPULL: tapped $(step)\"\n";
+  }
   d += "region above block INF INF INF INF " + num(s.fill_height) + " INF units box\n";
   d += "group above region above\ngroup trim intersect above grains\n";
   d += "delete_atoms group trim compress no\ngroup above delete\ngroup trim delete\n";
