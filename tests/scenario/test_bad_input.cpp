@@ -53,6 +53,8 @@ const BadCase kCases[] = {
     {"infinite", "[grains]\ndiameter_m = inf\n", "", "grains.diameter_m", "(0, 1]"},
     {"tap_period_short", "[preparation]\ntaps = 3\ntap_period_s = 0.01\n", "", "preparation.tap_period_s",
      "free flight"},
+    {"tap_period_short_for_target", "[preparation]\ntarget_phi_core = 0.62\ntap_period_s = 0.02\n", "",
+     "preparation.tap_period_s", "free flight"},
     {"tap_amplitude_zero", "[preparation]\ntap_amplitude = 0.0\n", "", "preparation.tap_amplitude", "(0, 10]"},
     {"target_too_dense", "[preparation]\ntarget_phi_core = 0.636\n", "", "preparation.target_phi_core",
      "[0.575, 0.632]"},

@@ -123,10 +123,9 @@ Scenario resolve(const Values& v, const std::string& source) {
 
   // Stability: at least kStepsPerContact steps per contact at the fastest impacts expected.
   const double g = s.gravity;
-  // A tapped bed lands at the tap's speed v0.
-  const double v_tap = v.integer("preparation.taps") > 0
-                           ? v.real("preparation.tap_amplitude") * std::sqrt(g * s.grain_diameter)
-                           : 0.0;
+  // A tapped bed lands at the tap's speed v0 (tapped too: a bed calibrated for a dense target).
+  const bool tapped = v.integer("preparation.taps") > 0 || target > kTargetPhiFrictionMax;
+  const double v_tap = tapped ? v.real("preparation.tap_amplitude") * std::sqrt(g * s.grain_diameter) : 0.0;
   const double v_prep = std::max({v.real("preparation.terminal_velocity_m_s") > 0
                                       ? v.real("preparation.terminal_velocity_m_s")
                                       : std::sqrt(2.0 * g * s.fill_height),
