@@ -134,7 +134,7 @@ TEST(LammpsExperimentDeck, MassRuleSelectsFixFreeze) {
 
 TEST(LammpsExperimentDeck, TapsAreALoopOfVelocityKicksBetweenSedimentAndTrim) {
   const std::string d = io::lammps_experiment_deck(
-      scenario_with({"preparation.taps=3", "preparation.tap_amplitude=0.5", "preparation.tap_mu=0.01"}), true);
+      scenario_with({"preparation.taps=3", "preparation.tap_amplitude=0.5", "preparation.tap_mu=0.01"}), true, 2e-3);
   const auto sed = d.find("RODPULL: sedimented"), tap = d.find("label tap"), trim = d.find("delete_atoms group trim");
   ASSERT_NE(tap, std::string::npos) << d;
   EXPECT_LT(sed, tap);
