@@ -56,8 +56,10 @@ const BadCase kCases[] = {
     {"tap_period_short_for_target", "[preparation]\ntarget_phi_core = 0.62\ntap_period_s = 0.02\n", "",
      "preparation.tap_period_s", "free flight"},
     {"tap_amplitude_zero", "[preparation]\ntap_amplitude = 0.0\n", "", "preparation.tap_amplitude", "(0, 10]"},
-    {"target_too_dense", "[preparation]\ntarget_phi_core = 0.636\n", "", "preparation.target_phi_core",
-     "[0.575, 0.632]"},
+    {"target_too_dense", "[preparation]\ntarget_phi_core = 0.645\n", "", "preparation.target_phi_core",
+     "[0, 0.64]"},
+    {"target_too_loose", "[preparation]\ntarget_phi_core = 0.56\n", "", "preparation.target_phi_core",
+     "[0.575, 0.64]"},
 };
 
 class BadScenario : public ::testing::TestWithParam<BadCase> {};

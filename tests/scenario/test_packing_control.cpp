@@ -66,14 +66,14 @@ TEST(PackingControl, UnreachableTargetReportsTheRange) {
 }
 
 TEST(PackingControl, TargetOutsideTheProtocolIsRejectedBeforeAnything) {
-  for (const char* target : {"0.635", "0.57"}) {
+  for (const char* target : {"0.57", "0.5"}) {
     const auto out = std::filesystem::temp_directory_path() / (std::string("rodpull_target_") + target);
     std::filesystem::remove_all(out);
     const auto o = test::run_cli("run --out " + out.string() + " --set preparation.target_phi_core=" + target);
     EXPECT_EQ(o.rc, 1);
     EXPECT_NE(o.output.find(std::string("key 'preparation.target_phi_core' = ") + target), std::string::npos)
         << o.output;
-    EXPECT_NE(o.output.find("allowed: 0 (no target) or [0.575, 0.632]"), std::string::npos) << o.output;
+    EXPECT_NE(o.output.find("allowed: 0 (no target) or [0.575, 0.64]"), std::string::npos) << o.output;
     EXPECT_FALSE(std::filesystem::exists(out));
   }
 }

@@ -14,6 +14,7 @@
 #include <fmt/core.h>
 
 #include "rodpull/core/error.hpp"
+#include "rodpull_test/scratch.hpp"
 #include "rodpull/io/lammps_contacts.hpp"
 #include "rodpull/io/lammps_dump.hpp"
 #include "rodpull/measure/stress.hpp"
@@ -24,11 +25,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path write_text(const std::string& name, const std::string& text) {
-  const fs::path p = fs::temp_directory_path() / name;
-  std::ofstream(p) << text;
-  return p;
-}
 
 const char* kBox = "ITEM: BOX BOUNDS ff ff ff\n-1 1\n-1 1\n-1 1\n";
 

@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "rodpull/core/error.hpp"
+#include "rodpull_test/scratch.hpp"
 #include "rodpull/io/lammps_data.hpp"
 #include "rodpull/io/lammps_dump.hpp"
 #include "rodpull/io/lammps_experiment.hpp"
@@ -19,11 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path write_text(const std::string& name, const std::string& text) {
-  const fs::path p = fs::temp_directory_path() / name;
-  std::ofstream(p) << text;
-  return p;
-}
+using test::write_text;
 
 const char* kDump =
     "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff ff\n-1 1\n-1 1\n0 2\n"

@@ -124,6 +124,10 @@ Scenario calibration_scenario(const Scenario& s, double mu_prep) {
 
 Scenario tap_calibration_scenario(const Scenario& s, std::uint64_t taps) {
   Values v = calibration_scenario(s, kMuPrepMin).values;
+  // Wider than the friction bed: taps order the grains near a wall into layers, and in a 7.5 Dg
+  // bed that layering reaches into the core (phi_core levels off at 0.63; 15 Dg: 0.64).
+  v.set("container.diameter_m", std::min(2.0 * s.container_radius, kTapBedWidthDg * s.grain_diameter),
+        "calibration bed");
   v.set("preparation.taps", static_cast<long long>(taps), "calibration bed");
   return resolve(v, s.source + " (calibration bed)");
 }

@@ -81,7 +81,8 @@ MuPrepSearch find_mu_prep(double target, double tolerance, const std::vector<Phi
 /// container (at most 7.5 Dg wide, filled at most 12.5 Dg high, rod at most 5 Dg deep) — the
 /// scenario itself when it is that small — with the given mu_prep and no target.
 Scenario calibration_scenario(const Scenario& s, double mu_prep);
-/// The tapped calibration bed: calibration_scenario(s, kMuPrepMin) with that many taps.
+/// The tapped calibration bed: calibration_scenario(s, kMuPrepMin) with that many taps, at most
+/// kTapBedWidthDg wide instead of 7.5 Dg.
 Scenario tap_calibration_scenario(const Scenario& s, std::uint64_t taps);
 
 /// The scenario's keys that decide a calibration bed, as text: two scenarios with the same text

@@ -51,7 +51,7 @@ Scenario resolve(const Values& v, const std::string& source) {
   if (target != 0.0 && (target < kTargetPhiMin || target > kTargetPhiMax))
     fail(fmt::format("key 'preparation.target_phi_core' = {}: outside what the preparation protocol reaches "
                      "(on the calibration beds the deposition friction preparation.mu_prep in [0.05, 1] gives "
-                     "phi_core from 0.573 to 0.618, and up to {} taps after it level off at 0.628-0.632); "
+                     "phi_core from 0.573 to 0.618, and up to {} taps after it reach 0.64 in beds 15 Dg wide); "
                      "allowed: 0 (no target) or [{}, {}]",
                      target, kTapsMax, kTargetPhiMin, kTargetPhiMax));
   s.dt = v.real("simulation.time_step_s");

@@ -42,14 +42,18 @@ double hertz_contact_time(double k_n, double r_eff, double m_eff, double v);
 /// Smallest contact time of any contact the scenario can produce at speed v [s].
 double shortest_contact_time(const Scenario& s, double v);
 
-/// Targets of preparation.target_phi_core that the preparation reaches (with room for the
-/// tolerance) on its 7.5 Dg calibration beds (1.6 mm grains): the deposition friction alone
-/// gives phi_core 0.573 at mu_prep = 1 to 0.618 at 0.05; tapping after a deposition at 0.05
-/// (preparation.taps, scan up to 20 taps at Gamma 1) levels off at 0.628-0.632. Targets above
-/// kTargetPhiFrictionMax are calibrated with the number of taps.
+/// Targets of preparation.target_phi_core that the preparation can reach (with room for the
+/// tolerance), 1.6 mm grains: on the 7.5 Dg calibration beds the deposition friction alone gives
+/// phi_core 0.573 at mu_prep = 1 to 0.618 at 0.05. Targets above kTargetPhiFrictionMax are
+/// calibrated with the number of taps after a deposition at 0.05 (preparation.taps, scan up to
+/// 20 taps at Gamma 1), on beds up to 15 Dg wide: there the taps reach 0.639-0.642, where a
+/// 7.5 Dg bed levels off at 0.628-0.632 (wall layering). A target that the scenario's own
+/// calibration bed does not reach is rejected after the search, with the range it measured.
 inline constexpr double kTargetPhiMin = 0.575;
 inline constexpr double kTargetPhiFrictionMax = 0.615;
-inline constexpr double kTargetPhiMax = 0.632;
+inline constexpr double kTargetPhiMax = 0.64;
+/// Width of the tapped calibration bed, at most (in grain diameters).
+inline constexpr double kTapBedWidthDg = 15.0;
 /// The most taps the tap calibration tries.
 inline constexpr std::uint64_t kTapsMax = 20;
 
