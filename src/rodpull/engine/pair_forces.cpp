@@ -2,16 +2,14 @@
 
 #include <cmath>
 
-// Compiled with -ffp-contract=off -fno-math-errno (src/rodpull/CMakeLists.txt): no fused
-// multiply-adds, so every clone rounds as hertz_history does, and sqrt without errno so that
-// it vectorises.
+// Compiled with -ffp-contract=off -fno-math-errno -fno-trapping-math (src/rodpull/CMakeLists.txt):
+// no fused multiply-adds, so every clone rounds as hertz_history does; sqrt without errno and
+// selects free to compute both sides, so that the loop vectorises.
 
 namespace rodpull {
 
 namespace {
 
-/// One pair, branch-free. Each statement mirrors hertz_history term by term (same operands, same
-/// order of operations); its branches become selects.
 /// Pairs are processed in blocks whose history and results live in local arrays of one
 /// component each: the vector loop then loads and stores them contiguously, where strided
 /// (x, y, z) storage would need scatter instructions, which are slow.

@@ -1,11 +1,10 @@
 #include "rodpull/engine/simulation.hpp"
 
+#include <algorithm>
 #include <utility>
 
 #include "rodpull/core/parallel.hpp"
 #include "rodpull/engine/pair_forces.hpp"
-
-#include <algorithm>
 
 namespace rodpull {
 
