@@ -97,7 +97,9 @@ void expect_same_as_scalar(bool update) {
   EXPECT_GT(touching, 500);
   EXPECT_LT(touching, 1000);
   EXPECT_GT(capped, 50);
-  if (!update) EXPECT_GT(capped_without_history, 10);
+  if (!update) {
+    EXPECT_GT(capped_without_history, 10);
+  }
 }
 
 TEST(PairForces, SteppingPassHasTheBitsOfTheScalarLaw) { expect_same_as_scalar(true); }

@@ -55,7 +55,9 @@ template <bool Update>
     sy += vtry * dt;
     sz += vtrz * dt;
   }
-  const double shrmag = std::sqrt(sx * sx + sy * sy + sz * sz);
+  // hertz_history tests |s| != 0; the squared length is zero exactly when its square root is, so
+  // the test needs no square root.
+  const double shrmag2 = sx * sx + sy * sy + sz * sz;
   if constexpr (Update) {
     const double rsht = (sx * dx + sy * dy + sz * dz) * rsqinv;
     sx -= dx * rsht;
@@ -72,7 +74,7 @@ template <bool Update>
   const double fs_mag = std::sqrt(fsx * fsx + fsy * fsy + fsz * fsz);
   const double fn_cap = p.mu * std::fabs(ccel * r);
   const bool slide = fs_mag > fn_cap;
-  const bool rescale = slide && shrmag != 0.0;
+  const bool rescale = slide && shrmag2 != 0.0;
   const double ratio = fn_cap / fs_mag;
   const double dash_scale = damp_t / p.k_t;
   const double dashx = vtrx * dash_scale, dashy = vtry * dash_scale, dashz = vtrz * dash_scale;
