@@ -9,13 +9,17 @@
 # with best and median of the repeats and the ratio rodpull/LAMMPS at equal core count to
 # $OUT (default bench/results/pull_<bed>.md) and prints it.
 # Environment: RODPULL_SHARED (default <repo>/../shared), RODPULL_BUILD_DIR (default <repo>/build),
-# NPS (thread/rank counts, default "1 2").
+# NPS (thread/rank counts, default "1 2"), RODPULL_SKIN_D and LAMMPS_SKIN_D (neighbour skin of
+# each engine in grain diameters, default 0.1, the paper deck's). The skin changes no result
+# (the list holds every contact either way), only the number of listed pairs and the rebuilds.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 SHARED=${RODPULL_SHARED:-$ROOT/../shared}
 BUILD=${RODPULL_BUILD_DIR:-$ROOT/build}
 bed=${1:-small}; steps=${2:-50000}; reps=${3:-3}
 NPS=${NPS:-"1 2"}
+RODPULL_SKIN_D=${RODPULL_SKIN_D:-0.1}
+LAMMPS_SKIN_D=${LAMMPS_SKIN_D:-0.1}
 OUT=${OUT:-$ROOT/bench/results/pull_${bed}.md}
 case $bed in
   small) dc=20 ;;
@@ -40,7 +44,7 @@ for rep in $(seq 1 "$reps"); do
     [[ $rep == 1 && $np == 1 && -f $ref ]] && extra=(--reference "$ref")
     /usr/bin/time -f "%M" -o "$work/rss_rp_${np}_${rep}.txt" \
       "$bench" --data "$data" --container-diameter "$dc" --steps "$steps" --threads "$np" \
-      --record "$work/fw_rodpull_$np.dat" "${extra[@]}" > "$work/rp_${np}_${rep}.txt"
+      --skin "$RODPULL_SKIN_D" --record "$work/fw_rodpull_$np.dat" "${extra[@]}" > "$work/rp_${np}_${rep}.txt"
     awk -v np="$np" -v rep="$rep" -v rss="$(tail -1 "$work/rss_rp_${np}_${rep}.txt")" \
       '/^particle_steps_per_s/{r=$2} /^Fw_end/{f=$2} END{print "rodpull", np, rep, r, f, rss}' \
       "$work/rp_${np}_${rep}.txt" >> "$runs"
@@ -48,7 +52,7 @@ for rep in $(seq 1 "$reps"); do
     echo "[$(date +%T)] rodpull  $np thread(s), repeat $rep: $(tail -1 "$runs" | cut -d' ' -f4) particle-steps/s" >&2
 
     lcmd=(lmp -in "$ROOT/bench/cases/in.pull_bench" -var data "$data" -var Dc "$dc"
-          -var nsteps "$steps" -var rec "$work/fw_lammps_$np.dat" -log "$work/lmp_${np}_${rep}.log" -screen none)
+          -var nsteps "$steps" -var skin "$LAMMPS_SKIN_D" -var rec "$work/fw_lammps_$np.dat" -log "$work/lmp_${np}_${rep}.log" -screen none)
     [[ $np -gt 1 ]] && lcmd=(mpirun --allow-run-as-root --bind-to core -np "$np" "${lcmd[@]}")
     # Peak RSS: of the one process at 1 rank (for mpirun, of the launcher only: not reported).
     (cd "$work" && /usr/bin/time -f "%M" -o "$work/rss_lmp_${np}_${rep}.txt" "${lcmd[@]}")
@@ -63,9 +67,10 @@ mkdir -p "$(dirname "$OUT")"
 commit=$(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown)
 cpu=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')
 particles=$(awk '/^particles/{print $2}' "$work/rp_1_1.txt")
-python3 - "$runs" "$bed" "$particles" "$steps" "$reps" "$commit" "$cpu" "$(nproc)" > "$OUT" <<'PY'
+python3 - "$runs" "$bed" "$particles" "$steps" "$reps" "$commit" "$cpu" "$(nproc)" "$RODPULL_SKIN_D" \
+  "$LAMMPS_SKIN_D" "$(awk '/^rebuilds/{print $2}' "$work/rp_1_1.txt")" > "$OUT" <<'PY'
 import sys, statistics, datetime
-runs, bed, particles, steps, reps, commit, cpu, ncpu = sys.argv[1:]
+runs, bed, particles, steps, reps, commit, cpu, ncpu, rskin, lskin, rebuilds = sys.argv[1:]
 data = {}
 fw = {}
 rss = {}
@@ -76,8 +81,9 @@ for line in open(runs):
     if kib != "-":
         rss.setdefault(eng, []).append(int(kib))
 print(f"## Withdrawal phase, {bed} bed ({int(particles):,} particles, {int(steps):,} steps, {reps} repeats)\n")
-print(f"{datetime.date.today()}, {cpu} ({ncpu} CPUs), rodpull commit {commit}, "
-      "LAMMPS `lmp` (gran/hertz/history, newton off, skin 0.1 d, no contact history at start)\n")
+print(f"{datetime.date.today()}, {cpu} ({ncpu} CPUs), rodpull commit {commit} (skin {rskin} d, "
+      f"{rebuilds} rebuilds at 1 thread), LAMMPS `lmp` (gran/hertz/history, newton off, skin {lskin} d), "
+      "no contact history at start\n")
 print("| cores | rodpull best | rodpull median | LAMMPS best | LAMMPS median | ratio best | ratio median | Fw end rodpull / LAMMPS [ρgd³] |")
 print("|---|---|---|---|---|---|---|---|")
 for np in sorted({k[1] for k in data}):
