@@ -53,17 +53,22 @@ Ensemble make_ensemble(std::size_t npairs, unsigned seed) {
   return e;
 }
 
-void expect_same_as_scalar(bool update) {
+using PairPassFn = void (*)(const PairPass&, std::size_t, std::size_t, bool);
+
+void expect_same_as_scalar(bool update, PairPassFn evaluate) {
   const Ensemble e = make_ensemble(1000, update ? 7u : 11u);
   const ContactParams law = test::paper_law();
   const double dt = paper::time_step();
   std::vector<Vec3> shear = e.shear, force(e.first.size()), ncf(e.first.size());
-  const PairPass pass{e.first.data(), e.second.data(), e.r_eff.data(), e.m_eff.data(), e.x.data(),
-                      e.v.data(), e.omega.data(), e.radius.data(), shear.data(), force.data(),
+  PackedParticles packed;
+  packed.resize(e.x.size());
+  for (std::size_t i = 0; i < e.x.size(); ++i) packed.set(i, e.x[i], e.radius[i], e.v[i], e.omega[i]);
+  const PairPass pass{e.first.data(), e.second.data(), e.m_eff.data(), packed.position_radius.data(),
+                      packed.velocity.data(), packed.spin_radius.data(), shear.data(), force.data(),
                       ncf.data(), law, dt};
-  // Two calls, split off the 64-pair block size, as threads split the list.
-  evaluate_pairs(pass, 0, 333, update);
-  evaluate_pairs(pass, 333, e.first.size(), update);
+  // Two calls, split off the 64-pair block size and the 8-pair vector, as threads split the list.
+  evaluate(pass, 0, 333, update);
+  evaluate(pass, 333, e.first.size(), update);
 
   int touching = 0, capped = 0, capped_without_history = 0;
   for (std::size_t k = 0; k < e.first.size(); ++k) {
@@ -102,8 +107,14 @@ void expect_same_as_scalar(bool update) {
   }
 }
 
-TEST(PairForces, SteppingPassHasTheBitsOfTheScalarLaw) { expect_same_as_scalar(true); }
-TEST(PairForces, SetupPassHasTheBitsOfTheScalarLaw) { expect_same_as_scalar(false); }
+// evaluate_pairs takes the AVX-512 body where the CPU has one; the portable body is what every
+// other CPU runs.
+TEST(PairForces, SteppingPassHasTheBitsOfTheScalarLaw) { expect_same_as_scalar(true, evaluate_pairs); }
+TEST(PairForces, SetupPassHasTheBitsOfTheScalarLaw) { expect_same_as_scalar(false, evaluate_pairs); }
+TEST(PairForces, PortableSteppingPassHasTheBitsOfTheScalarLaw) {
+  expect_same_as_scalar(true, evaluate_pairs_portable);
+}
+TEST(PairForces, PortableSetupPassHasTheBitsOfTheScalarLaw) { expect_same_as_scalar(false, evaluate_pairs_portable); }
 
 }  // namespace
 }  // namespace rodpull

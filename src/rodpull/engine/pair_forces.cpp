@@ -2,6 +2,10 @@
 
 #include <cmath>
 
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
 // Compiled with -ffp-contract=off -fno-math-errno -fno-trapping-math (src/rodpull/CMakeLists.txt):
 // no fused multiply-adds, so every clone rounds as hertz_history does; sqrt without errno and
 // selects free to compute both sides, so that the loop vectorises.
@@ -10,15 +14,95 @@ namespace rodpull {
 
 namespace {
 
-/// Pairs are processed in blocks whose history and results live in local arrays of one
+/// Pairs are processed in blocks whose inputs, history and results live in local arrays of one
 /// component each: the vector loop then loads and stores them contiguously, where strided
-/// (x, y, z) storage would need scatter instructions, which are slow.
+/// (x, y, z) storage would need gathers and scatters, which are slow.
 constexpr std::size_t kBlock = 64;
+constexpr std::size_t kLanes = 8;  // one AVX-512 vector of doubles
 struct Block {
+  // Staged inputs: separation x_i - x_j, R_i + R_j, R_eff, v_i - v_j and R_i omega_i + R_j omega_j.
+  alignas(64) double dx[kBlock], dy[kBlock], dz[kBlock], radsum[kBlock], r_eff[kBlock];
+  alignas(64) double vx[kBlock], vy[kBlock], vz[kBlock], wx[kBlock], wy[kBlock], wz[kBlock];
   alignas(64) double sx[kBlock], sy[kBlock], sz[kBlock];
   alignas(64) double fx[kBlock], fy[kBlock], fz[kBlock];
   alignas(64) double tx[kBlock], ty[kBlock], tz[kBlock];
 };
+
+/// Staged inputs of one pair, in the operations and order of the scalar path (Simulation and
+/// hertz_history): R_eff = R_i R_j / (R_i + R_j), as at the list build.
+[[gnu::always_inline]] inline void stage_pair(const PairPass& pp, std::size_t k, Block& blk, std::size_t b) {
+  const PackedRow& xi = pp.position_radius[pp.first[k]];
+  const PackedRow& xj = pp.position_radius[pp.second[k]];
+  const PackedRow& vi = pp.velocity[pp.first[k]];
+  const PackedRow& vj = pp.velocity[pp.second[k]];
+  const PackedRow& wi = pp.spin_radius[pp.first[k]];
+  const PackedRow& wj = pp.spin_radius[pp.second[k]];
+  blk.dx[b] = xi.a - xj.a;
+  blk.dy[b] = xi.b - xj.b;
+  blk.dz[b] = xi.c - xj.c;
+  blk.radsum[b] = xi.d + xj.d;
+  blk.r_eff[b] = xi.d * xj.d / (xi.d + xj.d);
+  blk.vx[b] = vi.a - vj.a;
+  blk.vy[b] = vi.b - vj.b;
+  blk.vz[b] = vi.c - vj.c;
+  blk.wx[b] = wi.a + wj.a;
+  blk.wy[b] = wi.b + wj.b;
+  blk.wz[b] = wi.c + wj.c;
+}
+
+#if defined(__x86_64__)
+// GCC 12's AVX-512 intrinsics pass _mm512_undefined_pd() as the unused merge source, which
+// -Wuninitialized reports at every use (GCC bug 105593, fixed in GCC 13).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+/// Eight packed rows, picked by index, transposed into four vectors (one per row member).
+[[gnu::target("arch=x86-64-v4"), gnu::always_inline]] inline void load_transposed(
+    const PackedRow* rows, const std::uint32_t* idx, __m512d& a, __m512d& b, __m512d& c, __m512d& d) {
+  // (A lambda would not inherit this function's target.)
+#define RODPULL_ROW(l) _mm256_load_pd(&rows[idx[l]].a)
+  const __m512d t0 = _mm512_insertf64x4(_mm512_zextpd256_pd512(RODPULL_ROW(0)), RODPULL_ROW(4), 1);
+  const __m512d t1 = _mm512_insertf64x4(_mm512_zextpd256_pd512(RODPULL_ROW(1)), RODPULL_ROW(5), 1);
+  const __m512d t2 = _mm512_insertf64x4(_mm512_zextpd256_pd512(RODPULL_ROW(2)), RODPULL_ROW(6), 1);
+  const __m512d t3 = _mm512_insertf64x4(_mm512_zextpd256_pd512(RODPULL_ROW(3)), RODPULL_ROW(7), 1);
+#undef RODPULL_ROW
+  const __m512d u0 = _mm512_unpacklo_pd(t0, t1);  // a0 a1 c0 c1 a4 a5 c4 c5
+  const __m512d u1 = _mm512_unpackhi_pd(t0, t1);  // b0 b1 d0 d1 b4 b5 d4 d5
+  const __m512d u2 = _mm512_unpacklo_pd(t2, t3);  // a2 a3 c2 c3 a6 a7 c6 c7
+  const __m512d u3 = _mm512_unpackhi_pd(t2, t3);  // b2 b3 d2 d3 b6 b7 d6 d7
+  const __m512i lo = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13);
+  const __m512i hi = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+  a = _mm512_permutex2var_pd(u0, lo, u2);
+  b = _mm512_permutex2var_pd(u1, lo, u3);
+  c = _mm512_permutex2var_pd(u0, hi, u2);
+  d = _mm512_permutex2var_pd(u1, hi, u3);
+}
+
+/// stage_pair for eight pairs at once, with the same operations lane by lane. Not inlined: the
+/// loop that calls it is compiled for every target, and only this function needs AVX-512.
+[[gnu::target("arch=x86-64-v4")]] void stage_lanes(
+    const PairPass& pp, const std::uint32_t* fi, const std::uint32_t* si, Block& blk, std::size_t b) {
+  __m512d xi, yi, zi, ri, xj, yj, zj, rj, unused;
+  load_transposed(pp.position_radius, fi, xi, yi, zi, ri);
+  load_transposed(pp.position_radius, si, xj, yj, zj, rj);
+  _mm512_store_pd(blk.dx + b, _mm512_sub_pd(xi, xj));
+  _mm512_store_pd(blk.dy + b, _mm512_sub_pd(yi, yj));
+  _mm512_store_pd(blk.dz + b, _mm512_sub_pd(zi, zj));
+  const __m512d sum = _mm512_add_pd(ri, rj);
+  _mm512_store_pd(blk.radsum + b, sum);
+  _mm512_store_pd(blk.r_eff + b, _mm512_div_pd(_mm512_mul_pd(ri, rj), sum));
+  load_transposed(pp.velocity, fi, xi, yi, zi, unused);
+  load_transposed(pp.velocity, si, xj, yj, zj, unused);
+  _mm512_store_pd(blk.vx + b, _mm512_sub_pd(xi, xj));
+  _mm512_store_pd(blk.vy + b, _mm512_sub_pd(yi, yj));
+  _mm512_store_pd(blk.vz + b, _mm512_sub_pd(zi, zj));
+  load_transposed(pp.spin_radius, fi, xi, yi, zi, unused);
+  load_transposed(pp.spin_radius, si, xj, yj, zj, unused);
+  _mm512_store_pd(blk.wx + b, _mm512_add_pd(xi, xj));
+  _mm512_store_pd(blk.wy + b, _mm512_add_pd(yi, yj));
+  _mm512_store_pd(blk.wz + b, _mm512_add_pd(zi, zj));
+}
+#pragma GCC diagnostic pop
+#endif
 
 /// One contact's kinematics, as hertz_history takes them.
 struct LaneIn {
@@ -108,30 +192,25 @@ template <bool Update>
 
 template <bool Update>
 [[gnu::always_inline]] inline void pair_body(const PairPass& pp, std::size_t k, Block& blk, std::size_t b) {
-  const std::uint32_t i = pp.first[k], j = pp.second[k];
-  const Vec3 xi = pp.x[i], xj = pp.x[j];
   LaneIn c;
-  c.dx = xi.x - xj.x;
-  c.dy = xi.y - xj.y;
-  c.dz = xi.z - xj.z;
+  c.dx = blk.dx[b];
+  c.dy = blk.dy[b];
+  c.dz = blk.dz[b];
   const double rsq = c.dx * c.dx + c.dy * c.dy + c.dz * c.dz;
-  const double ri = pp.radius[i], rj = pp.radius[j];
-  const double radsum = ri + rj;
+  const double radsum = blk.radsum[b];
   const bool touching = rsq < radsum * radsum;
   c.r = std::sqrt(rsq);
   // Lanes out of contact compute on a zero overlap (no NaN from the square root); their results
   // are discarded at the end.
   c.overlap = touching ? radsum - c.r : 0.0;
-  c.r_eff = pp.r_eff[k];
+  c.r_eff = blk.r_eff[b];
   c.m_eff = pp.m_eff[k];
-  const Vec3 vi = pp.v[i], vj = pp.v[j];
-  c.vrx = vi.x - vj.x;
-  c.vry = vi.y - vj.y;
-  c.vrz = vi.z - vj.z;
-  const Vec3 oi = pp.omega[i], oj = pp.omega[j];
-  c.wsx = oi.x * ri + oj.x * rj;
-  c.wsy = oi.y * ri + oj.y * rj;
-  c.wsz = oi.z * ri + oj.z * rj;
+  c.vrx = blk.vx[b];
+  c.vry = blk.vy[b];
+  c.vrz = blk.vz[b];
+  c.wsx = blk.wx[b];
+  c.wsy = blk.wy[b];
+  c.wsz = blk.wz[b];
 
   LaneOut o;
   o.sx = blk.sx[b];
@@ -150,11 +229,29 @@ template <bool Update>
   blk.tz[b] = o.tz;
 }
 
-template <bool Update>
+template <bool Update, bool Avx512>
 [[gnu::always_inline]] inline void pair_loop(const PairPass& pp, std::size_t begin, std::size_t end) {
   Block blk;
   for (std::size_t k0 = begin; k0 < end; k0 += kBlock) {
     const std::size_t nb = end - k0 < kBlock ? end - k0 : kBlock;
+    if constexpr (Avx512) {
+#if defined(__x86_64__)
+      std::size_t b = 0;
+      for (; b + kLanes <= nb; b += kLanes) stage_lanes(pp, pp.first + k0 + b, pp.second + k0 + b, blk, b);
+      if (b < nb) {
+        // The last, partial vector repeats its last pair in the spare lanes, which are not used.
+        std::uint32_t fi[kLanes], si[kLanes];
+        for (std::size_t l = 0; l < kLanes; ++l) {
+          const std::size_t k = k0 + (b + l < nb ? b + l : nb - 1);
+          fi[l] = pp.first[k];
+          si[l] = pp.second[k];
+        }
+        stage_lanes(pp, fi, si, blk, b);
+      }
+#endif
+    } else {
+      for (std::size_t b = 0; b < nb; ++b) stage_pair(pp, k0 + b, blk, b);
+    }
     for (std::size_t b = 0; b < nb; ++b) {
       const Vec3& s = pp.shear[k0 + b];
       blk.sx[b] = s.x;
@@ -171,23 +268,36 @@ template <bool Update>
   }
 }
 
-[[gnu::target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")]]
-void pairs_stepping(const PairPass& pp, std::size_t begin, std::size_t end) {
-  pair_loop<true>(pp, begin, end);
+#if defined(__x86_64__)
+[[gnu::target("arch=x86-64-v4")]]
+void pairs_avx512(const PairPass& pp, std::size_t begin, std::size_t end, bool update) {
+  if (update)
+    pair_loop<true, true>(pp, begin, end);
+  else
+    pair_loop<false, true>(pp, begin, end);
 }
+#endif
 
-[[gnu::target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")]]
-void pairs_setup(const PairPass& pp, std::size_t begin, std::size_t end) {
-  pair_loop<false>(pp, begin, end);
+[[gnu::target_clones("arch=x86-64-v3", "default")]]
+void pairs_portable(const PairPass& pp, std::size_t begin, std::size_t end, bool update) {
+  if (update)
+    pair_loop<true, false>(pp, begin, end);
+  else
+    pair_loop<false, false>(pp, begin, end);
 }
 
 }  // namespace
 
 void evaluate_pairs(const PairPass& pass, std::size_t begin, std::size_t end, bool update) {
-  if (update)
-    pairs_stepping(pass, begin, end);
-  else
-    pairs_setup(pass, begin, end);
+#if defined(__x86_64__)
+  static const bool avx512 = __builtin_cpu_supports("x86-64-v4");
+  if (avx512) return pairs_avx512(pass, begin, end, update);
+#endif
+  pairs_portable(pass, begin, end, update);
+}
+
+void evaluate_pairs_portable(const PairPass& pass, std::size_t begin, std::size_t end, bool update) {
+  pairs_portable(pass, begin, end, update);
 }
 
 }  // namespace rodpull

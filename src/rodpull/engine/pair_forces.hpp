@@ -11,23 +11,46 @@
 /// x86-64-v4 (AVX-512), x86-64-v3 (AVX2) and the portable baseline, and the loader picks one.
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "rodpull/contact/hertz_history.hpp"
 #include "rodpull/core/vec3.hpp"
 
 namespace rodpull {
 
+/// Four doubles of one particle, 32-byte aligned, so that the AVX-512 pair pass reads each with
+/// one load and transposes eight of them in registers: with three separate doubles per vector
+/// the compiler assembles every lane from scalar loads, which was most of the pass.
+struct alignas(32) PackedRow {
+  double a = 0.0, b = 0.0, c = 0.0, d = 0.0;
+};
+
+/// Per-particle inputs of the pair pass, packed: (x, y, z, R), (v, 0) and (R omega, 0).
+/// R omega is the product the law forms anyway (omega_i R_i + omega_j R_j), so it rounds alike.
+struct PackedParticles {
+  std::vector<PackedRow> position_radius, velocity, spin_radius;
+
+  void resize(std::size_t n) {
+    position_radius.resize(n);
+    velocity.resize(n);
+    spin_radius.resize(n);
+  }
+  void set(std::size_t i, const Vec3& x, double r, const Vec3& v, const Vec3& omega) {
+    position_radius[i] = {x.x, x.y, x.z, r};
+    velocity[i] = {v.x, v.y, v.z, 0.0};
+    spin_radius[i] = {omega.x * r, omega.y * r, omega.z * r, 0.0};
+  }
+};
+
 /// Inputs and outputs of the pair pass. Per-particle arrays are indexed by first/second; per-pair
 /// arrays by the pair index k.
 struct PairPass {
   const std::uint32_t* first = nullptr;
   const std::uint32_t* second = nullptr;
-  const double* r_eff = nullptr;  ///< R_i R_j / (R_i + R_j), fixed at the list build
   const double* m_eff = nullptr;  ///< effective mass of the pair (spec §1.6), fixed at the build
-  const Vec3* x = nullptr;
-  const Vec3* v = nullptr;
-  const Vec3* omega = nullptr;
-  const double* radius = nullptr;
+  const PackedRow* position_radius = nullptr;
+  const PackedRow* velocity = nullptr;
+  const PackedRow* spin_radius = nullptr;
   Vec3* shear = nullptr;       ///< history, updated in place
   Vec3* force = nullptr;       ///< force on the first partner
   Vec3* n_cross_ft = nullptr;  ///< n x F_t
@@ -37,6 +60,9 @@ struct PairPass {
 
 /// Evaluate pairs [begin, end). `update` false: a setup evaluation (history neither
 /// accumulated nor projected), as hertz_history. Pairs not touching get zero force and history.
+/// Uses the AVX-512 body where the CPU has it.
 void evaluate_pairs(const PairPass& pass, std::size_t begin, std::size_t end, bool update);
+/// The same with the portable body (AVX2 or baseline clone), for tests on AVX-512 machines.
+void evaluate_pairs_portable(const PairPass& pass, std::size_t begin, std::size_t end, bool update);
 
 }  // namespace rodpull

@@ -104,11 +104,9 @@ void Simulation::derive_from_list() {
   const auto& rad = p_.radius;
   const auto& mass = p_.mass;
   const auto& kin = p_.kinematic;
-  derived_.r_eff.resize(npairs);
   derived_.m_eff.resize(npairs);
   for (std::size_t k = 0; k < npairs; ++k) {
     const std::uint32_t i = pl.first[k], j = pl.second[k];
-    derived_.r_eff[k] = rad[i] * rad[j] / (rad[i] + rad[j]);
     derived_.m_eff[k] = effective_mass(mass[i], mass[j], infinite_kin && kin[i], infinite_kin && kin[j]);
   }
 
@@ -134,8 +132,18 @@ void Simulation::derive_from_list() {
   derived_.rule = cfg_.kinematic_mass;
 }
 
+void Simulation::pack_particles() {
+  const std::size_t n = p_.size();
+  packed_.resize(n);
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+  for (std::size_t i = 0; i < n; ++i) packed_.set(i, p_.x[i], p_.radius[i], p_.v[i], p_.omega[i]);
+}
+
 void Simulation::compute_forces(bool update_history, bool second_kick) {
   derive_from_list();
+  // A pass of its own: written in the drift pass instead, the packed rows cost that pass more
+  // than twice this one (measured).
+  pack_particles();
   PairList& pl = nl_.pairs();
   const std::size_t npairs = pl.size();
   const double dt = cfg_.dt;
@@ -147,8 +155,8 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
   const auto& mass = p_.mass;
   const auto& kin = p_.kinematic;
 
-  const PairPass pass{pl.first.data(), pl.second.data(), derived_.r_eff.data(), derived_.m_eff.data(),
-                      x.data(), v.data(), om.data(), rad.data(), pl.shear.data(), pl.force.data(),
+  const PairPass pass{pl.first.data(), pl.second.data(), derived_.m_eff.data(), packed_.position_radius.data(),
+                      packed_.velocity.data(), packed_.spin_radius.data(), pl.shear.data(), pl.force.data(),
                       pl.n_cross_ft.data(), cfg_.contact, dt};
   if (npairs < kParallelMin) {
     evaluate_pairs(pass, 0, npairs, update_history);

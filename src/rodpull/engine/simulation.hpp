@@ -17,6 +17,7 @@
 
 #include "rodpull/contact/hertz_history.hpp"
 #include "rodpull/core/particles.hpp"
+#include "rodpull/engine/pair_forces.hpp"
 #include "rodpull/geometry/container.hpp"
 #include "rodpull/neighbor/pair_list.hpp"
 
@@ -133,6 +134,8 @@ class Simulation {
   void rebuild_neighbors();
   void apply_permutation(const std::vector<std::uint32_t>& perm);
   void compute_forces(bool update_history, bool second_kick = false);
+  /// Copy positions, radii, velocities and spins into packed_ for the pair pass.
+  void pack_particles();
   /// Per-pair constants and wall candidates for the current pair list (see derived_).
   void derive_from_list();
 
@@ -141,16 +144,18 @@ class Simulation {
   NeighborList nl_;
   std::vector<Vec3> shear_side_, shear_floor_, x_ref_;
   std::vector<Vec3> wall_force_side_, wall_force_floor_;
-  /// Derived from the pair list at its build, valid until the next one: R_eff and m_eff of each
+  /// Derived from the pair list at its build, valid until the next one: m_eff of each
   /// pair (constant while the list lasts), and which grains can reach a wall before the next
   /// rebuild (no particle moves more than skin/2 until then). A grain far from both walls skips
   /// the wall contacts, most of the per-particle work.
   struct Derived {
     std::uint64_t generation = ~std::uint64_t{0};
     KinematicMass rule = KinematicMass::infinite;
-    std::vector<double> r_eff, m_eff;
+    std::vector<double> m_eff;
     std::vector<std::uint8_t> near_side, near_floor;
   } derived_;
+  /// Positions, radii, velocities and spins in the layout of the pair pass.
+  PackedParticles packed_;
   KinematicMotion motion_;
   Vec3 kinematic_force_{};
   std::uint64_t step_ = 0;
