@@ -132,18 +132,8 @@ void Simulation::derive_from_list() {
   derived_.rule = cfg_.kinematic_mass;
 }
 
-void Simulation::pack_particles() {
-  const std::size_t n = p_.size();
-  packed_.resize(n);
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (std::size_t i = 0; i < n; ++i) packed_.set(i, p_.x[i], p_.radius[i], p_.v[i], p_.omega[i]);
-}
-
 void Simulation::compute_forces(bool update_history, bool second_kick) {
   derive_from_list();
-  // A pass of its own: written in the drift pass instead, the packed rows cost that pass more
-  // than twice this one (measured).
-  pack_particles();
   PairList& pl = nl_.pairs();
   const std::size_t npairs = pl.size();
   const double dt = cfg_.dt;
@@ -155,28 +145,16 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
   const auto& mass = p_.mass;
   const auto& kin = p_.kinematic;
 
+  const std::size_t n = p_.size();
+  packed_.resize(n);
   const PairPass pass{pl.first.data(), pl.second.data(), derived_.m_eff.data(), packed_.position_radius.data(),
                       packed_.velocity.data(), packed_.spin_radius.data(), pl.shear.data(), pl.force.data(),
                       pl.n_cross_ft.data(), cfg_.contact, dt};
-  if (npairs < kParallelMin) {
-    evaluate_pairs(pass, 0, npairs, update_history);
-  } else {
-#pragma omp parallel
-    {
-      // Static contiguous blocks, one per thread: each pair is independent, so the split
-      // changes nothing but who computes what.
-      const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
-      const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
-      evaluate_pairs(pass, npairs * t / nt, npairs * (t + 1) / nt, update_history);
-    }
-  }
-
   const Container& box = cfg_.container;
   const Vec3 g = cfg_.gravity;
   const double drag = cfg_.drag;
-  const std::size_t n = p_.size();
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (std::size_t i = 0; i < n; ++i) {
+  // Particle i's sums, its wall contacts and gravity, and its second half-kick.
+  const auto finish_particle = [&](std::size_t i) {
     Vec3 f{}, t{};
     for (std::uint32_t k = pl.offset[i]; k < pl.offset[i + 1]; ++k) {
       f += pl.force[k];
@@ -220,11 +198,35 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
       p_.v[i] += (half_dt / mass[i]) * f;
       p_.omega[i] += (half_dt / sphere_inertia(mass[i], rad[i])) * torque;
     }
-  }
+  };
 
-  kinematic_force_ = deterministic_sum<Vec3>(n, [&](std::size_t i) {
-    return kin[i] ? p_.force[i] : Vec3{};
-  });
+  // One parallel region for the whole evaluation: on this VM each region costs a few
+  // microseconds to start, as much as a barrier, and a step of a small bed takes ~150 us.
+  const std::size_t nblocks = (n + kSumBlock - 1) / kSumBlock;
+  kinematic_partial_.assign(nblocks, Vec3{});
+#pragma omp parallel if (n >= kParallelMin)
+  {
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) packed_.set(i, x[i], rad[i], v[i], om[i]);
+    // Contiguous pair ranges, one per thread: each pair is independent, so the split changes
+    // nothing but who computes what.
+    const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
+    evaluate_pairs(pass, npairs * t / nt, npairs * (t + 1) / nt, update_history);
+#pragma omp barrier
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) finish_particle(i);
+    // The rod's total in deterministic_sum's fixed blocks and order.
+#pragma omp for schedule(static)
+    for (std::size_t blk = 0; blk < nblocks; ++blk) {
+      Vec3 sum{};
+      const std::size_t end = std::min(n, (blk + 1) * kSumBlock);
+      for (std::size_t i = blk * kSumBlock; i < end; ++i) sum += kin[i] ? p_.force[i] : Vec3{};
+      kinematic_partial_[blk] = sum;
+    }
+  }
+  kinematic_force_ = {};
+  for (const Vec3& part : kinematic_partial_) kinematic_force_ += part;
 }
 
 void Simulation::step() {

@@ -134,8 +134,6 @@ class Simulation {
   void rebuild_neighbors();
   void apply_permutation(const std::vector<std::uint32_t>& perm);
   void compute_forces(bool update_history, bool second_kick = false);
-  /// Copy positions, radii, velocities and spins into packed_ for the pair pass.
-  void pack_particles();
   /// Per-pair constants and wall candidates for the current pair list (see derived_).
   void derive_from_list();
 
@@ -156,6 +154,7 @@ class Simulation {
   } derived_;
   /// Positions, radii, velocities and spins in the layout of the pair pass.
   PackedParticles packed_;
+  std::vector<Vec3> kinematic_partial_;  ///< per-block sums of the rod force
   KinematicMotion motion_;
   Vec3 kinematic_force_{};
   std::uint64_t step_ = 0;
