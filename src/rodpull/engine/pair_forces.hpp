@@ -7,8 +7,11 @@
 /// SIMD. This body computes every lane and selects at the end, in the same operations and the
 /// same order as hertz_history, and its file is compiled without floating-point contraction
 /// (no FMA), so each pair gets the same bits as hertz_history on every CPU and every clone
-/// (tests/unit/test_pair_forces.cpp checks that bit for bit). The function is built for
-/// x86-64-v4 (AVX-512), x86-64-v3 (AVX2) and the portable baseline, and the loader picks one.
+/// (tests/unit/test_pair_forces.cpp checks that bit for bit, for both bodies below).
+///
+/// Two bodies: on an AVX-512 CPU (x86-64-v4, detected at run time) the per-particle inputs are
+/// read as packed 32-byte rows, eight at a time, and transposed in registers; elsewhere the
+/// portable body (clones for x86-64-v3 and the baseline) reads the same rows lane by lane.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
