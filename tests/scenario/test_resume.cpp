@@ -79,24 +79,24 @@ TEST(Resume, KilledWithdrawalResumesToTheSameBytes) {
   ASSERT_EQ(uninterrupted.rc, 0) << uninterrupted.output;
 
   // Kill once a checkpoint exists and the timeseries has rows beyond it, which the resume must
-  // cut off and compute again. On a loaded machine the run may get past its last checkpoint
-  // before the kill lands: then try again (at most three times).
+  // cut off and compute again. The run may write its next checkpoint, or finish, before the
+  // kill lands (a checkpoint interval of this small bed takes ~0.1 s): then try again.
   const fs::path ckpt = killed / "checkpoints" / "latest.h5";
   const fs::path partial = killed / "timeseries.csv.partial";
   std::uint64_t ckpt_step = 0;
   bool mid_run = false;
-  for (int attempt = 0; attempt < 3 && !mid_run; ++attempt) {
+  for (int attempt = 0; attempt < 10 && !mid_run; ++attempt) {
     fs::remove_all(killed);
     const pid_t pid = spawn_pull(bed, killed);
     ASSERT_GT(pid, 0);
     bool ready = false;
-    for (int k = 0; k < 6000 && !ready; ++k) {  // at most 60 s
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    for (int k = 0; k < 60000 && !ready; ++k) {  // at most about 60 s
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
       if (!fs::exists(ckpt)) continue;
       const io::SavedState st = io::read_state(ckpt.string());
       std::error_code ec;
       const auto len = fs::file_size(partial, ec);
-      ready = !ec && len > st.withdrawal->timeseries_bytes + 2000;
+      ready = !ec && len > st.withdrawal->timeseries_bytes;  // at least one row beyond it
     }
     ::kill(pid, SIGKILL);
     int status = 0;
@@ -107,7 +107,7 @@ TEST(Resume, KilledWithdrawalResumesToTheSameBytes) {
     ckpt_step = st.withdrawal->done;
     mid_run = ckpt_step > 0 && ckpt_step < 18000 && fs::file_size(partial) > st.withdrawal->timeseries_bytes;
   }
-  ASSERT_TRUE(mid_run) << "three runs ended before they could be killed between two checkpoints";
+  ASSERT_TRUE(mid_run) << "ten runs ended before they could be killed between two checkpoints";
 
   const auto resumed = run_cli("resume " + killed.string());
   ASSERT_EQ(resumed.rc, 0) << resumed.output;
