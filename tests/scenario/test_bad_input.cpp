@@ -84,7 +84,7 @@ TEST_P(BadScenario, RejectedWithKeyValueRangeAndNothingWritten) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, BadScenario, ::testing::ValuesIn(kCases),
-                         [](const auto& info) { return std::string(info.param.name); });
+                         [](const auto& case_info) { return std::string(case_info.param.name); });
 
 TEST(BadScenario, MissingFileAndBed) {
   const fs::path out = rodpull::test::scratch_path("rodpull_bad_missing_out");
