@@ -112,6 +112,15 @@ class TapSeries {
   scenario::PreparationReport rep_;
 };
 
+/// What a calibration did, for preparation.json.
+json calibration_record(double target, const char* knob, double mu_prep, double bed_phi, std::size_t prepared,
+                        std::size_t cached, const std::string& path) {
+  return {{"target_phi_core", target},         {"knob", knob},
+          {"mu_prep", mu_prep},                {"calibration_bed_phi_core", bed_phi},
+          {"calibration_beds_prepared", prepared}, {"calibration_beds_cached", cached},
+          {"cache", path}};
+}
+
 CalibratedScenario calibrate_friction(const scenario::Scenario& s, double target, const std::string& path,
                                       const json& cache) {
   const std::string identity = scenario::calibration_identity(s, scenario::PackingKnob::friction);
@@ -138,14 +147,9 @@ CalibratedScenario calibrate_friction(const scenario::Scenario& s, double target
         r.mu_prep, r.phi_loosest + kTolerance, r.phi_densest - kTolerance));
   scenario::Values v = s.values;
   v.set("preparation.mu_prep", r.mu_prep, "calibration");
-  CalibratedScenario out{scenario::resolve(v, s.source), json()};
-  out.record = {{"target_phi_core", target},
-                {"knob", "preparation.mu_prep"},
-                {"mu_prep", r.mu_prep},
-                {"calibration_bed_phi_core", r.phi_core},
-                {"calibration_beds_prepared", r.evaluated.size()},
-                {"calibration_beds_cached", known.size()},
-                {"cache", path}};
+  CalibratedScenario out{scenario::resolve(v, s.source),
+                         calibration_record(target, "preparation.mu_prep", r.mu_prep, r.phi_core,
+                                            r.evaluated.size(), known.size(), path)};
   fmt::print(stderr, "target phi_core {}: mu_prep {:.5g} (calibration bed phi_core {:.4f}; {} new beds, {} cached)\n",
              target, r.mu_prep, r.phi_core, r.evaluated.size(), known.size());
   return out;
@@ -173,15 +177,10 @@ CalibratedScenario calibrate_taps(const scenario::Scenario& s, double target, co
   scenario::Values v = s.values;
   v.set("preparation.mu_prep", scenario::kMuPrepMin, "calibration");
   v.set("preparation.taps", static_cast<long long>(r.taps), "calibration");
-  CalibratedScenario out{scenario::resolve(v, s.source), json()};
-  out.record = {{"target_phi_core", target},
-                {"knob", "preparation.taps"},
-                {"mu_prep", scenario::kMuPrepMin},
-                {"taps", r.taps},
-                {"calibration_bed_phi_core", r.phi_core},
-                {"calibration_beds_prepared", r.evaluated.size()},
-                {"calibration_beds_cached", known.size()},
-                {"cache", path}};
+  CalibratedScenario out{scenario::resolve(v, s.source),
+                         calibration_record(target, "preparation.taps", scenario::kMuPrepMin, r.phi_core,
+                                            r.evaluated.size(), known.size(), path)};
+  out.record["taps"] = r.taps;
   fmt::print(stderr,
              "target phi_core {}: {} taps after mu_prep {} (calibration bed phi_core {:.4f}; {} new beds, {} cached)\n",
              target, r.taps, scenario::kMuPrepMin, r.phi_core, r.evaluated.size(), known.size());

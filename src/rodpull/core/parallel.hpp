@@ -18,21 +18,35 @@ inline constexpr std::size_t kParallelMin = 1024;
 /// Block size of the deterministic sums; fixed so the summation tree is the same for any team.
 inline constexpr std::size_t kSumBlock = 1024;
 
-/// Sum of f(i) for i in [0, n), bitwise independent of the thread count.
+/// The block sums of deterministic_sum into `partial` (sized (n + kSumBlock - 1) / kSumBlock),
+/// shared among the threads of the enclosing parallel region (on the calling thread outside one),
+/// so that a pass already inside a region needs no region of its own.
 template <class T, class F>
-T deterministic_sum(std::size_t n, F&& f) {
-  const std::size_t nblocks = (n + kSumBlock - 1) / kSumBlock;
-  std::vector<T> partial(nblocks, T{});
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (std::size_t b = 0; b < nblocks; ++b) {
+void deterministic_block_sums(std::size_t n, F&& f, std::vector<T>& partial) {
+#pragma omp for schedule(static)
+  for (std::size_t b = 0; b < partial.size(); ++b) {
     T s{};
     const std::size_t end = (b + 1) * kSumBlock < n ? (b + 1) * kSumBlock : n;
     for (std::size_t i = b * kSumBlock; i < end; ++i) s += f(i);
     partial[b] = s;
   }
+}
+
+/// The total of the block sums, in block order.
+template <class T>
+T sum_of_blocks(const std::vector<T>& partial) {
   T total{};
   for (const T& p : partial) total += p;
   return total;
+}
+
+/// Sum of f(i) for i in [0, n), bitwise independent of the thread count.
+template <class T, class F>
+T deterministic_sum(std::size_t n, F&& f) {
+  std::vector<T> partial((n + kSumBlock - 1) / kSumBlock, T{});
+#pragma omp parallel if (n >= kParallelMin)
+  deterministic_block_sums(n, f, partial);
+  return sum_of_blocks(partial);
 }
 
 /// Number of threads OpenMP will use for the next parallel region.

@@ -28,8 +28,8 @@ struct Block {
   alignas(64) double tx[kBlock], ty[kBlock], tz[kBlock];
 };
 
-/// Staged inputs of one pair, in the operations and order of the scalar path (Simulation and
-/// hertz_history): R_eff = R_i R_j / (R_i + R_j), as at the list build.
+/// Staged inputs of one pair, in the operations and order of the scalar path (hertz_history and
+/// its callers): R_eff = R_i R_j / (R_i + R_j).
 [[gnu::always_inline]] inline void stage_pair(const PairPass& pp, std::size_t k, Block& blk, std::size_t b) {
   const PackedRow& xi = pp.position_radius[pp.first[k]];
   const PackedRow& xj = pp.position_radius[pp.second[k]];

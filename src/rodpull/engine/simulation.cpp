@@ -202,8 +202,7 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
 
   // One parallel region for the whole evaluation: on this VM each region costs a few
   // microseconds to start, as much as a barrier, and a step of a small bed takes ~150 us.
-  const std::size_t nblocks = (n + kSumBlock - 1) / kSumBlock;
-  kinematic_partial_.assign(nblocks, Vec3{});
+  kinematic_partial_.assign((n + kSumBlock - 1) / kSumBlock, Vec3{});
 #pragma omp parallel if (n >= kParallelMin)
   {
 #pragma omp for schedule(static)
@@ -217,16 +216,9 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i) finish_particle(i);
     // The rod's total in deterministic_sum's fixed blocks and order.
-#pragma omp for schedule(static)
-    for (std::size_t blk = 0; blk < nblocks; ++blk) {
-      Vec3 sum{};
-      const std::size_t end = std::min(n, (blk + 1) * kSumBlock);
-      for (std::size_t i = blk * kSumBlock; i < end; ++i) sum += kin[i] ? p_.force[i] : Vec3{};
-      kinematic_partial_[blk] = sum;
-    }
+    deterministic_block_sums(n, [&](std::size_t i) { return kin[i] ? p_.force[i] : Vec3{}; }, kinematic_partial_);
   }
-  kinematic_force_ = {};
-  for (const Vec3& part : kinematic_partial_) kinematic_force_ += part;
+  kinematic_force_ = sum_of_blocks(kinematic_partial_);
 }
 
 void Simulation::step() {
