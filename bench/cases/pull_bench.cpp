@@ -156,6 +156,8 @@ int main(int argc, char** argv) try {
               static_cast<double>(n) * static_cast<double>(o.steps) / wall,
               static_cast<unsigned long long>(sim.neighbors().rebuild_count()),
               sim.neighbors().pairs().size());
+  // Listed pairs in contact at the last step: what a smaller skin could save.
+  std::printf("contacts %zu\n", sim.contact_count());
   std::printf("peak_rss_kib %ld\nFw_end_rhogd3 %.6f\n", peak_rss_kib(),
               -sim.kinematic_force().z / f0);
 

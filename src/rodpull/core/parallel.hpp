@@ -49,6 +49,16 @@ T deterministic_sum(std::size_t n, F&& f) {
   return sum_of_blocks(partial);
 }
 
+/// First item of the calling thread's share of [0, n) when the enclosing team splits it into
+/// contiguous ranges, one per thread (`next` = 1: the first item past it). Unlike an `omp for`,
+/// passes that use it need not share one worksharing construct to give each thread the same
+/// items. Outside a parallel region the one thread owns all of [0, n).
+inline std::size_t thread_range_begin(std::size_t n, std::size_t next = 0) {
+  const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+  const auto t = static_cast<std::size_t>(omp_get_thread_num()) + next;
+  return n * t / nt;
+}
+
 /// Number of threads OpenMP will use for the next parallel region.
 inline int thread_count() { return omp_get_max_threads(); }
 

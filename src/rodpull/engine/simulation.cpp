@@ -109,6 +109,9 @@ void Simulation::derive_from_list() {
     const std::uint32_t i = pl.first[k], j = pl.second[k];
     derived_.m_eff[k] = effective_mass(mass[i], mass[j], infinite_kin && kin[i], infinite_kin && kin[j]);
   }
+  derived_.kinematic.clear();
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    if (kin[i]) derived_.kinematic.push_back(static_cast<std::uint32_t>(i));
 
   // A grain whose gap to a wall at the build exceeds its radius by more than the skin cannot
   // touch that wall before the next rebuild; it is not touching now either, so its history with
@@ -135,7 +138,6 @@ void Simulation::derive_from_list() {
 void Simulation::compute_forces(bool update_history, bool second_kick) {
   derive_from_list();
   PairList& pl = nl_.pairs();
-  const std::size_t npairs = pl.size();
   const double dt = cfg_.dt;
   const double half_dt = 0.5 * dt;
   const auto& x = p_.x;
@@ -202,23 +204,34 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
 
   // One parallel region for the whole evaluation: on this VM each region costs a few
   // microseconds to start, as much as a barrier, and a step of a small bed takes ~150 us.
-  kinematic_partial_.assign((n + kSumBlock - 1) / kSumBlock, Vec3{});
 #pragma omp parallel if (n >= kParallelMin)
   {
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) packed_.set(i, x[i], rad[i], v[i], om[i]);
-    // Contiguous pair ranges, one per thread: each pair is independent, so the split changes
-    // nothing but who computes what.
-    const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
-    const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
-    evaluate_pairs(pass, npairs * t / nt, npairs * (t + 1) / nt, update_history);
+    // Each thread owns one contiguous range of particles, the same in every pass, and the pairs
+    // whose first partner is in it: most of what a pass reads was then written by the same
+    // core, and on this VM a cache line that moves between cores costs more than its work.
+    // Each pair and each particle is independent, so the split changes nothing but who
+    // computes what.
+    const std::size_t lo = thread_range_begin(n), hi = thread_range_begin(n, 1);
+    for (std::size_t i = lo; i < hi; ++i) packed_.set(i, x[i], rad[i], v[i], om[i]);
 #pragma omp barrier
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) finish_particle(i);
-    // The rod's total in deterministic_sum's fixed blocks and order.
-    deterministic_block_sums(n, [&](std::size_t i) { return kin[i] ? p_.force[i] : Vec3{}; }, kinematic_partial_);
+    evaluate_pairs(pass, pl.offset[lo], pl.offset[hi], update_history);
+#pragma omp barrier
+    for (std::size_t i = lo; i < hi; ++i) finish_particle(i);
   }
-  kinematic_force_ = sum_of_blocks(kinematic_partial_);
+  // The rod's total in deterministic_sum's blocks and order; the other particles add exact zeros
+  // there (a sum that starts at +0 is never -0, and x + 0 = x for every other x), so summing
+  // over the rod's particles alone gives the same bits.
+  Vec3 total{}, block_sum{};
+  std::size_t block = 0;
+  for (const std::uint32_t i : derived_.kinematic) {
+    if (i / kSumBlock != block) {
+      total += block_sum;
+      block_sum = {};
+      block = i / kSumBlock;
+    }
+    block_sum += p_.force[i];
+  }
+  kinematic_force_ = total + block_sum;
 }
 
 void Simulation::step() {
@@ -239,8 +252,9 @@ void Simulation::step() {
   const std::vector<Vec3>& x_build = nl_.positions_at_build();
   const bool can_check = x_build.size() == n;
   double max_d2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : max_d2) if (n >= kParallelMin)
-  for (std::size_t i = 0; i < n; ++i) {
+  // The same particle ranges as the force evaluation (see there).
+#pragma omp parallel reduction(max : max_d2) if (n >= kParallelMin)
+  for (std::size_t i = thread_range_begin(n), end = thread_range_begin(n, 1); i < end; ++i) {
     if (p_.kinematic[i]) {
       x[i] = x_ref_[i] + off;
       v[i] = vel;

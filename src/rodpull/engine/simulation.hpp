@@ -151,10 +151,10 @@ class Simulation {
     KinematicMass rule = KinematicMass::infinite;
     std::vector<double> m_eff;
     std::vector<std::uint8_t> near_side, near_floor;
+    std::vector<std::uint32_t> kinematic;  ///< indices of the kinematic particles, ascending
   } derived_;
   /// Positions, radii, velocities and spins in the layout of the pair pass.
   PackedParticles packed_;
-  std::vector<Vec3> kinematic_partial_;  ///< per-block sums of the rod force
   KinematicMotion motion_;
   Vec3 kinematic_force_{};
   std::uint64_t step_ = 0;
