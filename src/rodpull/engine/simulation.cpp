@@ -9,6 +9,9 @@
 namespace rodpull {
 
 namespace {
+/// Steps between two adjustments of the threads' particle ranges (rebalance_threads).
+constexpr std::uint64_t kBalancePeriod = 50;
+
 template <class T>
 void permute_vector(std::vector<T>& a, const std::vector<std::uint32_t>& perm) {
   std::vector<T> out(perm.size());
@@ -131,12 +134,86 @@ void Simulation::derive_from_list() {
     if (!derived_.near_side[i]) shear_side_[i] = wall_force_side_[i] = {};
     if (!derived_.near_floor[i]) shear_floor_[i] = wall_force_floor_[i] = {};
   }
+  // Work of each particle in a force evaluation, in rough units of a quarter pair: its pairs as
+  // first partner (the pair pass), its own sums and kick, and its wall contacts. Threads get
+  // ranges of equal work: in a half list sorted bottom to top, the grains near the free surface
+  // have few partners above them, and an equal count of particles left one thread waiting
+  // for the other for a third of the step (small bed, 2 threads).
+  derived_.reach = 0;
+  derived_.work_prefix.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t first_pairs = pl.offset[i + 1] - pl.offset[i];
+    for (std::uint32_t k = pl.offset[i]; k < pl.offset[i + 1]; ++k)
+      derived_.reach = std::max(derived_.reach, pl.second[k] - pl.first[k]);
+    derived_.work_prefix[i + 1] = derived_.work_prefix[i] + 4 * first_pairs + 8 +
+                                  8 * (derived_.near_side[i] + derived_.near_floor[i]);
+  }
+  derived_.ranges.clear();
   derived_.generation = nl_.generation();
   derived_.rule = cfg_.kinematic_mass;
 }
 
+void Simulation::rebalance_threads() {
+  // The estimate of the work is rough, and the cores are not alike either: on this VM the
+  // thread of the primary core ran the same range ~30 % slower than the other. So every
+  // kBalancePeriod steps each thread's share of the work follows its measured speed. Only who
+  // computes what changes, never a result.
+  if (derived_.ranges.size() < 3) return;
+  const std::size_t nt = derived_.ranges.size() - 1;
+  if ( thread_busy_.size() < nt || derived_.work_prefix.size() != p_.size() + 1) return;
+  std::vector<double> speed(nt);
+  double sum = 0.0;
+  for (std::size_t t = 0; t < nt; ++t) {
+    const double work = static_cast<double>(derived_.work_prefix[derived_.ranges[t + 1]] -
+                                            derived_.work_prefix[derived_.ranges[t]]);
+    if (!(thread_busy_[t] > 0.0) || !(work > 0.0)) return;
+    speed[t] = work / thread_busy_[t];
+    sum += speed[t];
+  }
+  if (thread_share_.size() != nt) thread_share_.assign(nt, 1.0 / static_cast<double>(nt));
+  // Half a step towards the measured speeds, and no share below a quarter of an even one: a
+  // thread that lost its core for a while must not be starved for good.
+  double total = 0.0;
+  for (std::size_t t = 0; t < nt; ++t) {
+    thread_share_[t] = std::max(0.25 / static_cast<double>(nt), 0.5 * thread_share_[t] + 0.5 * speed[t] / sum);
+    total += thread_share_[t];
+  }
+  for (double& share : thread_share_) share /= total;
+  std::fill(thread_busy_.begin(), thread_busy_.end(), 0.0);
+  derived_.ranges.clear();  // planned anew with the new shares
+}
+
+std::pair<std::size_t, std::size_t> Simulation::thread_particles() const {
+  const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+  const auto t = static_cast<std::size_t>(omp_get_thread_num());
+  const std::size_t n = p_.size();
+  if (derived_.ranges.size() != nt + 1) return {n * t / nt, n * (t + 1) / nt};
+  return {derived_.ranges[t], derived_.ranges[t + 1]};
+}
+
+void Simulation::plan_thread_ranges() {
+  const std::size_t n = p_.size();
+  const std::size_t nt = n >= kParallelMin ? static_cast<std::size_t>(thread_count()) : 1;
+  if (derived_.ranges.size() == nt + 1 || derived_.work_prefix.size() != n + 1) return;
+  derived_.ranges.assign(nt + 1, n);
+  derived_.ranges[0] = 0;
+  const std::uint64_t total = derived_.work_prefix[n];
+  const bool measured = thread_share_.size() == nt;
+  double cumulative = 0.0;
+  for (std::size_t t = 1; t < nt; ++t) {
+    cumulative += measured ? thread_share_[t - 1] : 1.0 / static_cast<double>(nt);
+    const auto target = static_cast<std::uint64_t>(cumulative * static_cast<double>(total));
+    derived_.ranges[t] = static_cast<std::size_t>(
+        std::lower_bound(derived_.work_prefix.begin(), derived_.work_prefix.end(), target) -
+        derived_.work_prefix.begin());
+    derived_.ranges[t] = std::clamp(derived_.ranges[t], derived_.ranges[t - 1], n);
+  }
+}
+
 void Simulation::compute_forces(bool update_history, bool second_kick) {
   derive_from_list();
+  plan_thread_ranges();
+  thread_busy_.resize(derived_.ranges.size() > 1 ? derived_.ranges.size() - 1 : 1, 0.0);
   PairList& pl = nl_.pairs();
   const double dt = cfg_.dt;
   const double half_dt = 0.5 * dt;
@@ -211,12 +288,24 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
     // core, and on this VM a cache line that moves between cores costs more than its work.
     // Each pair and each particle is independent, so the split changes nothing but who
     // computes what.
-    const std::size_t lo = thread_range_begin(n), hi = thread_range_begin(n, 1);
+    // A particle of the range can be second partner in the previous range's pairs only if it
+    // lies within `reach` of the range's start: those wait for the barrier, the others are
+    // finished as soon as the thread's own pairs are done.
+    const auto [lo, hi] = thread_particles();
+    const std::size_t halo_end = lo == 0 ? lo : std::min(hi, lo + derived_.reach);
+    const double t0 = omp_get_wtime();
     for (std::size_t i = lo; i < hi; ++i) packed_.set(i, x[i], rad[i], v[i], om[i]);
+    const double t1 = omp_get_wtime();
 #pragma omp barrier
+    const double t2 = omp_get_wtime();
     evaluate_pairs(pass, pl.offset[lo], pl.offset[hi], update_history);
+    for (std::size_t i = halo_end; i < hi; ++i) finish_particle(i);
+    const double t3 = omp_get_wtime();
 #pragma omp barrier
-    for (std::size_t i = lo; i < hi; ++i) finish_particle(i);
+    const double t4 = omp_get_wtime();
+    for (std::size_t i = lo; i < halo_end; ++i) finish_particle(i);
+    const auto me = static_cast<std::size_t>(omp_get_thread_num());
+    if (me < thread_busy_.size()) thread_busy_[me] += (t1 - t0) + (t3 - t2) + (omp_get_wtime() - t4);
   }
   // The rod's total in deterministic_sum's blocks and order; the other particles add exact zeros
   // there (a sum that starts at +0 is never -0, and x + 0 = x for every other x), so summing
@@ -251,10 +340,13 @@ void Simulation::step() {
   const Vec3 vel = motion_.velocity;
   const std::vector<Vec3>& x_build = nl_.positions_at_build();
   const bool can_check = x_build.size() == n;
+  derive_from_list();
+  if (step_ % kBalancePeriod == 0) rebalance_threads();
+  plan_thread_ranges();
   double max_d2 = 0.0;
   // The same particle ranges as the force evaluation (see there).
 #pragma omp parallel reduction(max : max_d2) if (n >= kParallelMin)
-  for (std::size_t i = thread_range_begin(n), end = thread_range_begin(n, 1); i < end; ++i) {
+  for (auto [i, end] = thread_particles(); i < end; ++i) {
     if (p_.kinematic[i]) {
       x[i] = x_ref_[i] + off;
       v[i] = vel;

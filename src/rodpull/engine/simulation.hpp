@@ -13,6 +13,7 @@
 /// run gives the same bits with any number of threads.
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "rodpull/contact/hertz_history.hpp"
@@ -136,6 +137,12 @@ class Simulation {
   void compute_forces(bool update_history, bool second_kick = false);
   /// Per-pair constants and wall candidates for the current pair list (see derived_).
   void derive_from_list();
+  /// Particle ranges of equal estimated work, one per thread of the next parallel region.
+  void plan_thread_ranges();
+  /// Shift the threads' shares of the work towards their measured speeds.
+  void rebalance_threads();
+  /// The calling thread's range: the planned one, or an even split if the team differs.
+  [[nodiscard]] std::pair<std::size_t, std::size_t> thread_particles() const;
 
   SimulationConfig cfg_;
   ParticleStore p_;
@@ -152,9 +159,16 @@ class Simulation {
     std::vector<double> m_eff;
     std::vector<std::uint8_t> near_side, near_floor;
     std::vector<std::uint32_t> kinematic;  ///< indices of the kinematic particles, ascending
+    /// Largest second - first over the pairs: a particle p is second partner only in pairs whose
+    /// first partner is at least p - reach.
+    std::uint32_t reach = 0;
+    std::vector<std::uint64_t> work_prefix;  ///< estimated work of particles [0, i)
+    std::vector<std::size_t> ranges;         ///< thread t owns particles [ranges[t], ranges[t+1])
   } derived_;
   /// Positions, radii, velocities and spins in the layout of the pair pass.
   PackedParticles packed_;
+  std::vector<double> thread_busy_;   ///< seconds each thread worked in force passes since the last rebalance
+  std::vector<double> thread_share_;  ///< each thread's share of the estimated work (sums to 1)
   KinematicMotion motion_;
   Vec3 kinematic_force_{};
   std::uint64_t step_ = 0;
