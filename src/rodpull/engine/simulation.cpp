@@ -187,7 +187,7 @@ std::pair<std::size_t, std::size_t> Simulation::thread_particles() const {
   const auto nt = static_cast<std::size_t>(omp_get_num_threads());
   const auto t = static_cast<std::size_t>(omp_get_thread_num());
   const std::size_t n = p_.size();
-  if (derived_.ranges.size() != nt + 1) return {n * t / nt, n * (t + 1) / nt};
+  if (derived_.ranges.size() != nt + 1) return {thread_range_begin(n), thread_range_begin(n, 1)};
   return {derived_.ranges[t], derived_.ranges[t + 1]};
 }
 
