@@ -43,10 +43,10 @@ info = dict(l.split(None, 1) for l in open(out) if " " in l.strip())
 # Phase of each symbol. The per-particle pass and the packing of the rows are one OpenMP outlined
 # function (compute_forces' region), so perf cannot tell them apart; the kick-drift pass is step's.
 phases = [
-    ("pair pass: contact law", r"pairs_avx512|pairs_portable|hertz"),
+    ("pair pass: contact law", r"pairs_avx512|pairs_portable"),
     ("pair pass: staging the rows (loads, transposes)", r"stage_lanes|stage_pair"),
     ("per-particle pass (pair sums, walls, gravity, 2nd half-kick) and row packing",
-     r"Simulation::compute_forces|Simulation::force_pass"),
+     r"Simulation::compute_forces"),
     ("kick-drift pass (1st half-kick, drift, rod placement, rebuild check)", r"Simulation::step"),
     ("neighbour list build and spatial sort", r"NeighborList|permute|spatial_order"),
     ("OpenMP runtime (threads waiting at barriers, region starts)", r"libgomp|GOMP_|gomp_"),

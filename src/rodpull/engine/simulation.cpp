@@ -108,9 +108,11 @@ void Simulation::derive_from_list() {
   const auto& mass = p_.mass;
   const auto& kin = p_.kinematic;
   derived_.m_eff.resize(npairs);
+  derived_.reach = 0;
   for (std::size_t k = 0; k < npairs; ++k) {
     const std::uint32_t i = pl.first[k], j = pl.second[k];
     derived_.m_eff[k] = effective_mass(mass[i], mass[j], infinite_kin && kin[i], infinite_kin && kin[j]);
+    derived_.reach = std::max(derived_.reach, j - i);
   }
   derived_.kinematic.clear();
   for (std::size_t i = 0; i < p_.size(); ++i)
@@ -139,12 +141,9 @@ void Simulation::derive_from_list() {
   // ranges of equal work: in a half list sorted bottom to top, the grains near the free surface
   // have few partners above them, and an equal count of particles left one thread waiting
   // for the other for a third of the step (small bed, 2 threads).
-  derived_.reach = 0;
   derived_.work_prefix.assign(n + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t first_pairs = pl.offset[i + 1] - pl.offset[i];
-    for (std::uint32_t k = pl.offset[i]; k < pl.offset[i + 1]; ++k)
-      derived_.reach = std::max(derived_.reach, pl.second[k] - pl.first[k]);
     derived_.work_prefix[i + 1] = derived_.work_prefix[i] + 4 * first_pairs + 8 +
                                   8 * (derived_.near_side[i] + derived_.near_floor[i]);
   }
@@ -160,7 +159,7 @@ void Simulation::rebalance_threads() {
   // computes what changes, never a result.
   if (derived_.ranges.size() < 3) return;
   const std::size_t nt = derived_.ranges.size() - 1;
-  if ( thread_busy_.size() < nt || derived_.work_prefix.size() != p_.size() + 1) return;
+  if (thread_busy_.size() < nt || derived_.work_prefix.size() != p_.size() + 1) return;
   std::vector<double> speed(nt);
   double sum = 0.0;
   for (std::size_t t = 0; t < nt; ++t) {
@@ -187,7 +186,7 @@ std::pair<std::size_t, std::size_t> Simulation::thread_particles() const {
   const auto nt = static_cast<std::size_t>(omp_get_num_threads());
   const auto t = static_cast<std::size_t>(omp_get_thread_num());
   const std::size_t n = p_.size();
-  if (derived_.ranges.size() != nt + 1) return {thread_range_begin(n), thread_range_begin(n, 1)};
+  if (derived_.ranges.size() != nt + 1) return {n * t / nt, n * (t + 1) / nt};
   return {derived_.ranges[t], derived_.ranges[t + 1]};
 }
 
