@@ -4,10 +4,13 @@
 // contact, and the setup evaluation that neither accumulates nor projects history.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <bit>
 #include <random>
 #include <vector>
 
 #include "rodpull/engine/pair_forces.hpp"
+#include "rodpull/geometry/container.hpp"
 #include "rodpull_test/fixtures.hpp"
 
 namespace rodpull {
@@ -115,6 +118,88 @@ TEST(PairForces, PortableSteppingPassHasTheBitsOfTheScalarLaw) {
   expect_same_as_scalar(true, evaluate_pairs_portable);
 }
 TEST(PairForces, PortableSetupPassHasTheBitsOfTheScalarLaw) { expect_same_as_scalar(false, evaluate_pairs_portable); }
+
+// The wall pass against the scalar wall_force of cylinder_contact and floor_contact: grains
+// pressed on the wall (sticking and sliding), just off it, outside the cylinder or below the
+// floor, on the axis, and exactly at the wall (r = 0, no contact).
+void expect_walls_as_scalar(WallKind wall, bool update) {
+  std::mt19937_64 rng(wall == WallKind::cylinder ? 3u : 5u);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double cyl_radius = 25.5e-3, floor_z = 1.0e-3;
+  const double where = wall == WallKind::cylinder ? cyl_radius : floor_z;
+  const std::size_t n = 700;
+  std::vector<Vec3> x(n), v(n), omega(n), shear(n);
+  std::vector<double> radius(n), mass(n);
+  std::vector<std::uint32_t> index;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double r = 0.8e-3 * (1.0 + 0.1 * u(rng));
+    radius[i] = r;
+    mass[i] = test::sphere_mass(r);
+    // Gap to the wall from 0.6 R to 1.4 R, a few outside, one on the axis, one at the wall.
+    double gap = r * (1.0 + 0.4 * u(rng));
+    if (i % 50 == 3) gap = -0.5 * r * (1.0 + u(rng));
+    if (i == 10) gap = 0.0;
+    if (i == 11) gap = r;
+    const double phi = 3.14159 * u(rng);
+    if (wall == WallKind::cylinder) {
+      const double rho = i == 12 ? 0.0 : cyl_radius - gap;
+      x[i] = {rho * std::cos(phi), rho * std::sin(phi), 0.01 * u(rng)};
+    } else {
+      x[i] = {0.01 * u(rng), 0.01 * u(rng), floor_z + gap};
+    }
+    const double vs = i % 6 == 0 ? 1.0 : 1e-2;
+    v[i] = {vs * u(rng), vs * u(rng), vs * u(rng)};
+    omega[i] = {10.0 * u(rng), 10.0 * u(rng), 10.0 * u(rng)};
+    const double scale = i % 3 == 0 ? 0.0 : (i % 3 == 1 ? 1e-9 : 1e-5);
+    shear[i] = {scale * u(rng), scale * u(rng), scale * u(rng)};
+    // Every particle but every seventh is a candidate, in ascending order as the engine's lists.
+    if (i % 7 != 0) index.push_back(static_cast<std::uint32_t>(i));
+  }
+  const ContactParams law = test::paper_law();
+  const double dt = paper::time_step();
+  std::vector<Vec3> shear_out = shear, force(n, Vec3{7.0, 7.0, 7.0}), ncf(index.size());
+  const WallPass pass{index.data(), x.data(), radius.data(), mass.data(), v.data(), omega.data(),
+                      shear_out.data(), force.data(), ncf.data(), law, dt};
+  evaluate_walls(pass, wall, where, 0, 101, update);
+  evaluate_walls(pass, wall, where, 101, index.size(), update);
+
+  int touching = 0, capped = 0;
+  for (std::size_t c = 0; c < index.size(); ++c) {
+    const std::uint32_t i = index[c];
+    const WallContact geo = wall == WallKind::cylinder ? cylinder_contact(x[i], radius[i], cyl_radius)
+                                                       : floor_contact(x[i], radius[i], floor_z);
+    Vec3 s = shear[i];
+    const ContactForce cf = wall_force(geo, radius[i], mass[i], v[i], omega[i], s, law, dt, update);
+    if (geo.touching && geo.r != 0.0) {
+      ++touching;
+      const double fn = std::fabs(dot(cf.force, geo.del)) / geo.r;
+      const double ft = norm(cf.force - (dot(cf.force, geo.del) / (geo.r * geo.r)) * geo.del);
+      if (ft >= law.mu * fn * (1.0 - 1e-9) && ft > 0.0) ++capped;
+    }
+    const auto bits = [](const Vec3& a) {
+      return std::array<std::uint64_t, 3>{std::bit_cast<std::uint64_t>(a.x), std::bit_cast<std::uint64_t>(a.y),
+                                          std::bit_cast<std::uint64_t>(a.z)};
+    };
+    ASSERT_EQ(bits(force[i]), bits(cf.force)) << "candidate " << c << " (particle " << i << ") force";
+    ASSERT_EQ(bits(ncf[c]), bits(cf.n_cross_ft)) << "candidate " << c << " n x Ft";
+    ASSERT_EQ(bits(shear_out[i]), bits(s)) << "candidate " << c << " history";
+  }
+  // Particles that are not candidates are left alone.
+  for (std::size_t i = 0; i < n; i += 7) {
+    EXPECT_EQ(force[i].x, 7.0);
+    EXPECT_EQ(shear_out[i].x, shear[i].x);
+  }
+  EXPECT_GT(touching, 250);
+  EXPECT_LT(touching, static_cast<int>(index.size()) - 100);
+  // Sliding contacts: a setup pass (no history update) slides only where the damping alone
+  // exceeds the cap.
+  EXPECT_GT(capped, update ? 20 : 2);
+}
+
+TEST(WallForces, CylinderSteppingPassHasTheBitsOfTheScalarLaw) { expect_walls_as_scalar(WallKind::cylinder, true); }
+TEST(WallForces, CylinderSetupPassHasTheBitsOfTheScalarLaw) { expect_walls_as_scalar(WallKind::cylinder, false); }
+TEST(WallForces, FloorSteppingPassHasTheBitsOfTheScalarLaw) { expect_walls_as_scalar(WallKind::floor, true); }
+TEST(WallForces, FloorSetupPassHasTheBitsOfTheScalarLaw) { expect_walls_as_scalar(WallKind::floor, false); }
 
 }  // namespace
 }  // namespace rodpull

@@ -286,6 +286,124 @@ void pairs_portable(const PairPass& pp, std::size_t begin, std::size_t end, bool
     pair_loop<false, false>(pp, begin, end);
 }
 
+/// A block of wall candidates, staged one component per array as the pairs' Block.
+struct WallBlock {
+  alignas(64) double x[kBlock], y[kBlock], z[kBlock], rad[kBlock], mass[kBlock];
+  alignas(64) double vx[kBlock], vy[kBlock], vz[kBlock], wx[kBlock], wy[kBlock], wz[kBlock];
+  alignas(64) double sx[kBlock], sy[kBlock], sz[kBlock];
+  alignas(64) double fx[kBlock], fy[kBlock], fz[kBlock];
+  alignas(64) double tx[kBlock], ty[kBlock], tz[kBlock];
+};
+
+/// One wall contact: cylinder_contact or floor_contact, then wall_force, as selects; every
+/// statement repeats theirs with the same operands in the same order.
+template <bool Update, WallKind Wall>
+[[gnu::always_inline]] inline void wall_body(const WallPass& wp, double where, WallBlock& blk, std::size_t b) {
+  const double radius = blk.rad[b];
+  LaneIn c;
+  bool touching = false;
+  if constexpr (Wall == WallKind::cylinder) {
+    const double cyl_radius = where;
+    const double rho = std::sqrt(blk.x[b] * blk.x[b] + blk.y[b] * blk.y[b]);
+    const double gap = cyl_radius - rho;
+    const double s = -gap / rho;
+    c.dx = s * blk.x[b];
+    c.dy = s * blk.y[b];
+    c.dz = 0.0;
+    c.r = std::fabs(gap);
+    touching = !(gap > radius || rho == 0.0) && !(c.r * c.r > radius * radius) && c.r != 0.0;
+    const double r_wall = rho < cyl_radius ? -2.0 * cyl_radius : 2.0 * cyl_radius;
+    c.r_eff = radius * r_wall / (r_wall + radius);
+  } else {
+    const double dz = blk.z[b] - where;
+    c.dx = 0.0;
+    c.dy = 0.0;
+    c.dz = dz;
+    c.r = std::fabs(dz);
+    touching = !(dz * dz > radius * radius) && c.r != 0.0;
+    c.r_eff = radius;
+  }
+  // Lanes off the wall compute on a harmless geometry; their results are discarded at the end.
+  c.dx = touching ? c.dx : 1.0;
+  c.dy = touching ? c.dy : 0.0;
+  c.dz = touching ? c.dz : 0.0;
+  c.r = touching ? c.r : 1.0;
+  c.overlap = touching ? radius - c.r : 0.0;
+  c.r_eff = touching ? c.r_eff : 0.0;
+  c.m_eff = blk.mass[b];
+  c.vrx = blk.vx[b];
+  c.vry = blk.vy[b];
+  c.vrz = blk.vz[b];
+  c.wsx = blk.wx[b];
+  c.wsy = blk.wy[b];
+  c.wsz = blk.wz[b];
+  LaneOut o;
+  o.sx = blk.sx[b];
+  o.sy = blk.sy[b];
+  o.sz = blk.sz[b];
+  contact_lane<Update>(c, wp.law, wp.dt, o);
+  keep_if(touching, o);
+  blk.sx[b] = o.sx;
+  blk.sy[b] = o.sy;
+  blk.sz[b] = o.sz;
+  blk.fx[b] = o.fx;
+  blk.fy[b] = o.fy;
+  blk.fz[b] = o.fz;
+  blk.tx[b] = o.tx;
+  blk.ty[b] = o.ty;
+  blk.tz[b] = o.tz;
+}
+
+template <bool Update, WallKind Wall>
+[[gnu::always_inline]] inline void wall_loop(const WallPass& wp, double where, std::size_t begin, std::size_t end) {
+  WallBlock blk;
+  for (std::size_t k0 = begin; k0 < end; k0 += kBlock) {
+    const std::size_t nb = end - k0 < kBlock ? end - k0 : kBlock;
+    for (std::size_t b = 0; b < nb; ++b) {
+      const std::uint32_t i = wp.index[k0 + b];
+      const double r = wp.radius[i];
+      blk.x[b] = wp.x[i].x;
+      blk.y[b] = wp.x[i].y;
+      blk.z[b] = wp.x[i].z;
+      blk.rad[b] = r;
+      blk.mass[b] = wp.mass[i];
+      blk.vx[b] = wp.v[i].x;
+      blk.vy[b] = wp.v[i].y;
+      blk.vz[b] = wp.v[i].z;
+      // wall_force passes radius * omega as the law's R_i omega_i + R_j omega_j.
+      blk.wx[b] = r * wp.omega[i].x;
+      blk.wy[b] = r * wp.omega[i].y;
+      blk.wz[b] = r * wp.omega[i].z;
+      blk.sx[b] = wp.shear[i].x;
+      blk.sy[b] = wp.shear[i].y;
+      blk.sz[b] = wp.shear[i].z;
+    }
+#pragma omp simd
+    for (std::size_t b = 0; b < nb; ++b) wall_body<Update, Wall>(wp, where, blk, b);
+    for (std::size_t b = 0; b < nb; ++b) {
+      const std::uint32_t i = wp.index[k0 + b];
+      wp.shear[i] = {blk.sx[b], blk.sy[b], blk.sz[b]};
+      wp.force[i] = {blk.fx[b], blk.fy[b], blk.fz[b]};
+      wp.n_cross_ft[k0 + b] = {blk.tx[b], blk.ty[b], blk.tz[b]};
+    }
+  }
+}
+
+[[gnu::target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")]]
+void walls_any(const WallPass& wp, WallKind wall, double where, std::size_t begin, std::size_t end, bool update) {
+  if (wall == WallKind::cylinder) {
+    if (update)
+      wall_loop<true, WallKind::cylinder>(wp, where, begin, end);
+    else
+      wall_loop<false, WallKind::cylinder>(wp, where, begin, end);
+  } else {
+    if (update)
+      wall_loop<true, WallKind::floor>(wp, where, begin, end);
+    else
+      wall_loop<false, WallKind::floor>(wp, where, begin, end);
+  }
+}
+
 }  // namespace
 
 void evaluate_pairs(const PairPass& pass, std::size_t begin, std::size_t end, bool update) {
@@ -294,6 +412,11 @@ void evaluate_pairs(const PairPass& pass, std::size_t begin, std::size_t end, bo
   if (avx512) return pairs_avx512(pass, begin, end, update);
 #endif
   pairs_portable(pass, begin, end, update);
+}
+
+void evaluate_walls(const WallPass& pass, WallKind wall, double where, std::size_t begin, std::size_t end,
+                    bool update) {
+  walls_any(pass, wall, where, begin, end, update);
 }
 
 void evaluate_pairs_portable(const PairPass& pass, std::size_t begin, std::size_t end, bool update) {

@@ -61,6 +61,33 @@ struct PairPass {
   double dt = 0.0;
 };
 
+/// Inputs and outputs of the wall pass: the candidates of one wall (the grains that can touch it
+/// before the next rebuild), each named by its particle index.
+struct WallPass {
+  const std::uint32_t* index = nullptr;  ///< candidate particles
+  const Vec3* x = nullptr;
+  const double* radius = nullptr;
+  const double* mass = nullptr;
+  const Vec3* v = nullptr;
+  const Vec3* omega = nullptr;
+  Vec3* shear = nullptr;       ///< per particle: its history with this wall, updated in place
+  Vec3* force = nullptr;       ///< per particle: this wall's force on it
+  Vec3* n_cross_ft = nullptr;  ///< per candidate (as `index`): n x F_t
+  ContactParams law;
+  double dt = 0.0;
+};
+
+/// The container's walls (geometry/container.hpp): the cylinder's radius or the floor's height
+/// goes with it.
+enum class WallKind { cylinder, floor };
+
+/// Wall contacts of candidates [begin, end), with the same bits as wall_force() of
+/// cylinder_contact() or floor_contact(): a grain off the wall gets zero force and history.
+/// Why a second body: a wall contact in the scalar law cost as much as ten pairs in the pair
+/// pass, an eighth of the full bed's step for its ~5,000 grains at the side wall.
+void evaluate_walls(const WallPass& pass, WallKind wall, double where, std::size_t begin, std::size_t end,
+                    bool update);
+
 /// Evaluate pairs [begin, end). `update` false: a setup evaluation (history neither
 /// accumulated nor projected), as hertz_history. Pairs not touching get zero force and history.
 /// Uses the AVX-512 body where the CPU has it.

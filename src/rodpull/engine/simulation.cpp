@@ -1,6 +1,7 @@
 #include "rodpull/engine/simulation.hpp"
 
 #include <algorithm>
+#include <type_traits>
 #include <utility>
 
 #include "rodpull/core/parallel.hpp"
@@ -136,6 +137,14 @@ void Simulation::derive_from_list() {
     if (!derived_.near_side[i]) shear_side_[i] = wall_force_side_[i] = {};
     if (!derived_.near_floor[i]) shear_floor_[i] = wall_force_floor_[i] = {};
   }
+  derived_.side_candidates.clear();
+  derived_.floor_candidates.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (derived_.near_side[i]) derived_.side_candidates.push_back(static_cast<std::uint32_t>(i));
+    if (derived_.near_floor[i]) derived_.floor_candidates.push_back(static_cast<std::uint32_t>(i));
+  }
+  wall_ncf_side_.resize(derived_.side_candidates.size());
+  wall_ncf_floor_.resize(derived_.floor_candidates.size());
   // Work of each particle in a force evaluation, in rough units of a quarter pair: its pairs as
   // first partner (the pair pass), its own sums and kick, and its wall contacts. Threads get
   // ranges of equal work: in a half list sorted bottom to top, the grains near the free surface
@@ -145,7 +154,7 @@ void Simulation::derive_from_list() {
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint32_t first_pairs = pl.offset[i + 1] - pl.offset[i];
     derived_.work_prefix[i + 1] = derived_.work_prefix[i] + 4 * first_pairs + 8 +
-                                  8 * (derived_.near_side[i] + derived_.near_floor[i]);
+                                  2 * (derived_.near_side[i] + derived_.near_floor[i]);
   }
   derived_.ranges.clear();
   derived_.generation = nl_.generation();
@@ -231,8 +240,23 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
   const Container& box = cfg_.container;
   const Vec3 g = cfg_.gravity;
   const double drag = cfg_.drag;
-  // Particle i's sums, its wall contacts and gravity, and its second half-kick.
-  const auto finish_particle = [&](std::size_t i) {
+  // The wall contacts of a step, for the grains that can touch a wall (derive_from_list).
+  const auto wall_pass = [&](std::vector<Vec3>& shear, std::vector<Vec3>& force,
+                             const std::vector<std::uint32_t>& candidates, std::vector<Vec3>& ncf) {
+    return WallPass{candidates.data(), x.data(), rad.data(), mass.data(), v.data(), om.data(),
+                    shear.data(), force.data(), ncf.data(), box.wall, dt};
+  };
+  const WallPass side_pass = wall_pass(shear_side_, wall_force_side_, derived_.side_candidates, wall_ncf_side_);
+  const WallPass floor_pass =
+      wall_pass(shear_floor_, wall_force_floor_, derived_.floor_candidates, wall_ncf_floor_);
+  const auto first_candidate = [](const std::vector<std::uint32_t>& candidates, std::size_t i) {
+    return static_cast<std::size_t>(std::lower_bound(candidates.begin(), candidates.end(), i) - candidates.begin());
+  };
+  // Particle i's sums, its wall contacts and gravity, and its second half-kick. side_slot and
+  // floor_slot: the first wall candidates at or after i, advanced past i. Compiled apart for a
+  // step (Step true) and for an evaluation outside one, so that a step's body stays small.
+  const auto finish_particle = [&](auto step, std::size_t i, std::size_t& side_slot, std::size_t& floor_slot) {
+    constexpr bool Step = decltype(step)::value;
     Vec3 f{}, t{};
     for (std::uint32_t k = pl.offset[i]; k < pl.offset[i + 1]; ++k) {
       f += pl.force[k];
@@ -245,25 +269,34 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
     }
     Vec3 torque = -rad[i] * t;
     if (!kin[i]) {
-      // Between rebuilds only the wall candidates can touch a wall; an evaluation outside a step
-      // (setup, a refresh after the state was edited) checks every grain.
-      const bool side = box.radius > 0.0 && (!update_history || derived_.near_side[i]);
-      const bool floor = box.has_floor && (!update_history || derived_.near_floor[i]);
-      if (side) {
-        const WallContact c = cylinder_contact(x[i], rad[i], box.radius);
-        const ContactForce cf = wall_force(c, rad[i], mass[i], v[i], om[i], shear_side_[i],
-                                           box.wall, dt, update_history);
-        wall_force_side_[i] = cf.force;
-        f += cf.force;
-        torque -= rad[i] * cf.n_cross_ft;
-      }
-      if (floor) {
-        const WallContact c = floor_contact(x[i], rad[i], box.floor_z);
-        const ContactForce cf = wall_force(c, rad[i], mass[i], v[i], om[i], shear_floor_[i],
-                                           box.wall, dt, update_history);
-        wall_force_floor_[i] = cf.force;
-        f += cf.force;
-        torque -= rad[i] * cf.n_cross_ft;
+      if constexpr (Step) {
+        // A step: the wall pass has evaluated the candidates, the only grains that can touch
+        // a wall between rebuilds.
+        if (derived_.near_side[i]) {
+          f += wall_force_side_[i];
+          torque -= rad[i] * wall_ncf_side_[side_slot++];
+        }
+        if (derived_.near_floor[i]) {
+          f += wall_force_floor_[i];
+          torque -= rad[i] * wall_ncf_floor_[floor_slot++];
+        }
+      } else {
+        // An evaluation outside a step (setup, a refresh after the state was edited) checks
+        // every grain.
+        if (box.radius > 0.0) {
+          const WallContact c = cylinder_contact(x[i], rad[i], box.radius);
+          const ContactForce cf = wall_force(c, rad[i], mass[i], v[i], om[i], shear_side_[i], box.wall, dt, false);
+          wall_force_side_[i] = cf.force;
+          f += cf.force;
+          torque -= rad[i] * cf.n_cross_ft;
+        }
+        if (box.has_floor) {
+          const WallContact c = floor_contact(x[i], rad[i], box.floor_z);
+          const ContactForce cf = wall_force(c, rad[i], mass[i], v[i], om[i], shear_floor_[i], box.wall, dt, false);
+          wall_force_floor_[i] = cf.force;
+          f += cf.force;
+          torque -= rad[i] * cf.n_cross_ft;
+        }
       }
       f += mass[i] * g;
       if (drag > 0.0) f -= (drag * mass[i]) * v[i];
@@ -276,6 +309,15 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
       p_.v[i] += (half_dt / mass[i]) * f;
       p_.omega[i] += (half_dt / sphere_inertia(mass[i], rad[i])) * torque;
     }
+  };
+
+  const auto finish_range = [&](std::size_t begin, std::size_t end) {
+    std::size_t side_slot = first_candidate(derived_.side_candidates, begin);
+    std::size_t floor_slot = first_candidate(derived_.floor_candidates, begin);
+    if (update_history)
+      for (std::size_t i = begin; i < end; ++i) finish_particle(std::true_type{}, i, side_slot, floor_slot);
+    else
+      for (std::size_t i = begin; i < end; ++i) finish_particle(std::false_type{}, i, side_slot, floor_slot);
   };
 
   // One parallel region for the whole evaluation: on this VM each region costs a few
@@ -298,11 +340,19 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
 #pragma omp barrier
     const double t2 = omp_get_wtime();
     evaluate_pairs(pass, pl.offset[lo], pl.offset[hi], update_history);
-    for (std::size_t i = halo_end; i < hi; ++i) finish_particle(i);
+    if (update_history) {
+      const auto& side = derived_.side_candidates;
+      const auto& floor = derived_.floor_candidates;
+      evaluate_walls(side_pass, WallKind::cylinder, box.radius, first_candidate(side, lo), first_candidate(side, hi),
+                     true);
+      evaluate_walls(floor_pass, WallKind::floor, box.floor_z, first_candidate(floor, lo),
+                     first_candidate(floor, hi), true);
+    }
+    finish_range(halo_end, hi);
     const double t3 = omp_get_wtime();
 #pragma omp barrier
     const double t4 = omp_get_wtime();
-    for (std::size_t i = lo; i < halo_end; ++i) finish_particle(i);
+    finish_range(lo, halo_end);
     const auto me = static_cast<std::size_t>(omp_get_thread_num());
     if (me < thread_busy_.size()) thread_busy_[me] += (t1 - t0) + (t3 - t2) + (omp_get_wtime() - t4);
   }

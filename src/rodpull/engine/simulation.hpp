@@ -149,6 +149,8 @@ class Simulation {
   NeighborList nl_;
   std::vector<Vec3> shear_side_, shear_floor_, x_ref_;
   std::vector<Vec3> wall_force_side_, wall_force_floor_;
+  /// n x F_t of each wall candidate (Derived::side_candidates, floor_candidates) in the last step.
+  std::vector<Vec3> wall_ncf_side_, wall_ncf_floor_;
   /// Derived from the pair list at its build, valid until the next one: m_eff of each
   /// pair (constant while the list lasts), and which grains can reach a wall before the next
   /// rebuild (no particle moves more than skin/2 until then). A grain far from both walls skips
@@ -158,6 +160,8 @@ class Simulation {
     KinematicMass rule = KinematicMass::infinite;
     std::vector<double> m_eff;
     std::vector<std::uint8_t> near_side, near_floor;
+    /// The same candidates as index lists, ascending, for the wall pass (evaluate_walls).
+    std::vector<std::uint32_t> side_candidates, floor_candidates;
     std::vector<std::uint32_t> kinematic;  ///< indices of the kinematic particles, ascending
     /// Largest second - first over the pairs: a particle p is second partner only in pairs whose
     /// first partner is at least p - reach.
