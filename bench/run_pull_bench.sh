@@ -10,8 +10,10 @@
 # $OUT (default bench/results/pull_<bed>.md) and prints it.
 # Environment: RODPULL_SHARED (default <repo>/../shared), RODPULL_BUILD_DIR (default <repo>/build),
 # NPS (thread/rank counts, default "1 2"), RODPULL_SKIN_D and LAMMPS_SKIN_D (neighbour skin of
-# each engine in grain diameters, default 0.1, the paper deck's). The skin changes no result
-# (the list holds every contact either way), only the number of listed pairs and the rebuilds.
+# each engine in grain diameters, default 0.1, the paper deck's). RODPULL_SKIN_D may list several
+# skins ("0.1 0.02"): rodpull then runs at each in every repeat, and the table has a row for each;
+# the first is the one checked against the LAMMPS record. The skin changes no result (the list
+# holds every contact either way), only the number of listed pairs and the rebuilds.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 SHARED=${RODPULL_SHARED:-$ROOT/../shared}
@@ -32,6 +34,7 @@ bench=$BUILD/rodpull_pull_bench
 [[ -x $bench ]] || { echo "run_pull_bench: build rodpull_pull_bench first ($bench)" >&2; exit 1; }
 command -v lmp >/dev/null || { echo "run_pull_bench: lmp missing: run scripts/install-deps.sh" >&2; exit 1; }
 
+first_skin=${RODPULL_SKIN_D%% *}
 work=$(mktemp -d "${TMPDIR:-/tmp}/pull_bench.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 runs=$work/runs.txt   # lines: engine cores rep particle_steps_per_s Fw_end
@@ -40,16 +43,19 @@ ref=$SHARED/peer/lammps/rodforce_${bed}_np1_data.dat
 
 for rep in $(seq 1 "$reps"); do
   for np in $NPS; do
-    extra=()
-    [[ $rep == 1 && $np == 1 && -f $ref ]] && extra=(--reference "$ref")
-    /usr/bin/time -f "%M" -o "$work/rss_rp_${np}_${rep}.txt" \
-      "$bench" --data "$data" --container-diameter "$dc" --steps "$steps" --threads "$np" \
-      --skin "$RODPULL_SKIN_D" --record "$work/fw_rodpull_$np.dat" "${extra[@]}" > "$work/rp_${np}_${rep}.txt"
-    awk -v np="$np" -v rep="$rep" -v rss="$(tail -1 "$work/rss_rp_${np}_${rep}.txt")" \
-      '/^particle_steps_per_s/{r=$2} /^Fw_end/{f=$2} END{print "rodpull", np, rep, r, f, rss}' \
-      "$work/rp_${np}_${rep}.txt" >> "$runs"
-    [[ ${#extra[@]} -gt 0 ]] && cp "$work/rp_${np}_${rep}.txt" "$work/reference_check.txt"
-    echo "[$(date +%T)] rodpull  $np thread(s), repeat $rep: $(tail -1 "$runs" | cut -d' ' -f4) particle-steps/s" >&2
+    for skin in $RODPULL_SKIN_D; do
+      extra=()
+      [[ $rep == 1 && $np == 1 && $skin == "$first_skin" && -f $ref ]] && extra=(--reference "$ref")
+      tag=${np}_${rep}_${skin}
+      /usr/bin/time -f "%M" -o "$work/rss_rp_$tag.txt" \
+        "$bench" --data "$data" --container-diameter "$dc" --steps "$steps" --threads "$np" \
+        --skin "$skin" --record "$work/fw_rodpull_$np.dat" "${extra[@]}" > "$work/rp_$tag.txt"
+      awk -v np="$np" -v rep="$rep" -v skin="$skin" -v rss="$(tail -1 "$work/rss_rp_$tag.txt")" \
+        '/^particle_steps_per_s/{r=$2} /^Fw_end/{f=$2} /^rebuilds/{b=$2}
+         END{print "rodpull@" skin, np, rep, r, f, rss, b}' "$work/rp_$tag.txt" >> "$runs"
+      [[ ${#extra[@]} -gt 0 ]] && cp "$work/rp_$tag.txt" "$work/reference_check.txt"
+      echo "[$(date +%T)] rodpull  $np thread(s), skin $skin d, repeat $rep: $(tail -1 "$runs" | cut -d' ' -f4) particle-steps/s" >&2
+    done
 
     lcmd=(lmp -in "$ROOT/bench/cases/in.pull_bench" -var data "$data" -var Dc "$dc"
           -var nsteps "$steps" -var skin "$LAMMPS_SKIN_D" -var rec "$work/fw_lammps_$np.dat" -log "$work/lmp_${np}_${rep}.log" -screen none)
@@ -58,7 +64,7 @@ for rep in $(seq 1 "$reps"); do
     (cd "$work" && /usr/bin/time -f "%M" -o "$work/rss_lmp_${np}_${rep}.txt" "${lcmd[@]}")
     rss=$(tail -1 "$work/rss_lmp_${np}_${rep}.txt"); [[ $np -gt 1 ]] && rss=-
     awk -v np="$np" -v rep="$rep" -v rss="$rss" '/^Loop time/{t=$4; n=$(NF-1); s=$9} /^BENCH: Fw_end/{f=$3}
-      END{printf "lammps %s %s %.6e %s %s\n", np, rep, n*s/t, f, rss}' "$work/lmp_${np}_${rep}.log" >> "$runs"
+      END{printf "lammps %s %s %.6e %s %s -\n", np, rep, n*s/t, f, rss}' "$work/lmp_${np}_${rep}.log" >> "$runs"
     echo "[$(date +%T)] LAMMPS   $np rank(s),   repeat $rep: $(tail -1 "$runs" | cut -d' ' -f4) particle-steps/s" >&2
   done
 done
@@ -66,36 +72,42 @@ done
 mkdir -p "$(dirname "$OUT")"
 commit=$(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown)
 cpu=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')
-particles=$(awk '/^particles/{print $2}' "$work/rp_1_1.txt")
-python3 - "$runs" "$bed" "$particles" "$steps" "$reps" "$commit" "$cpu" "$(nproc)" "$RODPULL_SKIN_D" \
-  "$LAMMPS_SKIN_D" "$(awk '/^rebuilds/{print $2}' "$work/rp_1_1.txt")" > "$OUT" <<'PY'
+particles=$(awk '/^particles/{print $2}' "$work/rp_1_1_$first_skin.txt")
+python3 - "$runs" "$bed" "$particles" "$steps" "$reps" "$commit" "$cpu" "$(nproc)" "$first_skin" \
+  "$LAMMPS_SKIN_D" > "$OUT" <<'PY'
 import sys, statistics, datetime
-runs, bed, particles, steps, reps, commit, cpu, ncpu, rskin, lskin, rebuilds = sys.argv[1:]
+runs, bed, particles, steps, reps, commit, cpu, ncpu, first_skin, lskin = sys.argv[1:]
 data = {}
 fw = {}
 rss = {}
+rebuilds = {}
 for line in open(runs):
-    eng, np, rep, rate, f, kib = line.split()
+    eng, np, rep, rate, f, kib, nreb = line.split()
     data.setdefault((eng, int(np)), []).append(float(rate))
     fw[(eng, int(np))] = f
     if kib != "-":
         rss.setdefault(eng, []).append(int(kib))
+    if nreb != "-" and int(np) == 1:
+        rebuilds[eng] = nreb
+skins = sorted({e.split("@")[1] for e, _ in data if e.startswith("rodpull@")}, key=lambda s: s != first_skin)
 print(f"## Withdrawal phase, {bed} bed ({int(particles):,} particles, {int(steps):,} steps, {reps} repeats)\n")
-print(f"{datetime.date.today()}, {cpu} ({ncpu} CPUs), rodpull commit {commit} (skin {rskin} d, "
-      f"{rebuilds} rebuilds at 1 thread), LAMMPS `lmp` (gran/hertz/history, newton off, skin {lskin} d), "
-      "no contact history at start\n")
-print("| cores | rodpull best | rodpull median | LAMMPS best | LAMMPS median | ratio best | ratio median | Fw end rodpull / LAMMPS [ρgd³] |")
-print("|---|---|---|---|---|---|---|---|")
+print(f"{datetime.date.today()}, {cpu} ({ncpu} CPUs), rodpull commit {commit} (skin "
+      + ", ".join(f"{s} d: {rebuilds.get('rodpull@' + s, '?')} rebuilds at 1 thread" for s in skins)
+      + f"), LAMMPS `lmp` (gran/hertz/history, newton off, skin {lskin} d), no contact history at start\n")
+print("| cores | rodpull skin | rodpull best | rodpull median | LAMMPS best | LAMMPS median | ratio best | ratio median | Fw end rodpull / LAMMPS [ρgd³] |")
+print("|---|---|---|---|---|---|---|---|---|")
 for np in sorted({k[1] for k in data}):
-    r, l = data.get(("rodpull", np)), data.get(("lammps", np))
-    if not r or not l: continue
-    rb, rm, lb, lm = max(r), statistics.median(r), max(l), statistics.median(l)
-    print(f"| {np} | {rb/1e6:.2f} M | {rm/1e6:.2f} M | {lb/1e6:.2f} M | {lm/1e6:.2f} M | "
-          f"{rb/lb:.2f} | {rm/lm:.2f} | {float(fw[('rodpull', np)]):.4f} / {float(fw[('lammps', np)]):.4f} |")
-if "rodpull" in rss and "lammps" in rss:
-    r, l = min(rss["rodpull"]), min(rss["lammps"])
+    for skin in skins:
+        eng = "rodpull@" + skin
+        r, l = data.get((eng, np)), data.get(("lammps", np))
+        if not r or not l: continue
+        rb, rm, lb, lm = max(r), statistics.median(r), max(l), statistics.median(l)
+        print(f"| {np} | {skin} d | {rb/1e6:.2f} M | {rm/1e6:.2f} M | {lb/1e6:.2f} M | {lm/1e6:.2f} M | "
+              f"{rb/lb:.2f} | {rm/lm:.2f} | {float(fw[(eng, np)]):.4f} / {float(fw[('lammps', np)]):.4f} |")
+if "rodpull@" + first_skin in rss and "lammps" in rss:
+    r, l = min(rss["rodpull@" + first_skin]), min(rss["lammps"])
     n = int(particles)
-    print(f"\nPeak RSS, 1 thread / 1 rank (smallest of the repeats): rodpull {r/1024:.1f} MiB "
+    print(f"\nPeak RSS, 1 thread / 1 rank (smallest of the repeats): rodpull (skin {first_skin} d) {r/1024:.1f} MiB "
           f"({r*1024/n:.0f} B/particle), LAMMPS {l/1024:.1f} MiB ({l*1024/n:.0f} B/particle); "
           f"ratio rodpull/LAMMPS {r/l:.2f}. Both include the executable and its libraries.")
 print("\nParticle-steps/s; all repeats:\n")
@@ -103,7 +115,7 @@ for k in sorted(data):
     print(f"- {k[0]} {k[1]}: " + ", ".join(f"{v/1e6:.2f} M" for v in data[k]))
 PY
 if [[ -f $work/reference_check.txt ]]; then
-  { echo; echo "Fw record of rodpull (1 thread) vs \`$(basename "$ref")\` (LAMMPS, data-file start):"; echo
+  { echo; echo "Fw record of rodpull (1 thread, skin $first_skin d) vs \`$(basename "$ref")\` (LAMMPS, data-file start):"; echo
     grep -E '^(reference_lines_compared|Fw_max|Fxy_max)' "$work/reference_check.txt" | sed 's/^/- /'; } >> "$OUT"
 fi
 cat "$OUT"
