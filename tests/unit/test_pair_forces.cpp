@@ -157,7 +157,7 @@ void expect_walls_as_scalar(WallKind wall, bool update) {
   }
   const ContactParams law = test::paper_law();
   const double dt = paper::time_step();
-  std::vector<Vec3> shear_out = shear, force(n, Vec3{7.0, 7.0, 7.0}), ncf(index.size());
+  std::vector<Vec3> shear_out = shear, force(index.size()), ncf(index.size());
   const WallPass pass{index.data(), x.data(), radius.data(), mass.data(), v.data(), omega.data(),
                       shear_out.data(), force.data(), ncf.data(), law, dt};
   evaluate_walls(pass, wall, where, 0, 101, update);
@@ -180,14 +180,15 @@ void expect_walls_as_scalar(WallKind wall, bool update) {
       return std::array<std::uint64_t, 3>{std::bit_cast<std::uint64_t>(a.x), std::bit_cast<std::uint64_t>(a.y),
                                           std::bit_cast<std::uint64_t>(a.z)};
     };
-    ASSERT_EQ(bits(force[i]), bits(cf.force)) << "candidate " << c << " (particle " << i << ") force";
+    ASSERT_EQ(bits(force[c]), bits(cf.force)) << "candidate " << c << " (particle " << i << ") force";
     ASSERT_EQ(bits(ncf[c]), bits(cf.n_cross_ft)) << "candidate " << c << " n x Ft";
     ASSERT_EQ(bits(shear_out[i]), bits(s)) << "candidate " << c << " history";
   }
   // Particles that are not candidates are left alone.
   for (std::size_t i = 0; i < n; i += 7) {
-    EXPECT_EQ(force[i].x, 7.0);
     EXPECT_EQ(shear_out[i].x, shear[i].x);
+    EXPECT_EQ(shear_out[i].y, shear[i].y);
+    EXPECT_EQ(shear_out[i].z, shear[i].z);
   }
   EXPECT_GT(touching, 250);
   EXPECT_LT(touching, static_cast<int>(index.size()) - 100);

@@ -383,7 +383,7 @@ template <bool Update, WallKind Wall>
     for (std::size_t b = 0; b < nb; ++b) {
       const std::uint32_t i = wp.index[k0 + b];
       wp.shear[i] = {blk.sx[b], blk.sy[b], blk.sz[b]};
-      wp.force[i] = {blk.fx[b], blk.fy[b], blk.fz[b]};
+      wp.force[k0 + b] = {blk.fx[b], blk.fy[b], blk.fz[b]};
       wp.n_cross_ft[k0 + b] = {blk.tx[b], blk.ty[b], blk.tz[b]};
     }
   }

@@ -71,8 +71,8 @@ struct WallPass {
   const Vec3* v = nullptr;
   const Vec3* omega = nullptr;
   Vec3* shear = nullptr;       ///< per particle: its history with this wall, updated in place
-  Vec3* force = nullptr;       ///< per particle: this wall's force on it
-  Vec3* n_cross_ft = nullptr;  ///< per candidate (as `index`): n x F_t
+  Vec3* force = nullptr;       ///< per candidate (as `index`): this wall's force on it
+  Vec3* n_cross_ft = nullptr;  ///< per candidate: n x F_t
   ContactParams law;
   double dt = 0.0;
 };

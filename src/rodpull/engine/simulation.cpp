@@ -143,7 +143,9 @@ void Simulation::derive_from_list() {
     if (derived_.near_side[i]) derived_.side_candidates.push_back(static_cast<std::uint32_t>(i));
     if (derived_.near_floor[i]) derived_.floor_candidates.push_back(static_cast<std::uint32_t>(i));
   }
+  wall_cf_side_.resize(derived_.side_candidates.size());
   wall_ncf_side_.resize(derived_.side_candidates.size());
+  wall_cf_floor_.resize(derived_.floor_candidates.size());
   wall_ncf_floor_.resize(derived_.floor_candidates.size());
   // Work of each particle in a force evaluation, in rough units of a quarter pair: its pairs as
   // first partner (the pair pass), its own sums and kick, and its wall contacts. Threads get
@@ -246,9 +248,8 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
     return WallPass{candidates.data(), x.data(), rad.data(), mass.data(), v.data(), om.data(),
                     shear.data(), force.data(), ncf.data(), box.wall, dt};
   };
-  const WallPass side_pass = wall_pass(shear_side_, wall_force_side_, derived_.side_candidates, wall_ncf_side_);
-  const WallPass floor_pass =
-      wall_pass(shear_floor_, wall_force_floor_, derived_.floor_candidates, wall_ncf_floor_);
+  const WallPass side_pass = wall_pass(shear_side_, wall_cf_side_, derived_.side_candidates, wall_ncf_side_);
+  const WallPass floor_pass = wall_pass(shear_floor_, wall_cf_floor_, derived_.floor_candidates, wall_ncf_floor_);
   const auto first_candidate = [](const std::vector<std::uint32_t>& candidates, std::size_t i) {
     return static_cast<std::size_t>(std::lower_bound(candidates.begin(), candidates.end(), i) - candidates.begin());
   };
@@ -273,11 +274,15 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
         // A step: the wall pass has evaluated the candidates, the only grains that can touch
         // a wall between rebuilds.
         if (derived_.near_side[i]) {
-          f += wall_force_side_[i];
+          const Vec3& cf = wall_cf_side_[side_slot];
+          wall_force_side_[i] = cf;
+          f += cf;
           torque -= rad[i] * wall_ncf_side_[side_slot++];
         }
         if (derived_.near_floor[i]) {
-          f += wall_force_floor_[i];
+          const Vec3& cf = wall_cf_floor_[floor_slot];
+          wall_force_floor_[i] = cf;
+          f += cf;
           torque -= rad[i] * wall_ncf_floor_[floor_slot++];
         }
       } else {

@@ -149,8 +149,10 @@ class Simulation {
   NeighborList nl_;
   std::vector<Vec3> shear_side_, shear_floor_, x_ref_;
   std::vector<Vec3> wall_force_side_, wall_force_floor_;
-  /// n x F_t of each wall candidate (Derived::side_candidates, floor_candidates) in the last step.
-  std::vector<Vec3> wall_ncf_side_, wall_ncf_floor_;
+  /// Force and n x F_t of each wall candidate (Derived::side_candidates, floor_candidates) in the
+  /// step being evaluated, in candidate order: the per-particle pass reads them in its order,
+  /// where the per-particle arrays cost a cache miss each.
+  std::vector<Vec3> wall_cf_side_, wall_ncf_side_, wall_cf_floor_, wall_ncf_floor_;
   /// Derived from the pair list at its build, valid until the next one: m_eff of each
   /// pair (constant while the list lasts), and which grains can reach a wall before the next
   /// rebuild (no particle moves more than skin/2 until then). A grain far from both walls skips
