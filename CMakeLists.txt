@@ -22,7 +22,10 @@ find_package(GSL REQUIRED)
 add_library(rodpull_options INTERFACE)
 target_compile_options(rodpull_options INTERFACE -Wall -Wextra -Wshadow)
 if(RODPULL_NATIVE)
-  target_compile_options(rodpull_options INTERFACE -march=native)
+  # Without fused multiply-adds, as the portable build has none (x86-64 baseline): the scalar law
+  # then rounds as the vectorised pair and wall passes (compiled without contraction in every
+  # build), and a run gives the same bits whichever preset built it.
+  target_compile_options(rodpull_options INTERFACE -march=native -ffp-contract=off)
 endif()
 if(RODPULL_SANITIZE)
   target_compile_options(rodpull_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer

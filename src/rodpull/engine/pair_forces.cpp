@@ -51,12 +51,20 @@ struct Block {
 }
 
 #if defined(__x86_64__)
+// The AVX-512 functions are compiled for x86-64-v4 in a portable build. A build for an AVX-512
+// CPU (-march=native, the `native` preset) targets it everywhere already, and naming the
+// narrower x86-64-v4 there would forbid inlining the intrinsics, which carry the build's target.
+#if defined(__AVX512F__)
+#define RODPULL_AVX512_TARGET
+#else
+#define RODPULL_AVX512_TARGET gnu::target("arch=x86-64-v4"),
+#endif
 // GCC 12's AVX-512 intrinsics pass _mm512_undefined_pd() as the unused merge source, which
 // -Wuninitialized reports at every use (GCC bug 105593, fixed in GCC 13).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 /// Eight packed rows, picked by index, transposed into four vectors (one per row member).
-[[gnu::target("arch=x86-64-v4"), gnu::always_inline]] inline void load_transposed(
+[[RODPULL_AVX512_TARGET gnu::always_inline]] inline void load_transposed(
     const PackedRow* rows, const std::uint32_t* idx, __m512d& a, __m512d& b, __m512d& c, __m512d& d) {
   // (A lambda would not inherit this function's target.)
 #define RODPULL_ROW(l) _mm256_load_pd(&rows[idx[l]].a)
@@ -79,7 +87,7 @@ struct Block {
 
 /// stage_pair for eight pairs at once, with the same operations lane by lane. Not inlined: the
 /// loop that calls it is compiled for every target, and only this function needs AVX-512.
-[[gnu::target("arch=x86-64-v4")]] void stage_lanes(
+[[RODPULL_AVX512_TARGET]] void stage_lanes(
     const PairPass& pp, const std::uint32_t* fi, const std::uint32_t* si, Block& blk, std::size_t b) {
   __m512d xi, yi, zi, ri, xj, yj, zj, rj, unused;
   load_transposed(pp.position_radius, fi, xi, yi, zi, ri);
@@ -269,7 +277,7 @@ template <bool Update, bool Avx512>
 }
 
 #if defined(__x86_64__)
-[[gnu::target("arch=x86-64-v4")]]
+[[RODPULL_AVX512_TARGET]]
 void pairs_avx512(const PairPass& pp, std::size_t begin, std::size_t end, bool update) {
   if (update)
     pair_loop<true, true>(pp, begin, end);
