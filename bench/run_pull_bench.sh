@@ -9,18 +9,19 @@
 # with best and median of the repeats and the ratio rodpull/LAMMPS at equal core count to
 # $OUT (default bench/results/pull_<bed>.md) and prints it.
 # Environment: RODPULL_SHARED (default <repo>/../shared), RODPULL_BUILD_DIR (default <repo>/build),
-# NPS (thread/rank counts, default "1 2"), RODPULL_SKIN_D and LAMMPS_SKIN_D (neighbour skin of
-# each engine in grain diameters, default 0.1, the paper deck's). RODPULL_SKIN_D may list several
-# skins ("0.1 0.02"): rodpull then runs at each in every repeat, and the table has a row for each;
-# the first is the one checked against the LAMMPS record. The skin changes no result (the list
-# holds every contact either way), only the number of listed pairs and the rebuilds.
+# NPS (thread/rank counts, default "1 2"), LAMMPS_SKIN_D (LAMMPS's neighbour skin in grain
+# diameters, default 0.1, the paper deck's) and RODPULL_SKIN_D (rodpull's, default "0.1 0.02":
+# the deck's and rodpull's withdrawal default, simulation.skin_m). With several skins rodpull runs
+# at each in every repeat and the table has a row for each; the first is the one checked against
+# the LAMMPS record. The skin changes no result (the list holds every contact either way), only
+# the number of listed pairs and the rebuilds.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 SHARED=${RODPULL_SHARED:-$ROOT/../shared}
 BUILD=${RODPULL_BUILD_DIR:-$ROOT/build}
 bed=${1:-small}; steps=${2:-50000}; reps=${3:-3}
 NPS=${NPS:-"1 2"}
-RODPULL_SKIN_D=${RODPULL_SKIN_D:-0.1}
+RODPULL_SKIN_D=${RODPULL_SKIN_D:-"0.1 0.02"}
 LAMMPS_SKIN_D=${LAMMPS_SKIN_D:-0.1}
 OUT=${OUT:-$ROOT/bench/results/pull_${bed}.md}
 case $bed in

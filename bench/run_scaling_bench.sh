@@ -6,13 +6,14 @@
 # The shared small bed (4,348 particles: grains and rod spheres) is stacked COPIES times
 # (bench/tools/stack_bed.py: same composition and contacts per particle, a longer rod), and each
 # stack is pulled for about PS particle-steps (default 2e8; at least 100 steps) with THREADS
-# threads (default 1), REPS repeats (default 3). Writes a Markdown table of time per particle-step
+# threads (default 1), REPS repeats (default 3), at skin SKIN_D grain diameters (default 0.02,
+# rodpull's withdrawal default). Writes a Markdown table of time per particle-step
 # (best of the repeats) and peak RSS per particle to $OUT (default bench/results/scaling.md).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 SHARED=${RODPULL_SHARED:-$ROOT/../shared}
 BUILD=${RODPULL_BUILD_DIR:-$ROOT/build}
-PS=${PS:-2e8}; THREADS=${THREADS:-1}; REPS=${REPS:-3}
+PS=${PS:-2e8}; THREADS=${THREADS:-1}; REPS=${REPS:-3}; SKIN_D=${SKIN_D:-0.02}
 OUT=${OUT:-$ROOT/bench/results/scaling.md}
 copies=("$@"); [[ ${#copies[@]} -gt 0 ]] || copies=(1 10 100)
 bench=$BUILD/rodpull_pull_bench
@@ -28,7 +29,7 @@ for c in "${copies[@]}"; do
   steps=$(/usr/bin/python3 -c "print(max(100, int(float('$PS') / $n)))")
   for rep in $(seq 1 "$REPS"); do
     /usr/bin/time -f "%M" -o "$work/rss.txt" env OMP_NUM_THREADS="$THREADS" "$bench" --data "$work/bed_$c.data" \
-      --container-diameter 20 --steps "$steps" --threads "$THREADS" > "$work/out.txt"
+      --container-diameter 20 --steps "$steps" --threads "$THREADS" --skin "$SKIN_D" > "$work/out.txt"
     awk -v c="$c" -v rss="$(tail -1 "$work/rss.txt")" '/^particles/{n=$2} /^steps/{s=$2}
       /^particle_steps_per_s/{r=$2} /^rebuilds/{b=$2} /^pairs/{p=$2}
       END{print c, n, s, r, b, p, rss}' "$work/out.txt" >> "$runs"
@@ -37,9 +38,9 @@ for c in "${copies[@]}"; do
 done
 mkdir -p "$(dirname "$OUT")"
 commit=$(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown)
-/usr/bin/python3 - "$runs" "$THREADS" "$commit" > "$OUT" <<'PY'
+/usr/bin/python3 - "$runs" "$THREADS" "$commit" "$SKIN_D" > "$OUT" <<'PY'
 import sys, datetime
-runs, threads, commit = sys.argv[1:]
+runs, threads, commit, skin = sys.argv[1:]
 best = {}
 for line in open(runs):
     c, n, s, r, b, p, rss = line.split()
@@ -51,7 +52,7 @@ for line in open(runs):
     else:
         rec["rss"] = min(rec["rss"], int(rss))
 print(f"## Cost scaling, stacked small beds, {threads} thread(s)\n")
-print(f"{datetime.date.today()}, rodpull commit {commit}; best of the repeats\n")
+print(f"{datetime.date.today()}, rodpull commit {commit}, skin {skin} d; best of the repeats\n")
 print("| copies | particles | steps | pairs/particle | particle-steps/s | ns per particle-step | vs smallest | rebuilds | peak RSS | bytes/particle |")
 print("|---|---|---|---|---|---|---|---|---|---|")
 base = None

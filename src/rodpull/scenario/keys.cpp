@@ -47,7 +47,12 @@ std::vector<KeySpec> build_table() {
            "time step of the withdrawal (paper: 1e-4 sqrt(d/g)); checked against the contact-time stability limit",
            true),
       integer("simulation.threads", 0, 0, 1024, "OpenMP threads; 0 = all cores (results do not depend on it)"),
-      real("simulation.skin_m", 0.1 * d, 0, 0.1, "m", "neighbour-list skin during withdrawal (LAMMPS peer: 0.1 d)"),
+      // 0.02 d, not the LAMMPS deck's 0.1 d: the vectorised pair pass pays the whole law for every
+      // listed pair, touching or not, and in a settled bed 0.02 d lists 16 % fewer pairs (72 % ->
+      // 87 % in contact); at the paper's pull speed a grain needs ~1e5 steps to move skin/2, so
+      // rebuilds stay rare. No result depends on the skin (bench/README.md).
+      real("simulation.skin_m", 0.02 * d, 0, 0.1, "m",
+           "neighbour-list skin during withdrawal (the LAMMPS deck's: 0.1 d; results do not depend on it)"),
       real("material.density_kg_m3", rho, 0, 1e5, "kg/m^3", "grain (and rod sphere) density", true),
       real("material.gravity_m_s2", g, 0, 100, "m/s^2", "gravitational acceleration (on grains only)"),
       real("material.kn_pa", 2.0e6 * rho * d * g, 0, 1e13, "Pa", "Hertz normal stiffness Kn (Table 1: 2e6 rho d g)", true),
