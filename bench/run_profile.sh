@@ -8,7 +8,7 @@
 # Writes a Markdown table to $OUT (default bench/results/profile_<bed>_<threads>t.md) and prints
 # it. Needs `perf` (Debian: linux-perf) and perf_event_paranoid <= 2 (the default allows a user
 # to profile their own processes). Environment: RODPULL_SHARED, RODPULL_BUILD_DIR as in
-# run_pull_bench.sh.
+# run_pull_bench.sh; SKIN_D, rodpull's skin in grain diameters (default 0.02, its withdrawal default).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 SHARED=${RODPULL_SHARED:-$ROOT/../shared}
@@ -27,25 +27,28 @@ data=$SHARED/peer/lammps/${bed}_settled.data
 [[ -x $bench ]] || { echo "run_profile: build rodpull_pull_bench first ($bench)" >&2; exit 1; }
 [[ -f $data ]] || { echo "run_profile: missing $data (set RODPULL_SHARED)" >&2; exit 1; }
 OUT=${OUT:-$ROOT/bench/results/profile_${bed}_${threads}t.md}
+SKIN_D=${SKIN_D:-0.02}  # rodpull's withdrawal default [d]
 
 work=$(mktemp -d "${TMPDIR:-/tmp}/profile.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 perf record -q -e cpu-clock -F 2000 -o "$work/perf.data" -- env OMP_NUM_THREADS="$threads" "$bench" \
-  --data "$data" --container-diameter "$diameter" --steps "$steps" --threads "$threads" > "$work/out.txt"
+  --data "$data" --container-diameter "$diameter" --steps "$steps" --threads "$threads" --skin "$SKIN_D" \
+  > "$work/out.txt"
 perf report -i "$work/perf.data" --no-children --sort dso,symbol --stdio 2> /dev/null > "$work/report.txt"
 
 commit=$(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown)
 mkdir -p "$(dirname "$OUT")"
-/usr/bin/python3 - "$work/report.txt" "$work/out.txt" "$bed" "$steps" "$threads" "$commit" > "$OUT" <<'PY'
+/usr/bin/python3 - "$work/report.txt" "$work/out.txt" "$bed" "$steps" "$threads" "$commit" "$SKIN_D" > "$OUT" <<'PY'
 import re, sys, datetime
-report, out, bed, steps, threads, commit = sys.argv[1:]
+report, out, bed, steps, threads, commit, skin = sys.argv[1:]
 info = dict(l.split(None, 1) for l in open(out) if " " in l.strip())
 # Phase of each symbol. The per-particle pass and the packing of the rows are one OpenMP outlined
 # function (compute_forces' region), so perf cannot tell them apart; the kick-drift pass is step's.
 phases = [
     ("pair pass: contact law", r"pairs_avx512|pairs_portable"),
     ("pair pass: staging the rows (loads, transposes)", r"stage_lanes|stage_pair"),
-    ("per-particle pass (pair sums, walls, gravity, 2nd half-kick) and row packing",
+    ("wall pass (contacts of the wall candidates)", r"walls_any"),
+    ("per-particle pass (pair sums, wall results, gravity, 2nd half-kick) and row packing",
      r"Simulation::compute_forces"),
     ("kick-drift pass (1st half-kick, drift, rod placement, rebuild check)", r"Simulation::step"),
     ("neighbour list build and spatial sort", r"NeighborList|permute|spatial_order"),
@@ -72,7 +75,7 @@ for line in open(report):
 print(f"## Profile of the withdrawal step, {bed} bed, {threads} thread(s)\n")
 print(f"{datetime.date.today()}, rodpull commit {commit}; `perf record -e cpu-clock -F 2000` on "
       f"`rodpull_pull_bench` ({steps} steps, {info.get('particles', '?').strip()} particles, "
-      f"{info.get('pairs', '?').strip()} listed pairs, {info.get('contacts', '?').strip()} in contact; "
+      f"skin {skin} d, {info.get('pairs', '?').strip()} listed pairs, {info.get('contacts', '?').strip()} in contact; "
       f"{float(info.get('particle_steps_per_s', 'nan')):.3g} particle-steps/s in this run). "
       "Shares of all samples, reading the bed and setup included.\n")
 print("| phase | share of samples |")
