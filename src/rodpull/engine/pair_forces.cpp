@@ -19,13 +19,18 @@ namespace {
 /// (x, y, z) storage would need gathers and scatters, which are slow.
 constexpr std::size_t kBlock = 64;
 constexpr std::size_t kLanes = 8;  // one AVX-512 vector of doubles
-struct Block {
-  // Staged inputs: separation x_i - x_j, R_i + R_j, R_eff, v_i - v_j and R_i omega_i + R_j omega_j.
-  alignas(64) double dx[kBlock], dy[kBlock], dz[kBlock], radsum[kBlock], r_eff[kBlock];
+/// What the law reads and writes on every lane, pairs and walls alike: relative velocity, the
+/// R omega sum, history, force and n x F_t.
+struct StagedLaw {
   alignas(64) double vx[kBlock], vy[kBlock], vz[kBlock], wx[kBlock], wy[kBlock], wz[kBlock];
   alignas(64) double sx[kBlock], sy[kBlock], sz[kBlock];
   alignas(64) double fx[kBlock], fy[kBlock], fz[kBlock];
   alignas(64) double tx[kBlock], ty[kBlock], tz[kBlock];
+};
+struct Block : StagedLaw {
+  // Staged geometry: separation x_i - x_j, R_i + R_j, R_eff (v_i - v_j and R_i omega_i +
+  // R_j omega_j in StagedLaw).
+  alignas(64) double dx[kBlock], dy[kBlock], dz[kBlock], radsum[kBlock], r_eff[kBlock];
 };
 
 /// Staged inputs of one pair, in the operations and order of the scalar path (hertz_history and
@@ -198,6 +203,34 @@ template <bool Update>
   o.tz = touching ? o.tz : 0.0;
 }
 
+/// The law on lane b of a staged block (the pairs' or the walls'), c's geometry and mass already
+/// set: history in from the block, history and results out to it, zero off contact.
+template <bool Update>
+[[gnu::always_inline]] inline void law_on_lane(LaneIn& c, bool touching, const ContactParams& law, double dt,
+                                               StagedLaw& blk, std::size_t b) {
+  c.vrx = blk.vx[b];
+  c.vry = blk.vy[b];
+  c.vrz = blk.vz[b];
+  c.wsx = blk.wx[b];
+  c.wsy = blk.wy[b];
+  c.wsz = blk.wz[b];
+  LaneOut o;
+  o.sx = blk.sx[b];
+  o.sy = blk.sy[b];
+  o.sz = blk.sz[b];
+  contact_lane<Update>(c, law, dt, o);
+  keep_if(touching, o);
+  blk.sx[b] = o.sx;
+  blk.sy[b] = o.sy;
+  blk.sz[b] = o.sz;
+  blk.fx[b] = o.fx;
+  blk.fy[b] = o.fy;
+  blk.fz[b] = o.fz;
+  blk.tx[b] = o.tx;
+  blk.ty[b] = o.ty;
+  blk.tz[b] = o.tz;
+}
+
 template <bool Update>
 [[gnu::always_inline]] inline void pair_body(const PairPass& pp, std::size_t k, Block& blk, std::size_t b) {
   LaneIn c;
@@ -213,28 +246,7 @@ template <bool Update>
   c.overlap = touching ? radsum - c.r : 0.0;
   c.r_eff = blk.r_eff[b];
   c.m_eff = pp.m_eff[k];
-  c.vrx = blk.vx[b];
-  c.vry = blk.vy[b];
-  c.vrz = blk.vz[b];
-  c.wsx = blk.wx[b];
-  c.wsy = blk.wy[b];
-  c.wsz = blk.wz[b];
-
-  LaneOut o;
-  o.sx = blk.sx[b];
-  o.sy = blk.sy[b];
-  o.sz = blk.sz[b];
-  contact_lane<Update>(c, pp.law, pp.dt, o);
-  keep_if(touching, o);
-  blk.sx[b] = o.sx;
-  blk.sy[b] = o.sy;
-  blk.sz[b] = o.sz;
-  blk.fx[b] = o.fx;
-  blk.fy[b] = o.fy;
-  blk.fz[b] = o.fz;
-  blk.tx[b] = o.tx;
-  blk.ty[b] = o.ty;
-  blk.tz[b] = o.tz;
+  law_on_lane<Update>(c, touching, pp.law, pp.dt, blk, b);
 }
 
 template <bool Update, bool Avx512>
@@ -295,12 +307,8 @@ void pairs_portable(const PairPass& pp, std::size_t begin, std::size_t end, bool
 }
 
 /// A block of wall candidates, staged one component per array as the pairs' Block.
-struct WallBlock {
+struct WallBlock : StagedLaw {
   alignas(64) double x[kBlock], y[kBlock], z[kBlock], rad[kBlock], mass[kBlock];
-  alignas(64) double vx[kBlock], vy[kBlock], vz[kBlock], wx[kBlock], wy[kBlock], wz[kBlock];
-  alignas(64) double sx[kBlock], sy[kBlock], sz[kBlock];
-  alignas(64) double fx[kBlock], fy[kBlock], fz[kBlock];
-  alignas(64) double tx[kBlock], ty[kBlock], tz[kBlock];
 };
 
 /// One wall contact: cylinder_contact or floor_contact, then wall_force, as selects; every
@@ -339,27 +347,7 @@ template <bool Update, WallKind Wall>
   c.overlap = touching ? radius - c.r : 0.0;
   c.r_eff = touching ? c.r_eff : 0.0;
   c.m_eff = blk.mass[b];
-  c.vrx = blk.vx[b];
-  c.vry = blk.vy[b];
-  c.vrz = blk.vz[b];
-  c.wsx = blk.wx[b];
-  c.wsy = blk.wy[b];
-  c.wsz = blk.wz[b];
-  LaneOut o;
-  o.sx = blk.sx[b];
-  o.sy = blk.sy[b];
-  o.sz = blk.sz[b];
-  contact_lane<Update>(c, wp.law, wp.dt, o);
-  keep_if(touching, o);
-  blk.sx[b] = o.sx;
-  blk.sy[b] = o.sy;
-  blk.sz[b] = o.sz;
-  blk.fx[b] = o.fx;
-  blk.fy[b] = o.fy;
-  blk.fz[b] = o.fz;
-  blk.tx[b] = o.tx;
-  blk.ty[b] = o.ty;
-  blk.tz[b] = o.tz;
+  law_on_lane<Update>(c, touching, wp.law, wp.dt, blk, b);
 }
 
 template <bool Update, WallKind Wall>
