@@ -6,7 +6,7 @@
 #
 # Each repeat runs A on core 0 and B on core 1 at the same time, then the other way round. The
 # host's drift hits both alike, and the product of the two ratios B/A cancels the difference
-# between the cores (the primary one ran ~30 % slower here). Prints each repeat and the
+# between the cores (they ran up to 30 % apart here, either one the slower). Prints each repeat and the
 # geometric mean of B/A. XA and XB add arguments to A's and B's command (e.g. XB="--skin 0.02").
 # Environment: RODPULL_SHARED (default <repo>/../shared).
 set -euo pipefail

@@ -126,38 +126,35 @@ void Simulation::derive_from_list() {
   const std::vector<Vec3>& xb = nl_.positions_at_build();
   const Container& box = cfg_.container;
   const double reach = nl_.skin();
-  derived_.near_side.assign(n, 0);
-  derived_.near_floor.assign(n, 0);
-  // The wall forces of the others stay zero until the next build, and are not stored each step.
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3& x = xb.size() == n ? xb[i] : p_.x[i];
-    const double gap = box.radius - std::sqrt(x.x * x.x + x.y * x.y);
-    derived_.near_side[i] = !kin[i] && box.radius > 0.0 && gap <= rad[i] + reach;
-    derived_.near_floor[i] = !kin[i] && box.has_floor && std::fabs(x.z - box.floor_z) <= rad[i] + reach;
-    if (!derived_.near_side[i]) shear_side_[i] = wall_force_side_[i] = {};
-    if (!derived_.near_floor[i]) shear_floor_[i] = wall_force_floor_[i] = {};
-  }
   derived_.side_candidates.clear();
   derived_.floor_candidates.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (derived_.near_side[i]) derived_.side_candidates.push_back(static_cast<std::uint32_t>(i));
-    if (derived_.near_floor[i]) derived_.floor_candidates.push_back(static_cast<std::uint32_t>(i));
-  }
-  wall_cf_side_.resize(derived_.side_candidates.size());
-  wall_ncf_side_.resize(derived_.side_candidates.size());
-  wall_cf_floor_.resize(derived_.floor_candidates.size());
-  wall_ncf_floor_.resize(derived_.floor_candidates.size());
   // Work of each particle in a force evaluation, in rough units of a quarter pair: its pairs as
   // first partner (the pair pass), its own sums and kick, and its wall contacts. Threads get
   // ranges of equal work: in a half list sorted bottom to top, the grains near the free surface
   // have few partners above them, and an equal count of particles left one thread waiting
   // for the other for a third of the step (small bed, 2 threads).
   derived_.work_prefix.assign(n + 1, 0);
+  // The wall forces of the others stay zero until the next build, and are not stored each step.
   for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& x = xb.size() == n ? xb[i] : p_.x[i];
+    const double gap = box.radius - std::sqrt(x.x * x.x + x.y * x.y);
+    const bool near_side = !kin[i] && box.radius > 0.0 && gap <= rad[i] + reach;
+    const bool near_floor = !kin[i] && box.has_floor && std::fabs(x.z - box.floor_z) <= rad[i] + reach;
+    if (near_side)
+      derived_.side_candidates.push_back(static_cast<std::uint32_t>(i));
+    else
+      shear_side_[i] = wall_force_side_[i] = {};
+    if (near_floor)
+      derived_.floor_candidates.push_back(static_cast<std::uint32_t>(i));
+    else
+      shear_floor_[i] = wall_force_floor_[i] = {};
     const std::uint32_t first_pairs = pl.offset[i + 1] - pl.offset[i];
-    derived_.work_prefix[i + 1] = derived_.work_prefix[i] + 4 * first_pairs + 8 +
-                                  2 * (derived_.near_side[i] + derived_.near_floor[i]);
+    derived_.work_prefix[i + 1] = derived_.work_prefix[i] + 4 * first_pairs + 8 + 2 * (near_side + near_floor);
   }
+  wall_cf_side_.resize(derived_.side_candidates.size());
+  wall_ncf_side_.resize(derived_.side_candidates.size());
+  wall_cf_floor_.resize(derived_.floor_candidates.size());
+  wall_ncf_floor_.resize(derived_.floor_candidates.size());
   derived_.ranges.clear();
   derived_.generation = nl_.generation();
   derived_.rule = cfg_.kinematic_mass;
@@ -254,7 +251,8 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
     return static_cast<std::size_t>(std::lower_bound(candidates.begin(), candidates.end(), i) - candidates.begin());
   };
   // Particle i's sums, its wall contacts and gravity, and its second half-kick. side_slot and
-  // floor_slot: the first wall candidates at or after i, advanced past i. Compiled apart for a
+  // floor_slot: the first wall candidates at or after i, advanced past i (i is a candidate when
+  // the slot names it). Compiled apart for a
   // step (Step true) and for an evaluation outside one, so that a step's body stays small.
   const auto finish_particle = [&](auto step, std::size_t i, std::size_t& side_slot, std::size_t& floor_slot) {
     constexpr bool Step = decltype(step)::value;
@@ -273,13 +271,15 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
       if constexpr (Step) {
         // A step: the wall pass has evaluated the candidates, the only grains that can touch
         // a wall between rebuilds.
-        if (derived_.near_side[i]) {
+        const auto& side = derived_.side_candidates;
+        const auto& floor = derived_.floor_candidates;
+        if (side_slot < side.size() && side[side_slot] == i) {
           const Vec3& cf = wall_cf_side_[side_slot];
           wall_force_side_[i] = cf;
           f += cf;
           torque -= rad[i] * wall_ncf_side_[side_slot++];
         }
-        if (derived_.near_floor[i]) {
+        if (floor_slot < floor.size() && floor[floor_slot] == i) {
           const Vec3& cf = wall_cf_floor_[floor_slot];
           wall_force_floor_[i] = cf;
           f += cf;

@@ -161,8 +161,7 @@ class Simulation {
     std::uint64_t generation = ~std::uint64_t{0};
     KinematicMass rule = KinematicMass::infinite;
     std::vector<double> m_eff;
-    std::vector<std::uint8_t> near_side, near_floor;
-    /// The same candidates as index lists, ascending, for the wall pass (evaluate_walls).
+    /// The wall candidates of each wall, ascending (the wall pass, evaluate_walls).
     std::vector<std::uint32_t> side_candidates, floor_candidates;
     std::vector<std::uint32_t> kinematic;  ///< indices of the kinematic particles, ascending
     /// Largest second - first over the pairs: a particle p is second partner only in pairs whose
