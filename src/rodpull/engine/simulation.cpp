@@ -12,9 +12,6 @@ namespace rodpull {
 namespace {
 /// Steps between two adjustments of the threads' particle ranges (rebalance_threads).
 constexpr std::uint64_t kBalancePeriod = 50;
-/// Particles per chunk of a force evaluation (compute_forces): a few hundred pairs, whose
-/// results stay in the core's cache until their sums read them.
-constexpr std::size_t kFinishChunk = 256;
 
 template <class T>
 void permute_vector(std::vector<T>& a, const std::vector<std::uint32_t>& perm) {
@@ -45,33 +42,6 @@ void Simulation::set_kinematic_velocity(const Vec3& v) {
   const std::size_t n = p_.size();
   for (std::size_t i = 0; i < n; ++i)
     if (p_.kinematic[i]) p_.v[i] = v;
-}
-
-void Simulation::drift_particle(std::size_t i, const Vec3& offset, const Vec3& velocity) {
-  const double half = 0.5 * cfg_.dt;
-  if (p_.kinematic[i]) {
-    p_.x[i] = x_ref_[i] + offset;
-    p_.v[i] = velocity;
-  } else {
-    const double dtfm = half / p_.mass[i];
-    p_.v[i] += dtfm * p_.force[i];
-    p_.x[i] += cfg_.dt * p_.v[i];
-    const double dtirot = half / sphere_inertia(p_.mass[i], p_.radius[i]);
-    p_.omega[i] += dtirot * p_.torque[i];
-  }
-}
-
-bool Simulation::next_step_fused() const {
-  const std::vector<Vec3>& x_build = nl_.positions_at_build();
-  if (!cfg_.fuse_steps || !prediction_.valid || prediction_.generation != nl_.generation() ||
-      prediction_.dt != cfg_.dt || x_build.size() != p_.size())
-    return false;
-  // The rod's place at the next step, as its drift will set it.
-  const double elapsed = static_cast<double>(step_ + 1 - motion_.origin_step) * cfg_.dt;
-  const Vec3 offset = motion_.base + elapsed * motion_.velocity;
-  double max_d2 = prediction_.max_d2;
-  for (const std::uint32_t i : derived_.kinematic) max_d2 = std::max(max_d2, norm2((x_ref_[i] + offset) - x_build[i]));
-  return !nl_.moved_beyond_half_skin(max_d2);
 }
 
 void Simulation::place_kinematic() {
@@ -247,7 +217,7 @@ void Simulation::plan_thread_ranges() {
   }
 }
 
-void Simulation::compute_forces(bool update_history, bool second_kick, bool drift) {
+void Simulation::compute_forces(bool update_history, bool second_kick) {
   derive_from_list();
   plan_thread_ranges();
   thread_busy_.resize(derived_.ranges.size() > 1 ? derived_.ranges.size() - 1 : 1, 0.0);
@@ -269,12 +239,6 @@ void Simulation::compute_forces(bool update_history, bool second_kick, bool drif
   const Container& box = cfg_.container;
   const Vec3 g = cfg_.gravity;
   const double drag = cfg_.drag;
-  const Vec3 offset = kinematic_offset();
-  const Vec3 rod_velocity = motion_.velocity;
-  // Only the second half-kick of a step knows the velocities the next drift starts from.
-  const std::vector<Vec3>& x_build = nl_.positions_at_build();
-  const bool predict = second_kick && x_build.size() == n;
-  thread_max_d2_.assign(static_cast<std::size_t>(std::max(1, thread_count())), 0.0);
   // The wall contacts of a step, for the grains that can touch a wall (derive_from_list).
   const auto wall_pass = [&](std::vector<Vec3>& shear, std::vector<Vec3>& force,
                              const std::vector<std::uint32_t>& candidates, std::vector<Vec3>& ncf) {
@@ -290,8 +254,7 @@ void Simulation::compute_forces(bool update_history, bool second_kick, bool drif
   // floor_slot: the first wall candidates at or after i, advanced past i (i is a candidate when
   // the slot names it). Compiled apart for a
   // step (Step true) and for an evaluation outside one, so that a step's body stays small.
-  const auto finish_particle = [&](auto step, std::size_t i, std::size_t& side_slot, std::size_t& floor_slot,
-                                   double& max_d2) {
+  const auto finish_particle = [&](auto step, std::size_t i, std::size_t& side_slot, std::size_t& floor_slot) {
     constexpr bool Step = decltype(step)::value;
     Vec3 f{}, t{};
     for (std::uint32_t k = pl.offset[i]; k < pl.offset[i + 1]; ++k) {
@@ -348,29 +311,18 @@ void Simulation::compute_forces(bool update_history, bool second_kick, bool drif
     // The second half-kick of velocity Verlet, in the same pass: particle i's wall forces above
     // used its half-step velocity, and nothing later in this pass reads v or omega.
     if (second_kick && !kin[i]) {
-      const double dtfm = half_dt / mass[i];
-      p_.v[i] += dtfm * f;
+      p_.v[i] += (half_dt / mass[i]) * f;
       p_.omega[i] += (half_dt / sphere_inertia(mass[i], rad[i])) * torque;
-      if (predict) {
-        // Where the next step's drift (drift_particle) will put the grain, in its operations.
-        const Vec3 v_half = p_.v[i] + dtfm * f;
-        max_d2 = std::max(max_d2, norm2((x[i] + dt * v_half) - x_build[i]));
-      }
     }
   };
 
-  const auto finish_range = [&](std::size_t begin, std::size_t end, double& max_d2) {
+  const auto finish_range = [&](std::size_t begin, std::size_t end) {
     std::size_t side_slot = first_candidate(derived_.side_candidates, begin);
     std::size_t floor_slot = first_candidate(derived_.floor_candidates, begin);
     if (update_history)
-      for (std::size_t i = begin; i < end; ++i) finish_particle(std::true_type{}, i, side_slot, floor_slot, max_d2);
+      for (std::size_t i = begin; i < end; ++i) finish_particle(std::true_type{}, i, side_slot, floor_slot);
     else
-      for (std::size_t i = begin; i < end; ++i) finish_particle(std::false_type{}, i, side_slot, floor_slot, max_d2);
-  };
-  // A particle's inputs to the pair pass; in a fused step its drift first (drift_particle).
-  const auto prepare = [&](std::size_t i) {
-    if (drift) drift_particle(i, offset, rod_velocity);
-    packed_.set(i, x[i], rad[i], v[i], om[i]);
+      for (std::size_t i = begin; i < end; ++i) finish_particle(std::false_type{}, i, side_slot, floor_slot);
   };
 
   // One parallel region for the whole evaluation: on this VM each region costs a few
@@ -387,46 +339,28 @@ void Simulation::compute_forces(bool update_history, bool second_kick, bool drif
     // finished as soon as the thread's own pairs are done.
     const auto [lo, hi] = thread_particles();
     const std::size_t halo_end = lo == 0 ? lo : std::min(hi, lo + derived_.reach);
-    // A pair's second partner lies at most `reach` after its first, so a chunk's pairs need the
-    // rows packed up to `reach` past the chunk: packed just ahead of the chunks, they are still
-    // in cache when the pairs read them. Before the barrier each thread packs the rows that the
-    // previous thread's last chunks read.
     const double t0 = omp_get_wtime();
-    double max_d2 = 0.0;
-    std::size_t packed_end = std::min(hi, lo + derived_.reach + kFinishChunk);
-    for (std::size_t i = lo; i < packed_end; ++i) prepare(i);
+    for (std::size_t i = lo; i < hi; ++i) packed_.set(i, x[i], rad[i], v[i], om[i]);
     const double t1 = omp_get_wtime();
 #pragma omp barrier
     const double t2 = omp_get_wtime();
-    // In chunks of particles: a chunk's pairs, its wall contacts, then its sums. A particle is
-    // second partner only of pairs whose first partner comes before it, so once the pairs of a
-    // chunk are done its particles have all their pair results, just written and still in
-    // cache, where a pass over the whole range would read them back from memory in a large bed.
-    for (std::size_t a = lo; a < hi; a += kFinishChunk) {
-      const std::size_t b = std::min(hi, a + kFinishChunk);
-      for (const std::size_t need = std::min(hi, b + derived_.reach); packed_end < need; ++packed_end)
-        prepare(packed_end);
-      evaluate_pairs(pass, pl.offset[a], pl.offset[b], update_history);
-      if (update_history) {
-        const auto& side = derived_.side_candidates;
-        const auto& floor = derived_.floor_candidates;
-        evaluate_walls(side_pass, WallKind::cylinder, box.radius, first_candidate(side, a), first_candidate(side, b),
-                       true);
-        evaluate_walls(floor_pass, WallKind::floor, box.floor_z, first_candidate(floor, a),
-                       first_candidate(floor, b), true);
-      }
-      if (b > halo_end) finish_range(std::max(a, halo_end), b, max_d2);
+    evaluate_pairs(pass, pl.offset[lo], pl.offset[hi], update_history);
+    if (update_history) {
+      const auto& side = derived_.side_candidates;
+      const auto& floor = derived_.floor_candidates;
+      evaluate_walls(side_pass, WallKind::cylinder, box.radius, first_candidate(side, lo), first_candidate(side, hi),
+                     true);
+      evaluate_walls(floor_pass, WallKind::floor, box.floor_z, first_candidate(floor, lo),
+                     first_candidate(floor, hi), true);
     }
+    finish_range(halo_end, hi);
     const double t3 = omp_get_wtime();
 #pragma omp barrier
     const double t4 = omp_get_wtime();
-    finish_range(lo, halo_end, max_d2);
+    finish_range(lo, halo_end);
     const auto me = static_cast<std::size_t>(omp_get_thread_num());
     if (me < thread_busy_.size()) thread_busy_[me] += (t1 - t0) + (t3 - t2) + (omp_get_wtime() - t4);
-    if (me < thread_max_d2_.size()) thread_max_d2_[me] = max_d2;
   }
-  prediction_ = {predict, nl_.generation(), cfg_.dt,
-                 *std::max_element(thread_max_d2_.begin(), thread_max_d2_.end())};
   // The rod's total in deterministic_sum's blocks and order; the other particles add exact zeros
   // there (a sum that starts at +0 is never -0, and x + 0 = x for every other x), so summing
   // over the rod's particles alone gives the same bits.
@@ -445,9 +379,16 @@ void Simulation::compute_forces(bool update_history, bool second_kick, bool drif
 
 void Simulation::step() {
   if (!nl_.built()) setup();
+  const double half = 0.5 * cfg_.dt;
+  const double dt = cfg_.dt;
   const std::size_t n = p_.size();
-  const auto& x = p_.x;
-  const bool fused = next_step_fused();
+  auto& x = p_.x;
+  auto& v = p_.v;
+  auto& om = p_.omega;
+
+  // One pass for the first half-kick and drift, the rod's placement at the new step and the
+  // largest displacement since the neighbour build: every parallel region is a barrier, and
+  // on a busy machine each barrier can stall (the result is the same as with separate passes).
   ++step_;
   const Vec3 off = kinematic_offset();
   const Vec3 vel = motion_.velocity;
@@ -456,19 +397,20 @@ void Simulation::step() {
   derive_from_list();
   if (step_ % kBalancePeriod == 0) rebalance_threads();
   plan_thread_ranges();
-  if (fused) {
-    // The last step foresaw that no particle will have moved beyond half the skin: the drift
-    // runs inside the force pass (compute_forces), each particle just before its pairs read it.
-    compute_forces(true, true, true);
-    return;
-  }
-  // Otherwise one pass for the first half-kick and drift, the rod's placement at the new step
-  // and the largest displacement since the neighbour build, which decides on a rebuild before
-  // the forces. In the same particle ranges as the force evaluation (see there).
   double max_d2 = 0.0;
+  // The same particle ranges as the force evaluation (see there).
 #pragma omp parallel reduction(max : max_d2) if (n >= kParallelMin)
   for (auto [i, end] = thread_particles(); i < end; ++i) {
-    drift_particle(i, off, vel);
+    if (p_.kinematic[i]) {
+      x[i] = x_ref_[i] + off;
+      v[i] = vel;
+    } else {
+      const double dtfm = half / p_.mass[i];
+      v[i] += dtfm * p_.force[i];
+      x[i] += dt * v[i];
+      const double dtirot = half / sphere_inertia(p_.mass[i], p_.radius[i]);
+      om[i] += dtirot * p_.torque[i];
+    }
     if (can_check) max_d2 = std::max(max_d2, norm2(x[i] - x_build[i]));
   }
   if (!can_check || nl_.moved_beyond_half_skin(max_d2)) rebuild_neighbors();
@@ -501,7 +443,6 @@ std::size_t Simulation::contact_count() const {
 }
 
 void Simulation::quench() {
-  prediction_.valid = false;
   for (std::size_t i = 0; i < p_.size(); ++i) {
     if (p_.kinematic[i]) continue;
     p_.v[i] = {};

@@ -39,9 +39,6 @@ struct SimulationConfig {
   bool sort_on_rebuild = true; ///< reorder particles spatially at each rebuild
   KinematicMass kinematic_mass = KinematicMass::infinite;
   double drag = 0.0;           ///< viscous drag rate on grains, F = -drag m v [1/s] (preparation)
-  /// Run a step's kick and drift inside its force pass when the previous step has shown that no
-  /// rebuild is due (Simulation::step); false keeps them apart. Same bits either way.
-  bool fuse_steps = true;
 };
 
 /// Prescribed motion of all kinematic particles: x = x_ref + offset, with offset advancing as
@@ -66,22 +63,14 @@ class Simulation {
 
   // --- state -----------------------------------------------------------------------------
   [[nodiscard]] const ParticleStore& particles() const { return p_; }
-  /// Write access: the state may change, so the next step cannot trust the displacement it
-  /// foresaw (see Prediction).
-  [[nodiscard]] ParticleStore& particles() {
-    prediction_.valid = false;
-    return p_;
-  }
+  [[nodiscard]] ParticleStore& particles() { return p_; }
   [[nodiscard]] const SimulationConfig& config() const { return cfg_; }
   [[nodiscard]] SimulationConfig& config() { return cfg_; }
   [[nodiscard]] std::uint64_t step_count() const { return step_; }
   [[nodiscard]] double time() const { return static_cast<double>(step_) * cfg_.dt; }
   void set_step_count(std::uint64_t s) { step_ = s; }
   [[nodiscard]] const NeighborList& neighbors() const { return nl_; }
-  [[nodiscard]] NeighborList& neighbors() {
-    prediction_.valid = false;
-    return nl_;
-  }
+  [[nodiscard]] NeighborList& neighbors() { return nl_; }
 
   /// History of each particle with the side wall and with the floor (same index as particles).
   [[nodiscard]] const std::vector<Vec3>& wall_shear_side() const { return shear_side_; }
@@ -115,8 +104,6 @@ class Simulation {
 
   /// Zero the velocities and spins of all grains (quench during preparation).
   void quench();
-  /// Whether the next step will run its kick and drift inside its force pass (fuse_steps).
-  [[nodiscard]] bool next_step_fused() const;
   /// Recompute forces without advancing (history untouched), e.g. after editing the state.
   void refresh_forces() { compute_forces(false); }
   /// Continue from a saved state: build the pair list (no re-sorting) with the saved history,
@@ -147,11 +134,7 @@ class Simulation {
   void place_kinematic();
   void rebuild_neighbors();
   void apply_permutation(const std::vector<std::uint32_t>& perm);
-  /// `drift`: also the first half-kick and drift of the step, particle by particle just ahead of
-  /// its pairs (a step whose rebuild check was foreseen, next_step_fused).
-  void compute_forces(bool update_history, bool second_kick = false, bool drift = false);
-  /// The first half-kick and drift of particle i (grains), or its prescribed place (the rod).
-  void drift_particle(std::size_t i, const Vec3& offset, const Vec3& velocity);
+  void compute_forces(bool update_history, bool second_kick = false);
   /// Per-pair constants and wall candidates for the current pair list (see derived_).
   void derive_from_list();
   /// Particle ranges of equal estimated work, one per thread of the next parallel region.
@@ -191,20 +174,6 @@ class Simulation {
   PackedParticles packed_;
   std::vector<double> thread_busy_;   ///< seconds each thread worked in force passes since the last rebalance
   std::vector<double> thread_share_;  ///< each thread's share of the estimated work (sums to 1)
-  /// The largest squared displacement of a grain from its position at the list's build that the
-  /// next step's drift will give, computed at the end of this step's pass (same operations as
-  /// the drift, so the same number): with it the next step knows before its drift whether it
-  /// must rebuild, and can drift each particle inside the force pass, while its data are in
-  /// cache, instead of in a pass of its own over memory. Valid only while nothing outside a
-  /// step has changed the state (write access to the particles or the list, setup, quench,
-  /// restore), the list is the same and the time step too.
-  struct Prediction {
-    bool valid = false;
-    std::uint64_t generation = 0;
-    double dt = 0.0;
-    double max_d2 = 0.0;
-  } prediction_;
-  std::vector<double> thread_max_d2_;  ///< each thread's part of prediction_.max_d2
   KinematicMotion motion_;
   Vec3 kinematic_force_{};
   std::uint64_t step_ = 0;
