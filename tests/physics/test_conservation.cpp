@@ -66,5 +66,25 @@ TEST(Conservation, LinearMomentumExactAngularWithinContactResidual) {
   measured_bound("T9 |dL| / contact torque-residual bound", norm(dL) / leak_bound, 1.05);
 }
 
+// The half-kicks divide by each particle's mass through factors derived once (Simulation's
+// kick factors); masses edited between steps must reach them, or the pair forces' equal and
+// opposite impulses would no longer cancel in the momentum.
+TEST(Conservation, MassesEditedBetweenStepsReachTheKicks) {
+  Simulation sim = colliding_cluster(5);
+  sim.run(200);
+  for (std::size_t i = 0; i < sim.particles().size(); i += 2) sim.particles().mass[i] *= 3.0;
+  const Vec3 P0 = momentum(sim);
+  double p_scale = 0.0;
+  for (std::size_t i = 0; i < sim.particles().size(); ++i)
+    p_scale += sim.particles().mass[i] * norm(sim.particles().v[i]);
+  double max_contacts = 0.0;
+  for (int s = 0; s < 2000; ++s) {
+    sim.step();
+    max_contacts = std::max(max_contacts, static_cast<double>(sim.contact_count()));
+  }
+  ASSERT_GT(max_contacts, 50.0) << "the cluster must collide after the edit";
+  EXPECT_LT(norm(momentum(sim) - P0), 1e-12 * p_scale);
+}
+
 }  // namespace
 }  // namespace rodpull::test

@@ -57,6 +57,7 @@ void Simulation::place_kinematic() {
 }
 
 void Simulation::apply_permutation(const std::vector<std::uint32_t>& perm) {
+  ++particle_edits_;
   p_.permute(perm);
   permute_vector(shear_side_, perm);
   permute_vector(shear_floor_, perm);
@@ -98,6 +99,20 @@ void Simulation::setup() {
   place_kinematic();
   if (!nl_.built() || nl_.needs_rebuild(p_)) rebuild_neighbors();
   compute_forces(false);
+}
+
+void Simulation::derive_kick_factors() {
+  const std::size_t n = p_.size();
+  if (kick_.dt == cfg_.dt && kick_.edits == particle_edits_ && kick_.v.size() == n) return;
+  const double half = 0.5 * cfg_.dt;
+  kick_.v.resize(n);
+  kick_.omega.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    kick_.v[i] = half / p_.mass[i];
+    kick_.omega[i] = half / sphere_inertia(p_.mass[i], p_.radius[i]);
+  }
+  kick_.dt = cfg_.dt;
+  kick_.edits = particle_edits_;
 }
 
 void Simulation::derive_from_list() {
@@ -219,11 +234,11 @@ void Simulation::plan_thread_ranges() {
 
 void Simulation::compute_forces(bool update_history, bool second_kick) {
   derive_from_list();
+  derive_kick_factors();
   plan_thread_ranges();
   thread_busy_.resize(derived_.ranges.size() > 1 ? derived_.ranges.size() - 1 : 1, 0.0);
   PairList& pl = nl_.pairs();
   const double dt = cfg_.dt;
-  const double half_dt = 0.5 * dt;
   const auto& x = p_.x;
   const auto& v = p_.v;
   const auto& om = p_.omega;
@@ -311,8 +326,8 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
     // The second half-kick of velocity Verlet, in the same pass: particle i's wall forces above
     // used its half-step velocity, and nothing later in this pass reads v or omega.
     if (second_kick && !kin[i]) {
-      p_.v[i] += (half_dt / mass[i]) * f;
-      p_.omega[i] += (half_dt / sphere_inertia(mass[i], rad[i])) * torque;
+      p_.v[i] += kick_.v[i] * f;
+      p_.omega[i] += kick_.omega[i] * torque;
     }
   };
 
@@ -379,7 +394,6 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
 
 void Simulation::step() {
   if (!nl_.built()) setup();
-  const double half = 0.5 * cfg_.dt;
   const double dt = cfg_.dt;
   const std::size_t n = p_.size();
   auto& x = p_.x;
@@ -395,6 +409,7 @@ void Simulation::step() {
   const std::vector<Vec3>& x_build = nl_.positions_at_build();
   const bool can_check = x_build.size() == n;
   derive_from_list();
+  derive_kick_factors();
   if (step_ % kBalancePeriod == 0) rebalance_threads();
   plan_thread_ranges();
   double max_d2 = 0.0;
@@ -405,11 +420,9 @@ void Simulation::step() {
       x[i] = x_ref_[i] + off;
       v[i] = vel;
     } else {
-      const double dtfm = half / p_.mass[i];
-      v[i] += dtfm * p_.force[i];
+      v[i] += kick_.v[i] * p_.force[i];
       x[i] += dt * v[i];
-      const double dtirot = half / sphere_inertia(p_.mass[i], p_.radius[i]);
-      om[i] += dtirot * p_.torque[i];
+      om[i] += kick_.omega[i] * p_.torque[i];
     }
     if (can_check) max_d2 = std::max(max_d2, norm2(x[i] - x_build[i]));
   }

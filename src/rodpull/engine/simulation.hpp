@@ -63,7 +63,11 @@ class Simulation {
 
   // --- state -----------------------------------------------------------------------------
   [[nodiscard]] const ParticleStore& particles() const { return p_; }
-  [[nodiscard]] ParticleStore& particles() { return p_; }
+  /// Write access: masses or radii may change, so the kick factors are derived anew.
+  [[nodiscard]] ParticleStore& particles() {
+    ++particle_edits_;
+    return p_;
+  }
   [[nodiscard]] const SimulationConfig& config() const { return cfg_; }
   [[nodiscard]] SimulationConfig& config() { return cfg_; }
   [[nodiscard]] std::uint64_t step_count() const { return step_; }
@@ -137,6 +141,8 @@ class Simulation {
   void compute_forces(bool update_history, bool second_kick = false);
   /// Per-pair constants and wall candidates for the current pair list (see derived_).
   void derive_from_list();
+  /// The half-kick factors of every particle for the current time step (see kick_).
+  void derive_kick_factors();
   /// Particle ranges of equal estimated work, one per thread of the next parallel region.
   void plan_thread_ranges();
   /// Shift the threads' shares of the work towards their measured speeds.
@@ -170,6 +176,15 @@ class Simulation {
     std::vector<std::uint64_t> work_prefix;  ///< estimated work of particles [0, i)
     std::vector<std::size_t> ranges;         ///< thread t owns particles [ranges[t], ranges[t+1])
   } derived_;
+  /// dt/2m and dt/2I of each particle, the factors of both half-kicks, derived once per time step
+  /// and particle set: the four divisions of a particle's two half-kicks were a few per cent of a
+  /// step. The same quotients as dividing in place, so the same bits.
+  struct KickFactors {
+    double dt = 0.0;
+    std::uint64_t edits = ~std::uint64_t{0};
+    std::vector<double> v, omega;
+  } kick_;
+  std::uint64_t particle_edits_ = 0;  ///< write accesses to the particles and reorderings
   /// Positions, radii, velocities and spins in the layout of the pair pass.
   PackedParticles packed_;
   std::vector<double> thread_busy_;   ///< seconds each thread worked in force passes since the last rebalance
