@@ -184,7 +184,7 @@ INSTANTIATE_TEST_SUITE_P(
                  "unknown key 'sweep.jobs'"},
         BadSweep{"missing_base", "[sweep]\nbase = \"nope.toml\"\n[axes]\n\"simulation.seed\" = [1, 2]\n",
                  "cannot read the base scenario"}),
-    [](const auto& info) { return std::string(info.param.name); });
+    [](const auto& param_info) { return std::string(param_info.param.name); });
 
 TEST(Sweep, SlurmScriptIsValidShellAndNamesEachRunOnce) {
   const fs::path root = fresh_dir("rodpull_test_slurm");
