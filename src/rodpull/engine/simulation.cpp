@@ -267,8 +267,8 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
   };
   // Particle i's sums, its wall contacts and gravity, and its second half-kick. side_slot and
   // floor_slot: the first wall candidates at or after i, advanced past i (i is a candidate when
-  // the slot names it). Compiled apart for a
-  // step (Step true) and for an evaluation outside one, so that a step's body stays small.
+  // the slot names it). Compiled apart for a step (Step true) and for an evaluation outside one,
+  // so that a step's body stays small.
   const auto finish_particle = [&](auto step, std::size_t i, std::size_t& side_slot, std::size_t& floor_slot) {
     constexpr bool Step = decltype(step)::value;
     Vec3 f{}, t{};
