@@ -232,7 +232,7 @@ void Simulation::plan_thread_ranges() {
   }
 }
 
-void Simulation::compute_forces(bool update_history, bool second_kick) {
+bool Simulation::compute_forces(bool update_history, bool second_kick, const Drift* drift) {
   derive_from_list();
   derive_kick_factors();
   plan_thread_ranges();
@@ -340,8 +340,14 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
       for (std::size_t i = begin; i < end; ++i) finish_particle(std::false_type{}, i, side_slot, floor_slot);
   };
 
-  // One parallel region for the whole evaluation: on this VM each region costs a few
-  // microseconds to start, as much as a barrier, and a step of a small bed takes ~150 us.
+  const std::vector<Vec3>& x_build = nl_.positions_at_build();
+  const bool can_check = x_build.size() == n;
+  // A cache line per thread, so that the threads' maxima do not share one.
+  constexpr std::size_t kMovedStride = 8;
+  thread_moved_.assign(kMovedStride * static_cast<std::size_t>(std::max(1, thread_count())), 0.0);
+  bool moved_too_far = false;
+  // One parallel region for the whole step: on this VM each region costs a few microseconds to
+  // start, as much as a barrier, and a step of a small bed takes ~150 us.
 #pragma omp parallel if (n >= kParallelMin)
   {
     // Each thread owns one contiguous range of particles, the same in every pass, and the pairs
@@ -355,27 +361,59 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
     const auto [lo, hi] = thread_particles();
     const std::size_t halo_end = lo == 0 ? lo : std::min(hi, lo + derived_.reach);
     const double t0 = omp_get_wtime();
+    if (drift != nullptr) {
+      // The first half of the step for the thread's own particles: half-kick and drift of the
+      // grains, the rod at its new position, and the largest displacement since the build.
+      auto& xw = p_.x;
+      auto& vw = p_.v;
+      auto& omw = p_.omega;
+      double max_d2 = 0.0;
+      for (std::size_t i = lo; i < hi; ++i) {
+        if (kin[i]) {
+          xw[i] = x_ref_[i] + drift->rod_offset;
+          vw[i] = drift->rod_velocity;
+        } else {
+          vw[i] += kick_.v[i] * p_.force[i];
+          xw[i] += dt * vw[i];
+          omw[i] += kick_.omega[i] * p_.torque[i];
+        }
+        if (can_check) max_d2 = std::max(max_d2, norm2(xw[i] - x_build[i]));
+      }
+      thread_moved_[kMovedStride * static_cast<std::size_t>(omp_get_thread_num())] = max_d2;
+    }
     for (std::size_t i = lo; i < hi; ++i) packed_.set(i, x[i], rad[i], v[i], om[i]);
     const double t1 = omp_get_wtime();
 #pragma omp barrier
-    const double t2 = omp_get_wtime();
-    evaluate_pairs(pass, pl.offset[lo], pl.offset[hi], update_history);
-    if (update_history) {
-      const auto& side = derived_.side_candidates;
-      const auto& floor = derived_.floor_candidates;
-      evaluate_walls(side_pass, WallKind::cylinder, box.radius, first_candidate(side, lo), first_candidate(side, hi),
-                     true);
-      evaluate_walls(floor_pass, WallKind::floor, box.floor_z, first_candidate(floor, lo),
-                     first_candidate(floor, hi), true);
+    // Every thread reaches the same verdict from the same maxima (a maximum is exact in any
+    // order), so all or none of them take the barriers below.
+    bool evaluate = true;
+    if (drift != nullptr) {
+      double max_d2 = 0.0;
+      for (std::size_t t = 0; t < thread_moved_.size(); t += kMovedStride) max_d2 = std::max(max_d2, thread_moved_[t]);
+      evaluate = can_check && !nl_.moved_beyond_half_skin(max_d2);
+      if (!evaluate && omp_get_thread_num() == 0) moved_too_far = true;
     }
-    finish_range(halo_end, hi);
-    const double t3 = omp_get_wtime();
+    if (evaluate) {
+      const double t2 = omp_get_wtime();
+      evaluate_pairs(pass, pl.offset[lo], pl.offset[hi], update_history);
+      if (update_history) {
+        const auto& side = derived_.side_candidates;
+        const auto& floor = derived_.floor_candidates;
+        evaluate_walls(side_pass, WallKind::cylinder, box.radius, first_candidate(side, lo), first_candidate(side, hi),
+                       true);
+        evaluate_walls(floor_pass, WallKind::floor, box.floor_z, first_candidate(floor, lo),
+                       first_candidate(floor, hi), true);
+      }
+      finish_range(halo_end, hi);
+      const double t3 = omp_get_wtime();
 #pragma omp barrier
-    const double t4 = omp_get_wtime();
-    finish_range(lo, halo_end);
-    const auto me = static_cast<std::size_t>(omp_get_thread_num());
-    if (me < thread_busy_.size()) thread_busy_[me] += (t1 - t0) + (t3 - t2) + (omp_get_wtime() - t4);
+      const double t4 = omp_get_wtime();
+      finish_range(lo, halo_end);
+      const auto me = static_cast<std::size_t>(omp_get_thread_num());
+      if (me < thread_busy_.size()) thread_busy_[me] += (t1 - t0) + (t3 - t2) + (omp_get_wtime() - t4);
+    }
   }
+  if (moved_too_far) return false;
   // The rod's total in deterministic_sum's blocks and order; the other particles add exact zeros
   // there (a sum that starts at +0 is never -0, and x + 0 = x for every other x), so summing
   // over the rod's particles alone gives the same bits.
@@ -390,43 +428,21 @@ void Simulation::compute_forces(bool update_history, bool second_kick) {
     block_sum += p_.force[i];
   }
   kinematic_force_ = total + block_sum;
+  return true;
 }
 
 void Simulation::step() {
   if (!nl_.built()) setup();
-  const double dt = cfg_.dt;
-  const std::size_t n = p_.size();
-  auto& x = p_.x;
-  auto& v = p_.v;
-  auto& om = p_.omega;
-
-  // One pass for the first half-kick and drift, the rod's placement at the new step and the
-  // largest displacement since the neighbour build: every parallel region is a barrier, and
-  // on a busy machine each barrier can stall (the result is the same as with separate passes).
   ++step_;
-  const Vec3 off = kinematic_offset();
-  const Vec3 vel = motion_.velocity;
-  const std::vector<Vec3>& x_build = nl_.positions_at_build();
-  const bool can_check = x_build.size() == n;
   derive_from_list();
   derive_kick_factors();
   if (step_ % kBalancePeriod == 0) rebalance_threads();
   plan_thread_ranges();
-  double max_d2 = 0.0;
-  // The same particle ranges as the force evaluation (see there).
-#pragma omp parallel reduction(max : max_d2) if (n >= kParallelMin)
-  for (auto [i, end] = thread_particles(); i < end; ++i) {
-    if (p_.kinematic[i]) {
-      x[i] = x_ref_[i] + off;
-      v[i] = vel;
-    } else {
-      v[i] += kick_.v[i] * p_.force[i];
-      x[i] += dt * v[i];
-      om[i] += kick_.omega[i] * p_.torque[i];
-    }
-    if (can_check) max_d2 = std::max(max_d2, norm2(x[i] - x_build[i]));
-  }
-  if (!can_check || nl_.moved_beyond_half_skin(max_d2)) rebuild_neighbors();
+  // Kick, drift and forces in one parallel region; the rare step whose drift took some particle
+  // beyond half the skin rebuilds the list and evaluates the forces at the drifted positions.
+  const Drift drift{kinematic_offset(), motion_.velocity};
+  if (compute_forces(true, true, &drift)) return;
+  rebuild_neighbors();
   compute_forces(true, true);  // with the second half-kick
 }
 

@@ -138,7 +138,17 @@ class Simulation {
   void place_kinematic();
   void rebuild_neighbors();
   void apply_permutation(const std::vector<std::uint32_t>& perm);
-  void compute_forces(bool update_history, bool second_kick = false);
+  /// The first half of a step, done by compute_forces in the same parallel region as the force
+  /// evaluation: each thread's half-kick and drift of its own particles (and the rod's
+  /// placement) need no barrier before the packing of the same particles, so a step without a
+  /// rebuild pays one region start and its barriers once.
+  struct Drift {
+    Vec3 rod_offset, rod_velocity;  ///< where the rod is at the new step, and its velocity
+  };
+  /// Forces of the current state. With `drift`, first the half-kick and drift; returns false,
+  /// without evaluating, if some particle then moved beyond half the skin (the caller rebuilds
+  /// and evaluates again).
+  bool compute_forces(bool update_history, bool second_kick = false, const Drift* drift = nullptr);
   /// Per-pair constants and wall candidates for the current pair list (see derived_).
   void derive_from_list();
   /// The half-kick factors of every particle for the current time step (see kick_).
@@ -187,6 +197,7 @@ class Simulation {
   std::uint64_t particle_edits_ = 0;  ///< write accesses to the particles and reorderings
   /// Positions, radii, velocities and spins in the layout of the pair pass.
   PackedParticles packed_;
+  std::vector<double> thread_moved_;  ///< per thread (a cache line apart): largest squared drift since the build
   std::vector<double> thread_busy_;   ///< seconds each thread worked in force passes since the last rebalance
   std::vector<double> thread_share_;  ///< each thread's share of the estimated work (sums to 1)
   KinematicMotion motion_;
