@@ -363,25 +363,33 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
     const double t0 = omp_get_wtime();
     if (drift != nullptr) {
       // The first half of the step for the thread's own particles: half-kick and drift of the
-      // grains, the rod at its new position, and the largest displacement since the build.
+      // grains, the rod at its new position, and the largest displacement since the build. The
+      // rows of the pair pass are packed from the new values while they are in registers: a
+      // packing loop of its own read them back from memory, where a large bed's had gone.
       auto& xw = p_.x;
       auto& vw = p_.v;
       auto& omw = p_.omega;
       double max_d2 = 0.0;
       for (std::size_t i = lo; i < hi; ++i) {
+        Vec3 xi, vi, wi = omw[i];
         if (kin[i]) {
-          xw[i] = x_ref_[i] + drift->rod_offset;
-          vw[i] = drift->rod_velocity;
+          xi = x_ref_[i] + drift->rod_offset;
+          vi = drift->rod_velocity;
         } else {
-          vw[i] += kick_.v[i] * p_.force[i];
-          xw[i] += dt * vw[i];
-          omw[i] += kick_.omega[i] * p_.torque[i];
+          vi = vw[i] + kick_.v[i] * p_.force[i];
+          xi = xw[i] + dt * vi;
+          wi += kick_.omega[i] * p_.torque[i];
+          omw[i] = wi;
         }
-        if (can_check) max_d2 = std::max(max_d2, norm2(xw[i] - x_build[i]));
+        xw[i] = xi;
+        vw[i] = vi;
+        if (can_check) max_d2 = std::max(max_d2, norm2(xi - x_build[i]));
+        packed_.set(i, xi, rad[i], vi, wi);
       }
       thread_moved_[kMovedStride * static_cast<std::size_t>(omp_get_thread_num())] = max_d2;
+    } else {
+      for (std::size_t i = lo; i < hi; ++i) packed_.set(i, x[i], rad[i], v[i], om[i]);
     }
-    for (std::size_t i = lo; i < hi; ++i) packed_.set(i, x[i], rad[i], v[i], om[i]);
     const double t1 = omp_get_wtime();
 #pragma omp barrier
     // Every thread reaches the same verdict from the same maxima (a maximum is exact in any
