@@ -34,7 +34,7 @@ struct Options {
   double skin_d = 0.1;                 ///< [d]
   std::uint64_t steps = 50000;
   int threads = 1;
-  double gravity = 9.8;  ///< [m/s^2]; 0 keeps stacked beds (bench/tools/stack_bed.py) in place
+  double gravity = 9.8;  ///< [m/s^2]
 };
 
 [[noreturn]] void usage(const char* msg) {
