@@ -4,7 +4,8 @@
 #   bench/run_scaling_bench.sh [copies...]       (default: 1 10 100)
 #
 # The shared small bed (4,348 particles: grains and rod spheres) is stacked COPIES times
-# (bench/tools/stack_bed.py: same composition and contacts per particle, a longer rod), and each
+# (bench/tools/stack_bed.py: the settled bed in every copy, each above the first on its own
+# frozen floor grains; same composition and contacts per particle, a longer rod), and each
 # stack is pulled for about PS particle-steps (default 2e8; at least 100 steps) with THREADS
 # threads (default 1), REPS repeats (default 3), at skin SKIN_D grain diameters (default 0.02,
 # rodpull's withdrawal default). Writes a Markdown table of time per particle-step
@@ -31,8 +32,8 @@ for c in "${copies[@]}"; do
     /usr/bin/time -f "%M" -o "$work/rss.txt" env OMP_NUM_THREADS="$THREADS" "$bench" --data "$work/bed_$c.data" \
       --container-diameter 20 --steps "$steps" --threads "$THREADS" --skin "$SKIN_D" > "$work/out.txt"
     awk -v c="$c" -v rss="$(tail -1 "$work/rss.txt")" '/^particles/{n=$2} /^steps/{s=$2}
-      /^particle_steps_per_s/{r=$2} /^rebuilds/{b=$2} /^pairs/{p=$2}
-      END{print c, n, s, r, b, p, rss}' "$work/out.txt" >> "$runs"
+      /^particle_steps_per_s/{r=$2} /^rebuilds/{b=$2} /^pairs/{p=$2} /^contacts/{k=$2}
+      END{print c, n, s, r, b, p, rss, k}' "$work/out.txt" >> "$runs"
     echo "[$(date +%T)] $c copies, $n particles, $steps steps, repeat $rep: $(tail -1 "$runs" | cut -d' ' -f4) particle-steps/s" >&2
   done
 done
@@ -43,24 +44,26 @@ import sys, datetime
 runs, threads, commit, skin = sys.argv[1:]
 best = {}
 for line in open(runs):
-    c, n, s, r, b, p, rss = line.split()
+    c, n, s, r, b, p, rss, k = line.split()
     key = int(c)
     rec = best.get(key)
     if rec is None or float(r) > rec["rate"]:
         best[key] = {"n": int(n), "steps": int(s), "rate": float(r), "rebuilds": b, "pairs": int(p),
+                     "contacts": int(k),
                      "rss": int(rss) if rec is None else min(rec["rss"], int(rss))}
     else:
         rec["rss"] = min(rec["rss"], int(rss))
 print(f"## Cost scaling, stacked small beds, {threads} thread(s)\n")
 print(f"{datetime.date.today()}, rodpull commit {commit}, skin {skin} d; best of the repeats\n")
-print("| copies | particles | steps | pairs/particle | particle-steps/s | ns per particle-step | vs smallest | rebuilds | peak RSS | bytes/particle |")
-print("|---|---|---|---|---|---|---|---|---|---|")
+print("| copies | particles | steps | pairs/particle | pairs in contact | particle-steps/s | ns per particle-step | vs smallest | rebuilds | peak RSS | bytes/particle |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
 base = None
 for c in sorted(best):
     b = best[c]
     ns = 1e9 / b["rate"]
     base = base or ns
-    print(f"| {c} | {b['n']:,} | {b['steps']:,} | {b['pairs']/b['n']:.2f} | {b['rate']/1e6:.2f} M | {ns:.1f} | "
+    print(f"| {c} | {b['n']:,} | {b['steps']:,} | {b['pairs']/b['n']:.2f} | {100*b['contacts']/b['pairs']:.0f} % | "
+          f"{b['rate']/1e6:.2f} M | {ns:.1f} | "
           f"{ns/base:.2f} | {b['rebuilds']} | {b['rss']/1024:.0f} MiB | {b['rss']*1024/b['n']:.0f} |")
 PY
 cat "$OUT"
