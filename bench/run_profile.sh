@@ -42,15 +42,15 @@ mkdir -p "$(dirname "$OUT")"
 import re, sys, datetime
 report, out, bed, steps, threads, commit, skin = sys.argv[1:]
 info = dict(l.split(None, 1) for l in open(out) if " " in l.strip())
-# Phase of each symbol. The per-particle pass and the packing of the rows are one OpenMP outlined
-# function (compute_forces' region), so perf cannot tell them apart; the kick-drift pass is step's.
+# Phase of each symbol. The first half of the step (half-kick, drift, packing the rows) is its own
+# function, drift_range, called from compute_forces' region, the per-particle pass's.
 phases = [
     ("pair pass: contact law", r"pairs_avx512|pairs_portable"),
     ("pair pass: staging the rows (loads, transposes)", r"stage_lanes|stage_pair"),
     ("wall pass (contacts of the wall candidates)", r"walls_any"),
-    ("per-particle pass (pair sums, wall results, gravity, 2nd half-kick) and row packing",
-     r"Simulation::compute_forces"),
-    ("kick-drift pass (1st half-kick, drift, rod placement, rebuild check)", r"Simulation::step"),
+    ("per-particle pass (pair sums, wall results, gravity, 2nd half-kick)", r"Simulation::compute_forces"),
+    ("kick-drift pass (1st half-kick, drift, rod placement, row packing)", r"Simulation::drift_range"),
+    ("step's remainder (rebuild check, rod total, thread plan)", r"Simulation::step"),
     ("neighbour list build and spatial sort", r"NeighborList|permute|spatial_order"),
     ("OpenMP runtime (threads waiting at barriers, region starts)", r"libgomp|GOMP_|gomp_"),
     ("kernel", r"\[k\]|kernel"),

@@ -232,6 +232,36 @@ void Simulation::plan_thread_ranges() {
   }
 }
 
+double Simulation::drift_range(const Drift& drift, std::size_t lo, std::size_t hi) {
+  // The rows of the pair pass are packed from the new values while they are in registers: a
+  // packing loop of its own read them back from memory, where a large bed's had gone.
+  const double dt = cfg_.dt;
+  const std::vector<Vec3>& x_build = nl_.positions_at_build();
+  const bool can_check = x_build.size() == p_.size();
+  auto& x = p_.x;
+  auto& v = p_.v;
+  auto& om = p_.omega;
+  const auto& kin = p_.kinematic;
+  double max_d2 = 0.0;
+  for (std::size_t i = lo; i < hi; ++i) {
+    Vec3 xi, vi, wi = om[i];
+    if (kin[i]) {
+      xi = x_ref_[i] + drift.rod_offset;
+      vi = drift.rod_velocity;
+    } else {
+      vi = v[i] + kick_.v[i] * p_.force[i];
+      xi = x[i] + dt * vi;
+      wi += kick_.omega[i] * p_.torque[i];
+      om[i] = wi;
+    }
+    x[i] = xi;
+    v[i] = vi;
+    if (can_check) max_d2 = std::max(max_d2, norm2(xi - x_build[i]));
+    packed_.set(i, xi, p_.radius[i], vi, wi);
+  }
+  return max_d2;
+}
+
 bool Simulation::compute_forces(bool update_history, bool second_kick, const Drift* drift) {
   derive_from_list();
   derive_kick_factors();
@@ -340,8 +370,7 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
       for (std::size_t i = begin; i < end; ++i) finish_particle(std::false_type{}, i, side_slot, floor_slot);
   };
 
-  const std::vector<Vec3>& x_build = nl_.positions_at_build();
-  const bool can_check = x_build.size() == n;
+  const bool can_check = nl_.positions_at_build().size() == n;
   // A cache line per thread, so that the threads' maxima do not share one.
   constexpr std::size_t kMovedStride = 8;
   thread_moved_.assign(kMovedStride * static_cast<std::size_t>(std::max(1, thread_count())), 0.0);
@@ -361,35 +390,10 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
     const auto [lo, hi] = thread_particles();
     const std::size_t halo_end = lo == 0 ? lo : std::min(hi, lo + derived_.reach);
     const double t0 = omp_get_wtime();
-    if (drift != nullptr) {
-      // The first half of the step for the thread's own particles: half-kick and drift of the
-      // grains, the rod at its new position, and the largest displacement since the build. The
-      // rows of the pair pass are packed from the new values while they are in registers: a
-      // packing loop of its own read them back from memory, where a large bed's had gone.
-      auto& xw = p_.x;
-      auto& vw = p_.v;
-      auto& omw = p_.omega;
-      double max_d2 = 0.0;
-      for (std::size_t i = lo; i < hi; ++i) {
-        Vec3 xi, vi, wi = omw[i];
-        if (kin[i]) {
-          xi = x_ref_[i] + drift->rod_offset;
-          vi = drift->rod_velocity;
-        } else {
-          vi = vw[i] + kick_.v[i] * p_.force[i];
-          xi = xw[i] + dt * vi;
-          wi += kick_.omega[i] * p_.torque[i];
-          omw[i] = wi;
-        }
-        xw[i] = xi;
-        vw[i] = vi;
-        if (can_check) max_d2 = std::max(max_d2, norm2(xi - x_build[i]));
-        packed_.set(i, xi, rad[i], vi, wi);
-      }
-      thread_moved_[kMovedStride * static_cast<std::size_t>(omp_get_thread_num())] = max_d2;
-    } else {
+    if (drift != nullptr)
+      thread_moved_[kMovedStride * static_cast<std::size_t>(omp_get_thread_num())] = drift_range(*drift, lo, hi);
+    else
       for (std::size_t i = lo; i < hi; ++i) packed_.set(i, x[i], rad[i], v[i], om[i]);
-    }
     const double t1 = omp_get_wtime();
 #pragma omp barrier
     // Every thread reaches the same verdict from the same maxima (a maximum is exact in any

@@ -149,6 +149,11 @@ class Simulation {
   /// without evaluating, if some particle then moved beyond half the skin (the caller rebuilds
   /// and evaluates again).
   bool compute_forces(bool update_history, bool second_kick = false, const Drift* drift = nullptr);
+  /// The first half of a step for particles [lo, hi): half-kick and drift of the grains, the
+  /// rod at its new position, and their rows for the pair pass. Returns the largest squared
+  /// displacement since the list's build (0 if the list has no positions). Not inlined, so that
+  /// a profile tells it from the per-particle pass of the same region.
+  [[gnu::noinline]] double drift_range(const Drift& drift, std::size_t lo, std::size_t hi);
   /// Per-pair constants and wall candidates for the current pair list (see derived_).
   void derive_from_list();
   /// The half-kick factors of every particle for the current time step (see kick_).
