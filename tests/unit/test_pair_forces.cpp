@@ -65,7 +65,7 @@ void expect_same_as_scalar(bool update, PairPassFn evaluate) {
   std::vector<Vec3> shear = e.shear, force(e.first.size()), ncf(e.first.size());
   PackedParticles packed;
   packed.resize(e.x.size());
-  for (std::size_t i = 0; i < e.x.size(); ++i) packed.set(i, e.x[i], e.radius[i], e.v[i], e.omega[i]);
+  for (std::size_t i = 0; i < e.x.size(); ++i) packed.set(i, e.x[i], e.radius[i], e.v[i], e.omega[i], 1.0);
   const PairPass pass{e.first.data(), e.second.data(), e.m_eff.data(), packed.position_radius.data(),
                       packed.velocity.data(), packed.spin_radius.data(), shear.data(), force.data(),
                       ncf.data(), law, dt};
@@ -158,8 +158,11 @@ void expect_walls_as_scalar(WallKind wall, bool update) {
   const ContactParams law = test::paper_law();
   const double dt = paper::time_step();
   std::vector<Vec3> shear_out = shear, force(index.size()), ncf(index.size());
-  const WallPass pass{index.data(), x.data(), radius.data(), mass.data(), v.data(), omega.data(),
-                      shear_out.data(), force.data(), ncf.data(), law, dt};
+  PackedParticles packed;
+  packed.resize(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) packed.set(i, x[i], radius[i], v[i], omega[i], mass[i]);
+  const WallPass pass{index.data(), packed.position_radius.data(), packed.velocity.data(),
+                      packed.spin_radius.data(), shear_out.data(), force.data(), ncf.data(), law, dt};
   evaluate_walls(pass, wall, where, 0, 101, update);
   evaluate_walls(pass, wall, where, 101, index.size(), update);
 

@@ -357,19 +357,22 @@ template <bool Update, WallKind Wall>
     const std::size_t nb = end - k0 < kBlock ? end - k0 : kBlock;
     for (std::size_t b = 0; b < nb; ++b) {
       const std::uint32_t i = wp.index[k0 + b];
-      const double r = wp.radius[i];
-      blk.x[b] = wp.x[i].x;
-      blk.y[b] = wp.x[i].y;
-      blk.z[b] = wp.x[i].z;
-      blk.rad[b] = r;
-      blk.mass[b] = wp.mass[i];
-      blk.vx[b] = wp.v[i].x;
-      blk.vy[b] = wp.v[i].y;
-      blk.vz[b] = wp.v[i].z;
-      // wall_force passes radius * omega as the law's R_i omega_i + R_j omega_j.
-      blk.wx[b] = r * wp.omega[i].x;
-      blk.wy[b] = r * wp.omega[i].y;
-      blk.wz[b] = r * wp.omega[i].z;
+      const PackedRow& xr = wp.position_radius[i];
+      const PackedRow& vm = wp.velocity[i];
+      const PackedRow& w = wp.spin_radius[i];
+      blk.x[b] = xr.a;
+      blk.y[b] = xr.b;
+      blk.z[b] = xr.c;
+      blk.rad[b] = xr.d;
+      blk.mass[b] = vm.d;
+      blk.vx[b] = vm.a;
+      blk.vy[b] = vm.b;
+      blk.vz[b] = vm.c;
+      // wall_force passes radius * omega as the law's R_i omega_i + R_j omega_j; the row holds
+      // omega * radius, the same product.
+      blk.wx[b] = w.a;
+      blk.wy[b] = w.b;
+      blk.wz[b] = w.c;
       blk.sx[b] = wp.shear[i].x;
       blk.sy[b] = wp.shear[i].y;
       blk.sz[b] = wp.shear[i].z;

@@ -28,8 +28,10 @@ struct alignas(32) PackedRow {
   double a = 0.0, b = 0.0, c = 0.0, d = 0.0;
 };
 
-/// Per-particle inputs of the pair pass, packed: (x, y, z, R), (v, 0) and (R omega, 0).
-/// R omega is the product the law forms anyway (omega_i R_i + omega_j R_j), so it rounds alike.
+/// Per-particle inputs of the pair and wall passes, packed: (x, y, z, R), (v, m) and
+/// (R omega, 0). R omega is the product both laws form anyway (omega_i R_i + omega_j R_j; a
+/// wall's R omega_i), so it rounds alike. The mass is the wall law's effective mass: a wall
+/// candidate then reads three rows, where it read six arrays.
 struct PackedParticles {
   std::vector<PackedRow> position_radius, velocity, spin_radius;
 
@@ -38,9 +40,9 @@ struct PackedParticles {
     velocity.resize(n);
     spin_radius.resize(n);
   }
-  void set(std::size_t i, const Vec3& x, double r, const Vec3& v, const Vec3& omega) {
+  void set(std::size_t i, const Vec3& x, double r, const Vec3& v, const Vec3& omega, double m) {
     position_radius[i] = {x.x, x.y, x.z, r};
-    velocity[i] = {v.x, v.y, v.z, 0.0};
+    velocity[i] = {v.x, v.y, v.z, m};
     spin_radius[i] = {omega.x * r, omega.y * r, omega.z * r, 0.0};
   }
 };
@@ -65,11 +67,9 @@ struct PairPass {
 /// before the next rebuild), each named by its particle index.
 struct WallPass {
   const std::uint32_t* index = nullptr;  ///< candidate particles
-  const Vec3* x = nullptr;
-  const double* radius = nullptr;
-  const double* mass = nullptr;
-  const Vec3* v = nullptr;
-  const Vec3* omega = nullptr;
+  const PackedRow* position_radius = nullptr;  ///< PackedParticles' rows, indexed by particle
+  const PackedRow* velocity = nullptr;
+  const PackedRow* spin_radius = nullptr;
   Vec3* shear = nullptr;       ///< per particle: its history with this wall, updated in place
   Vec3* force = nullptr;       ///< per candidate (as `index`): this wall's force on it
   Vec3* n_cross_ft = nullptr;  ///< per candidate: n x F_t

@@ -257,7 +257,7 @@ double Simulation::drift_range(const Drift& drift, std::size_t lo, std::size_t h
     x[i] = xi;
     v[i] = vi;
     if (can_check) max_d2 = std::max(max_d2, norm2(xi - x_build[i]));
-    packed_.set(i, xi, p_.radius[i], vi, wi);
+    packed_.set(i, xi, p_.radius[i], vi, wi, p_.mass[i]);
   }
   return max_d2;
 }
@@ -287,8 +287,8 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
   // The wall contacts of a step, for the grains that can touch a wall (derive_from_list).
   const auto wall_pass = [&](std::vector<Vec3>& shear, std::vector<Vec3>& force,
                              const std::vector<std::uint32_t>& candidates, std::vector<Vec3>& ncf) {
-    return WallPass{candidates.data(), x.data(), rad.data(), mass.data(), v.data(), om.data(),
-                    shear.data(), force.data(), ncf.data(), box.wall, dt};
+    return WallPass{candidates.data(), packed_.position_radius.data(), packed_.velocity.data(),
+                    packed_.spin_radius.data(), shear.data(), force.data(), ncf.data(), box.wall, dt};
   };
   const WallPass side_pass = wall_pass(shear_side_, wall_cf_side_, derived_.side_candidates, wall_ncf_side_);
   const WallPass floor_pass = wall_pass(shear_floor_, wall_cf_floor_, derived_.floor_candidates, wall_ncf_floor_);
@@ -393,7 +393,7 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
     if (drift != nullptr)
       thread_moved_[kMovedStride * static_cast<std::size_t>(omp_get_thread_num())] = drift_range(*drift, lo, hi);
     else
-      for (std::size_t i = lo; i < hi; ++i) packed_.set(i, x[i], rad[i], v[i], om[i]);
+      for (std::size_t i = lo; i < hi; ++i) packed_.set(i, x[i], rad[i], v[i], om[i], mass[i]);
     const double t1 = omp_get_wtime();
 #pragma omp barrier
     // Every thread reaches the same verdict from the same maxima (a maximum is exact in any
