@@ -297,9 +297,11 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
   };
   // Particle i's sums, its wall contacts and gravity, and its second half-kick. side_slot and
   // floor_slot: the first wall candidates at or after i, advanced past i (i is a candidate when
-  // the slot names it). Compiled apart for a step (Step true) and for an evaluation outside one,
-  // so that a step's body stays small.
-  const auto finish_particle = [&](auto step, std::size_t i, std::size_t& side_slot, std::size_t& floor_slot) {
+  // the slot names it). Instantiated apart for a step (Step true) and for an evaluation outside
+  // one, and inlined into finish_range's loops: called once per particle, it loaded each of its
+  // captured references anew for every particle (8 % of the small bed's step).
+  const auto finish_particle = [&](auto step, std::size_t i, std::size_t& side_slot,
+                                   std::size_t& floor_slot) __attribute__((always_inline)) {
     constexpr bool Step = decltype(step)::value;
     Vec3 f{}, t{};
     for (std::uint32_t k = pl.offset[i]; k < pl.offset[i + 1]; ++k) {
