@@ -448,10 +448,8 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
 void Simulation::step() {
   if (!nl_.built()) setup();
   ++step_;
-  derive_from_list();
-  derive_kick_factors();
+  // Only who computes what; compute_forces derives the list's data and plans the ranges anew.
   if (step_ % kBalancePeriod == 0) rebalance_threads();
-  plan_thread_ranges();
   // Kick, drift and forces in one parallel region; the rare step whose drift took some particle
   // beyond half the skin rebuilds the list and evaluates the forces at the drifted positions.
   const Drift drift{kinematic_offset(), motion_.velocity};
