@@ -17,7 +17,7 @@ sqrt(g d): about 1e-3 d per sqrt(d/g), nothing over a benchmark's run): every co
 settled state of the bed, its grains under the same contact forces as on the floor. Without them
 the copies fell onto each other's rough surfaces and loaded the ones below with their weight; a
 stack of 10 copies then rebuilt its neighbour list every ~130 steps, where the bed rebuilds once
-in ~6,000, and lost a third of its contacts while it settled.
+in ~6,000, and after 5,000 steps kept only ~12 % of its listed pairs in contact (the bed: 87 %).
 """
 import sys
 
@@ -52,7 +52,7 @@ def main():
     if vel is not None:
         vel = vel[inside]
     n = len(atoms)
-    # The grains that the floor carries (bottom below the floor at z = 0, the containers' floor).
+    # The grains that the floor carries (bottom below the floor at z = 0, the container's floor).
     on_floor = (atoms[:, 1] == 1) & (atoms[:, 6] - 0.5 * atoms[:, 2] < 0.0)
     blocks, vblocks = [], []
     for m in range(copies):
