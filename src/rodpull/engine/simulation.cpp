@@ -205,9 +205,7 @@ void Simulation::rebalance_threads() {
   derived_.ranges.clear();  // planned anew with the new shares
 }
 
-std::pair<std::size_t, std::size_t> Simulation::thread_particles() const {
-  const auto nt = static_cast<std::size_t>(omp_get_num_threads());
-  const auto t = static_cast<std::size_t>(omp_get_thread_num());
+std::pair<std::size_t, std::size_t> Simulation::thread_particles(std::size_t t, std::size_t nt) const {
   const std::size_t n = p_.size();
   if (derived_.ranges.size() != nt + 1) return {n * t / nt, n * (t + 1) / nt};
   return {derived_.ranges[t], derived_.ranges[t + 1]};
@@ -372,6 +370,11 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
       for (std::size_t i = begin; i < end; ++i) finish_particle(std::false_type{}, i, side_slot, floor_slot);
   };
 
+  // The particles of [lo, hi) that can be second partner of a pair whose first partner is
+  // below lo (none for the range that starts at 0).
+  const auto halo_size = [&](std::size_t lo, std::size_t hi) -> std::size_t {
+    return lo == 0 ? 0 : std::min(hi, lo + derived_.reach) - lo;
+  };
   const bool can_check = nl_.positions_at_build().size() == n;
   // A cache line per thread, so that the threads' maxima do not share one.
   constexpr std::size_t kMovedStride = 8;
@@ -389,8 +392,10 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
     // A particle of the range can be second partner in the previous range's pairs only if it
     // lies within `reach` of the range's start: those wait for the barrier, the others are
     // finished as soon as the thread's own pairs are done.
-    const auto [lo, hi] = thread_particles();
-    const std::size_t halo_end = lo == 0 ? lo : std::min(hi, lo + derived_.reach);
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+    const auto me = static_cast<std::size_t>(omp_get_thread_num());
+    const auto [lo, hi] = thread_particles(me, nt);
+    const std::size_t halo_end = lo + halo_size(lo, hi);
     const double t0 = omp_get_wtime();
     if (drift != nullptr)
       thread_moved_[kMovedStride * static_cast<std::size_t>(omp_get_thread_num())] = drift_range(*drift, lo, hi);
@@ -422,8 +427,23 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
       const double t3 = omp_get_wtime();
 #pragma omp barrier
       const double t4 = omp_get_wtime();
-      finish_range(lo, halo_end);
-      const auto me = static_cast<std::size_t>(omp_get_thread_num());
+      // The halos wait for the barrier; all threads share them, or each thread's halo would
+      // keep the others waiting at the region's end (on the small bed, a seventh of a
+      // thread's particles). Each particle's sums are its own, whoever forms them.
+      std::size_t halo_total = 0;
+      for (std::size_t u = 1; u < nt; ++u) {
+        const auto [ulo, uhi] = thread_particles(u, nt);
+        halo_total += halo_size(ulo, uhi);
+      }
+      const std::size_t share_lo = halo_total * me / nt, share_hi = halo_total * (me + 1) / nt;
+      std::size_t before = 0;  // halo particles of the threads below u
+      for (std::size_t u = 1; u < nt && before < share_hi; ++u) {
+        const auto [ulo, uhi] = thread_particles(u, nt);
+        const std::size_t size = halo_size(ulo, uhi);
+        const std::size_t a = std::max(before, share_lo), b = std::min(before + size, share_hi);
+        if (a < b) finish_range(ulo + (a - before), ulo + (b - before));
+        before += size;
+      }
       if (me < thread_busy_.size()) thread_busy_[me] += (t1 - t0) + (t3 - t2) + (omp_get_wtime() - t4);
     }
   }

@@ -162,8 +162,8 @@ class Simulation {
   void plan_thread_ranges();
   /// Shift the threads' shares of the work towards their measured speeds.
   void rebalance_threads();
-  /// The calling thread's range: the planned one, or an even split if the team differs.
-  [[nodiscard]] std::pair<std::size_t, std::size_t> thread_particles() const;
+  /// Thread t's range in a team of nt: the planned one, or an even split if the team differs.
+  [[nodiscard]] std::pair<std::size_t, std::size_t> thread_particles(std::size_t t, std::size_t nt) const;
 
   SimulationConfig cfg_;
   ParticleStore p_;
