@@ -58,7 +58,7 @@ Ensemble make_ensemble(std::size_t npairs, unsigned seed) {
 
 using PairPassFn = void (*)(const PairPass&, std::size_t, std::size_t, bool);
 
-void expect_same_as_scalar(bool update, PairPassFn evaluate) {
+void expect_same_as_scalar(bool update, PairPassFn evaluate, bool prefetch = false) {
   const Ensemble e = make_ensemble(1000, update ? 7u : 11u);
   const ContactParams law = test::paper_law();
   const double dt = paper::time_step();
@@ -68,7 +68,7 @@ void expect_same_as_scalar(bool update, PairPassFn evaluate) {
   for (std::size_t i = 0; i < e.x.size(); ++i) packed.set(i, e.x[i], e.radius[i], e.v[i], e.omega[i], 1.0);
   const PairPass pass{e.first.data(), e.second.data(), e.m_eff.data(), packed.position_radius.data(),
                       packed.velocity.data(), packed.spin_radius.data(), shear.data(), force.data(),
-                      ncf.data(), law, dt};
+                      ncf.data(), law, dt, prefetch};
   // Two calls, split off the 64-pair block size and the 8-pair vector, as threads split the list.
   evaluate(pass, 0, 333, update);
   evaluate(pass, 333, e.first.size(), update);
@@ -118,6 +118,11 @@ TEST(PairForces, PortableSteppingPassHasTheBitsOfTheScalarLaw) {
   expect_same_as_scalar(true, evaluate_pairs_portable);
 }
 TEST(PairForces, PortableSetupPassHasTheBitsOfTheScalarLaw) { expect_same_as_scalar(false, evaluate_pairs_portable); }
+// A large bed's pass asks for the rows ahead; the requests must change nothing.
+TEST(PairForces, PrefetchingPassHasTheBitsOfTheScalarLaw) {
+  expect_same_as_scalar(true, evaluate_pairs, true);
+  expect_same_as_scalar(true, evaluate_pairs_portable, true);
+}
 
 // The wall pass against the scalar wall_force of cylinder_contact and floor_contact: grains
 // pressed on the wall (sticking and sliding), just off it, outside the cylinder or below the

@@ -1,5 +1,6 @@
 #include "rodpull/engine/pair_forces.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #if defined(__x86_64__)
@@ -19,6 +20,9 @@ namespace {
 /// (x, y, z) storage would need gathers and scatters, which are slow.
 constexpr std::size_t kBlock = 64;
 constexpr std::size_t kLanes = 8;  // one AVX-512 vector of doubles
+/// How far ahead, in pairs, PairPass::prefetch asks for the second partners' rows: a block
+/// ahead did best on the full bed (32: 0.99x, 128: 1.00x of it).
+constexpr std::size_t kPrefetch = 64;
 /// What the law reads and writes on every lane, pairs and walls alike: relative velocity, the
 /// R omega sum, history, force and n x F_t.
 struct StagedLaw {
@@ -249,11 +253,21 @@ template <bool Update>
   law_on_lane<Update>(c, touching, pp.law, pp.dt, blk, b);
 }
 
-template <bool Update, bool Avx512>
+template <bool Update, bool Avx512, bool Prefetch>
 [[gnu::always_inline]] inline void pair_loop(const PairPass& pp, std::size_t begin, std::size_t end) {
   Block blk;
   for (std::size_t k0 = begin; k0 < end; k0 += kBlock) {
     const std::size_t nb = end - k0 < kBlock ? end - k0 : kBlock;
+    if constexpr (Prefetch) {
+      // The rows of the second partners a block ahead (PairPass::prefetch).
+      const std::size_t p1 = std::min(end, k0 + kPrefetch + kBlock);
+      for (std::size_t k = k0 + kPrefetch; k < p1; ++k) {
+        const std::uint32_t j = pp.second[k];
+        __builtin_prefetch(&pp.position_radius[j], 0, 3);
+        __builtin_prefetch(&pp.velocity[j], 0, 3);
+        __builtin_prefetch(&pp.spin_radius[j], 0, 3);
+      }
+    }
     if constexpr (Avx512) {
 #if defined(__x86_64__)
       std::size_t b = 0;
@@ -291,19 +305,23 @@ template <bool Update, bool Avx512>
 #if defined(__x86_64__)
 [[RODPULL_AVX512_TARGET]]
 void pairs_avx512(const PairPass& pp, std::size_t begin, std::size_t end, bool update) {
-  if (update)
-    pair_loop<true, true>(pp, begin, end);
+  if (update && pp.prefetch)
+    pair_loop<true, true, true>(pp, begin, end);
+  else if (update)
+    pair_loop<true, true, false>(pp, begin, end);
   else
-    pair_loop<false, true>(pp, begin, end);
+    pair_loop<false, true, false>(pp, begin, end);
 }
 #endif
 
 [[gnu::target_clones("arch=x86-64-v3", "default")]]
 void pairs_portable(const PairPass& pp, std::size_t begin, std::size_t end, bool update) {
-  if (update)
-    pair_loop<true, false>(pp, begin, end);
+  if (update && pp.prefetch)
+    pair_loop<true, false, true>(pp, begin, end);
+  else if (update)
+    pair_loop<true, false, false>(pp, begin, end);
   else
-    pair_loop<false, false>(pp, begin, end);
+    pair_loop<false, false, false>(pp, begin, end);
 }
 
 /// A block of wall candidates, staged one component per array as the pairs' Block.

@@ -61,6 +61,12 @@ struct PairPass {
   Vec3* n_cross_ft = nullptr;  ///< n x F_t
   ContactParams law;
   double dt = 0.0;
+  /// Ask for the second partners' rows a block ahead. In a large bed they come from memory:
+  /// the second partner of a pair lies up to a cross-section of the bed above the first, the
+  /// leading edge of the rows the pass reads, and the hardware does not foresee it (full bed,
+  /// 51,546 particles: 1.07-1.14x on 1 thread, 1.02-1.04x on 2). In a small bed they are in
+  /// cache, and the requests only cost (4,348 particles: 0.97x).
+  bool prefetch = false;
 };
 
 /// Inputs and outputs of the wall pass: the candidates of one wall (the grains that can touch it

@@ -276,9 +276,12 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
 
   const std::size_t n = p_.size();
   packed_.resize(n);
+  // Prefetch where the rows (96 bytes a particle) are larger than the L2 of the cores we measured
+  // on (1 MiB) by half again: measured gains at 51,546 particles, losses at 4,348, none between.
+  constexpr std::size_t kPrefetchFrom = 16384;
   const PairPass pass{pl.first.data(), pl.second.data(), derived_.m_eff.data(), packed_.position_radius.data(),
                       packed_.velocity.data(), packed_.spin_radius.data(), pl.shear.data(), pl.force.data(),
-                      pl.n_cross_ft.data(), cfg_.contact, dt};
+                      pl.n_cross_ft.data(), cfg_.contact, dt, n >= kPrefetchFrom};
   const Container& box = cfg_.container;
   const Vec3 g = cfg_.gravity;
   const double drag = cfg_.drag;
