@@ -13,4 +13,11 @@ if(RODPULL_TESTS)
                    ${CMAKE_CURRENT_SOURCE_DIR}/run_pull_bench.sh small 300 1)
   set_tests_properties(bench.pull_smoke PROPERTIES LABELS bench TIMEOUT 300
                        PASS_REGULAR_EXPRESSION "Fw_max_rel_dev")
+  # The same for the A/B script: one repeat of the build against itself.
+  add_test(NAME bench.ab_solo_smoke
+           COMMAND ${CMAKE_COMMAND} -E env RODPULL_SHARED=${PROJECT_SOURCE_DIR}/../shared
+                   ${CMAKE_CURRENT_SOURCE_DIR}/run_ab_solo.sh small 100 1 1
+                   $<TARGET_FILE:rodpull_pull_bench> $<TARGET_FILE:rodpull_pull_bench>)
+  set_tests_properties(bench.ab_solo_smoke PROPERTIES LABELS bench TIMEOUT 120
+                       PASS_REGULAR_EXPRESSION "B/A median [0-9.]+, geometric mean")
 endif()
