@@ -29,11 +29,8 @@ std::map<ParticleId, std::pair<Vec3, Vec3>> settle(int threads) {
   return out;
 }
 
-TEST(Threads, OneAndTwoThreadsGiveIdenticalBits) {
-  const int saved = omp_get_max_threads();
-  const auto a = settle(1);
-  const auto b = settle(2);
-  omp_set_num_threads(saved);
+void expect_identical(const std::map<ParticleId, std::pair<Vec3, Vec3>>& a,
+                      const std::map<ParticleId, std::pair<Vec3, Vec3>>& b) {
   ASSERT_EQ(a.size(), b.size());
   for (const auto& [id, s] : a) {
     const auto& t = b.at(id);
@@ -43,6 +40,24 @@ TEST(Threads, OneAndTwoThreadsGiveIdenticalBits) {
     ASSERT_EQ(s.second.x, t.second.x) << "particle " << id;
     ASSERT_EQ(s.second.z, t.second.z) << "particle " << id;
   }
+}
+
+TEST(Threads, OneAndTwoThreadsGiveIdenticalBits) {
+  const int saved = omp_get_max_threads();
+  const auto a = settle(1);
+  const auto b = settle(2);
+  omp_set_num_threads(saved);
+  expect_identical(a, b);
+}
+
+// Three threads: two halos, shared by all three after the barrier, so a thread's share spans
+// the halos of two others.
+TEST(Threads, ThreeThreadsGiveTheBitsOfOne) {
+  const int saved = omp_get_max_threads();
+  const auto a = settle(1);
+  const auto c = settle(3);
+  omp_set_num_threads(saved);
+  expect_identical(a, c);
 }
 
 }  // namespace

@@ -276,8 +276,9 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
 
   const std::size_t n = p_.size();
   packed_.resize(n);
-  // Prefetch where the rows (96 bytes a particle) are larger than the L2 of the cores we measured
-  // on (1 MiB) by half again: measured gains at 51,546 particles, losses at 4,348, none between.
+  // Prefetch where the rows (96 bytes a particle) exceed the L2 of the cores we measured on
+  // (1 MiB) by half again: gains measured at 51,546 and 394,100 particles, a loss at 4,348; the
+  // sizes between are not measured.
   constexpr std::size_t kPrefetchFrom = 16384;
   const PairPass pass{pl.first.data(), pl.second.data(), derived_.m_eff.data(), packed_.position_radius.data(),
                       packed_.velocity.data(), packed_.spin_radius.data(), pl.shear.data(), pl.force.data(),
@@ -401,7 +402,7 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
     const std::size_t halo_end = lo + halo_size(lo, hi);
     const double t0 = omp_get_wtime();
     if (drift != nullptr)
-      thread_moved_[kMovedStride * static_cast<std::size_t>(omp_get_thread_num())] = drift_range(*drift, lo, hi);
+      thread_moved_[kMovedStride * me] = drift_range(*drift, lo, hi);
     else
       for (std::size_t i = lo; i < hi; ++i) packed_.set(i, x[i], rad[i], v[i], om[i], mass[i]);
     const double t1 = omp_get_wtime();
