@@ -29,8 +29,12 @@ std::map<ParticleId, std::pair<Vec3, Vec3>> settle(int threads) {
   return out;
 }
 
-void expect_identical(const std::map<ParticleId, std::pair<Vec3, Vec3>>& a,
-                      const std::map<ParticleId, std::pair<Vec3, Vec3>>& b) {
+// `threads` threads give the bits of one.
+void expect_bits_of_one_thread(int threads) {
+  const int saved = omp_get_max_threads();
+  const auto a = settle(1);
+  const auto b = settle(threads);
+  omp_set_num_threads(saved);
   ASSERT_EQ(a.size(), b.size());
   for (const auto& [id, s] : a) {
     const auto& t = b.at(id);
@@ -42,23 +46,11 @@ void expect_identical(const std::map<ParticleId, std::pair<Vec3, Vec3>>& a,
   }
 }
 
-TEST(Threads, OneAndTwoThreadsGiveIdenticalBits) {
-  const int saved = omp_get_max_threads();
-  const auto a = settle(1);
-  const auto b = settle(2);
-  omp_set_num_threads(saved);
-  expect_identical(a, b);
-}
+TEST(Threads, OneAndTwoThreadsGiveIdenticalBits) { expect_bits_of_one_thread(2); }
 
 // Three threads: two halos, shared by all three after the barrier, so a thread's share spans
 // the halos of two others.
-TEST(Threads, ThreeThreadsGiveTheBitsOfOne) {
-  const int saved = omp_get_max_threads();
-  const auto a = settle(1);
-  const auto c = settle(3);
-  omp_set_num_threads(saved);
-  expect_identical(a, c);
-}
+TEST(Threads, ThreeThreadsGiveTheBitsOfOne) { expect_bits_of_one_thread(3); }
 
 }  // namespace
 }  // namespace rodpull
