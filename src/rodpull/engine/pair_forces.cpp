@@ -302,26 +302,28 @@ template <bool Update, bool Avx512, bool Prefetch>
   }
 }
 
+/// The instance of pair_loop for a pass: a setup pass never prefetches (it runs once).
+template <bool Avx512>
+[[gnu::always_inline]] inline void pair_loop_for(const PairPass& pp, std::size_t begin, std::size_t end,
+                                                 bool update) {
+  if (update && pp.prefetch)
+    pair_loop<true, Avx512, true>(pp, begin, end);
+  else if (update)
+    pair_loop<true, Avx512, false>(pp, begin, end);
+  else
+    pair_loop<false, Avx512, false>(pp, begin, end);
+}
+
 #if defined(__x86_64__)
 [[RODPULL_AVX512_TARGET]]
 void pairs_avx512(const PairPass& pp, std::size_t begin, std::size_t end, bool update) {
-  if (update && pp.prefetch)
-    pair_loop<true, true, true>(pp, begin, end);
-  else if (update)
-    pair_loop<true, true, false>(pp, begin, end);
-  else
-    pair_loop<false, true, false>(pp, begin, end);
+  pair_loop_for<true>(pp, begin, end, update);
 }
 #endif
 
 [[gnu::target_clones("arch=x86-64-v3", "default")]]
 void pairs_portable(const PairPass& pp, std::size_t begin, std::size_t end, bool update) {
-  if (update && pp.prefetch)
-    pair_loop<true, false, true>(pp, begin, end);
-  else if (update)
-    pair_loop<true, false, false>(pp, begin, end);
-  else
-    pair_loop<false, false, false>(pp, begin, end);
+  pair_loop_for<false>(pp, begin, end, update);
 }
 
 /// A block of wall candidates, staged one component per array as the pairs' Block.
