@@ -23,6 +23,7 @@ constexpr std::size_t kLanes = 8;  // one AVX-512 vector of doubles
 /// How far ahead, in pairs, PairPass::prefetch asks for the second partners' rows: a block
 /// ahead did best on the full bed (32: 0.99x, 128: 1.00x of it).
 constexpr std::size_t kPrefetch = 64;
+constexpr std::size_t kCacheLine = 64;
 /// What the law reads and writes on every lane, pairs and walls alike: relative velocity, the
 /// R omega sum, history, force and n x F_t.
 struct StagedLaw {
@@ -266,6 +267,18 @@ template <bool Update, bool Avx512, bool Prefetch>
         __builtin_prefetch(&pp.position_radius[j], 0, 3);
         __builtin_prefetch(&pp.velocity[j], 0, 3);
         __builtin_prefetch(&pp.spin_radius[j], 0, 3);
+      }
+      // The block's history and effective masses, also a block ahead. They are read in
+      // sequence, but the profile put a fifth of the law's samples on the first loads of the
+      // history's lines: with the rows' requests and the results' stores the hardware does not
+      // bring them in time (full bed: 1.04-1.06x on 1 thread, 1.03x on 2).
+      if (k0 + kPrefetch + kBlock <= end) {
+        const char* shear = reinterpret_cast<const char*>(pp.shear + k0 + kPrefetch);
+        for (std::size_t byte = 0; byte < kBlock * sizeof(Vec3); byte += kCacheLine)
+          __builtin_prefetch(shear + byte, 1, 3);
+        const char* m_eff = reinterpret_cast<const char*>(pp.m_eff + k0 + kPrefetch);
+        for (std::size_t byte = 0; byte < kBlock * sizeof(double); byte += kCacheLine)
+          __builtin_prefetch(m_eff + byte, 0, 3);
       }
     }
     if constexpr (Avx512) {
