@@ -379,6 +379,24 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
   const auto halo_size = [&](std::size_t lo, std::size_t hi) -> std::size_t {
     return lo == 0 ? 0 : std::min(hi, lo + derived_.reach) - lo;
   };
+  // Visits thread me's share of the halos (an even split of all of them, in particle order) as
+  // particle ranges [begin, end).
+  const auto for_halo_share = [&](std::size_t nt, std::size_t me, auto&& visit) {
+    std::size_t halo_total = 0;
+    for (std::size_t u = 1; u < nt; ++u) {
+      const auto [ulo, uhi] = thread_particles(u, nt);
+      halo_total += halo_size(ulo, uhi);
+    }
+    const std::size_t share_lo = halo_total * me / nt, share_hi = halo_total * (me + 1) / nt;
+    std::size_t before = 0;  // halo particles of the threads below u
+    for (std::size_t u = 1; u < nt && before < share_hi; ++u) {
+      const auto [ulo, uhi] = thread_particles(u, nt);
+      const std::size_t size = halo_size(ulo, uhi);
+      const std::size_t a = std::max(before, share_lo), b = std::min(before + size, share_hi);
+      if (a < b) visit(ulo + (a - before), ulo + (b - before));
+      before += size;
+    }
+  };
   const bool can_check = nl_.positions_at_build().size() == n;
   // A cache line per thread, so that the threads' maxima do not share one.
   constexpr std::size_t kMovedStride = 8;
@@ -401,10 +419,19 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
     const auto [lo, hi] = thread_particles(me, nt);
     const std::size_t halo_end = lo + halo_size(lo, hi);
     const double t0 = omp_get_wtime();
-    if (drift != nullptr)
-      thread_moved_[kMovedStride * me] = drift_range(*drift, lo, hi);
-    else
-      for (std::size_t i = lo; i < hi; ++i) packed_.set(i, x[i], rad[i], v[i], om[i], mass[i]);
+    // The first half of the step for the particles this thread finishes: the range above its
+    // halo, and its share of the halos. Their velocities, spins and forces were last written by
+    // this thread (in the last step's sums), so their lines are in its cache; drifting the
+    // halos by their owners pulled them across cores, and left the top thread, which has more
+    // particles, drifting while the others waited (small bed, 2 threads: 1.02-1.05x).
+    const auto first_half = [&](std::size_t begin, std::size_t end) {
+      if (drift != nullptr)
+        thread_moved_[kMovedStride * me] = std::max(thread_moved_[kMovedStride * me], drift_range(*drift, begin, end));
+      else
+        for (std::size_t i = begin; i < end; ++i) packed_.set(i, x[i], rad[i], v[i], om[i], mass[i]);
+    };
+    for_halo_share(nt, me, first_half);
+    first_half(halo_end, hi);
     const double t1 = omp_get_wtime();
 #pragma omp barrier
     // Every thread reaches the same verdict from the same maxima (a maximum is exact in any
@@ -434,20 +461,7 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
       // The halos wait for the barrier; all threads share them, or each thread's halo would
       // keep the others waiting at the region's end (on the small bed, a seventh of a
       // thread's particles). Each particle's sums are its own, whoever forms them.
-      std::size_t halo_total = 0;
-      for (std::size_t u = 1; u < nt; ++u) {
-        const auto [ulo, uhi] = thread_particles(u, nt);
-        halo_total += halo_size(ulo, uhi);
-      }
-      const std::size_t share_lo = halo_total * me / nt, share_hi = halo_total * (me + 1) / nt;
-      std::size_t before = 0;  // halo particles of the threads below u
-      for (std::size_t u = 1; u < nt && before < share_hi; ++u) {
-        const auto [ulo, uhi] = thread_particles(u, nt);
-        const std::size_t size = halo_size(ulo, uhi);
-        const std::size_t a = std::max(before, share_lo), b = std::min(before + size, share_hi);
-        if (a < b) finish_range(ulo + (a - before), ulo + (b - before));
-        before += size;
-      }
+      for_halo_share(nt, me, finish_range);
       if (me < thread_busy_.size()) thread_busy_[me] += (t1 - t0) + (t3 - t2) + (omp_get_wtime() - t4);
     }
   }
