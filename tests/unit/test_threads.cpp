@@ -52,5 +52,33 @@ TEST(Threads, OneAndTwoThreadsGiveIdenticalBits) { expect_bits_of_one_thread(2);
 // the halos of two others.
 TEST(Threads, ThreeThreadsGiveTheBitsOfOne) { expect_bits_of_one_thread(3); }
 
+// After each barrier every thread sees what every other wrote before it: each round, each
+// thread writes its slot, passes the barrier, and checks all slots (a broken barrier lets a
+// thread read a slot of the round before). Plain writes, as the force passes make.
+TEST(Threads, SpinBarrierMakesEveryWriteBeforeItVisibleAfterIt) {
+  constexpr int kThreads = 3;
+  constexpr std::uint64_t kRounds = 5000;
+  SpinBarrier barrier;
+  std::vector<std::uint64_t> slot(kThreads * 8, 0);  // a cache line apart
+  int errors = 0;
+  for (int region = 0; region < 2; ++region) {  // the round numbers go on across regions
+    const std::uint64_t first = barrier.open(kThreads);
+#pragma omp parallel num_threads(kThreads) reduction(+ : errors)
+    {
+      const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+      const auto me = static_cast<std::size_t>(omp_get_thread_num());
+      for (std::uint64_t r = 0; r < kRounds; ++r) {
+        slot[8 * me] = first + r;
+        barrier.wait(me, nt, first + 2 * r);
+        for (std::size_t u = 0; u < nt; ++u) errors += slot[8 * u] != first + r;
+        // A second barrier before the next write, so no slot moves on while another thread reads it.
+        barrier.wait(me, nt, first + 2 * r + 1);
+      }
+    }
+    barrier.close(first + 2 * kRounds - 1);
+  }
+  EXPECT_EQ(errors, 0);
+}
+
 }  // namespace
 }  // namespace rodpull

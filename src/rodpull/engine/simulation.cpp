@@ -402,6 +402,7 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
   constexpr std::size_t kMovedStride = 8;
   thread_moved_.assign(kMovedStride * static_cast<std::size_t>(std::max(1, thread_count())), 0.0);
   bool moved_too_far = false;
+  const std::uint64_t first_round = barrier_.open(static_cast<std::size_t>(std::max(1, thread_count())));
   // One parallel region for the whole step: on this VM each region costs a few microseconds to
   // start, as much as a barrier, and a step of a small bed takes ~150 us.
 #pragma omp parallel if (n >= kParallelMin)
@@ -433,7 +434,7 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
     for_halo_share(nt, me, first_half);
     first_half(halo_end, hi);
     const double t1 = omp_get_wtime();
-#pragma omp barrier
+    barrier_.wait(me, nt, first_round);
     // Every thread reaches the same verdict from the same maxima (a maximum is exact in any
     // order), so all or none of them take the barriers below.
     bool evaluate = true;
@@ -456,7 +457,7 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
       }
       finish_range(halo_end, hi);
       const double t3 = omp_get_wtime();
-#pragma omp barrier
+    barrier_.wait(me, nt, first_round + 1);
       const double t4 = omp_get_wtime();
       // The halos wait for the barrier; all threads share them, or each thread's halo would
       // keep the others waiting at the region's end (on the small bed, a seventh of a
@@ -465,6 +466,7 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
       if (me < thread_busy_.size()) thread_busy_[me] += (t1 - t0) + (t3 - t2) + (omp_get_wtime() - t4);
     }
   }
+  barrier_.close(moved_too_far ? first_round : first_round + 1);
   if (moved_too_far) return false;
   // The rod's total in deterministic_sum's blocks and order; the other particles add exact zeros
   // there (a sum that starts at +0 is never -0, and x + 0 = x for every other x), so summing

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "rodpull/contact/hertz_history.hpp"
+#include "rodpull/core/parallel.hpp"
 #include "rodpull/core/particles.hpp"
 #include "rodpull/engine/pair_forces.hpp"
 #include "rodpull/geometry/container.hpp"
@@ -205,6 +206,7 @@ class Simulation {
   std::vector<double> thread_moved_;  ///< per thread (a cache line apart): largest squared drift since the build
   std::vector<double> thread_busy_;   ///< seconds each thread worked in force passes since the last rebalance
   std::vector<double> thread_share_;  ///< each thread's share of the estimated work (sums to 1)
+  SpinBarrier barrier_;               ///< the barriers inside the force evaluation's region
   KinematicMotion motion_;
   Vec3 kinematic_force_{};
   std::uint64_t step_ = 0;
