@@ -43,17 +43,21 @@ import re, sys, datetime
 report, out, bed, steps, threads, commit, skin = sys.argv[1:]
 info = dict(l.split(None, 1) for l in open(out) if " " in l.strip())
 # Phase of each symbol. The first half of the step (half-kick, drift, packing the rows) is its own
-# function, drift_range, called from compute_forces' region, the per-particle pass's.
+# function, drift_range, called from compute_forces' region; the per-particle pass is a lambda of
+# compute_forces; what is left in compute_forces' own symbol is mostly the threads spinning at the
+# region's two barriers (SpinBarrier, inlined there).
 phases = [
     ("pair pass: contact law", r"pairs_avx512|pairs_portable"),
     ("pair pass: staging the rows (loads, transposes)", r"stage_lanes|stage_pair"),
     ("wall pass (contacts of the wall candidates)", r"walls_any"),
-    ("per-particle pass (pair sums, wall results, gravity, 2nd half-kick, rod total)",
+    ("per-particle pass (pair sums, wall results, gravity, 2nd half-kick)",
+     r"Simulation::compute_forces\(.*\)::\{lambda"),
+    ("the region outside the passes (waits at its two spin barriers, rod total)",
      r"Simulation::compute_forces"),
     ("kick-drift pass (1st half-kick, drift, rod placement, row packing)", r"Simulation::drift_range"),
     ("step() outside the passes (thread rebalancing)", r"Simulation::step"),
     ("neighbour list build and spatial sort", r"NeighborList|permute|spatial_order"),
-    ("OpenMP runtime (threads waiting at barriers, region starts)", r"libgomp|GOMP_|gomp_"),
+    ("OpenMP runtime (region starts and ends)", r"libgomp|GOMP_|gomp_"),
     ("kernel", r"\[k\]|kernel"),
 ]
 share = {name: 0.0 for name, _ in phases}
