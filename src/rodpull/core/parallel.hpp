@@ -71,6 +71,8 @@ class SpinBarrier {
   void close(std::uint64_t last_round) { passed_ = last_round; }
 
  private:
+  // Copyable (an atomic is not), so that the vector can grow and a Simulation be copied; only
+  // ever copied outside a region.
   struct alignas(64) Flag {
     std::atomic<std::uint64_t> round{0};
     Flag() = default;

@@ -271,7 +271,7 @@ template <bool Update, bool Avx512, bool Prefetch>
       // The block's history and effective masses, also a block ahead. They are read in
       // sequence, but the profile put a fifth of the law's samples on the first loads of the
       // history's lines: with the rows' requests and the results' stores the hardware does not
-      // bring them in time (full bed: 1.04-1.06x on 1 thread, 1.03x on 2).
+      // bring them in time (full bed: 1.06-1.08x on 1 thread, 1.03x on 2).
       if (k0 + kPrefetch + kBlock <= end) {
         const char* shear = reinterpret_cast<const char*>(pp.shear + k0 + kPrefetch);
         for (std::size_t byte = 0; byte < kBlock * sizeof(Vec3); byte += kCacheLine)

@@ -66,7 +66,7 @@ struct PairPass {
   /// leading edge of the rows the pass reads, and the hardware does not foresee it (full bed,
   /// 51,546 particles: 1.07-1.14x on 1 thread, 1.02-1.04x on 2). In a small bed they are in
   /// cache, and the requests only cost (4,348 particles: 0.97x). The pairs' history and
-  /// effective masses are asked for a block ahead too (full bed: 1.04-1.06x more on 1 thread).
+  /// effective masses are asked for a block ahead too (full bed: 1.06-1.08x more on 1 thread).
   bool prefetch = false;
 };
 

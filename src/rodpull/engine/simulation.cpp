@@ -403,8 +403,8 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
   thread_moved_.assign(kMovedStride * static_cast<std::size_t>(std::max(1, thread_count())), 0.0);
   bool moved_too_far = false;
   const std::uint64_t first_round = barrier_.open(static_cast<std::size_t>(std::max(1, thread_count())));
-  // One parallel region for the whole step: on this VM each region costs a few microseconds to
-  // start, as much as a barrier, and a step of a small bed takes ~150 us.
+  // One parallel region for the whole step: on this VM an empty region costs ~3.3 us, twice an
+  // OpenMP barrier and ten times a SpinBarrier, and a step of the small bed takes ~100 us.
 #pragma omp parallel if (n >= kParallelMin)
   {
     // Each thread owns one contiguous range of particles, the same in every pass, and the pairs
@@ -457,7 +457,7 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
       }
       finish_range(halo_end, hi);
       const double t3 = omp_get_wtime();
-    barrier_.wait(me, nt, first_round + 1);
+      barrier_.wait(me, nt, first_round + 1);
       const double t4 = omp_get_wtime();
       // The halos wait for the barrier; all threads share them, or each thread's halo would
       // keep the others waiting at the region's end (on the small bed, a seventh of a
