@@ -133,7 +133,10 @@ int main(int argc, char** argv) try {
   int samples = 0;
   const auto t0 = std::chrono::steady_clock::now();
   for (std::uint64_t s = 1; s <= o.steps; ++s) {
-    sim.step();
+    // As the product's withdrawal: the pairs' forces are stored only for a step whose state is
+    // observed (there, one in output.sample_every = 100 by default; here the last, for the
+    // contact count). in.pull has no per-pair output either.
+    sim.step(s == o.steps ? PairResults::store : PairResults::skip);
     if (s % 10 == 0) {
       const Vec3 f = sim.kinematic_force();
       const double t = static_cast<double>(s) * cfg.dt;

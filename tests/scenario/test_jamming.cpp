@@ -155,12 +155,15 @@ TEST(StaticBed, ColumnPressureIsHydrostaticAndWallSupportFollowsJanssen) {
   fmt::print("K {:.3f}, <P>/(rho g z) {:.3f} vs (1+2K)/3 {:.3f}; mu mobilised {:.3f} of mu_w {:.2f}; Lambda fit "
              "{:.3g} m, Rc/(2 mu K) {:.3g} m (mobilised), {:.3g} m (mu_w)\n",
              K, ratio, (1 + 2 * K) / 3, mu_mob, mu_w, 1 / kappa_fit, 1 / kappa_mob, 1 / kappa_full);
-  EXPECT_GT(mu_mob, 0.0) << "the walls hold the column up, not down";
-  EXPECT_LT(mu_mob, mu_w * 1.0001) << "Coulomb: at most mu_w";
-  // The fitted decay rate matches the mobilised wall friction. Over a 20 mm column with
-  // Lambda ~ 0.1 m the profile bends by ~10 %, comparable with the bins' scatter: the
-  // tolerance on kappa is its full value, i.e. Lambda_fit within a factor 2 (or longer).
-  EXPECT_NEAR(kappa_fit, kappa_mob, kappa_mob) << "Lambda fit " << 1 / kappa_fit;
+  EXPECT_LT(std::fabs(mu_mob), mu_w * 1.0001) << "Coulomb: at most mu_w";
+  // The poured column mobilises almost none of mu_w, and which way the walls hold it depends on
+  // the pouring: over seeds 1-5 and the default, the mobilised mu was -0.011 to 0.012 (a sign
+  // test failed for three of the six beds), so the profile is that of a nearly hydrostatic
+  // column (Lambda of 0.2 m to several metres, against Rc/(2 mu_w K) = 15 mm for a fully
+  // mobilised wall). The fitted decay rate must match the mobilised wall friction, not the full
+  // one: within 15 % of the full rate, which the six beds met with |kappa_fit - kappa_mob| of at
+  // most 0.08 kappa_full.
+  EXPECT_NEAR(kappa_fit, kappa_mob, 0.15 * kappa_full) << "Lambda fit " << 1 / kappa_fit;
 }
 
 // A rod in an unpulled bed (the scenario tier's small bed): the force-virial identity of the

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <stdexcept>
 
 #include <omp.h>
 
@@ -11,8 +12,12 @@
 namespace rodpull {
 namespace {
 
-std::map<ParticleId, std::pair<Vec3, Vec3>> settle(int threads) {
-  omp_set_num_threads(threads);
+// Both ways of forming the pair sums (SimulationConfig::pair_sums_from): in the pair pass, and
+// gathered in the per-particle pass (this bed's size by default).
+constexpr std::size_t kSumsInPass = 0, kSumsGathered = SimulationConfig{}.pair_sums_from;
+static_assert(kSumsGathered > 2000);
+
+Simulation settling_bed(std::size_t pair_sums_from) {
   SettlingBedSpec spec;
   // 2,000 grains (issue 2) is above kParallelMin, so every loop of the step runs on the team.
   spec.grains = 2000;
@@ -20,7 +25,15 @@ std::map<ParticleId, std::pair<Vec3, Vec3>> settle(int threads) {
   spec.initial_speed = 0.3;
   spec.lattice_spacing = 1.0;  // grains start almost touching: many sliding contacts soon
   Simulation sim = make_settling_bed(spec);
+  sim.config().pair_sums_from = pair_sums_from;
   sim.setup();
+  return sim;
+}
+
+// run() skips the pairs' results but in its last step.
+std::map<ParticleId, std::pair<Vec3, Vec3>> settle(int threads, std::size_t pair_sums_from) {
+  omp_set_num_threads(threads);
+  Simulation sim = settling_bed(pair_sums_from);
   sim.run(1000);
   EXPECT_GT(sim.contact_count(), 150u);
   std::map<ParticleId, std::pair<Vec3, Vec3>> out;
@@ -29,11 +42,12 @@ std::map<ParticleId, std::pair<Vec3, Vec3>> settle(int threads) {
   return out;
 }
 
-// `threads` threads give the bits of one.
-void expect_bits_of_one_thread(int threads) {
+// `threads` threads give the bits of one, and the pair sums formed in the pair pass give the
+// bits of those gathered.
+void expect_bits_of_one_thread(int threads, std::size_t pair_sums_from) {
   const int saved = omp_get_max_threads();
-  const auto a = settle(1);
-  const auto b = settle(threads);
+  const auto a = settle(1, kSumsGathered);
+  const auto b = settle(threads, pair_sums_from);
   omp_set_num_threads(saved);
   ASSERT_EQ(a.size(), b.size());
   for (const auto& [id, s] : a) {
@@ -46,11 +60,64 @@ void expect_bits_of_one_thread(int threads) {
   }
 }
 
-TEST(Threads, OneAndTwoThreadsGiveIdenticalBits) { expect_bits_of_one_thread(2); }
+TEST(Threads, OneAndTwoThreadsGiveIdenticalBits) {
+  expect_bits_of_one_thread(2, kSumsGathered);
+  expect_bits_of_one_thread(2, kSumsInPass);
+}
+TEST(Threads, SumsInThePairPassGiveTheBitsOfTheGather) { expect_bits_of_one_thread(1, kSumsInPass); }
+
+// Steps that skip the pairs' results (Simulation::step(PairResults::skip)) give the state of
+// steps that store them, on one thread (every particle's sums formed in the pair pass) and on
+// two (the halo's gathered from the stored results); the last step's stored results are alike.
+// (With the sums gathered, the results are always stored.)
+// Observers of a state whose pair results were skipped get an error, not stale forces.
+TEST(Threads, SkippingThePairsResultsChangesNothing) {
+  const int saved = omp_get_max_threads();
+  for (const int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    Simulation stored = settling_bed(kSumsInPass), skipped = settling_bed(kSumsInPass);
+    for (int s = 0; s < 600; ++s) {
+      stored.step(PairResults::store);
+      skipped.step(PairResults::skip);
+    }
+    EXPECT_THROW((void)skipped.contact_count(), std::logic_error);
+    skipped.step(PairResults::store);
+    stored.step(PairResults::store);
+    ASSERT_TRUE(skipped.pair_results_current());
+    const auto& a = stored.particles();
+    const auto& b = skipped.particles();
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      ASSERT_EQ(a.id[i], b.id[i]);
+      for (const auto& [u, w] : {std::pair{a.x[i], b.x[i]}, {a.v[i], b.v[i]}, {a.omega[i], b.omega[i]},
+                                 {a.force[i], b.force[i]}, {a.torque[i], b.torque[i]}}) {
+        ASSERT_EQ(u.x, w.x) << threads << " threads, particle " << a.id[i];
+        ASSERT_EQ(u.y, w.y) << threads << " threads, particle " << a.id[i];
+        ASSERT_EQ(u.z, w.z) << threads << " threads, particle " << a.id[i];
+      }
+    }
+    const PairList& pa = stored.neighbors().pairs();
+    const PairList& pb = skipped.neighbors().pairs();
+    ASSERT_EQ(pa.size(), pb.size());
+    std::size_t touching = 0;
+    for (std::size_t k = 0; k < pa.size(); ++k) {
+      ASSERT_EQ(pa.force[k].x, pb.force[k].x) << "pair " << k;
+      ASSERT_EQ(pa.force[k].z, pb.force[k].z) << "pair " << k;
+      ASSERT_EQ(pa.n_cross_ft[k].y, pb.n_cross_ft[k].y) << "pair " << k;
+      touching += pa.force[k].z != 0.0;
+    }
+    EXPECT_GT(touching, 150u);
+    EXPECT_EQ(stored.contact_count(), skipped.contact_count());
+  }
+  omp_set_num_threads(saved);
+}
 
 // Three threads: two halos, shared by all three after the barrier, so a thread's share spans
 // the halos of two others.
-TEST(Threads, ThreeThreadsGiveTheBitsOfOne) { expect_bits_of_one_thread(3); }
+TEST(Threads, ThreeThreadsGiveTheBitsOfOne) {
+  expect_bits_of_one_thread(3, kSumsGathered);
+  expect_bits_of_one_thread(3, kSumsInPass);
+}
 
 // After each barrier every thread sees what every other wrote before it: each round, each
 // thread writes its slot, passes the barrier, and checks all slots (a broken barrier lets a

@@ -212,8 +212,13 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, co
   Progress progress;
   const auto t0 = Clock::now();
   const std::string toml = steps::resolved_toml(s);
+  // Whether anything reads the pairs' forces after the step that completes `done` steps.
+  const auto observed = [&](std::uint64_t done) {
+    return done % every == 0 || done >= s.withdrawal_steps || done % field_every == 0 ||
+           (dump_every > 0 && done % dump_every == 0) || (ckpt_every > 0 && done % ckpt_every == 0) || g_signal != 0;
+  };
   while (!w.finished()) {
-    w.step();
+    w.step(observed(w.progress().done + 1) ? PairResults::store : PairResults::skip);
     const std::uint64_t done = w.progress().done;
     if (done % every == 0 || w.finished()) {
       const scenario::Sample x = write_sample(sim);
@@ -223,7 +228,9 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, co
     }
     if (done % field_every == 0) fields->frame(static_cast<double>(done) * sim.config().dt, sim);
     if (dump_every > 0 && done % dump_every == 0) io::append_dump_frame(dump_path, sim, s.container_radius, stress);
-    const bool stop = g_signal != 0;
+    // A signal during a step that skipped the pairs' forces stops after the next one, which
+    // stores them for the checkpoint.
+    const bool stop = g_signal != 0 && sim.pair_results_current();
     if ((ckpt_every > 0 && done % ckpt_every == 0) || stop) {
       ts.flush();
       const io::WithdrawalCheckpoint c = checkpoint_of(w.progress().start_step, done, ts_partial, dump_path);

@@ -254,9 +254,50 @@ template <bool Update>
   law_on_lane<Update>(c, touching, pp.law, pp.dt, blk, b);
 }
 
+/// The first partner whose sums a pair pass is forming (PairPass::sums): pairs come sorted
+/// by first partner, so its sums stay in registers until the next partner's pairs begin.
+struct RunningSum {
+  std::uint32_t i = ~std::uint32_t{0};
+  Vec3 f, t;
+};
+
+[[gnu::always_inline]] inline void flush(const PairPass& pp, const RunningSum& run) {
+  if (run.i == ~std::uint32_t{0}) return;
+  pp.sums[run.i] = {run.f, run.t};
+}
+
+/// The block's results into the per-particle sums, in pair order, and into the pairs' slots
+/// where they are kept (PairPass::sums, store_results).
+[[gnu::always_inline]] inline void sum_block(const PairPass& pp, std::size_t k0, std::size_t nb, const Block& blk,
+                                             RunningSum& run) {
+  for (std::size_t b = 0; b < nb; ++b) {
+    const std::uint32_t i = pp.first[k0 + b], j = pp.second[k0 + b];
+    const Vec3 f{blk.fx[b], blk.fy[b], blk.fz[b]};
+    const Vec3 t{blk.tx[b], blk.ty[b], blk.tz[b]};
+    if (pp.store_results || i < pp.sum_lo || j >= pp.sum_hi) {
+      pp.force[k0 + b] = f;
+      pp.n_cross_ft[k0 + b] = t;
+    }
+    if (j >= pp.sum_lo && j < pp.sum_hi) {
+      pp.sums[j].force -= f;
+      pp.sums[j].n_cross_ft += t;
+    }
+    if (i < pp.sum_lo) continue;
+    if (i != run.i) {
+      flush(pp, run);
+      run.i = i;
+      run.f = pp.sums[i].force;
+      run.t = pp.sums[i].n_cross_ft;
+    }
+    run.f += f;
+    run.t += t;
+  }
+}
+
 template <bool Update, bool Avx512, bool Prefetch>
 [[gnu::always_inline]] inline void pair_loop(const PairPass& pp, std::size_t begin, std::size_t end) {
   Block blk;
+  RunningSum run;
   for (std::size_t k0 = begin; k0 < end; k0 += kBlock) {
     const std::size_t nb = end - k0 < kBlock ? end - k0 : kBlock;
     if constexpr (Prefetch) {
@@ -267,6 +308,7 @@ template <bool Update, bool Avx512, bool Prefetch>
         __builtin_prefetch(&pp.position_radius[j], 0, 3);
         __builtin_prefetch(&pp.velocity[j], 0, 3);
         __builtin_prefetch(&pp.spin_radius[j], 0, 3);
+        if (pp.sums != nullptr) __builtin_prefetch(&pp.sums[j], 1, 3);
       }
       // The block's history and effective masses, also a block ahead. They are read in
       // sequence, but the profile put a fifth of the law's samples on the first loads of the
@@ -309,10 +351,17 @@ template <bool Update, bool Avx512, bool Prefetch>
     for (std::size_t b = 0; b < nb; ++b) pair_body<Update>(pp, k0 + b, blk, b);
     for (std::size_t b = 0; b < nb; ++b) {
       pp.shear[k0 + b] = {blk.sx[b], blk.sy[b], blk.sz[b]};
-      pp.force[k0 + b] = {blk.fx[b], blk.fy[b], blk.fz[b]};
-      pp.n_cross_ft[k0 + b] = {blk.tx[b], blk.ty[b], blk.tz[b]};
+    }
+    if (pp.sums != nullptr) {
+      sum_block(pp, k0, nb, blk, run);
+    } else {
+      for (std::size_t b = 0; b < nb; ++b) {
+        pp.force[k0 + b] = {blk.fx[b], blk.fy[b], blk.fz[b]};
+        pp.n_cross_ft[k0 + b] = {blk.tx[b], blk.ty[b], blk.tz[b]};
+      }
     }
   }
+  if (pp.sums != nullptr) flush(pp, run);
 }
 
 /// The instance of pair_loop for a pass: a setup pass never prefetches (it runs once).

@@ -47,6 +47,13 @@ struct PackedParticles {
   }
 };
 
+/// The sums of one particle's pair results: the force on it and the sum of its pairs' n x F_t.
+/// One cache line each, so that the pair pass's additions to a second partner, the leading edge
+/// of what it writes, touch one line.
+struct alignas(64) PairSums {
+  Vec3 force, n_cross_ft;
+};
+
 /// Inputs and outputs of the pair pass. Per-particle arrays are indexed by first/second; per-pair
 /// arrays by the pair index k.
 struct PairPass {
@@ -68,6 +75,22 @@ struct PairPass {
   /// cache, and the requests only cost (4,348 particles: 0.97x). The pairs' history and
   /// effective masses are asked for a block ahead too (full bed: 1.06-1.08x more on 1 thread).
   bool prefetch = false;
+  /// Per-particle sums formed in the pass, where the pair's results are still in registers
+  /// (Simulation::compute_forces): for each pair in pair order, -F and n x F_t are added to the
+  /// sums of its second partner, then F and n x F_t to those of its first partner, each only for
+  /// a partner in [sum_lo, sum_hi). A particle's second-partner pairs all come before its
+  /// first-partner pairs, so its sums are formed in the order of the gather over PairList
+  /// (second-partner pairs, then first-partner pairs, each in pair order) and round alike. The
+  /// sums of [sum_lo, sum_hi) must be zero before, and name only particles whose pairs are all in
+  /// this pass's range. Null: no sums.
+  PairSums* sums = nullptr;
+  std::size_t sum_lo = 0, sum_hi = 0;
+  /// With sums: also store every pair's results in `force` and `n_cross_ft`. Without, only those
+  /// of the pairs with a partner outside [sum_lo, sum_hi), which the caller gathers; the others
+  /// keep what they held. Only observers of a step read them (stresses, the rod's normal load,
+  /// checkpoints), and their stores were a seventh of the full bed's step. Without sums, the
+  /// results are always stored.
+  bool store_results = true;
 };
 
 /// Inputs and outputs of the wall pass: the candidates of one wall (the grains that can touch it

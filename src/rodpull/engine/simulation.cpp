@@ -1,6 +1,8 @@
 #include "rodpull/engine/simulation.hpp"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 #include <type_traits>
 #include <utility>
 
@@ -79,6 +81,7 @@ void Simulation::restore_contacts(std::span<const SavedHistory> history, const V
   nl_.build(p_, history);
   nl_.set_rebuild_count(rebuilds);
   kinematic_force_ = kinematic_force;
+  pair_results_stale_ = false;
 }
 
 void Simulation::restore_contacts_exact(PairList pairs, std::vector<Vec3> x_at_build, double list_skin,
@@ -87,6 +90,7 @@ void Simulation::restore_contacts_exact(PairList pairs, std::vector<Vec3> x_at_b
   nl_.set_skin(list_skin);
   nl_.restore(p_, std::move(pairs), std::move(x_at_build), rebuilds);
   kinematic_force_ = kinematic_force;
+  pair_results_stale_ = false;
 }
 
 void Simulation::reorder(const std::vector<std::uint32_t>& perm) {
@@ -260,7 +264,7 @@ double Simulation::drift_range(const Drift& drift, std::size_t lo, std::size_t h
   return max_d2;
 }
 
-bool Simulation::compute_forces(bool update_history, bool second_kick, const Drift* drift) {
+bool Simulation::compute_forces(bool update_history, bool second_kick, const Drift* drift, PairResults results) {
   derive_from_list();
   derive_kick_factors();
   plan_thread_ranges();
@@ -276,6 +280,9 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
 
   const std::size_t n = p_.size();
   packed_.resize(n);
+  const bool sums_in_pass = n >= cfg_.pair_sums_from;
+  // Zero between passes: the per-particle pass zeroes the sums it reads.
+  if (sums_in_pass && pair_sums_.size() != n) pair_sums_.assign(n, PairSums{});
   // Prefetch where the rows (96 bytes a particle) exceed the L2 of the cores we measured on
   // (1 MiB) by half again: gains measured at 51,546 and 394,100 particles, a loss at 4,348; the
   // sizes between are not measured.
@@ -302,18 +309,25 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
   // the slot names it). Instantiated apart for a step (Step true) and for an evaluation outside
   // one, and inlined into finish_range's loops: called once per particle, it loaded each of its
   // captured references anew for every particle (8 % of the small bed's step).
-  const auto finish_particle = [&](auto step, std::size_t i, std::size_t& side_slot,
+  const auto finish_particle = [&](auto step, auto summed, std::size_t i, std::size_t& side_slot,
                                    std::size_t& floor_slot) __attribute__((always_inline)) {
     constexpr bool Step = decltype(step)::value;
     Vec3 f{}, t{};
-    for (std::uint32_t k = pl.offset[i]; k < pl.offset[i + 1]; ++k) {
-      f += pl.force[k];
-      t += pl.n_cross_ft[k];
-    }
-    for (std::uint32_t r = pl.rev_offset[i]; r < pl.rev_offset[i + 1]; ++r) {
-      const std::uint32_t k = pl.rev_pair[r];
-      f -= pl.force[k];
-      t += pl.n_cross_ft[k];
+    if constexpr (decltype(summed)::value) {
+      f = pair_sums_[i].force;
+      t = pair_sums_[i].n_cross_ft;
+      pair_sums_[i] = {};  // zero for the next pass
+    } else {
+      // The order of the pair pass's sums (PairPass::sums): second-partner pairs first.
+      for (std::uint32_t r = pl.rev_offset[i]; r < pl.rev_offset[i + 1]; ++r) {
+        const std::uint32_t k = pl.rev_pair[r];
+        f -= pl.force[k];
+        t += pl.n_cross_ft[k];
+      }
+      for (std::uint32_t k = pl.offset[i]; k < pl.offset[i + 1]; ++k) {
+        f += pl.force[k];
+        t += pl.n_cross_ft[k];
+      }
     }
     Vec3 torque = -rad[i] * t;
     if (!kin[i]) {
@@ -365,13 +379,15 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
     }
   };
 
-  const auto finish_range = [&](std::size_t begin, std::size_t end) {
+  // Particles [begin, end): `summed` those whose pair sums the pair pass formed, the others gather
+  // their pairs' results.
+  const auto finish_range = [&](auto summed, std::size_t begin, std::size_t end) {
     std::size_t side_slot = first_candidate(derived_.side_candidates, begin);
     std::size_t floor_slot = first_candidate(derived_.floor_candidates, begin);
     if (update_history)
-      for (std::size_t i = begin; i < end; ++i) finish_particle(std::true_type{}, i, side_slot, floor_slot);
+      for (std::size_t i = begin; i < end; ++i) finish_particle(std::true_type{}, summed, i, side_slot, floor_slot);
     else
-      for (std::size_t i = begin; i < end; ++i) finish_particle(std::false_type{}, i, side_slot, floor_slot);
+      for (std::size_t i = begin; i < end; ++i) finish_particle(std::false_type{}, summed, i, side_slot, floor_slot);
   };
 
   // The particles of [lo, hi) that can be second partner of a pair whose first partner is
@@ -446,7 +462,17 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
     }
     if (evaluate) {
       const double t2 = omp_get_wtime();
-      evaluate_pairs(pass, pl.offset[lo], pl.offset[hi], update_history);
+      // The pair pass sums the pairs of the particles above the halo, all of whose pairs are
+      // this thread's: the per-particle pass then reads one sum for each, where it gathered
+      // each pair's results, the second partners' from a cross-section of the bed below.
+      PairPass mine = pass;
+      if (sums_in_pass) {
+        mine.sums = pair_sums_.data();
+        mine.sum_lo = halo_end;
+        mine.sum_hi = hi;
+        mine.store_results = results == PairResults::store;
+      }
+      evaluate_pairs(mine, pl.offset[lo], pl.offset[hi], update_history);
       if (update_history) {
         const auto& side = derived_.side_candidates;
         const auto& floor = derived_.floor_candidates;
@@ -455,19 +481,23 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
         evaluate_walls(floor_pass, WallKind::floor, box.floor_z, first_candidate(floor, lo),
                        first_candidate(floor, hi), true);
       }
-      finish_range(halo_end, hi);
+      if (sums_in_pass)
+        finish_range(std::true_type{}, halo_end, hi);
+      else
+        finish_range(std::false_type{}, halo_end, hi);
       const double t3 = omp_get_wtime();
       barrier_.wait(me, nt, first_round + 1);
       const double t4 = omp_get_wtime();
       // The halos wait for the barrier; all threads share them, or each thread's halo would
       // keep the others waiting at the region's end (on the small bed, a seventh of a
       // thread's particles). Each particle's sums are its own, whoever forms them.
-      for_halo_share(nt, me, finish_range);
+      for_halo_share(nt, me, [&](std::size_t begin, std::size_t end) { finish_range(std::false_type{}, begin, end); });
       if (me < thread_busy_.size()) thread_busy_[me] += (t1 - t0) + (t3 - t2) + (omp_get_wtime() - t4);
     }
   }
   barrier_.close(moved_too_far ? first_round : first_round + 1);
   if (moved_too_far) return false;
+  pair_results_stale_ = results == PairResults::skip;
   // The rod's total in deterministic_sum's blocks and order; the other particles add exact zeros
   // there (a sum that starts at +0 is never -0, and x + 0 = x for every other x), so summing
   // over the rod's particles alone gives the same bits.
@@ -485,7 +515,13 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
   return true;
 }
 
-void Simulation::step() {
+void Simulation::require_pair_results(const char* reader) const {
+  if (pair_results_stale_)
+    throw std::logic_error(std::string(reader) + " reads the pairs' forces, but step " + std::to_string(step_) +
+                           " skipped them (Simulation::step(PairResults::skip)); step with PairResults::store first");
+}
+
+void Simulation::step(PairResults results) {
   if (!nl_.built()) setup();
   ++step_;
   // Only who computes what; compute_forces derives the list's data and plans the ranges anew.
@@ -493,13 +529,13 @@ void Simulation::step() {
   // Kick, drift and forces in one parallel region; the rare step whose drift took some particle
   // beyond half the skin rebuilds the list and evaluates the forces at the drifted positions.
   const Drift drift{kinematic_offset(), motion_.velocity};
-  if (compute_forces(true, true, &drift)) return;
+  if (compute_forces(true, true, &drift, results)) return;
   rebuild_neighbors();
-  compute_forces(true, true);  // with the second half-kick
+  compute_forces(true, true, nullptr, results);  // with the second half-kick
 }
 
 void Simulation::run(std::uint64_t nsteps) {
-  for (std::uint64_t s = 0; s < nsteps; ++s) step();
+  for (std::uint64_t s = 0; s < nsteps; ++s) step(s + 1 == nsteps ? PairResults::store : PairResults::skip);
 }
 
 double Simulation::kinetic_energy_translational() const {
@@ -516,6 +552,7 @@ double Simulation::kinetic_energy_rotational() const {
 }
 
 std::size_t Simulation::contact_count() const {
+  require_pair_results("contact_count");
   const PairList& pl = nl_.pairs();
   return deterministic_sum<std::size_t>(pl.size(), [&](std::size_t k) -> std::size_t {
     const Vec3& f = pl.force[k];

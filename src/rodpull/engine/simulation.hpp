@@ -40,6 +40,21 @@ struct SimulationConfig {
   bool sort_on_rebuild = true; ///< reorder particles spatially at each rebuild
   KinematicMass kinematic_mass = KinematicMass::infinite;
   double drag = 0.0;           ///< viscous drag rate on grains, F = -drag m v [1/s] (preparation)
+  /// Beds of at least this many particles have the pair pass form the per-particle pair sums
+  /// (PairPass::sums) and can skip storing the pairs' results (PairResults::skip); smaller ones
+  /// gather the sums from the stored results, in the same order, so with the same bits. Where
+  /// the results are in cache the gather is cheaper (4,348 particles: sums in the pass 0.95x on
+  /// 1 thread, 0.89x on 2); where they come from memory the sums are (51,546: 1.17x on 1 thread).
+  std::size_t pair_sums_from = 16384;
+};
+
+/// Whether a step stores each pair's force and n x F_t (PairList::force, n_cross_ft). The step
+/// itself needs only their sums; the pairs' results are for observers of the state after it
+/// (stresses, the rod's normal load, contact counts, checkpoints). Storing them was a seventh of
+/// the full bed's step (51,546 particles, 1 thread), so the steps that nobody observes skip it.
+enum class PairResults {
+  store,  ///< every pair's results, as observers read them
+  skip,   ///< no observer before the next step: the pairs' slots keep stale values
 };
 
 /// Prescribed motion of all kinematic particles: x = x_ref + offset, with offset advancing as
@@ -57,10 +72,16 @@ class Simulation {
   /// First force evaluation of a run: builds the list; history is neither accumulated nor
   /// projected (LAMMPS `setup`).
   void setup();
-  /// Advance one step.
-  void step();
-  /// Advance n steps.
+  /// Advance one step. With PairResults::skip the pairs' results are stale until a step that
+  /// stores them (or a force evaluation outside a step); the state itself is the same.
+  void step(PairResults results = PairResults::store);
+  /// Advance n steps; only the last stores the pairs' results.
   void run(std::uint64_t n);
+  /// Whether PairList::force and n_cross_ft are those of the current state (false after a step
+  /// that skipped them). Every observer that reads them checks this (require_pair_results).
+  [[nodiscard]] bool pair_results_current() const { return !pair_results_stale_; }
+  /// Throws std::logic_error naming `reader` if the pairs' results are stale.
+  void require_pair_results(const char* reader) const;
 
   // --- state -----------------------------------------------------------------------------
   [[nodiscard]] const ParticleStore& particles() const { return p_; }
@@ -149,7 +170,8 @@ class Simulation {
   /// Forces of the current state. With `drift`, first the half-kick and drift; returns false,
   /// without evaluating, if some particle then moved beyond half the skin (the caller rebuilds
   /// and evaluates again).
-  bool compute_forces(bool update_history, bool second_kick = false, const Drift* drift = nullptr);
+  bool compute_forces(bool update_history, bool second_kick = false, const Drift* drift = nullptr,
+                      PairResults results = PairResults::store);
   /// The first half of a step for particles [lo, hi): half-kick and drift of the grains, the
   /// rod at its new position, and their rows for the pair pass. Returns the largest squared
   /// displacement since the list's build (0 if the list has no positions). Not inlined, so that
@@ -203,6 +225,10 @@ class Simulation {
   std::uint64_t particle_edits_ = 0;  ///< write accesses to the particles and reorderings
   /// Positions, radii, velocities and spins in the layout of the pair pass.
   PackedParticles packed_;
+  /// Each particle's pair sums, formed by the pair pass for the particles above the threads'
+  /// halos (PairPass::sums), zero outside a force evaluation.
+  std::vector<PairSums> pair_sums_;
+  bool pair_results_stale_ = false;  ///< the last evaluation skipped the pairs' results
   std::vector<double> thread_moved_;  ///< per thread (a cache line apart): largest squared drift since the build
   std::vector<double> thread_busy_;   ///< seconds each thread worked in force passes since the last rebalance
   std::vector<double> thread_share_;  ///< each thread's share of the estimated work (sums to 1)

@@ -106,6 +106,8 @@ std::string read_string_attr(hid_t file, const char* name) {
 
 void write_state(const std::string& path, const Simulation& sim, const std::string& scenario_toml,
                  const WithdrawalCheckpoint* withdrawal) {
+  // A resumed run continues from the list's last forces.
+  sim.require_pair_results("write_state");
   const std::string tmp = fmt::format("{}.tmp-{}", path, ::getpid());
   const hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
   H5Pset_obj_track_times(fcpl, 0);

@@ -81,6 +81,7 @@ std::vector<double> pressures(const std::vector<Tensor3>& s) {
 }  // namespace
 
 std::vector<Tensor3> particle_stress(const Simulation& sim, const StressOptions& o) {
+  sim.require_pair_results("particle_stress");
   const auto& pl = sim.neighbors().pairs();
   const auto& f_side = sim.wall_force_side();
   const auto& f_floor = sim.wall_force_floor();

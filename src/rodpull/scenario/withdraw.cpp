@@ -7,6 +7,7 @@ namespace rodpull::scenario {
 double withdrawal_force(const Simulation& sim) { return -sim.kinematic_force().z; }
 
 double rod_normal_load(const Simulation& sim, std::size_t* contacts) {
+  sim.require_pair_results("rod_normal_load");
   const auto& p = sim.particles();
   const auto& pl = sim.neighbors().pairs();
   double load = 0.0;
@@ -46,7 +47,7 @@ Sample Withdrawal::sample() const {
   return out;
 }
 
-void Withdrawal::step() {
+void Withdrawal::step(PairResults results) {
   const double dt = sim_.config().dt;
   double target = 0.0;
   if (prog_.done >= scenario_.rest_steps) {
@@ -59,7 +60,7 @@ void Withdrawal::step() {
     }
   }
   if (sim_.kinematic_motion().velocity.z != target) sim_.set_kinematic_velocity({0.0, 0.0, target});
-  sim_.step();
+  sim_.step(results);
   ++prog_.done;
 }
 

@@ -42,8 +42,9 @@ class Withdrawal {
   [[nodiscard]] Sample sample() const;
   [[nodiscard]] const WithdrawalProgress& progress() const { return prog_; }
   [[nodiscard]] bool finished() const { return prog_.done >= scenario_.withdrawal_steps; }
-  /// Advance one step of the protocol.
-  void step();
+  /// Advance one step of the protocol. PairResults::skip where nothing reads the pairs' forces
+  /// before the next step (Simulation::step).
+  void step(PairResults results = PairResults::store);
 
  private:
   const Scenario& scenario_;
