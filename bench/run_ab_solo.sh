@@ -6,7 +6,7 @@
 #   bench/run_ab_solo.sh [small|full] STEPS REPEATS THREADS BIN_A BIN_B
 #
 # Environment: RODPULL_SHARED as in run_pull_bench.sh; SKIN_D (default 0.02, rodpull's withdrawal
-# default).
+# default); XA and XB, extra arguments for A and B (e.g. XB="--pair-sums-from 0").
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 SHARED=${RODPULL_SHARED:-$ROOT/../shared}
@@ -26,12 +26,13 @@ data=$SHARED/peer/lammps/${bed}_settled.data
 [[ -f $data ]] || { echo "run_ab_solo: missing $data (set RODPULL_SHARED)" >&2; exit 1; }
 cores=$(seq -s, 0 $((threads - 1)))
 run() {
+  # shellcheck disable=SC2086  # $2: extra arguments, split on purpose
   OMP_NUM_THREADS=$threads taskset -c "$cores" "$1" --data "$data" --container-diameter "$diameter" \
-    --steps "$steps" --threads "$threads" --skin "$SKIN_D" | awk '/^particle_steps_per_s/{print $2}'
+    --steps "$steps" --threads "$threads" --skin "$SKIN_D" $2 | awk '/^particle_steps_per_s/{print $2}'
 }
 ratios=()
 for r in $(seq 1 "$reps"); do
-  a=$(run "$bin_a"); b=$(run "$bin_b")
+  a=$(run "$bin_a" "${XA:-}"); b=$(run "$bin_b" "${XB:-}")
   ratio=$(awk -v a="$a" -v b="$b" 'BEGIN{print b / a}')
   echo "repeat $r: A $a, B $b, B/A $ratio"
   ratios+=("$ratio")

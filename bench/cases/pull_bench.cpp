@@ -35,13 +35,15 @@ struct Options {
   std::uint64_t steps = 50000;
   int threads = 1;
   double gravity = 9.8;  ///< [m/s^2]
+  /// SimulationConfig::pair_sums_from: the bed size from which the pair pass forms the sums.
+  std::uint64_t pair_sums_from = SimulationConfig{}.pair_sums_from;
 };
 
 [[noreturn]] void usage(const char* msg) {
   std::fprintf(stderr,
                "rodpull_pull_bench: %s\nusage: rodpull_pull_bench --data FILE [--container-diameter "
                "D_in_d] [--steps N] [--threads T] [--skin S_in_d] [--gravity G_m_s2] [--record FILE] "
-               "[--reference FILE]\n",
+               "[--reference FILE] [--pair-sums-from N]\n",
                msg);
   std::exit(1);
 }
@@ -60,6 +62,7 @@ Options parse(int argc, char** argv) {
     else if (a == "--steps") o.steps = std::strtoull(v, nullptr, 10);
     else if (a == "--threads") o.threads = std::atoi(v);
     else if (a == "--gravity") o.gravity = std::atof(v);
+    else if (a == "--pair-sums-from") o.pair_sums_from = std::strtoull(v, nullptr, 10);
     else usage(("unknown option " + a).c_str());
   }
   if (o.data.empty()) usage("--data is required");
@@ -119,6 +122,7 @@ int main(int argc, char** argv) try {
   LammpsData data = read_lammps_data(o.data);
   SimulationConfig cfg = table1(o.container_diameter_d * d, o.skin_d * d);
   cfg.gravity = {0.0, 0.0, -o.gravity};
+  cfg.pair_sums_from = o.pair_sums_from;
   for (std::size_t i = 0; i < data.particles.size(); ++i)
     if (!data.particles.kinematic[i] &&
         std::hypot(data.particles.x[i].x, data.particles.x[i].y) > cfg.container.radius)

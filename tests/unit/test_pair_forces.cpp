@@ -118,6 +118,108 @@ TEST(PairForces, PortableSteppingPassHasTheBitsOfTheScalarLaw) {
   expect_same_as_scalar(true, evaluate_pairs_portable);
 }
 TEST(PairForces, PortableSetupPassHasTheBitsOfTheScalarLaw) { expect_same_as_scalar(false, evaluate_pairs_portable); }
+// The per-particle sums the pass forms (PairPass::sums) are those of a gather over the stored
+// results (second-partner pairs, then first-partner pairs, each in pair order), bit for bit; a
+// pass that does not store the results stores only those of the pairs with a partner outside
+// the sums' window, and leaves the others as they were.
+void expect_sums_of_the_gather(PairPassFn evaluate) {
+  // A jittered lattice of grains in near contact: each has partners on both sides.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  constexpr int kSide = 8;
+  const double spacing = 1.5e-3;
+  std::vector<Vec3> x, v, omega;
+  std::vector<double> radius;
+  for (int iz = 0; iz < kSide; ++iz)
+    for (int iy = 0; iy < kSide; ++iy)
+      for (int ix = 0; ix < kSide; ++ix) {
+        x.push_back({spacing * ix + 1e-4 * u(rng), spacing * iy + 1e-4 * u(rng), spacing * iz + 1e-4 * u(rng)});
+        radius.push_back(0.8e-3 * (1.0 + 0.05 * u(rng)));
+        v.push_back({1e-2 * u(rng), 1e-2 * u(rng), 1e-2 * u(rng)});
+        omega.push_back({10.0 * u(rng), 10.0 * u(rng), 10.0 * u(rng)});
+      }
+  const std::size_t n = x.size();
+  std::vector<std::uint32_t> first, second;
+  std::vector<double> m_eff;
+  std::vector<Vec3> shear0;
+  for (std::uint32_t i = 0; i < n; ++i)
+    for (std::uint32_t j = i + 1; j < n; ++j)
+      if (norm(x[i] - x[j]) < radius[i] + radius[j] + 0.3e-3) {
+        first.push_back(i);
+        second.push_back(j);
+        m_eff.push_back(effective_mass(test::sphere_mass(radius[i]), test::sphere_mass(radius[j]), false, false));
+        shear0.push_back({1e-7 * u(rng), 1e-7 * u(rng), 1e-7 * u(rng)});
+      }
+  const std::size_t npairs = first.size();
+  PackedParticles packed;
+  packed.resize(n);
+  for (std::size_t i = 0; i < n; ++i) packed.set(i, x[i], radius[i], v[i], omega[i], 1.0);
+  const auto run = [&](std::vector<Vec3>& shear, std::vector<Vec3>& force, std::vector<Vec3>& ncf,
+                       PairSums* sums, std::size_t lo, std::size_t hi) {
+    PairPass pass{first.data(), second.data(), m_eff.data(), packed.position_radius.data(),
+                  packed.velocity.data(), packed.spin_radius.data(), shear.data(), force.data(),
+                  ncf.data(), test::paper_law(), paper::time_step(), false};
+    pass.sums = sums;
+    pass.sum_lo = lo;
+    pass.sum_hi = hi;
+    pass.store_results = false;
+    // Split off the block size, as threads split the list.
+    evaluate(pass, 0, 333, true);
+    evaluate(pass, 333, npairs, true);
+  };
+  std::vector<Vec3> shear_ref = shear0, force_ref(npairs), ncf_ref(npairs);
+  run(shear_ref, force_ref, ncf_ref, nullptr, 0, 0);
+  const Vec3 stale{12345.0, -1.0, 0.5};
+  std::vector<Vec3> shear = shear0, force(npairs, stale), ncf(npairs, stale);
+  std::vector<PairSums> sums(n);
+  const std::size_t lo = 37, hi = 470;
+  run(shear, force, ncf, sums.data(), lo, hi);
+
+  std::size_t touching = 0, stored = 0;
+  for (std::size_t k = 0; k < npairs; ++k) {
+    touching += force_ref[k].x != 0.0;
+    ASSERT_EQ(shear[k].x, shear_ref[k].x);
+    ASSERT_EQ(shear[k].z, shear_ref[k].z);
+    const bool kept = first[k] < lo || second[k] >= hi;
+    stored += kept;
+    const Vec3 f = kept ? force_ref[k] : stale, t = kept ? ncf_ref[k] : stale;
+    ASSERT_EQ(force[k].x, f.x) << "pair " << k;
+    ASSERT_EQ(force[k].y, f.y) << "pair " << k;
+    ASSERT_EQ(ncf[k].z, t.z) << "pair " << k;
+  }
+  EXPECT_GT(touching, 600u);
+  EXPECT_GT(stored, 100u);
+  EXPECT_LT(stored, npairs / 2);
+  int several = 0;
+  for (std::uint32_t p = 0; p < n; ++p) {
+    Vec3 f{}, t{};
+    int partners = 0;
+    for (std::size_t k = 0; k < npairs; ++k)
+      if (second[k] == p) {
+        f -= force_ref[k];
+        t += ncf_ref[k];
+        ++partners;
+      }
+    for (std::size_t k = 0; k < npairs; ++k)
+      if (first[k] == p) {
+        f += force_ref[k];
+        t += ncf_ref[k];
+        ++partners;
+      }
+    if (p < lo || p >= hi) f = t = {};
+    several += partners >= 4;
+    for (const auto& [got, want] : {std::pair{sums[p].force, f}, {sums[p].n_cross_ft, t}}) {
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(got.x), std::bit_cast<std::uint64_t>(want.x)) << "particle " << p;
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(got.y), std::bit_cast<std::uint64_t>(want.y)) << "particle " << p;
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(got.z), std::bit_cast<std::uint64_t>(want.z)) << "particle " << p;
+    }
+  }
+  EXPECT_GT(several, 300);
+}
+
+TEST(PairForces, PassSumsAreTheGathersSums) { expect_sums_of_the_gather(evaluate_pairs); }
+TEST(PairForces, PortablePassSumsAreTheGathersSums) { expect_sums_of_the_gather(evaluate_pairs_portable); }
+
 // A large bed's pass asks for the rows ahead; the requests must change nothing.
 TEST(PairForces, PrefetchingPassHasTheBitsOfTheScalarLaw) {
   expect_same_as_scalar(true, evaluate_pairs, true);

@@ -282,7 +282,7 @@ struct RunningSum {
       pp.sums[j].force -= f;
       pp.sums[j].n_cross_ft += t;
     }
-    if (i < pp.sum_lo) continue;
+    if (i < pp.sum_lo || i >= pp.sum_hi) continue;
     if (i != run.i) {
       flush(pp, run);
       run.i = i;

@@ -380,8 +380,9 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
   };
 
   // Particles [begin, end): `summed` those whose pair sums the pair pass formed, the others gather
-  // their pairs' results.
-  const auto finish_range = [&](auto summed, std::size_t begin, std::size_t end) {
+  // their pairs' results. Not inlined (called once or twice a step), so that a profile tells the
+  // per-particle pass from the waits in the region around it.
+  const auto finish_range = [&](auto summed, std::size_t begin, std::size_t end) __attribute__((noinline)) {
     std::size_t side_slot = first_candidate(derived_.side_candidates, begin);
     std::size_t floor_slot = first_candidate(derived_.floor_candidates, begin);
     if (update_history)
