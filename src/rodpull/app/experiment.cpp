@@ -212,26 +212,30 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, co
   Progress progress;
   const auto t0 = Clock::now();
   const std::string toml = steps::resolved_toml(s);
-  // Whether anything reads the pairs' forces after the step that completes `done` steps.
+  // What the state after `done` steps is written for. The same tests decide, before the step,
+  // whether it stores the pairs' forces, which all of these read.
+  const auto sampled = [&](std::uint64_t done) { return done % every == 0 || done >= s.withdrawal_steps; };
+  const auto mapped = [&](std::uint64_t done) { return done % field_every == 0; };
+  const auto dumped = [&](std::uint64_t done) { return dump_every > 0 && done % dump_every == 0; };
+  const auto checkpointed = [&](std::uint64_t done) { return ckpt_every > 0 && done % ckpt_every == 0; };
   const auto observed = [&](std::uint64_t done) {
-    return done % every == 0 || done >= s.withdrawal_steps || done % field_every == 0 ||
-           (dump_every > 0 && done % dump_every == 0) || (ckpt_every > 0 && done % ckpt_every == 0) || g_signal != 0;
+    return sampled(done) || mapped(done) || dumped(done) || checkpointed(done) || g_signal != 0;
   };
   while (!w.finished()) {
     w.step(observed(w.progress().done + 1) ? PairResults::store : PairResults::skip);
     const std::uint64_t done = w.progress().done;
-    if (done % every == 0 || w.finished()) {
+    if (sampled(done)) {
       const scenario::Sample x = write_sample(sim);
       numerical_guard(sim, s, last_ckpt);
       progress.report("withdrawal", done, s.withdrawal_steps,
                       fmt::format("t {:.4g} s, dz {:.3e} m, F {:.4e} N", x.time, x.displacement, x.force));
     }
-    if (done % field_every == 0) fields->frame(static_cast<double>(done) * sim.config().dt, sim);
-    if (dump_every > 0 && done % dump_every == 0) io::append_dump_frame(dump_path, sim, s.container_radius, stress);
+    if (mapped(done)) fields->frame(static_cast<double>(done) * sim.config().dt, sim);
+    if (dumped(done)) io::append_dump_frame(dump_path, sim, s.container_radius, stress);
     // A signal during a step that skipped the pairs' forces stops after the next one, which
     // stores them for the checkpoint.
     const bool stop = g_signal != 0 && sim.pair_results_current();
-    if ((ckpt_every > 0 && done % ckpt_every == 0) || stop) {
+    if (checkpointed(done) || stop) {
       ts.flush();
       const io::WithdrawalCheckpoint c = checkpoint_of(w.progress().start_step, done, ts_partial, dump_path);
       io::write_field_state(field_state_path(dir, done).string(), *fields);
