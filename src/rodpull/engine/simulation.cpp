@@ -14,6 +14,9 @@ namespace rodpull {
 namespace {
 /// Steps between two adjustments of the threads' particle ranges (rebalance_threads).
 constexpr std::uint64_t kBalancePeriod = 50;
+/// Particles per chunk of the pair pass whose wall contacts follow it (compute_forces): the
+/// chunk's rows, 96 bytes a particle, stay in the L2.
+constexpr std::size_t kWallChunk = 1024;
 
 template <class T>
 void permute_vector(std::vector<T>& a, const std::vector<std::uint32_t>& perm) {
@@ -473,14 +476,24 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
         mine.sum_hi = hi;
         mine.store_results = results == PairResults::store;
       }
-      evaluate_pairs(mine, pl.offset[lo], pl.offset[hi], update_history);
-      if (update_history) {
-        const auto& side = derived_.side_candidates;
-        const auto& floor = derived_.floor_candidates;
-        evaluate_walls(side_pass, WallKind::cylinder, box.radius, first_candidate(side, lo), first_candidate(side, hi),
-                       true);
-        evaluate_walls(floor_pass, WallKind::floor, box.floor_z, first_candidate(floor, lo),
-                       first_candidate(floor, hi), true);
+      // The pairs in chunks of particles, each followed by its wall contacts, which read rows the
+      // pairs have just read: after the whole range a large bed's rows came from memory again
+      // (394,100 particles: the wall pass 10 % of the step, 6 % chunked). A chunk ends at a
+      // particle, so a pass still holds all the pairs of each first partner it names.
+      const auto& side = derived_.side_candidates;
+      const auto& floor = derived_.floor_candidates;
+      std::size_t side_at = first_candidate(side, lo), floor_at = first_candidate(floor, lo);
+      for (std::size_t a = lo; a < hi;) {
+        const std::size_t b = update_history ? std::min(hi, a + kWallChunk) : hi;
+        evaluate_pairs(mine, pl.offset[a], pl.offset[b], update_history);
+        if (update_history) {
+          const std::size_t side_end = first_candidate(side, b), floor_end = first_candidate(floor, b);
+          evaluate_walls(side_pass, WallKind::cylinder, box.radius, side_at, side_end, true);
+          evaluate_walls(floor_pass, WallKind::floor, box.floor_z, floor_at, floor_end, true);
+          side_at = side_end;
+          floor_at = floor_end;
+        }
+        a = b;
       }
       if (sums_in_pass)
         finish_range(std::true_type{}, halo_end, hi);
