@@ -119,6 +119,72 @@ struct Block : StagedLaw {
   _mm512_store_pd(blk.wy + b, _mm512_add_pd(yi, yj));
   _mm512_store_pd(blk.wz + b, _mm512_add_pd(zi, zj));
 }
+/// sum_block for the AVX-512 body: each pair's results, transposed in registers into one
+/// 64-byte row (F, n x F_t, 0, 0) the size of a PairSums, are added to the sums of its partners
+/// in memory, pair by pair: -F and n x F_t to the second partner's, then F and n x F_t to the
+/// first partner's. The same additions in the same order as sum_block (a - b is a + (-b) to the
+/// bit), so the same bits; but one load, add and store of a whole row per partner, where
+/// sum_block assembled each pair's results from scalars and restarted its running sum at each
+/// new first partner behind a branch that the varying number of pairs made unpredictable (the
+/// full bed: ~40 % of the pair pass's samples). Consecutive pairs of one first partner chain
+/// through store-to-load forwarding, which is short next to a mispredicted branch.
+[[RODPULL_AVX512_TARGET]] void sum_rows(const PairPass& pp, std::size_t k0, std::size_t nb, const Block& blk) {
+  PairSums* const sums = pp.sums;
+  const std::size_t lo = pp.sum_lo, hi = pp.sum_hi;
+  const std::uint32_t* const first = pp.first + k0;
+  const std::uint32_t* const second = pp.second + k0;
+  // -F in the force's three doubles, n x F_t as it is: the second partner's row.
+  const __m512d flip = _mm512_castsi512_pd(_mm512_setr_epi64(
+      static_cast<long long>(0x8000000000000000ULL), static_cast<long long>(0x8000000000000000ULL),
+      static_cast<long long>(0x8000000000000000ULL), 0, 0, 0, 0, 0));
+  // Picks of the 128-bit lanes of the unpacked pairs (fx fy | fz tx | ty tz | 0 0) for the
+  // rows of lanes 2m and 2m+1: u = (t0[m], t2[m]) then row = (u, t4[m]), its last two zero.
+  const __m512i pick01[4] = {_mm512_setr_epi64(0, 1, 8, 9, 0, 1, 8, 9), _mm512_setr_epi64(2, 3, 10, 11, 2, 3, 10, 11),
+                             _mm512_setr_epi64(4, 5, 12, 13, 4, 5, 12, 13),
+                             _mm512_setr_epi64(6, 7, 14, 15, 6, 7, 14, 15)};
+  const __m512i pick2[4] = {_mm512_setr_epi64(0, 1, 2, 3, 8, 9, 8, 9), _mm512_setr_epi64(0, 1, 2, 3, 10, 11, 10, 11),
+                            _mm512_setr_epi64(0, 1, 2, 3, 12, 13, 12, 13),
+                            _mm512_setr_epi64(0, 1, 2, 3, 14, 15, 14, 15)};
+  alignas(64) PairSums spare{};
+  std::uint32_t previous = ~std::uint32_t{0};
+  __m512d run = _mm512_setzero_pd();
+  for (std::size_t b = 0; b < nb; b += kLanes) {
+    const __m512d fx = _mm512_load_pd(blk.fx + b), fy = _mm512_load_pd(blk.fy + b), fz = _mm512_load_pd(blk.fz + b);
+    const __m512d tx = _mm512_load_pd(blk.tx + b), ty = _mm512_load_pd(blk.ty + b), tz = _mm512_load_pd(blk.tz + b);
+    const __m512d even01 = _mm512_unpacklo_pd(fx, fy), odd01 = _mm512_unpackhi_pd(fx, fy);
+    const __m512d even23 = _mm512_unpacklo_pd(fz, tx), odd23 = _mm512_unpackhi_pd(fz, tx);
+    const __m512d even45 = _mm512_unpacklo_pd(ty, tz), odd45 = _mm512_unpackhi_pd(ty, tz);
+    __m512d row[kLanes];
+    for (std::size_t m = 0; m < kLanes / 2; ++m) {
+      row[2 * m] = _mm512_maskz_permutex2var_pd(
+          0x3F, _mm512_permutex2var_pd(even01, pick01[m], even23), pick2[m], even45);
+      row[2 * m + 1] = _mm512_maskz_permutex2var_pd(
+          0x3F, _mm512_permutex2var_pd(odd01, pick01[m], odd23), pick2[m], odd45);
+    }
+    const std::size_t lanes = nb - b < kLanes ? nb - b : kLanes;
+    for (std::size_t l = 0; l < lanes; ++l) {
+      const std::uint32_t i = first[b + l], j = second[b + l];
+      if (j >= lo && j < hi) {
+        double* s = &sums[j].force.x;
+        _mm512_store_pd(s, _mm512_add_pd(_mm512_load_pd(s), _mm512_xor_pd(row[l], flip)));
+      }
+      // The first partner's sum runs on in a register while its pairs follow each other; a new
+      // first partner's starts from its sums in memory. The load of a continuing one reads a
+      // spare row instead, so that it does not wait for the store just made to the sums.
+      const bool continues = i == previous;
+      previous = i;
+      // Chosen by arithmetic and the load hidden from the optimiser: GCC otherwise skips the
+      // load behind a branch, the branch this is written to avoid.
+      const auto keep = static_cast<std::uintptr_t>(continues) - 1;  // all ones for a new partner
+      const auto spare_at = reinterpret_cast<std::uintptr_t>(&spare);
+      const auto from = spare_at ^ ((spare_at ^ reinterpret_cast<std::uintptr_t>(&sums[i])) & keep);
+      __m512d start = _mm512_load_pd(reinterpret_cast<const double*>(from));
+      asm("" : "+v"(start));
+      run = _mm512_add_pd(_mm512_mask_blend_pd(static_cast<__mmask8>(~keep), start, run), row[l]);
+      if (i >= lo && i < hi) _mm512_store_pd(&sums[i].force.x, run);
+    }
+  }
+}
 #pragma GCC diagnostic pop
 #endif
 
@@ -353,7 +419,20 @@ template <bool Update, bool Avx512, bool Prefetch>
       pp.shear[k0 + b] = {blk.sx[b], blk.sy[b], blk.sz[b]};
     }
     if (pp.sums != nullptr) {
-      sum_block(pp, k0, nb, blk, run);
+      if constexpr (Avx512) {
+#if defined(__x86_64__)
+        for (std::size_t b = 0; b < nb; ++b) {
+          const std::uint32_t i = pp.first[k0 + b], j = pp.second[k0 + b];
+          if (pp.store_results || i < pp.sum_lo || j >= pp.sum_hi) {
+            pp.force[k0 + b] = {blk.fx[b], blk.fy[b], blk.fz[b]};
+            pp.n_cross_ft[k0 + b] = {blk.tx[b], blk.ty[b], blk.tz[b]};
+          }
+        }
+        sum_rows(pp, k0, nb, blk);
+#endif
+      } else {
+        sum_block(pp, k0, nb, blk, run);
+      }
     } else {
       for (std::size_t b = 0; b < nb; ++b) {
         pp.force[k0 + b] = {blk.fx[b], blk.fy[b], blk.fz[b]};
