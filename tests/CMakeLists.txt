@@ -37,6 +37,7 @@ rodpull_test_tier(test_unit unit
   unit/test_lammps_readers.cpp
   unit/test_field_state.cpp
   unit/test_pair_forces.cpp
+  unit/test_particle_passes.cpp
   unit/test_lammps_contacts.cpp)
 target_link_libraries(test_unit PRIVATE rodpull_io rodpull_measure)
 add_test(NAME cli.version COMMAND rodpull --version)

@@ -15,13 +15,16 @@ target_link_libraries(rodpull_geometry PUBLIC rodpull_core)
 add_library(rodpull_neighbor neighbor/pair_list.cpp)
 target_link_libraries(rodpull_neighbor PUBLIC rodpull_core)
 
-add_library(rodpull_engine engine/simulation.cpp engine/settling_bed.cpp engine/pair_forces.cpp)
+add_library(rodpull_engine engine/simulation.cpp engine/settling_bed.cpp engine/pair_forces.cpp
+            engine/particle_passes.cpp)
 target_link_libraries(rodpull_engine PUBLIC rodpull_neighbor rodpull_geometry)
 # The vectorised pair pass must round exactly as the scalar law (no fused multiply-add in any of
 # its CPU clones); sqrt must not set errno and selects must not be kept from speculating
 # arithmetic for the sake of FP exception flags (nothing reads them), or they cannot be vectorised.
 set_source_files_properties(engine/pair_forces.cpp PROPERTIES COMPILE_OPTIONS
   "-ffp-contract=off;-fno-math-errno;-fno-trapping-math")
+# The AVX-512 kick-drift pass must round as its scalar body.
+set_source_files_properties(engine/particle_passes.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 
 # Experiment analysis and the constitutive law (paper §3.1, §4; spec physics.md §3). It needs
 # only core: experimentalists use it without the engine.

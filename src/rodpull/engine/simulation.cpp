@@ -8,6 +8,7 @@
 
 #include "rodpull/core/parallel.hpp"
 #include "rodpull/engine/pair_forces.hpp"
+#include "rodpull/engine/particle_passes.hpp"
 
 namespace rodpull {
 
@@ -240,31 +241,27 @@ void Simulation::plan_thread_ranges() {
 double Simulation::drift_range(const Drift& drift, std::size_t lo, std::size_t hi) {
   // The rows of the pair pass are packed from the new values while they are in registers: a
   // packing loop of its own read them back from memory, where a large bed's had gone.
-  const double dt = cfg_.dt;
   const std::vector<Vec3>& x_build = nl_.positions_at_build();
-  const bool can_check = x_build.size() == p_.size();
-  auto& x = p_.x;
-  auto& v = p_.v;
-  auto& om = p_.omega;
-  const auto& kin = p_.kinematic;
-  double max_d2 = 0.0;
-  for (std::size_t i = lo; i < hi; ++i) {
-    Vec3 xi, vi, wi = om[i];
-    if (kin[i]) {
-      xi = x_ref_[i] + drift.rod_offset;
-      vi = drift.rod_velocity;
-    } else {
-      vi = v[i] + kick_.v[i] * p_.force[i];
-      xi = x[i] + dt * vi;
-      wi += kick_.omega[i] * p_.torque[i];
-      om[i] = wi;
-    }
-    x[i] = xi;
-    v[i] = vi;
-    if (can_check) max_d2 = std::max(max_d2, norm2(xi - x_build[i]));
-    packed_.set(i, xi, p_.radius[i], vi, wi, p_.mass[i]);
-  }
-  return max_d2;
+  DriftPass pass;
+  pass.kinematic = p_.kinematic.data();
+  pass.kick_v = kick_.v.data();
+  pass.kick_omega = kick_.omega.data();
+  pass.radius = p_.radius.data();
+  pass.mass = p_.mass.data();
+  pass.force = p_.force.data();
+  pass.torque = p_.torque.data();
+  pass.x_ref = x_ref_.data();
+  pass.x_build = x_build.size() == p_.size() ? x_build.data() : nullptr;
+  pass.x = p_.x.data();
+  pass.v = p_.v.data();
+  pass.omega = p_.omega.data();
+  pass.position_radius = packed_.position_radius.data();
+  pass.velocity = packed_.velocity.data();
+  pass.spin_radius = packed_.spin_radius.data();
+  pass.rod_offset = drift.rod_offset;
+  pass.rod_velocity = drift.rod_velocity;
+  pass.dt = cfg_.dt;
+  return drift_particles(pass, lo, hi);
 }
 
 bool Simulation::compute_forces(bool update_history, bool second_kick, const Drift* drift, PairResults results) {
