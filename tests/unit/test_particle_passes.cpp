@@ -1,15 +1,17 @@
-// The kick-drift pass (engine/particle_passes), both bodies, against the velocity-Verlet update
-// written out component by component here: the first half-kick and the drift of a grain, the
-// placement of a rod sphere, the rows the pair pass reads, and the largest squared displacement
-// since the list's build, to the bit. The range starts and ends off a multiple of the AVX-512
-// body's eight lanes, and rod spheres come alone and in runs, so that lanes of both kinds share
-// a vector.
+// The per-particle passes (engine/particle_passes), both bodies, against velocity Verlet written
+// out component by component here, to the bit. The kick-drift pass: the first half-kick and the
+// drift of a grain, the placement of a rod sphere, the rows the pair pass reads, and the largest
+// squared displacement since the list's build. The finishing pass: pair sums, wall forces and
+// torques, gravity, drag and the second half-kick, and the sums zeroed. The ranges start and
+// end off a multiple of the AVX-512 bodies' eight lanes, and rod spheres come alone and in runs,
+// so that lanes of both kinds share a vector.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <bit>
 #include <cstdint>
 #include <random>
+#include <tuple>
 #include <vector>
 
 #include "rodpull/engine/particle_passes.hpp"
@@ -144,6 +146,126 @@ TEST(DriftPass, FindsTheLargestDisplacementInAnyLane) {
     EXPECT_EQ(bits(got), bits(drift_particles_scalar(scalar, 5, 198))) << "at " << where;
     EXPECT_GT(got, 0.9e-6) << "at " << where;
   }
+}
+
+struct Finishing {
+  State s;
+  std::vector<PairSums> sums;
+  std::vector<std::uint32_t> side, floor;
+  std::vector<Vec3> side_force, side_ncf, floor_force, floor_ncf, side_kept, floor_kept;
+
+  FinishPass pass(double drag, bool second_kick) {
+    FinishPass p;
+    p.sums = sums.data();
+    p.kinematic = s.kinematic.data();
+    p.radius = s.radius.data();
+    p.mass = s.mass.data();
+    p.kick_v = s.kick_v.data();
+    p.kick_omega = s.kick_omega.data();
+    p.force = s.force.data();
+    p.torque = s.torque.data();
+    p.v = s.v.data();
+    p.omega = s.omega.data();
+    p.side = {side.data(), side.size(), side_force.data(), side_ncf.data(), side_kept.data()};
+    p.floor = {floor.data(), floor.size(), floor_force.data(), floor_ncf.data(), floor_kept.data()};
+    p.gravity = {0.0, 0.0, -9.8};
+    p.drag = drag;
+    p.second_kick = second_kick;
+    return p;
+  }
+};
+
+// Wall candidates are grains (a rod sphere never is), some at both walls, some in runs and some
+// alone, before, inside and after the range.
+Finishing make_finishing(std::size_t n, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const auto vec = [&](double scale) { return Vec3{scale * u(rng), scale * u(rng), scale * u(rng)}; };
+  Finishing f;
+  f.s = make_state(n, seed);
+  f.sums.resize(n);
+  for (auto& sum : f.sums) sum = {vec(1e-4), vec(1e-4)};
+  for (std::uint32_t i = 0; i < n; ++i) {
+    if (f.s.kinematic[i]) continue;
+    if (i % 5 == 1 || (i >= 30 && i < 41)) {
+      f.side.push_back(i);
+      f.side_force.push_back(vec(1e-4));
+      f.side_ncf.push_back(vec(1e-5));
+    }
+    if (i % 13 == 2 || i == 196 || i == 197 || i == 200) {
+      f.floor.push_back(i);
+      f.floor_force.push_back(vec(1e-4));
+      f.floor_ncf.push_back(vec(1e-5));
+    }
+  }
+  f.side_kept.assign(n, Vec3{-7.0, -7.0, -7.0});
+  f.floor_kept = f.side_kept;
+  return f;
+}
+
+using FinishFn = void (*)(const FinishPass&, std::size_t, std::size_t);
+
+void expect_finished(FinishFn finish, double drag, bool second_kick) {
+  constexpr std::size_t n = 203, begin = 5, end = 198;
+  Finishing got = make_finishing(n, 11);
+  const Finishing before = got;
+  const FinishPass pass = got.pass(drag, second_kick);
+  finish(pass, begin, end);
+  const auto slot_of = [](const std::vector<std::uint32_t>& c, std::size_t i) -> std::ptrdiff_t {
+    const auto at = std::find(c.begin(), c.end(), i);
+    return at == c.end() ? -1 : at - c.begin();
+  };
+  int side_hits = 0, floor_hits = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 kept_side = got.side_kept[i], kept_floor = got.floor_kept[i];
+    if (i < begin || i >= end) {
+      expect_same(got.s.force[i], before.s.force[i], "force (outside the range)", i);
+      expect_same(got.sums[i].force, before.sums[i].force, "sums (outside the range)", i);
+      expect_same(kept_side, before.side_kept[i], "side wall's force (outside the range)", i);
+      continue;
+    }
+    const double r = before.s.radius[i], m = before.s.mass[i];
+    const Vec3 sf = before.sums[i].force, st = before.sums[i].n_cross_ft;
+    Vec3 f = sf, torque{st.x * -r, st.y * -r, st.z * -r};
+    Vec3 v = before.s.v[i], w = before.s.omega[i];
+    const bool grain = !before.s.kinematic[i];
+    if (grain) {
+      for (const auto& [cand, cf, ncf, kept, hits] :
+           {std::tuple{&before.side, &before.side_force, &before.side_ncf, kept_side, &side_hits},
+            std::tuple{&before.floor, &before.floor_force, &before.floor_ncf, kept_floor, &floor_hits}}) {
+        const std::ptrdiff_t slot = slot_of(*cand, i);
+        if (slot < 0) continue;
+        const Vec3 c = (*cf)[static_cast<std::size_t>(slot)], t = (*ncf)[static_cast<std::size_t>(slot)];
+        f = {f.x + c.x, f.y + c.y, f.z + c.z};
+        torque = {torque.x - t.x * r, torque.y - t.y * r, torque.z - t.z * r};
+        expect_same(kept, c, "a wall's force kept", i);
+        ++*hits;
+      }
+      f = {f.x + 0.0 * m, f.y + 0.0 * m, f.z + -9.8 * m};
+      if (drag > 0.0) f = {f.x - v.x * (drag * m), f.y - v.y * (drag * m), f.z - v.z * (drag * m)};
+      if (second_kick) {
+        const double kv = before.s.kick_v[i], kw = before.s.kick_omega[i];
+        v = {v.x + f.x * kv, v.y + f.y * kv, v.z + f.z * kv};
+        w = {w.x + torque.x * kw, w.y + torque.y * kw, w.z + torque.z * kw};
+      }
+    }
+    expect_same(got.s.force[i], f, "force", i);
+    expect_same(got.s.torque[i], torque, "torque", i);
+    expect_same(got.s.v[i], v, "v", i);
+    expect_same(got.s.omega[i], w, "omega", i);
+    expect_same(got.sums[i].force, Vec3{}, "sums' force (zeroed)", i);
+    expect_same(got.sums[i].n_cross_ft, Vec3{}, "sums' n x F_t (zeroed)", i);
+  }
+  EXPECT_GT(side_hits, 40);
+  EXPECT_GT(floor_hits, 10);
+}
+
+TEST(FinishPass, IsTheStepsSecondHalfToTheBit) { expect_finished(finish_particles, 0.0, true); }
+TEST(FinishPass, ScalarBodyIsTheStepsSecondHalfToTheBit) { expect_finished(finish_particles_scalar, 0.0, true); }
+TEST(FinishPass, WithDragAndWithoutTheSecondKick) {
+  expect_finished(finish_particles, 0.7, false);
+  expect_finished(finish_particles, 0.7, true);
+  expect_finished(finish_particles_scalar, 0.7, true);
 }
 
 }  // namespace

@@ -45,6 +45,30 @@ double drift_scalar(const DriftPass& p, std::size_t begin, std::size_t end) {
   return max_d2;
 }
 
+/// The first of a wall's candidates at or after particle i.
+std::size_t first_candidate(const WallResults& wall, std::size_t i) {
+  return static_cast<std::size_t>(std::lower_bound(wall.candidates, wall.candidates + wall.count, i) -
+                                  wall.candidates);
+}
+
+/// One particle of the finishing pass, from the sums the pair pass formed.
+[[gnu::always_inline]] inline void finish_one(const FinishPass& p, std::size_t i, std::size_t& side_slot,
+                                              std::size_t& floor_slot) {
+  const Vec3 f = p.sums[i].force, t = p.sums[i].n_cross_ft;
+  p.sums[i] = {};  // zero for the next pass
+  finish_one_particle(p, i, f, t, [&](Vec3& force, Vec3& torque) {
+    // A step's wall pass has evaluated the candidates, the only grains that can touch a wall
+    // between rebuilds.
+    add_wall_result(p.side, p.radius, i, side_slot, force, torque);
+    add_wall_result(p.floor, p.radius, i, floor_slot, force, torque);
+  });
+}
+
+void finish_scalar(const FinishPass& p, std::size_t begin, std::size_t end) {
+  std::size_t side_slot = first_candidate(p.side, begin), floor_slot = first_candidate(p.floor, begin);
+  for (std::size_t i = begin; i < end; ++i) finish_one(p, i, side_slot, floor_slot);
+}
+
 #if defined(__x86_64__)
 #if defined(__AVX512F__)
 #define RODPULL_AVX512_TARGET
@@ -173,6 +197,115 @@ struct Lanes3 {
   for (; i < end; ++i) drift_one(p, i, out);
   return out;
 }
+
+/// A wall's results for the candidates among eight particles from `first`, as lanes: the mask
+/// of the candidates, their forces and n x F_t (zero elsewhere). Keeps each candidate's force.
+struct WallLanes {
+  __mmask8 mask = 0;
+  alignas(64) double fx[8], fy[8], fz[8], tx[8], ty[8], tz[8];
+};
+
+[[RODPULL_AVX512_TARGET gnu::always_inline]] inline bool wall_lanes(const WallResults& wall, std::size_t first,
+                                                                     std::size_t& slot, WallLanes& out) {
+  if (slot >= wall.count || wall.candidates[slot] >= first + 8) return false;
+  out.mask = 0;
+  for (double* a : {out.fx, out.fy, out.fz, out.tx, out.ty, out.tz}) _mm512_store_pd(a, _mm512_setzero_pd());
+  for (; slot < wall.count && wall.candidates[slot] < first + 8; ++slot) {
+    const std::uint32_t i = wall.candidates[slot];
+    const std::size_t l = i - first;
+    const Vec3& cf = wall.force[slot];
+    const Vec3& ncf = wall.n_cross_ft[slot];
+    wall.kept[i] = cf;
+    out.mask = static_cast<__mmask8>(out.mask | (1u << l));
+    out.fx[l] = cf.x, out.fy[l] = cf.y, out.fz[l] = cf.z;
+    out.tx[l] = ncf.x, out.ty[l] = ncf.y, out.tz[l] = ncf.z;
+  }
+  return true;
+}
+
+/// f += cf and torque -= R ncf on a wall's candidate lanes (add_wall_result).
+[[RODPULL_AVX512_TARGET gnu::always_inline]] inline void add_wall_lanes(const WallLanes& w, __mmask8 grain, __m512d r,
+                                                                         Lanes3& f, Lanes3& torque) {
+  const __mmask8 m = w.mask & grain;
+  f.x = _mm512_mask_add_pd(f.x, m, f.x, _mm512_load_pd(w.fx));
+  f.y = _mm512_mask_add_pd(f.y, m, f.y, _mm512_load_pd(w.fy));
+  f.z = _mm512_mask_add_pd(f.z, m, f.z, _mm512_load_pd(w.fz));
+  torque.x = _mm512_mask_sub_pd(torque.x, m, torque.x, _mm512_mul_pd(_mm512_load_pd(w.tx), r));
+  torque.y = _mm512_mask_sub_pd(torque.y, m, torque.y, _mm512_mul_pd(_mm512_load_pd(w.ty), r));
+  torque.z = _mm512_mask_sub_pd(torque.z, m, torque.z, _mm512_mul_pd(_mm512_load_pd(w.tz), r));
+}
+
+/// finish_one on eight particles, lane by lane the same operations; the eight sums (one 64-byte
+/// row each) are transposed into components.
+[[RODPULL_AVX512_TARGET]] void finish_avx512(const FinishPass& p, std::size_t begin, std::size_t end) {
+  constexpr std::size_t kLanes = 8;
+  std::size_t side_slot = first_candidate(p.side, begin), floor_slot = first_candidate(p.floor, begin);
+  const __m512d gx = _mm512_set1_pd(p.gravity.x), gy = _mm512_set1_pd(p.gravity.y), gz = _mm512_set1_pd(p.gravity.z);
+  const __m512d drag = _mm512_set1_pd(p.drag);
+  const __m512d sign = _mm512_set1_pd(-0.0);
+  const __m512i lo = _mm512_setr_epi64(0, 1, 4, 5, 8, 9, 12, 13), hi = _mm512_setr_epi64(2, 3, 6, 7, 10, 11, 14, 15);
+  WallLanes side, floor;
+  std::size_t i = begin;
+  for (; i + kLanes <= end; i += kLanes) {
+    double* const rows = &p.sums[i].force.x;
+    __m512d row[kLanes];
+    for (std::size_t l = 0; l < kLanes; ++l) {
+      row[l] = _mm512_load_pd(rows + 8 * l);
+      _mm512_store_pd(rows + 8 * l, _mm512_setzero_pd());  // zero for the next pass
+    }
+    // An 8 x 8 transpose, of which six members are wanted: (fx fy fz tx ty tz).
+    const __m512d t0 = _mm512_unpacklo_pd(row[0], row[1]), t1 = _mm512_unpackhi_pd(row[0], row[1]);
+    const __m512d t2 = _mm512_unpacklo_pd(row[2], row[3]), t3 = _mm512_unpackhi_pd(row[2], row[3]);
+    const __m512d t4 = _mm512_unpacklo_pd(row[4], row[5]), t5 = _mm512_unpackhi_pd(row[4], row[5]);
+    const __m512d t6 = _mm512_unpacklo_pd(row[6], row[7]), t7 = _mm512_unpackhi_pd(row[6], row[7]);
+    const __m512d m04 = _mm512_shuffle_f64x2(t0, t2, 0x88), n04 = _mm512_shuffle_f64x2(t4, t6, 0x88);  // 0, 4
+    const __m512d m26 = _mm512_shuffle_f64x2(t0, t2, 0xDD), n26 = _mm512_shuffle_f64x2(t4, t6, 0xDD);  // 2, (6)
+    const __m512d m15 = _mm512_shuffle_f64x2(t1, t3, 0x88), n15 = _mm512_shuffle_f64x2(t5, t7, 0x88);  // 1, 5
+    const __m512d m37 = _mm512_shuffle_f64x2(t1, t3, 0xDD), n37 = _mm512_shuffle_f64x2(t5, t7, 0xDD);  // 3, (7)
+    Lanes3 f{_mm512_permutex2var_pd(m04, lo, n04), _mm512_permutex2var_pd(m15, lo, n15),
+             _mm512_permutex2var_pd(m26, lo, n26)};
+    const Lanes3 t{_mm512_permutex2var_pd(m37, lo, n37), _mm512_permutex2var_pd(m04, hi, n04),
+                   _mm512_permutex2var_pd(m15, hi, n15)};
+    const __m512d r = _mm512_loadu_pd(p.radius + i);
+    const __m512d minus_r = _mm512_xor_pd(r, sign);
+    Lanes3 torque{_mm512_mul_pd(t.x, minus_r), _mm512_mul_pd(t.y, minus_r), _mm512_mul_pd(t.z, minus_r)};
+
+    std::uint64_t kin_bytes;
+    std::memcpy(&kin_bytes, p.kinematic + i, sizeof kin_bytes);
+    const __m128i kin_vec = _mm_cvtsi64_si128(static_cast<long long>(kin_bytes));
+    const auto grain = static_cast<__mmask8>(~_mm_test_epi8_mask(kin_vec, kin_vec));
+    if (wall_lanes(p.side, i, side_slot, side)) add_wall_lanes(side, grain, r, f, torque);
+    if (wall_lanes(p.floor, i, floor_slot, floor)) add_wall_lanes(floor, grain, r, f, torque);
+    const __m512d m = _mm512_loadu_pd(p.mass + i);
+    f.x = _mm512_mask_add_pd(f.x, grain, f.x, _mm512_mul_pd(gx, m));
+    f.y = _mm512_mask_add_pd(f.y, grain, f.y, _mm512_mul_pd(gy, m));
+    f.z = _mm512_mask_add_pd(f.z, grain, f.z, _mm512_mul_pd(gz, m));
+    const bool drags = p.drag > 0.0;
+    Lanes3 v{};
+    if (drags || p.second_kick) v = load3(p.v + i);
+    if (drags) {
+      const __m512d dm = _mm512_mul_pd(drag, m);
+      f.x = _mm512_mask_sub_pd(f.x, grain, f.x, _mm512_mul_pd(v.x, dm));
+      f.y = _mm512_mask_sub_pd(f.y, grain, f.y, _mm512_mul_pd(v.y, dm));
+      f.z = _mm512_mask_sub_pd(f.z, grain, f.z, _mm512_mul_pd(v.z, dm));
+    }
+    store3(p.force + i, f);
+    store3(p.torque + i, torque);
+    if (p.second_kick) {
+      const __m512d kv = _mm512_loadu_pd(p.kick_v + i), kw = _mm512_loadu_pd(p.kick_omega + i);
+      Lanes3 w = load3(p.omega + i);
+      v.x = _mm512_mask_add_pd(v.x, grain, v.x, _mm512_mul_pd(f.x, kv));
+      v.y = _mm512_mask_add_pd(v.y, grain, v.y, _mm512_mul_pd(f.y, kv));
+      v.z = _mm512_mask_add_pd(v.z, grain, v.z, _mm512_mul_pd(f.z, kv));
+      w.x = _mm512_mask_add_pd(w.x, grain, w.x, _mm512_mul_pd(torque.x, kw));
+      w.y = _mm512_mask_add_pd(w.y, grain, w.y, _mm512_mul_pd(torque.y, kw));
+      w.z = _mm512_mask_add_pd(w.z, grain, w.z, _mm512_mul_pd(torque.z, kw));
+      store3(p.v + i, v);
+      store3(p.omega + i, w);
+    }
+  }
+  for (; i < end; ++i) finish_one(p, i, side_slot, floor_slot);
+}
 #pragma GCC diagnostic pop
 #endif
 
@@ -188,6 +321,18 @@ double drift_particles(const DriftPass& pass, std::size_t begin, std::size_t end
 
 double drift_particles_scalar(const DriftPass& pass, std::size_t begin, std::size_t end) {
   return drift_scalar(pass, begin, end);
+}
+
+void finish_particles(const FinishPass& pass, std::size_t begin, std::size_t end) {
+#if defined(__x86_64__)
+  static const bool avx512 = __builtin_cpu_supports("x86-64-v4");
+  if (avx512) return finish_avx512(pass, begin, end);
+#endif
+  finish_scalar(pass, begin, end);
+}
+
+void finish_particles_scalar(const FinishPass& pass, std::size_t begin, std::size_t end) {
+  finish_scalar(pass, begin, end);
 }
 
 }  // namespace rodpull

@@ -1,6 +1,8 @@
 #pragma once
-/// \file The kick-drift pass of a step (the first half-kick of velocity Verlet, the drift, the
-/// rod placed, the pair pass's packed rows written), with an AVX-512 body.
+/// \file The per-particle passes of a step, each with an AVX-512 body: the kick-drift pass (the
+/// first half-kick of velocity Verlet, the drift, the rod placed, the pair pass's packed rows
+/// written) and the finishing pass (the pair sums formed in the pair pass, the wall forces,
+/// gravity and drag, and the second half-kick).
 ///
 /// Why a second body: the scalar pass assembles every 3-vector from scalars and packs each
 /// particle's rows one by one, ~80 instructions a particle, a seventh of a step. The AVX-512
@@ -44,5 +46,76 @@ struct DriftPass {
 double drift_particles(const DriftPass& pass, std::size_t begin, std::size_t end);
 /// The same with the scalar body, for tests on AVX-512 machines.
 double drift_particles_scalar(const DriftPass& pass, std::size_t begin, std::size_t end);
+
+/// One wall's results for its candidates (Simulation's wall pass), and where each candidate's
+/// force is kept for observers.
+struct WallResults {
+  const std::uint32_t* candidates = nullptr;  ///< particle indices, ascending
+  std::size_t count = 0;
+  const Vec3* force = nullptr;       ///< per candidate
+  const Vec3* n_cross_ft = nullptr;  ///< per candidate
+  Vec3* kept = nullptr;              ///< per particle: this wall's force on it
+};
+
+/// Inputs and outputs of the finishing pass of a step whose pair pass formed the sums.
+struct FinishPass {
+  PairSums* sums = nullptr;  ///< read, then zeroed for the next pair pass
+  const std::uint8_t* kinematic = nullptr;
+  const double* radius = nullptr;
+  const double* mass = nullptr;
+  const double* kick_v = nullptr;
+  const double* kick_omega = nullptr;
+  Vec3* force = nullptr;
+  Vec3* torque = nullptr;
+  Vec3* v = nullptr;      ///< the half-step velocity in; the full step's out (second_kick)
+  Vec3* omega = nullptr;  ///< likewise
+  WallResults side, floor;
+  Vec3 gravity;
+  double drag = 0.0;
+  bool second_kick = false;
+};
+
+/// A step's wall result for particle i, if it is the wall's candidate at `slot` (the first
+/// candidate at or after i, advanced past i): f += the wall's force, torque -= R n x F_t.
+[[gnu::always_inline]] inline void add_wall_result(const WallResults& wall, const double* radius, std::size_t i,
+                                                   std::size_t& slot, Vec3& f, Vec3& torque) {
+  if (slot < wall.count && wall.candidates[slot] == i) {
+    const Vec3& cf = wall.force[slot];
+    wall.kept[i] = cf;
+    f += cf;
+    torque -= radius[i] * wall.n_cross_ft[slot++];
+  }
+}
+
+/// Particle i of the finishing pass from its pair sums f and t (n x F_t), in the order whose
+/// bits the AVX-512 body reproduces; add_walls(f, torque) adds a grain's wall contacts. Shared
+/// with the passes that gather the sums (Simulation::compute_forces).
+template <class AddWalls>
+[[gnu::always_inline]] inline void finish_one_particle(const FinishPass& p, std::size_t i, Vec3 f, const Vec3& t,
+                                                       AddWalls&& add_walls) {
+  Vec3 torque = -p.radius[i] * t;
+  const bool grain = !p.kinematic[i];
+  if (grain) {
+    add_walls(f, torque);
+    f += p.mass[i] * p.gravity;
+    if (p.drag > 0.0) f -= (p.drag * p.mass[i]) * p.v[i];
+  }
+  p.force[i] = f;
+  p.torque[i] = torque;
+  // The second half-kick of velocity Verlet, in the same pass: the wall forces used the
+  // half-step velocity, and nothing later in the step reads v or omega.
+  if (p.second_kick && grain) {
+    p.v[i] += p.kick_v[i] * f;
+    p.omega[i] += p.kick_omega[i] * torque;
+  }
+}
+
+/// Particles [begin, end): F = (pair sums) + side wall + floor + m g - drag m v and
+/// T = -R (sums of n x F_t) - R (the walls' n x F_t), in that order, the walls and gravity only
+/// on grains; then, with second_kick, a grain's v += dt/2m F and omega += dt/2I T. Uses the
+/// AVX-512 body where the CPU has it.
+void finish_particles(const FinishPass& pass, std::size_t begin, std::size_t end);
+/// The same with the scalar body, for tests on AVX-512 machines.
+void finish_particles_scalar(const FinishPass& pass, std::size_t begin, std::size_t end);
 
 }  // namespace rodpull

@@ -304,6 +304,25 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
   const auto first_candidate = [](const std::vector<std::uint32_t>& candidates, std::size_t i) {
     return static_cast<std::size_t>(std::lower_bound(candidates.begin(), candidates.end(), i) - candidates.begin());
   };
+  // What the finishing pass reads and writes (particle_passes.hpp).
+  FinishPass finishing;
+  finishing.sums = pair_sums_.data();
+  finishing.kinematic = kin.data();
+  finishing.radius = rad.data();
+  finishing.mass = mass.data();
+  finishing.kick_v = kick_.v.data();
+  finishing.kick_omega = kick_.omega.data();
+  finishing.force = p_.force.data();
+  finishing.torque = p_.torque.data();
+  finishing.v = p_.v.data();
+  finishing.omega = p_.omega.data();
+  finishing.side = {derived_.side_candidates.data(), derived_.side_candidates.size(), wall_cf_side_.data(),
+                      wall_ncf_side_.data(), wall_force_side_.data()};
+  finishing.floor = {derived_.floor_candidates.data(), derived_.floor_candidates.size(), wall_cf_floor_.data(),
+                       wall_ncf_floor_.data(), wall_force_floor_.data()};
+  finishing.gravity = g;
+  finishing.drag = drag;
+  finishing.second_kick = second_kick;
   // Particle i's sums, its wall contacts and gravity, and its second half-kick. side_slot and
   // floor_slot: the first wall candidates at or after i, advanced past i (i is a candidate when
   // the slot names it). Instantiated apart for a step (Step true) and for an evaluation outside
@@ -329,53 +348,32 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
         t += pl.n_cross_ft[k];
       }
     }
-    Vec3 torque = -rad[i] * t;
-    if (!kin[i]) {
-      if constexpr (Step) {
-        // A step: the wall pass has evaluated the candidates, the only grains that can touch
-        // a wall between rebuilds.
-        const auto& side = derived_.side_candidates;
-        const auto& floor = derived_.floor_candidates;
-        if (side_slot < side.size() && side[side_slot] == i) {
-          const Vec3& cf = wall_cf_side_[side_slot];
-          wall_force_side_[i] = cf;
-          f += cf;
-          torque -= rad[i] * wall_ncf_side_[side_slot++];
-        }
-        if (floor_slot < floor.size() && floor[floor_slot] == i) {
-          const Vec3& cf = wall_cf_floor_[floor_slot];
-          wall_force_floor_[i] = cf;
-          f += cf;
-          torque -= rad[i] * wall_ncf_floor_[floor_slot++];
-        }
-      } else {
+    if constexpr (Step) {
+      finish_one_particle(finishing, i, f, t, [&](Vec3& force, Vec3& torque) {
+        // A step: the wall pass has evaluated the candidates, the only grains that can touch a
+        // wall between rebuilds.
+        add_wall_result(finishing.side, rad.data(), i, side_slot, force, torque);
+        add_wall_result(finishing.floor, rad.data(), i, floor_slot, force, torque);
+      });
+    } else {
+      finish_one_particle(finishing, i, f, t, [&](Vec3& force, Vec3& torque) {
         // An evaluation outside a step (setup, a refresh after the state was edited) checks
         // every grain.
         if (box.radius > 0.0) {
           const WallContact c = cylinder_contact(x[i], rad[i], box.radius);
           const ContactForce cf = wall_force(c, rad[i], mass[i], v[i], om[i], shear_side_[i], box.wall, dt, false);
           wall_force_side_[i] = cf.force;
-          f += cf.force;
+          force += cf.force;
           torque -= rad[i] * cf.n_cross_ft;
         }
         if (box.has_floor) {
           const WallContact c = floor_contact(x[i], rad[i], box.floor_z);
           const ContactForce cf = wall_force(c, rad[i], mass[i], v[i], om[i], shear_floor_[i], box.wall, dt, false);
           wall_force_floor_[i] = cf.force;
-          f += cf.force;
+          force += cf.force;
           torque -= rad[i] * cf.n_cross_ft;
         }
-      }
-      f += mass[i] * g;
-      if (drag > 0.0) f -= (drag * mass[i]) * v[i];
-    }
-    p_.force[i] = f;
-    p_.torque[i] = torque;
-    // The second half-kick of velocity Verlet, in the same pass: particle i's wall forces above
-    // used its half-step velocity, and nothing later in this pass reads v or omega.
-    if (second_kick && !kin[i]) {
-      p_.v[i] += kick_.v[i] * f;
-      p_.omega[i] += kick_.omega[i] * torque;
+      });
     }
   };
 
@@ -383,6 +381,10 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
   // their pairs' results. Not inlined (called once or twice a step), so that a profile tells the
   // per-particle pass from the waits in the region around it.
   const auto finish_range = [&](auto summed, std::size_t begin, std::size_t end) __attribute__((noinline)) {
+    if constexpr (decltype(summed)::value) {
+      // A step whose pair pass formed the sums: the vectorised pass.
+      if (update_history) return finish_particles(finishing, begin, end);
+    }
     std::size_t side_slot = first_candidate(derived_.side_candidates, begin);
     std::size_t floor_slot = first_candidate(derived_.floor_candidates, begin);
     if (update_history)
