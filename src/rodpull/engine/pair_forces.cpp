@@ -4,7 +4,7 @@
 #include <cmath>
 
 #if defined(__x86_64__)
-#include <immintrin.h>
+#include "rodpull/engine/avx512_lanes.hpp"
 #endif
 
 // Compiled with -ffp-contract=off -fno-math-errno -fno-trapping-math (src/rodpull/CMakeLists.txt):
@@ -61,14 +61,6 @@ struct Block : StagedLaw {
 }
 
 #if defined(__x86_64__)
-// The AVX-512 functions are compiled for x86-64-v4 in a portable build. A build for an AVX-512
-// CPU (-march=native, the `native` preset) targets it everywhere already, and naming the
-// narrower x86-64-v4 there would forbid inlining the intrinsics, which carry the build's target.
-#if defined(__AVX512F__)
-#define RODPULL_AVX512_TARGET
-#else
-#define RODPULL_AVX512_TARGET gnu::target("arch=x86-64-v4"),
-#endif
 // GCC 12's AVX-512 intrinsics pass _mm512_undefined_pd() as the unused merge source, which
 // -Wuninitialized reports at every use (GCC bug 105593, fixed in GCC 13).
 #pragma GCC diagnostic push
