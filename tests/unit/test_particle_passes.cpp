@@ -25,20 +25,16 @@ struct State {
   std::vector<Vec3> force, torque, x_ref, x_build, x, v, omega;
   std::vector<PackedRow> position_radius, velocity, spin_radius;
 
+  ParticleArrays arrays() {
+    return {kinematic.data(), kick_v.data(), kick_omega.data(), radius.data(), mass.data(),
+            force.data(),     torque.data(), x.data(),          v.data(),      omega.data()};
+  }
+
   DriftPass pass(bool with_build) {
     DriftPass p;
-    p.kinematic = kinematic.data();
-    p.kick_v = kick_v.data();
-    p.kick_omega = kick_omega.data();
-    p.radius = radius.data();
-    p.mass = mass.data();
-    p.force = force.data();
-    p.torque = torque.data();
+    static_cast<ParticleArrays&>(p) = arrays();
     p.x_ref = x_ref.data();
     p.x_build = with_build ? x_build.data() : nullptr;
-    p.x = x.data();
-    p.v = v.data();
-    p.omega = omega.data();
     p.position_radius = position_radius.data();
     p.velocity = velocity.data();
     p.spin_radius = spin_radius.data();
@@ -49,16 +45,24 @@ struct State {
   }
 };
 
+/// Uniform numbers in [-1, 1) and vectors of them, from a seed.
+struct Random {
+  explicit Random(unsigned seed) : rng(seed) {}
+  double operator()() { return u(rng); }
+  Vec3 vec(double scale) { return {scale * u(rng), scale * u(rng), scale * u(rng)}; }
+  std::mt19937_64 rng;
+  std::uniform_real_distribution<double> u{-1.0, 1.0};
+};
+
 State make_state(std::size_t n, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const auto vec = [&](double scale) { return Vec3{scale * u(rng), scale * u(rng), scale * u(rng)}; };
+  Random u(seed);
+  const auto vec = [&](double scale) { return u.vec(scale); };
   State s;
   for (std::size_t i = 0; i < n; ++i) {
     // Single rod spheres, and a run of them across a vector's boundary.
     s.kinematic.push_back(i % 11 == 3 || (i >= 60 && i < 75) ? 1 : 0);
-    s.radius.push_back(0.8e-3 * (1.0 + 0.1 * u(rng)));
-    s.mass.push_back(5e-6 * (1.0 + 0.2 * u(rng)));
+    s.radius.push_back(0.8e-3 * (1.0 + 0.1 * u()));
+    s.mass.push_back(5e-6 * (1.0 + 0.2 * u()));
     s.kick_v.push_back(1.1e-6 / s.mass.back());
     s.kick_omega.push_back(3.1e-6 / (0.4 * s.mass.back() * s.radius.back() * s.radius.back()));
     s.force.push_back(vec(1e-4));
@@ -156,16 +160,8 @@ struct Finishing {
 
   FinishPass pass(double drag, bool second_kick) {
     FinishPass p;
+    static_cast<ParticleArrays&>(p) = s.arrays();
     p.sums = sums.data();
-    p.kinematic = s.kinematic.data();
-    p.radius = s.radius.data();
-    p.mass = s.mass.data();
-    p.kick_v = s.kick_v.data();
-    p.kick_omega = s.kick_omega.data();
-    p.force = s.force.data();
-    p.torque = s.torque.data();
-    p.v = s.v.data();
-    p.omega = s.omega.data();
     p.side = {side.data(), side.size(), side_force.data(), side_ncf.data(), side_kept.data()};
     p.floor = {floor.data(), floor.size(), floor_force.data(), floor_ncf.data(), floor_kept.data()};
     p.gravity = {0.0, 0.0, -9.8};
@@ -178,9 +174,8 @@ struct Finishing {
 // Wall candidates are grains (a rod sphere never is), some at both walls, some in runs and some
 // alone, before, inside and after the range.
 Finishing make_finishing(std::size_t n, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const auto vec = [&](double scale) { return Vec3{scale * u(rng), scale * u(rng), scale * u(rng)}; };
+  Random u(seed + 1000);
+  const auto vec = [&](double scale) { return u.vec(scale); };
   Finishing f;
   f.s = make_state(n, seed);
   f.sums.resize(n);

@@ -18,20 +18,24 @@
 
 namespace rodpull {
 
-/// Inputs and outputs of the kick-drift pass, per-particle arrays indexed by particle.
-struct DriftPass {
+/// The per-particle arrays both passes read or write, indexed by particle.
+struct ParticleArrays {
   const std::uint8_t* kinematic = nullptr;  ///< 1: a rod sphere, placed rather than integrated
   const double* kick_v = nullptr;           ///< dt / 2m
   const double* kick_omega = nullptr;       ///< dt / 2I
   const double* radius = nullptr;
   const double* mass = nullptr;
-  const Vec3* force = nullptr;
-  const Vec3* torque = nullptr;
-  const Vec3* x_ref = nullptr;    ///< a rod sphere's position at zero rod offset
-  const Vec3* x_build = nullptr;  ///< positions at the list's build; null: no displacement check
+  Vec3* force = nullptr;
+  Vec3* torque = nullptr;
   Vec3* x = nullptr;
   Vec3* v = nullptr;
   Vec3* omega = nullptr;
+};
+
+/// Inputs and outputs of the kick-drift pass (which only reads force and torque).
+struct DriftPass : ParticleArrays {
+  const Vec3* x_ref = nullptr;    ///< a rod sphere's position at zero rod offset
+  const Vec3* x_build = nullptr;  ///< positions at the list's build; null: no displacement check
   PackedRow* position_radius = nullptr;  ///< PackedParticles' rows, written from the new state
   PackedRow* velocity = nullptr;
   PackedRow* spin_radius = nullptr;
@@ -57,22 +61,14 @@ struct WallResults {
   Vec3* kept = nullptr;              ///< per particle: this wall's force on it
 };
 
-/// Inputs and outputs of the finishing pass of a step whose pair pass formed the sums.
-struct FinishPass {
+/// Inputs and outputs of the finishing pass of a step whose pair pass formed the sums (which
+/// does not read x).
+struct FinishPass : ParticleArrays {
   PairSums* sums = nullptr;  ///< read, then zeroed for the next pair pass
-  const std::uint8_t* kinematic = nullptr;
-  const double* radius = nullptr;
-  const double* mass = nullptr;
-  const double* kick_v = nullptr;
-  const double* kick_omega = nullptr;
-  Vec3* force = nullptr;
-  Vec3* torque = nullptr;
-  Vec3* v = nullptr;      ///< the half-step velocity in; the full step's out (second_kick)
-  Vec3* omega = nullptr;  ///< likewise
   WallResults side, floor;
   Vec3 gravity;
   double drag = 0.0;
-  bool second_kick = false;
+  bool second_kick = false;  ///< v and omega: the half-step values in, the full step's out
 };
 
 /// A step's wall result for particle i, if it is the wall's candidate at `slot` (the first

@@ -8,7 +8,6 @@
 
 #include "rodpull/core/parallel.hpp"
 #include "rodpull/engine/pair_forces.hpp"
-#include "rodpull/engine/particle_passes.hpp"
 
 namespace rodpull {
 
@@ -238,23 +237,19 @@ void Simulation::plan_thread_ranges() {
   }
 }
 
+ParticleArrays Simulation::particle_arrays() {
+  return {p_.kinematic.data(), kick_.v.data(), kick_.omega.data(), p_.radius.data(), p_.mass.data(),
+          p_.force.data(),     p_.torque.data(), p_.x.data(),      p_.v.data(),      p_.omega.data()};
+}
+
 double Simulation::drift_range(const Drift& drift, std::size_t lo, std::size_t hi) {
   // The rows of the pair pass are packed from the new values while they are in registers: a
   // packing loop of its own read them back from memory, where a large bed's had gone.
   const std::vector<Vec3>& x_build = nl_.positions_at_build();
   DriftPass pass;
-  pass.kinematic = p_.kinematic.data();
-  pass.kick_v = kick_.v.data();
-  pass.kick_omega = kick_.omega.data();
-  pass.radius = p_.radius.data();
-  pass.mass = p_.mass.data();
-  pass.force = p_.force.data();
-  pass.torque = p_.torque.data();
+  static_cast<ParticleArrays&>(pass) = particle_arrays();
   pass.x_ref = x_ref_.data();
   pass.x_build = x_build.size() == p_.size() ? x_build.data() : nullptr;
-  pass.x = p_.x.data();
-  pass.v = p_.v.data();
-  pass.omega = p_.omega.data();
   pass.position_radius = packed_.position_radius.data();
   pass.velocity = packed_.velocity.data();
   pass.spin_radius = packed_.spin_radius.data();
@@ -276,7 +271,6 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
   const auto& om = p_.omega;
   const auto& rad = p_.radius;
   const auto& mass = p_.mass;
-  const auto& kin = p_.kinematic;
 
   const std::size_t n = p_.size();
   packed_.resize(n);
@@ -306,16 +300,8 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
   };
   // What the finishing pass reads and writes (particle_passes.hpp).
   FinishPass finishing;
+  static_cast<ParticleArrays&>(finishing) = particle_arrays();
   finishing.sums = pair_sums_.data();
-  finishing.kinematic = kin.data();
-  finishing.radius = rad.data();
-  finishing.mass = mass.data();
-  finishing.kick_v = kick_.v.data();
-  finishing.kick_omega = kick_.omega.data();
-  finishing.force = p_.force.data();
-  finishing.torque = p_.torque.data();
-  finishing.v = p_.v.data();
-  finishing.omega = p_.omega.data();
   finishing.side = {derived_.side_candidates.data(), derived_.side_candidates.size(), wall_cf_side_.data(),
                       wall_ncf_side_.data(), wall_force_side_.data()};
   finishing.floor = {derived_.floor_candidates.data(), derived_.floor_candidates.size(), wall_cf_floor_.data(),

@@ -20,6 +20,7 @@
 #include "rodpull/core/parallel.hpp"
 #include "rodpull/core/particles.hpp"
 #include "rodpull/engine/pair_forces.hpp"
+#include "rodpull/engine/particle_passes.hpp"
 #include "rodpull/geometry/container.hpp"
 #include "rodpull/neighbor/pair_list.hpp"
 
@@ -177,6 +178,8 @@ class Simulation {
   /// displacement since the list's build (0 if the list has no positions). Not inlined, so that
   /// a profile tells it from the per-particle pass of the same region.
   [[gnu::noinline]] double drift_range(const Drift& drift, std::size_t lo, std::size_t hi);
+  /// The particles' arrays as the per-particle passes (particle_passes.hpp) take them.
+  ParticleArrays particle_arrays();
   /// Per-pair constants and wall candidates for the current pair list (see derived_).
   void derive_from_list();
   /// The half-kick factors of every particle for the current time step (see kick_).
