@@ -118,8 +118,7 @@ struct Block : StagedLaw {
 /// bit), so the same bits; but one load, add and store of a whole row per partner, where
 /// sum_block assembled each pair's results from scalars and restarted its running sum at each
 /// new first partner behind a branch that the varying number of pairs made unpredictable (the
-/// full bed: ~40 % of the pair pass's samples). Consecutive pairs of one first partner chain
-/// through store-to-load forwarding, which is short next to a mispredicted branch.
+/// full bed: ~40 % of the pair pass's samples). The running sum restarts by a blend instead.
 [[RODPULL_AVX512_TARGET]] void sum_rows(const PairPass& pp, std::size_t k0, std::size_t nb, const Block& blk) {
   PairSums* const sums = pp.sums;
   const std::size_t lo = pp.sum_lo, hi = pp.sum_hi;
