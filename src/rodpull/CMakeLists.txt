@@ -23,7 +23,7 @@ target_link_libraries(rodpull_engine PUBLIC rodpull_neighbor rodpull_geometry)
 # arithmetic for the sake of FP exception flags (nothing reads them), or they cannot be vectorised.
 set_source_files_properties(engine/pair_forces.cpp PROPERTIES COMPILE_OPTIONS
   "-ffp-contract=off;-fno-math-errno;-fno-trapping-math")
-# The AVX-512 kick-drift pass must round as its scalar body.
+# The AVX-512 bodies of the per-particle passes must round as their scalar bodies.
 set_source_files_properties(engine/particle_passes.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 
 # Experiment analysis and the constitutive law (paper §3.1, §4; spec physics.md §3). It needs

@@ -53,6 +53,7 @@ struct PackedParticles {
 struct alignas(64) PairSums {
   Vec3 force, n_cross_ft;
 };
+static_assert(sizeof(PairSums) == 64, "the AVX-512 bodies read and write PairSums as one 512-bit row");
 
 /// Inputs and outputs of the pair pass. Per-particle arrays are indexed by first/second; per-pair
 /// arrays by the pair index k.

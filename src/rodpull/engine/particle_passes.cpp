@@ -55,12 +55,7 @@ std::size_t first_candidate(const WallResults& wall, std::size_t i) {
                                               std::size_t& floor_slot) {
   const Vec3 f = p.sums[i].force, t = p.sums[i].n_cross_ft;
   p.sums[i] = {};  // zero for the next pass
-  finish_one_particle(p, i, f, t, [&](Vec3& force, Vec3& torque) {
-    // A step's wall pass has evaluated the candidates, the only grains that can touch a wall
-    // between rebuilds.
-    add_wall_result(p.side, p.radius, i, side_slot, force, torque);
-    add_wall_result(p.floor, p.radius, i, floor_slot, force, torque);
-  });
+  finish_one_in_step(p, i, f, t, side_slot, floor_slot);
 }
 
 void finish_scalar(const FinishPass& p, std::size_t begin, std::size_t end) {
@@ -77,6 +72,14 @@ using avx512::store3;
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+/// The lanes of the rod spheres among eight particles from `kinematic`.
+[[RODPULL_AVX512_TARGET gnu::always_inline]] inline __mmask8 rod_lanes(const std::uint8_t* kinematic) {
+  std::uint64_t bytes;
+  std::memcpy(&bytes, kinematic, sizeof bytes);
+  const __m128i flags = _mm_cvtsi64_si128(static_cast<long long>(bytes));
+  return static_cast<__mmask8>(_mm_test_epi8_mask(flags, flags));
+}
 
 /// Eight rows (a, b, c, d) from one vector per member: a 4 x 8 transpose.
 [[RODPULL_AVX512_TARGET gnu::always_inline]] inline void store_rows(PackedRow* at, __m512d a, __m512d b, __m512d c,
@@ -108,10 +111,7 @@ using avx512::store3;
   __m512d max_d2 = _mm512_setzero_pd();
   std::size_t i = begin;
   for (; i + kLanes <= end; i += kLanes) {
-    std::uint64_t kin_bytes;
-    std::memcpy(&kin_bytes, p.kinematic + i, sizeof kin_bytes);
-    const __m128i kin_vec = _mm_cvtsi64_si128(static_cast<long long>(kin_bytes));
-    const auto rod = static_cast<__mmask8>(_mm_test_epi8_mask(kin_vec, kin_vec));
+    const __mmask8 rod = rod_lanes(p.kinematic + i);
     const __m512d kv = _mm512_loadu_pd(p.kick_v + i), kw = _mm512_loadu_pd(p.kick_omega + i);
     const Lanes3 x = load3(p.x + i), v = load3(p.v + i), w = load3(p.omega + i);
     const Lanes3 f = load3(p.force + i), t = load3(p.torque + i);
@@ -233,10 +233,7 @@ struct WallLanes {
     const __m512d minus_r = _mm512_xor_pd(r, sign);
     Lanes3 torque{_mm512_mul_pd(t.x, minus_r), _mm512_mul_pd(t.y, minus_r), _mm512_mul_pd(t.z, minus_r)};
 
-    std::uint64_t kin_bytes;
-    std::memcpy(&kin_bytes, p.kinematic + i, sizeof kin_bytes);
-    const __m128i kin_vec = _mm_cvtsi64_si128(static_cast<long long>(kin_bytes));
-    const auto grain = static_cast<__mmask8>(~_mm_test_epi8_mask(kin_vec, kin_vec));
+    const auto grain = static_cast<__mmask8>(~rod_lanes(p.kinematic + i));
     if (wall_lanes(p.side, i, side_slot, side)) add_wall_lanes(side, grain, r, f, torque);
     if (wall_lanes(p.floor, i, floor_slot, floor)) add_wall_lanes(floor, grain, r, f, torque);
     const __m512d m = _mm512_loadu_pd(p.mass + i);

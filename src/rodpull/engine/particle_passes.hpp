@@ -106,6 +106,17 @@ template <class AddWalls>
   }
 }
 
+/// finish_one_particle in a step: the walls are the candidates' results of the step's wall pass,
+/// the only grains that can touch a wall between rebuilds. side_slot, floor_slot: each wall's
+/// first candidate at or after i, advanced past i.
+[[gnu::always_inline]] inline void finish_one_in_step(const FinishPass& p, std::size_t i, const Vec3& f, const Vec3& t,
+                                                      std::size_t& side_slot, std::size_t& floor_slot) {
+  finish_one_particle(p, i, f, t, [&](Vec3& force, Vec3& torque) {
+    add_wall_result(p.side, p.radius, i, side_slot, force, torque);
+    add_wall_result(p.floor, p.radius, i, floor_slot, force, torque);
+  });
+}
+
 /// Particles [begin, end): F = (pair sums) + side wall + floor + m g - drag m v and
 /// T = -R (sums of n x F_t) - R (the walls' n x F_t), in that order, the walls and gravity only
 /// on grains; then, with second_kick, a grain's v += dt/2m F and omega += dt/2I T. Uses the

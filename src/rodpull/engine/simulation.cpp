@@ -335,12 +335,7 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
       }
     }
     if constexpr (Step) {
-      finish_one_particle(finishing, i, f, t, [&](Vec3& force, Vec3& torque) {
-        // A step: the wall pass has evaluated the candidates, the only grains that can touch a
-        // wall between rebuilds.
-        add_wall_result(finishing.side, rad.data(), i, side_slot, force, torque);
-        add_wall_result(finishing.floor, rad.data(), i, floor_slot, force, torque);
-      });
+      finish_one_in_step(finishing, i, f, t, side_slot, floor_slot);
     } else {
       finish_one_particle(finishing, i, f, t, [&](Vec3& force, Vec3& torque) {
         // An evaluation outside a step (setup, a refresh after the state was edited) checks
@@ -367,16 +362,15 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
   // their pairs' results. Not inlined (called once or twice a step), so that a profile tells the
   // per-particle pass from the waits in the region around it.
   const auto finish_range = [&](auto summed, std::size_t begin, std::size_t end) __attribute__((noinline)) {
-    if constexpr (decltype(summed)::value) {
-      // A step whose pair pass formed the sums: the vectorised pass.
-      if (update_history) return finish_particles(finishing, begin, end);
-    }
     std::size_t side_slot = first_candidate(derived_.side_candidates, begin);
     std::size_t floor_slot = first_candidate(derived_.floor_candidates, begin);
-    if (update_history)
-      for (std::size_t i = begin; i < end; ++i) finish_particle(std::true_type{}, summed, i, side_slot, floor_slot);
-    else
+    if (!update_history) {
       for (std::size_t i = begin; i < end; ++i) finish_particle(std::false_type{}, summed, i, side_slot, floor_slot);
+    } else if constexpr (decltype(summed)::value) {
+      finish_particles(finishing, begin, end);  // a step whose pair pass formed the sums: vectorised
+    } else {
+      for (std::size_t i = begin; i < end; ++i) finish_particle(std::true_type{}, summed, i, side_slot, floor_slot);
+    }
   };
 
   // The particles of [lo, hi) that can be second partner of a pair whose first partner is
