@@ -1,6 +1,7 @@
 #include "rodpull/engine/particle_passes.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
 
 #if defined(__x86_64__)
@@ -99,6 +100,19 @@ using avx512::store3;
   _mm512_storeu_pd(out + 24, _mm512_shuffle_f64x2(rows46, rows57, 0xEE));
 }
 
+/// Particles ahead of the AVX-512 drift that DriftPass::prefetch asks for: eight iterations, about
+/// the latency of memory at the pass's pace.
+constexpr std::size_t kDriftPrefetch = 64;
+
+/// Ask for the cache lines of a[j], ..., a[j + 7].
+template <class T>
+[[gnu::always_inline]] inline void prefetch_eight(const T* a, std::size_t j) {
+  // An address, not a pointer into a: near the range's end it lies past the array, where a
+  // prefetch, a hint, never faults.
+  const std::uintptr_t at = reinterpret_cast<std::uintptr_t>(a) + j * sizeof(T);
+  for (std::size_t b = 0; b < 8 * sizeof(T); b += 64) __builtin_prefetch(reinterpret_cast<const void*>(at + b), 0, 3);
+}
+
 /// drift_one on eight particles, lane by lane the same operations; a rod sphere's lanes take
 /// the placement by a blend.
 [[RODPULL_AVX512_TARGET]] double drift_avx512(const DriftPass& p, std::size_t begin, std::size_t end) {
@@ -111,6 +125,12 @@ using avx512::store3;
   __m512d max_d2 = _mm512_setzero_pd();
   std::size_t i = begin;
   for (; i + kLanes <= end; i += kLanes) {
+    if (p.prefetch) {
+      const std::size_t j = i + kDriftPrefetch;
+      for (const Vec3* a : {p.x, p.v, p.omega, p.force, p.torque}) prefetch_eight(a, j);
+      if (p.x_build != nullptr) prefetch_eight(p.x_build, j);
+      for (const double* a : {p.kick_v, p.kick_omega, p.radius, p.mass}) prefetch_eight(a, j);
+    }
     const __mmask8 rod = rod_lanes(p.kinematic + i);
     const __m512d kv = _mm512_loadu_pd(p.kick_v + i), kw = _mm512_loadu_pd(p.kick_omega + i);
     const Lanes3 x = load3(p.x + i), v = load3(p.v + i), w = load3(p.omega + i);

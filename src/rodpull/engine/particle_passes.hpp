@@ -41,6 +41,10 @@ struct DriftPass : ParticleArrays {
   PackedRow* spin_radius = nullptr;
   Vec3 rod_offset, rod_velocity;  ///< where the rod is at the new step, and its velocity
   double dt = 0.0;
+  /// Ask for the inputs some particles ahead. In a bed larger than the caches each of the pass's
+  /// dozen input streams comes from memory, more streams than the hardware prefetchers keep
+  /// ahead of; in a small bed they are in cache, and the requests only cost.
+  bool prefetch = false;
 };
 
 /// Particles [begin, end): a grain gets v += dt/2m F, x += dt v, omega += dt/2I T; a rod sphere

@@ -17,6 +17,12 @@ constexpr std::uint64_t kBalancePeriod = 50;
 /// Particles per chunk of the pair pass whose wall contacts follow it (compute_forces): the
 /// chunk's rows, 96 bytes a particle, stay in the L2.
 constexpr std::size_t kWallChunk = 1024;
+/// Beds from which the pair pass and the kick-drift pass ask for their inputs ahead: where the
+/// rows (96 bytes a particle) exceed the L2 of the cores we measured on (1 MiB) by half again.
+/// Pair pass: gains measured at 51,546 and 394,100 particles, a loss at 4,348. Kick-drift pass:
+/// 394,100 particles, 1 thread, see pass.prefetch in drift_range. The sizes between are not
+/// measured.
+constexpr std::size_t kPrefetchFrom = 16384;
 
 template <class T>
 void permute_vector(std::vector<T>& a, const std::vector<std::uint32_t>& perm) {
@@ -256,6 +262,7 @@ double Simulation::drift_range(const Drift& drift, std::size_t lo, std::size_t h
   pass.rod_offset = drift.rod_offset;
   pass.rod_velocity = drift.rod_velocity;
   pass.dt = cfg_.dt;
+  pass.prefetch = p_.size() >= kPrefetchFrom;
   return drift_particles(pass, lo, hi);
 }
 
@@ -277,10 +284,6 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
   const bool sums_in_pass = n >= cfg_.pair_sums_from;
   // Zero between passes: the per-particle pass zeroes the sums it reads.
   if (sums_in_pass && pair_sums_.size() != n) pair_sums_.assign(n, PairSums{});
-  // Prefetch where the rows (96 bytes a particle) exceed the L2 of the cores we measured on
-  // (1 MiB) by half again: gains measured at 51,546 and 394,100 particles, a loss at 4,348; the
-  // sizes between are not measured.
-  constexpr std::size_t kPrefetchFrom = 16384;
   const PairPass pass{pl.first.data(), pl.second.data(), derived_.m_eff.data(), packed_.position_radius.data(),
                       packed_.velocity.data(), packed_.spin_radius.data(), pl.shear.data(), pl.force.data(),
                       pl.n_cross_ft.data(), cfg_.contact, dt, n >= kPrefetchFrom};
