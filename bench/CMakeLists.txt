@@ -20,4 +20,12 @@ if(RODPULL_TESTS)
                    $<TARGET_FILE:rodpull_pull_bench> $<TARGET_FILE:rodpull_pull_bench>)
   set_tests_properties(bench.ab_solo_smoke PROPERTIES LABELS bench TIMEOUT 120
                        PASS_REGULAR_EXPRESSION "B/A median [0-9.]+, geometric mean")
+  # And for the scaling script: the small bed once and stacked twice, two turns, a few steps.
+  add_test(NAME bench.scaling_smoke
+           COMMAND ${CMAKE_COMMAND} -E env RODPULL_BUILD_DIR=${CMAKE_BINARY_DIR}
+                   RODPULL_SHARED=${PROJECT_SOURCE_DIR}/../shared PS=1e5 REPS=2
+                   OUT=${CMAKE_BINARY_DIR}/bench_smoke/scaling.md
+                   ${CMAKE_CURRENT_SOURCE_DIR}/run_scaling_bench.sh 1 2)
+  set_tests_properties(bench.scaling_smoke PROPERTIES LABELS bench TIMEOUT 300
+                       PASS_REGULAR_EXPRESSION "\\| 2 \\| 7,882 \\|")
 endif()

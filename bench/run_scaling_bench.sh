@@ -8,8 +8,9 @@
 # frozen floor grains; same composition and contacts per particle, a longer rod), and each
 # stack is pulled for about PS particle-steps (default 2e8; at least 100 steps) with THREADS
 # threads (default 1), REPS repeats (default 3), at skin SKIN_D grain diameters (default 0.02,
-# rodpull's withdrawal default). Writes a Markdown table of time per particle-step
-# (best of the repeats) and peak RSS per particle to $OUT (default bench/results/scaling.md).
+# rodpull's withdrawal default), the sizes taking turns. Writes a Markdown table of time per
+# particle-step (best and median of the repeats) and peak RSS per particle to $OUT (default
+# bench/results/scaling.md).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 SHARED=${RODPULL_SHARED:-$ROOT/../shared}
@@ -26,9 +27,13 @@ trap 'rm -rf "$work"' EXIT
 runs=$work/runs.txt
 for c in "${copies[@]}"; do
   /usr/bin/python3 "$ROOT/bench/tools/stack_bed.py" "$src" "$c" "$work/bed_$c.data"
-  n=$(awk '/ atoms$/{print $1; exit}' "$work/bed_$c.data")
-  steps=$(/usr/bin/python3 -c "print(max(100, int(float('$PS') / $n)))")
-  for rep in $(seq 1 "$REPS"); do
+done
+# The sizes take turns (1, 10, 100, 1, 10, 100, ...), so that a slow or a fast spell of the host,
+# which lasts minutes here, falls on all of them alike instead of on one size's repeats.
+for rep in $(seq 1 "$REPS"); do
+  for c in "${copies[@]}"; do
+    n=$(awk '/ atoms$/{print $1; exit}' "$work/bed_$c.data")
+    steps=$(/usr/bin/python3 -c "print(max(100, int(float('$PS') / $n)))")
     /usr/bin/time -f "%M" -o "$work/rss.txt" env OMP_NUM_THREADS="$THREADS" "$bench" --data "$work/bed_$c.data" \
       --container-diameter 20 --steps "$steps" --threads "$THREADS" --skin "$SKIN_D" > "$work/out.txt"
     awk -v c="$c" -v rss="$(tail -1 "$work/rss.txt")" '/^particles/{n=$2} /^steps/{s=$2}
@@ -40,12 +45,13 @@ done
 mkdir -p "$(dirname "$OUT")"
 commit=$(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown)
 /usr/bin/python3 - "$runs" "$THREADS" "$commit" "$SKIN_D" > "$OUT" <<'PY'
-import sys, datetime
+import sys, datetime, statistics
 runs, threads, commit, skin = sys.argv[1:]
-best = {}
+best, rates = {}, {}
 for line in open(runs):
     c, n, s, r, b, p, rss, k = line.split()
     key = int(c)
+    rates.setdefault(key, []).append(float(r))
     rec = best.get(key)
     if rec is None or float(r) > rec["rate"]:
         best[key] = {"n": int(n), "steps": int(s), "rate": float(r), "rebuilds": b, "pairs": int(p),
@@ -54,16 +60,20 @@ for line in open(runs):
     else:
         rec["rss"] = min(rec["rss"], int(rss))
 print(f"## Cost scaling, stacked small beds, {threads} thread(s)\n")
-print(f"{datetime.date.today()}, rodpull commit {commit}, skin {skin} d; best of the repeats\n")
-print("| copies | particles | steps | pairs/particle | pairs in contact | particle-steps/s | ns per particle-step | vs smallest | rebuilds | peak RSS | bytes/particle |")
-print("|---|---|---|---|---|---|---|---|---|---|---|")
-base = None
+print(f"{datetime.date.today()}, rodpull commit {commit}, skin {skin} d; {len(rates[min(rates)])} repeats "
+      "of each size, the sizes taking turns; particle-steps/s of the best repeat, ns per particle-step of the "
+      "best and of the median one\n")
+print("| copies | particles | steps | pairs/particle | pairs in contact | particle-steps/s | ns per particle-step, best | vs smallest | ns, median | vs smallest | rebuilds | peak RSS | bytes/particle |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+base = base_median = None
 for c in sorted(best):
     b = best[c]
     ns = 1e9 / b["rate"]
+    ns_median = 1e9 / statistics.median(rates[c])
     base = base or ns
+    base_median = base_median or ns_median
     print(f"| {c} | {b['n']:,} | {b['steps']:,} | {b['pairs']/b['n']:.2f} | {100*b['contacts']/b['pairs']:.0f} % | "
-          f"{b['rate']/1e6:.2f} M | {ns:.1f} | "
-          f"{ns/base:.2f} | {b['rebuilds']} | {b['rss']/1024:.0f} MiB | {b['rss']*1024/b['n']:.0f} |")
+          f"{b['rate']/1e6:.2f} M | {ns:.1f} | {ns/base:.2f} | {ns_median:.1f} | {ns_median/base_median:.2f} | "
+          f"{b['rebuilds']} | {b['rss']/1024:.0f} MiB | {b['rss']*1024/b['n']:.0f} |")
 PY
 cat "$OUT"
