@@ -41,9 +41,9 @@ struct DriftPass : ParticleArrays {
   PackedRow* spin_radius = nullptr;
   Vec3 rod_offset, rod_velocity;  ///< where the rod is at the new step, and its velocity
   double dt = 0.0;
-  /// Ask for the inputs some particles ahead. In a bed larger than the caches each of the pass's
-  /// dozen input streams comes from memory, more streams than the hardware prefetchers keep
-  /// ahead of; in a small bed they are in cache, and the requests only cost.
+  /// Ask for the inputs some particles ahead (the AVX-512 body). In a bed larger than the caches
+  /// each of the pass's dozen input streams comes from memory, more streams than the hardware
+  /// prefetchers keep ahead of (Simulation asks from kPrefetchFrom particles on, as the pair pass).
   bool prefetch = false;
 };
 

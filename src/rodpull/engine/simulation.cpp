@@ -19,9 +19,8 @@ constexpr std::uint64_t kBalancePeriod = 50;
 constexpr std::size_t kWallChunk = 1024;
 /// Beds from which the pair pass and the kick-drift pass ask for their inputs ahead: where the
 /// rows (96 bytes a particle) exceed the L2 of the cores we measured on (1 MiB) by half again.
-/// Pair pass: gains measured at 51,546 and 394,100 particles, a loss at 4,348. Kick-drift pass:
-/// 394,100 particles, 1 thread, see pass.prefetch in drift_range. The sizes between are not
-/// measured.
+/// Pair pass: gains measured at 51,546 and 394,100 particles, a loss at 4,348. Kick-drift pass,
+/// 1 thread: 1.03x at 394,100 particles, 1.01x at 51,546. The sizes between are not measured.
 constexpr std::size_t kPrefetchFrom = 16384;
 
 template <class T>
