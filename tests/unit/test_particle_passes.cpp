@@ -93,11 +93,12 @@ void expect_same(const PackedRow& got, const PackedRow& want, const char* what, 
 
 using DriftFn = double (*)(const DriftPass&, std::size_t, std::size_t);
 
-void expect_velocity_verlet(DriftFn drift, bool with_build) {
+void expect_velocity_verlet(DriftFn drift, bool with_build, bool prefetch = false) {
   constexpr std::size_t n = 203, begin = 5, end = 198;
   State got = make_state(n, 42);
   const State before = got;
-  const DriftPass pass = got.pass(with_build);
+  DriftPass pass = got.pass(with_build);
+  pass.prefetch = prefetch;
   const double max_d2 = drift(pass, begin, end);
 
   double want_max = 0.0;
@@ -136,6 +137,8 @@ void expect_velocity_verlet(DriftFn drift, bool with_build) {
 TEST(DriftPass, IsVelocityVerletToTheBit) { expect_velocity_verlet(drift_particles, true); }
 TEST(DriftPass, ScalarBodyIsVelocityVerletToTheBit) { expect_velocity_verlet(drift_particles_scalar, true); }
 TEST(DriftPass, WithoutBuildPositionsReportsNoDisplacement) { expect_velocity_verlet(drift_particles, false); }
+// The requests ahead change nothing, and near the range's end they name addresses past the arrays.
+TEST(DriftPass, PrefetchingGivesTheSameBits) { expect_velocity_verlet(drift_particles, true, true); }
 
 // The largest displacement is found wherever it lies: in a vector's first or last lane, or in
 // the scalar tail after the last whole vector.

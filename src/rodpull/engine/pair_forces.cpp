@@ -323,15 +323,21 @@ struct RunningSum {
   pp.sums[run.i] = {run.f, run.t};
 }
 
+/// Whether a pass that forms sums keeps pair (i, j)'s results in its slots: every pair's where
+/// observers read them, otherwise those whose sums the caller gathers (PairPass::store_results).
+[[gnu::always_inline]] inline bool keeps_results(const PairPass& pp, std::uint32_t i, std::uint32_t j) {
+  return pp.store_results || i < pp.sum_lo || j >= pp.sum_hi;
+}
+
 /// The block's results into the per-particle sums, in pair order, and into the pairs' slots
-/// where they are kept (PairPass::sums, store_results).
+/// where they are kept (PairPass::sums, keeps_results).
 [[gnu::always_inline]] inline void sum_block(const PairPass& pp, std::size_t k0, std::size_t nb, const Block& blk,
                                              RunningSum& run) {
   for (std::size_t b = 0; b < nb; ++b) {
     const std::uint32_t i = pp.first[k0 + b], j = pp.second[k0 + b];
     const Vec3 f{blk.fx[b], blk.fy[b], blk.fz[b]};
     const Vec3 t{blk.tx[b], blk.ty[b], blk.tz[b]};
-    if (pp.store_results || i < pp.sum_lo || j >= pp.sum_hi) {
+    if (keeps_results(pp, i, j)) {
       pp.force[k0 + b] = f;
       pp.n_cross_ft[k0 + b] = t;
     }
@@ -413,8 +419,7 @@ template <bool Update, bool Avx512, bool Prefetch>
       if constexpr (Avx512) {
 #if defined(__x86_64__)
         for (std::size_t b = 0; b < nb; ++b) {
-          const std::uint32_t i = pp.first[k0 + b], j = pp.second[k0 + b];
-          if (pp.store_results || i < pp.sum_lo || j >= pp.sum_hi) {
+          if (keeps_results(pp, pp.first[k0 + b], pp.second[k0 + b])) {
             pp.force[k0 + b] = {blk.fx[b], blk.fy[b], blk.fz[b]};
             pp.n_cross_ft[k0 + b] = {blk.tx[b], blk.ty[b], blk.tz[b]};
           }
