@@ -67,7 +67,7 @@ void expect_same_as_scalar(bool update, PairPassFn evaluate, bool prefetch = fal
   packed.resize(e.x.size());
   for (std::size_t i = 0; i < e.x.size(); ++i) packed.set(i, e.x[i], e.radius[i], e.v[i], e.omega[i], 1.0);
   const PairPass pass{e.first.data(), e.second.data(), e.m_eff.data(), packed.position_radius.data(),
-                      packed.velocity.data(), packed.spin_radius.data(), shear.data(), force.data(),
+                      packed.velocity.data(), packed.spin.data(), shear.data(), force.data(),
                       ncf.data(), law, dt, prefetch};
   // Two calls, split off the 64-pair block size and the 8-pair vector, as threads split the list.
   evaluate(pass, 0, 333, update);
@@ -157,7 +157,7 @@ void expect_sums_of_the_gather(PairPassFn evaluate) {
   const auto run = [&](std::vector<Vec3>& shear, std::vector<Vec3>& force, std::vector<Vec3>& ncf,
                        PairSums* sums, std::size_t lo, std::size_t hi) {
     PairPass pass{first.data(), second.data(), m_eff.data(), packed.position_radius.data(),
-                  packed.velocity.data(), packed.spin_radius.data(), shear.data(), force.data(),
+                  packed.velocity.data(), packed.spin.data(), shear.data(), force.data(),
                   ncf.data(), test::paper_law(), paper::time_step(), false};
     pass.sums = sums;
     pass.sum_lo = lo;
@@ -269,7 +269,7 @@ void expect_walls_as_scalar(WallKind wall, bool update) {
   packed.resize(x.size());
   for (std::size_t i = 0; i < x.size(); ++i) packed.set(i, x[i], radius[i], v[i], omega[i], mass[i]);
   const WallPass pass{index.data(), packed.position_radius.data(), packed.velocity.data(),
-                      packed.spin_radius.data(), shear_out.data(), force.data(), ncf.data(), law, dt};
+                      packed.spin.data(), shear_out.data(), force.data(), ncf.data(), law, dt};
   evaluate_walls(pass, wall, where, 0, 101, update);
   evaluate_walls(pass, wall, where, 101, index.size(), update);
 

@@ -4,7 +4,9 @@
 // squared displacement since the list's build. The finishing pass: pair sums, wall forces and
 // torques, gravity, drag and the second half-kick, and the sums zeroed. The ranges start and
 // end off a multiple of the AVX-512 bodies' eight lanes, and rod spheres come alone and in runs,
-// so that lanes of both kinds share a vector.
+// so that lanes of both kinds share a vector. The finishing pass that also does the next step's
+// kick and drift (FinishPass::ahead): the state in and out through the rows, against the
+// finishing pass and the kick-drift pass written out one after the other.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -23,7 +25,7 @@ struct State {
   std::vector<std::uint8_t> kinematic;
   std::vector<double> kick_v, kick_omega, radius, mass;
   std::vector<Vec3> force, torque, x_ref, x_build, x, v, omega;
-  std::vector<PackedRow> position_radius, velocity, spin_radius;
+  std::vector<PackedRow> position_radius, velocity, spin;
 
   ParticleArrays arrays() {
     return {kinematic.data(), kick_v.data(), kick_omega.data(), radius.data(), mass.data(),
@@ -37,7 +39,7 @@ struct State {
     p.x_build = with_build ? x_build.data() : nullptr;
     p.position_radius = position_radius.data();
     p.velocity = velocity.data();
-    p.spin_radius = spin_radius.data();
+    p.spin = spin.data();
     p.rod_offset = {1e-5, -2e-6, 3.7e-4};
     p.rod_velocity = {0.0, 0.0, 9.9e-5};
     p.dt = 2.3e-6;
@@ -74,7 +76,7 @@ State make_state(std::size_t n, unsigned seed) {
     s.omega.push_back(vec(10.0));
   }
   s.position_radius.assign(n, PackedRow{-1.0, -1.0, -1.0, -1.0});
-  s.velocity = s.spin_radius = s.position_radius;
+  s.velocity = s.spin = s.position_radius;
   return s;
 }
 
@@ -126,7 +128,7 @@ void expect_velocity_verlet(DriftFn drift, bool with_build, bool prefetch = fals
     const double r = before.radius[i];
     expect_same(got.position_radius[i], PackedRow{x.x, x.y, x.z, r}, "position row", i);
     expect_same(got.velocity[i], PackedRow{v.x, v.y, v.z, before.mass[i]}, "velocity row", i);
-    expect_same(got.spin_radius[i], PackedRow{w.x * r, w.y * r, w.z * r, 0.0}, "spin row", i);
+    expect_same(got.spin[i], PackedRow{w.x, w.y, w.z, 0.0}, "spin row", i);
     const Vec3 d{x.x - before.x_build[i].x, x.y - before.x_build[i].y, x.z - before.x_build[i].z};
     want_max = std::max(want_max, d.x * d.x + d.y * d.y + d.z * d.z);
   }
@@ -201,14 +203,39 @@ Finishing make_finishing(std::size_t n, unsigned seed) {
   return f;
 }
 
-using FinishFn = void (*)(const FinishPass&, std::size_t, std::size_t);
+using FinishFn = Moved (*)(const FinishPass&, std::size_t, std::size_t);
 
-void expect_finished(FinishFn finish, double drag, bool second_kick) {
+/// With `ahead`, the pass also kicks and drifts into the next step (FinishPass::ahead), its state
+/// in the rows: the arrays' x, v and omega are then packed into the rows first, and their own
+/// values differ, so that a pass that read them would be seen.
+void expect_finished(FinishFn finish, double drag, bool second_kick, bool ahead = false) {
   constexpr std::size_t n = 203, begin = 5, end = 198;
   Finishing got = make_finishing(n, 11);
+  DriftPass drift = got.s.pass(true);  // the rod's placement and dt of State::pass
+  if (ahead) {
+    for (std::size_t i = 0; i < n; ++i) {
+      State& s = got.s;
+      s.position_radius[i] = {s.x[i].x, s.x[i].y, s.x[i].z, s.radius[i]};
+      s.velocity[i] = {s.v[i].x, s.v[i].y, s.v[i].z, s.mass[i]};
+      s.spin[i] = {s.omega[i].x, s.omega[i].y, s.omega[i].z, 0.0};
+    }
+  }
   const Finishing before = got;
-  const FinishPass pass = got.pass(drag, second_kick);
-  finish(pass, begin, end);
+  if (ahead) {
+    for (std::size_t i = 0; i < n; ++i) {
+      got.s.x[i] = Vec3{1.0, 2.0, 3.0};
+      got.s.v[i] = got.s.omega[i] = Vec3{-1.0, -2.0, -3.0};
+    }
+  }
+  const Finishing poisoned = got;
+  FinishPass pass = got.pass(drag, second_kick);
+  if (ahead) {
+    drift = got.s.pass(true);
+    pass.ahead = {got.s.position_radius.data(), got.s.velocity.data(), got.s.spin.data(), got.s.x_build.data(),
+                  got.s.x_ref.data(), drift.rod_offset, drift.rod_velocity, drift.dt};
+  }
+  const Moved moved = finish(pass, begin, end);
+  Moved want_moved;
   const auto slot_of = [](const std::vector<std::uint32_t>& c, std::size_t i) -> std::ptrdiff_t {
     const auto at = std::find(c.begin(), c.end(), i);
     return at == c.end() ? -1 : at - c.begin();
@@ -247,15 +274,55 @@ void expect_finished(FinishFn finish, double drag, bool second_kick) {
         w = {w.x + torque.x * kw, w.y + torque.y * kw, w.z + torque.z * kw};
       }
     }
-    expect_same(got.s.force[i], f, "force", i);
-    expect_same(got.s.torque[i], torque, "torque", i);
-    expect_same(got.s.v[i], v, "v", i);
-    expect_same(got.s.omega[i], w, "omega", i);
     expect_same(got.sums[i].force, Vec3{}, "sums' force (zeroed)", i);
     expect_same(got.sums[i].n_cross_ft, Vec3{}, "sums' n x F_t (zeroed)", i);
+    if (!ahead) {
+      expect_same(got.s.force[i], f, "force", i);
+      expect_same(got.s.torque[i], torque, "torque", i);
+      expect_same(got.s.v[i], v, "v", i);
+      expect_same(got.s.omega[i], w, "omega", i);
+      continue;
+    }
+    // The next step's first half: the kick-drift pass's operations (expect_velocity_verlet).
+    Vec3 x = before.s.x[i];
+    if (grain) {
+      const double kv = before.s.kick_v[i], kw = before.s.kick_omega[i], dt = drift.dt;
+      v = {v.x + kv * f.x, v.y + kv * f.y, v.z + kv * f.z};
+      x = {x.x + dt * v.x, x.y + dt * v.y, x.z + dt * v.z};
+      w = {w.x + kw * torque.x, w.y + kw * torque.y, w.z + kw * torque.z};
+      // A grain's F and T stay in the rows' pass: the arrays keep what they held.
+      expect_same(got.s.force[i], before.s.force[i], "force (a grain's, not written)", i);
+      expect_same(got.s.torque[i], before.s.torque[i], "torque (a grain's, not written)", i);
+    } else {
+      const Vec3 ref = before.s.x_ref[i], off = drift.rod_offset;
+      x = {ref.x + off.x, ref.y + off.y, ref.z + off.z};
+      v = drift.rod_velocity;
+      expect_same(got.s.force[i], f, "force (a rod sphere's)", i);
+      expect_same(got.s.torque[i], torque, "torque (a rod sphere's)", i);
+    }
+    expect_same(got.s.x[i], poisoned.s.x[i], "x in the arrays (not written)", i);
+    expect_same(got.s.v[i], poisoned.s.v[i], "v in the arrays (not written)", i);
+    expect_same(got.s.omega[i], poisoned.s.omega[i], "omega in the arrays (not written)", i);
+    expect_same(got.s.position_radius[i], PackedRow{x.x, x.y, x.z, r}, "position row", i);
+    expect_same(got.s.velocity[i], PackedRow{v.x, v.y, v.z, m}, "velocity row", i);
+    expect_same(got.s.spin[i], PackedRow{w.x, w.y, w.z, 0.0}, "spin row", i);
+    const Vec3 d{x.x - before.s.x_build[i].x, x.y - before.s.x_build[i].y, x.z - before.s.x_build[i].z};
+    double& want = grain ? want_moved.grains : want_moved.rod;
+    want = std::max(want, d.x * d.x + d.y * d.y + d.z * d.z);
   }
   EXPECT_GT(side_hits, 40);
   EXPECT_GT(floor_hits, 10);
+  EXPECT_EQ(bits(moved.grains), bits(want_moved.grains));
+  EXPECT_EQ(bits(moved.rod), bits(want_moved.rod));
+  if (ahead) {
+    EXPECT_GT(want_moved.grains, 0.0);
+    EXPECT_GT(want_moved.rod, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i >= begin && i < end) continue;
+      expect_same(got.s.position_radius[i], before.s.position_radius[i], "position row (outside the range)", i);
+      expect_same(got.s.velocity[i], before.s.velocity[i], "velocity row (outside the range)", i);
+    }
+  }
 }
 
 TEST(FinishPass, IsTheStepsSecondHalfToTheBit) { expect_finished(finish_particles, 0.0, true); }
@@ -264,6 +331,30 @@ TEST(FinishPass, WithDragAndWithoutTheSecondKick) {
   expect_finished(finish_particles, 0.7, false);
   expect_finished(finish_particles, 0.7, true);
   expect_finished(finish_particles_scalar, 0.7, true);
+}
+TEST(FinishPass, AheadIsTheSecondHalfThenTheNextKickAndDrift) {
+  expect_finished(finish_particles, 0.0, true, true);
+  expect_finished(finish_particles, 0.7, true, true);
+}
+TEST(FinishPass, ScalarBodyAheadIsTheSecondHalfThenTheNextKickAndDrift) {
+  expect_finished(finish_particles_scalar, 0.0, true, true);
+  expect_finished(finish_particles_scalar, 0.7, true, true);
+}
+// The drift of the halos ahead (drift_particles_apart) is the kick-drift pass, its maxima apart.
+TEST(DriftPass, ApartGivesTheBitsAndTheMaximaOfEach) {
+  State s = make_state(203, 5), t = s;
+  const double both = drift_particles_scalar(t.pass(true), 5, 198);
+  const Moved apart = drift_particles_apart(s.pass(true), 5, 198);
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    expect_same(s.x[i], t.x[i], "x", i);
+    expect_same(s.position_radius[i], t.position_radius[i], "position row", i);
+    expect_same(s.velocity[i], t.velocity[i], "velocity row", i);
+    expect_same(s.spin[i], t.spin[i], "spin row", i);
+  }
+  EXPECT_EQ(bits(std::max(apart.grains, apart.rod)), bits(both));
+  EXPECT_GT(apart.grains, 0.0);
+  EXPECT_GT(apart.rod, 0.0);
+  EXPECT_NE(bits(apart.grains), bits(apart.rod));
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <map>
 #include <stdexcept>
+#include <utility>
 
 #include <omp.h>
 
@@ -71,19 +72,38 @@ TEST(Threads, SumsInThePairPassGiveTheBitsOfTheGather) { expect_bits_of_one_thre
 // two (the halo's gathered from the stored results); the last step's stored results are alike.
 // (With the sums gathered, the results are always stored.)
 // Observers of a state whose pair results were skipped get an error, not stale forces.
+// The skipping steps leave their grains in the next step (Simulation's ahead_), whose rod is
+// placed by the motion of that step: here it changes between steps, as a force-controlled pull
+// changes it, and the list is rebuilt on the way. Reading the particles then is an error too.
 TEST(Threads, SkippingThePairsResultsChangesNothing) {
   const int saved = omp_get_max_threads();
-  for (const int threads : {1, 2}) {
+  for (const int threads : {1, 2, 3}) {
     omp_set_num_threads(threads);
     Simulation stored = settling_bed(kSumsInPass), skipped = settling_bed(kSumsInPass);
     for (int s = 0; s < 600; ++s) {
+      if (s % 50 == 17) {
+        const Vec3 pull{0.0, 0.0, s % 100 == 17 ? 0.05 : 0.0};
+        stored.set_kinematic_velocity(pull);
+        skipped.set_kinematic_velocity(pull);
+      }
       stored.step(PairResults::store);
       skipped.step(PairResults::skip);
     }
     EXPECT_THROW((void)skipped.contact_count(), std::logic_error);
+    EXPECT_FALSE(skipped.settled());
+    EXPECT_THROW((void)std::as_const(skipped).particles(), std::logic_error);
+    EXPECT_THROW((void)skipped.kinetic_energy_translational(), std::logic_error);
+    EXPECT_GE(skipped.neighbors().rebuild_count(), 2u);
+    EXPECT_EQ(skipped.neighbors().rebuild_count(), stored.neighbors().rebuild_count());
+    EXPECT_EQ(skipped.kinematic_force().z, stored.kinematic_force().z);
+    // A change of the rod's motion just before the step that stores, which finds the rod placed
+    // by the old one.
+    skipped.set_kinematic_velocity({0.0, 0.0, 0.02});
+    stored.set_kinematic_velocity({0.0, 0.0, 0.02});
     skipped.step(PairResults::store);
     stored.step(PairResults::store);
     ASSERT_TRUE(skipped.pair_results_current());
+    ASSERT_TRUE(skipped.settled());
     const auto& a = stored.particles();
     const auto& b = skipped.particles();
     ASSERT_EQ(a.size(), b.size());

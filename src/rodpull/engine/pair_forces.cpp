@@ -45,8 +45,8 @@ struct Block : StagedLaw {
   const PackedRow& xj = pp.position_radius[pp.second[k]];
   const PackedRow& vi = pp.velocity[pp.first[k]];
   const PackedRow& vj = pp.velocity[pp.second[k]];
-  const PackedRow& wi = pp.spin_radius[pp.first[k]];
-  const PackedRow& wj = pp.spin_radius[pp.second[k]];
+  const PackedRow& wi = pp.spin[pp.first[k]];
+  const PackedRow& wj = pp.spin[pp.second[k]];
   blk.dx[b] = xi.a - xj.a;
   blk.dy[b] = xi.b - xj.b;
   blk.dz[b] = xi.c - xj.c;
@@ -55,9 +55,9 @@ struct Block : StagedLaw {
   blk.vx[b] = vi.a - vj.a;
   blk.vy[b] = vi.b - vj.b;
   blk.vz[b] = vi.c - vj.c;
-  blk.wx[b] = wi.a + wj.a;
-  blk.wy[b] = wi.b + wj.b;
-  blk.wz[b] = wi.c + wj.c;
+  blk.wx[b] = wi.a * xi.d + wj.a * xj.d;
+  blk.wy[b] = wi.b * xi.d + wj.b * xj.d;
+  blk.wz[b] = wi.c * xi.d + wj.c * xj.d;
 }
 
 #if defined(__x86_64__)
@@ -105,11 +105,12 @@ struct Block : StagedLaw {
   _mm512_store_pd(blk.vx + b, _mm512_sub_pd(xi, xj));
   _mm512_store_pd(blk.vy + b, _mm512_sub_pd(yi, yj));
   _mm512_store_pd(blk.vz + b, _mm512_sub_pd(zi, zj));
-  load_transposed(pp.spin_radius, fi, xi, yi, zi, unused);
-  load_transposed(pp.spin_radius, si, xj, yj, zj, unused);
-  _mm512_store_pd(blk.wx + b, _mm512_add_pd(xi, xj));
-  _mm512_store_pd(blk.wy + b, _mm512_add_pd(yi, yj));
-  _mm512_store_pd(blk.wz + b, _mm512_add_pd(zi, zj));
+  // R_i omega_i + R_j omega_j, as stage_pair.
+  load_transposed(pp.spin, fi, xi, yi, zi, unused);
+  load_transposed(pp.spin, si, xj, yj, zj, unused);
+  _mm512_store_pd(blk.wx + b, _mm512_add_pd(_mm512_mul_pd(xi, ri), _mm512_mul_pd(xj, rj)));
+  _mm512_store_pd(blk.wy + b, _mm512_add_pd(_mm512_mul_pd(yi, ri), _mm512_mul_pd(yj, rj)));
+  _mm512_store_pd(blk.wz + b, _mm512_add_pd(_mm512_mul_pd(zi, ri), _mm512_mul_pd(zj, rj)));
 }
 /// sum_block for the AVX-512 body: each pair's results, transposed in registers into one
 /// 64-byte row (F, n x F_t, 0, 0) the size of a PairSums, are added to the sums of its partners
@@ -370,7 +371,7 @@ template <bool Update, bool Avx512, bool Prefetch>
         const std::uint32_t j = pp.second[k];
         __builtin_prefetch(&pp.position_radius[j], 0, 3);
         __builtin_prefetch(&pp.velocity[j], 0, 3);
-        __builtin_prefetch(&pp.spin_radius[j], 0, 3);
+        __builtin_prefetch(&pp.spin[j], 0, 3);
         if (pp.sums != nullptr) __builtin_prefetch(&pp.sums[j], 1, 3);
       }
       // The block's history and effective masses, also a block ahead. They are read in
@@ -516,7 +517,7 @@ template <bool Update, WallKind Wall>
       const std::uint32_t i = wp.index[k0 + b];
       const PackedRow& xr = wp.position_radius[i];
       const PackedRow& vm = wp.velocity[i];
-      const PackedRow& w = wp.spin_radius[i];
+      const PackedRow& w = wp.spin[i];
       blk.x[b] = xr.a;
       blk.y[b] = xr.b;
       blk.z[b] = xr.c;
@@ -525,11 +526,10 @@ template <bool Update, WallKind Wall>
       blk.vx[b] = vm.a;
       blk.vy[b] = vm.b;
       blk.vz[b] = vm.c;
-      // wall_force passes radius * omega as the law's R_i omega_i + R_j omega_j; the row holds
-      // omega * radius, the same product.
-      blk.wx[b] = w.a;
-      blk.wy[b] = w.b;
-      blk.wz[b] = w.c;
+      // wall_force passes radius * omega as the law's R_i omega_i + R_j omega_j.
+      blk.wx[b] = w.a * xr.d;
+      blk.wy[b] = w.b * xr.d;
+      blk.wz[b] = w.c * xr.d;
       blk.sx[b] = wp.shear[i].x;
       blk.sy[b] = wp.shear[i].y;
       blk.sz[b] = wp.shear[i].z;

@@ -29,21 +29,22 @@ struct alignas(32) PackedRow {
 };
 
 /// Per-particle inputs of the pair and wall passes, packed: (x, y, z, R), (v, m) and
-/// (R omega, 0). R omega is the product both laws form anyway (omega_i R_i + omega_j R_j; a
-/// wall's R omega_i), so it rounds alike. The mass is the wall law's effective mass: a wall
-/// candidate then reads three rows, where it read six arrays.
+/// (omega, 0). The mass is the wall law's effective mass: a wall candidate then reads three rows,
+/// where it read six arrays. The laws form R omega from the first and the third row, the product
+/// they formed from the arrays. The rows hold the state itself, not a product of it, so that a
+/// step can leave the next step's half-kicked state in them alone (Simulation, `ahead_`).
 struct PackedParticles {
-  std::vector<PackedRow> position_radius, velocity, spin_radius;
+  std::vector<PackedRow> position_radius, velocity, spin;
 
   void resize(std::size_t n) {
     position_radius.resize(n);
     velocity.resize(n);
-    spin_radius.resize(n);
+    spin.resize(n);
   }
   void set(std::size_t i, const Vec3& x, double r, const Vec3& v, const Vec3& omega, double m) {
     position_radius[i] = {x.x, x.y, x.z, r};
     velocity[i] = {v.x, v.y, v.z, m};
-    spin_radius[i] = {omega.x * r, omega.y * r, omega.z * r, 0.0};
+    spin[i] = {omega.x, omega.y, omega.z, 0.0};
   }
 };
 
@@ -63,7 +64,7 @@ struct PairPass {
   const double* m_eff = nullptr;  ///< effective mass of the pair (spec §1.6), fixed at the build
   const PackedRow* position_radius = nullptr;
   const PackedRow* velocity = nullptr;
-  const PackedRow* spin_radius = nullptr;
+  const PackedRow* spin = nullptr;
   Vec3* shear = nullptr;       ///< history, updated in place
   Vec3* force = nullptr;       ///< force on the first partner
   Vec3* n_cross_ft = nullptr;  ///< n x F_t
@@ -100,7 +101,7 @@ struct WallPass {
   const std::uint32_t* index = nullptr;  ///< candidate particles
   const PackedRow* position_radius = nullptr;  ///< PackedParticles' rows, indexed by particle
   const PackedRow* velocity = nullptr;
-  const PackedRow* spin_radius = nullptr;
+  const PackedRow* spin = nullptr;
   Vec3* shear = nullptr;       ///< per particle: its history with this wall, updated in place
   Vec3* force = nullptr;       ///< per candidate (as `index`): this wall's force on it
   Vec3* n_cross_ft = nullptr;  ///< per candidate: n x F_t

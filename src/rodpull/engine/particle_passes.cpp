@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <utility>
 
 #if defined(__x86_64__)
 #include "rodpull/engine/avx512_lanes.hpp"
@@ -36,13 +37,19 @@ namespace {
   const double r = p.radius[i];
   p.position_radius[i] = {xi.x, xi.y, xi.z, r};
   p.velocity[i] = {vi.x, vi.y, vi.z, p.mass[i]};
-  p.spin_radius[i] = {wi.x * r, wi.y * r, wi.z * r, 0.0};
+  p.spin[i] = {wi.x, wi.y, wi.z, 0.0};
 }
 
 double drift_scalar(const DriftPass& p, std::size_t begin, std::size_t end) {
   double max_d2 = 0.0;
   for (std::size_t i = begin; i < end; ++i) drift_one(p, i, max_d2);
   return max_d2;
+}
+
+Moved drift_apart_scalar(const DriftPass& p, std::size_t begin, std::size_t end) {
+  Moved out;
+  for (std::size_t i = begin; i < end; ++i) drift_one(p, i, p.kinematic[i] ? out.rod : out.grains);
+  return out;
 }
 
 /// The first of a wall's candidates at or after particle i.
@@ -59,9 +66,51 @@ std::size_t first_candidate(const WallResults& wall, std::size_t i) {
   finish_one_in_step(p, i, f, t, side_slot, floor_slot);
 }
 
-void finish_scalar(const FinishPass& p, std::size_t begin, std::size_t end) {
+/// finish_one with the next step's kick and drift (FinishPass::ahead), in the operations of
+/// finish_one_particle and then of drift_one.
+[[gnu::always_inline]] inline void finish_ahead_one(const FinishPass& p, std::size_t i, std::size_t& side_slot,
+                                                    std::size_t& floor_slot, Moved& moved) {
+  Vec3 f = p.sums[i].force;
+  const Vec3 t = p.sums[i].n_cross_ft;
+  p.sums[i] = {};  // zero for the next pass
+  PackedRow& xr = p.ahead.position_radius[i];
+  PackedRow& vr = p.ahead.velocity[i];
+  PackedRow& wr = p.ahead.spin[i];
+  const Vec3 v{vr.a, vr.b, vr.c};
+  const Vec3 torque = particle_forces(p, i, f, t, v, [&](Vec3& force, Vec3& torque_out) {
+    add_wall_result(p.side, p.radius, i, side_slot, force, torque_out);
+    add_wall_result(p.floor, p.radius, i, floor_slot, force, torque_out);
+  });
+  Vec3 xi, vi, wi{wr.a, wr.b, wr.c};
+  if (p.kinematic[i]) {
+    p.force[i] = f;
+    p.torque[i] = torque;
+    xi = p.ahead.x_ref[i] + p.ahead.rod_offset;
+    vi = p.ahead.rod_velocity;
+  } else {
+    const Vec3 v_full = v + p.kick_v[i] * f;
+    const Vec3 w_full = wi + p.kick_omega[i] * torque;
+    vi = v_full + p.kick_v[i] * f;
+    xi = Vec3{xr.a, xr.b, xr.c} + p.ahead.dt * vi;
+    wi = w_full + p.kick_omega[i] * torque;
+  }
+  if (p.ahead.x_build != nullptr) {
+    double& max_d2 = p.kinematic[i] ? moved.rod : moved.grains;
+    max_d2 = std::max(max_d2, norm2(xi - p.ahead.x_build[i]));
+  }
+  xr = {xi.x, xi.y, xi.z, xr.d};
+  vr = {vi.x, vi.y, vi.z, vr.d};
+  wr = {wi.x, wi.y, wi.z, 0.0};
+}
+
+Moved finish_scalar(const FinishPass& p, std::size_t begin, std::size_t end) {
   std::size_t side_slot = first_candidate(p.side, begin), floor_slot = first_candidate(p.floor, begin);
-  for (std::size_t i = begin; i < end; ++i) finish_one(p, i, side_slot, floor_slot);
+  Moved moved;
+  if (p.ahead.position_radius != nullptr)
+    for (std::size_t i = begin; i < end; ++i) finish_ahead_one(p, i, side_slot, floor_slot, moved);
+  else
+    for (std::size_t i = begin; i < end; ++i) finish_one(p, i, side_slot, floor_slot);
+  return moved;
 }
 
 #if defined(__x86_64__)
@@ -166,11 +215,9 @@ template <class T>
       // vmaxpd returns its second operand when the first is NaN, as std::max(max, d2) keeps max.
       max_d2 = _mm512_max_pd(d2, max_d2);
     }
-    const __m512d r = _mm512_loadu_pd(p.radius + i);
-    store_rows(p.position_radius + i, xi.x, xi.y, xi.z, r);
+    store_rows(p.position_radius + i, xi.x, xi.y, xi.z, _mm512_loadu_pd(p.radius + i));
     store_rows(p.velocity + i, vi.x, vi.y, vi.z, _mm512_loadu_pd(p.mass + i));
-    store_rows(p.spin_radius + i, _mm512_mul_pd(wi.x, r), _mm512_mul_pd(wi.y, r), _mm512_mul_pd(wi.z, r),
-               _mm512_setzero_pd());
+    store_rows(p.spin + i, wi.x, wi.y, wi.z, _mm512_setzero_pd());
   }
   // A maximum is exact in any order.
   alignas(64) double lanes[kLanes];
@@ -218,16 +265,45 @@ struct WallLanes {
   torque.z = _mm512_mask_sub_pd(torque.z, m, torque.z, _mm512_mul_pd(_mm512_load_pd(w.tz), r));
 }
 
-/// finish_one on eight particles, lane by lane the same operations; the eight sums (one 64-byte
-/// row each) are transposed into components.
-[[RODPULL_AVX512_TARGET]] void finish_avx512(const FinishPass& p, std::size_t begin, std::size_t end) {
+/// store_rows' inverse: eight rows from `at` into one vector per member.
+[[RODPULL_AVX512_TARGET gnu::always_inline]] inline void load_rows(const PackedRow* at, __m512d& a, __m512d& b,
+                                                                   __m512d& c, __m512d& d) {
+  const double* in = &at->a;
+  const __m512d r01 = _mm512_loadu_pd(in), r23 = _mm512_loadu_pd(in + 8);
+  const __m512d r45 = _mm512_loadu_pd(in + 16), r67 = _mm512_loadu_pd(in + 24);
+  const __m512d ac03 = _mm512_unpacklo_pd(r01, r23), bd03 = _mm512_unpackhi_pd(r01, r23);  // a0 a2 c0 c2 a1 a3 c1 c3
+  const __m512d ac47 = _mm512_unpacklo_pd(r45, r67), bd47 = _mm512_unpackhi_pd(r45, r67);
+  const __m512i first = _mm512_setr_epi64(0, 4, 1, 5, 8, 12, 9, 13);
+  const __m512i second = _mm512_setr_epi64(2, 6, 3, 7, 10, 14, 11, 15);
+  a = _mm512_permutex2var_pd(ac03, first, ac47);
+  b = _mm512_permutex2var_pd(bd03, first, bd47);
+  c = _mm512_permutex2var_pd(ac03, second, ac47);
+  d = _mm512_permutex2var_pd(bd03, second, bd47);
+}
+
+/// u += k by on the lanes of `on` (a half-kick; a lambda would not inherit the target).
+[[RODPULL_AVX512_TARGET gnu::always_inline]] inline void kick_lanes(Lanes3& u, const Lanes3& by, __m512d k,
+                                                                    __mmask8 on) {
+  u.x = _mm512_mask_add_pd(u.x, on, u.x, _mm512_mul_pd(by.x, k));
+  u.y = _mm512_mask_add_pd(u.y, on, u.y, _mm512_mul_pd(by.y, k));
+  u.z = _mm512_mask_add_pd(u.z, on, u.z, _mm512_mul_pd(by.z, k));
+}
+
+/// finish_one (Ahead false) or finish_ahead_one (Ahead true) on eight particles, lane by lane
+/// the same operations; the eight sums (one 64-byte row each) are transposed into components.
+template <bool Ahead>
+[[RODPULL_AVX512_TARGET gnu::always_inline]] inline Moved finish_avx512_body(const FinishPass& p, std::size_t begin,
+                                                                             std::size_t end) {
   constexpr std::size_t kLanes = 8;
   std::size_t side_slot = first_candidate(p.side, begin), floor_slot = first_candidate(p.floor, begin);
   const __m512d gx = _mm512_set1_pd(p.gravity.x), gy = _mm512_set1_pd(p.gravity.y), gz = _mm512_set1_pd(p.gravity.z);
   const __m512d drag = _mm512_set1_pd(p.drag);
   const __m512d sign = _mm512_set1_pd(-0.0);
+  const __m512d dt = _mm512_set1_pd(p.ahead.dt);
+  const Vec3 off = p.ahead.rod_offset, rod_v = p.ahead.rod_velocity;
   const __m512i lo = _mm512_setr_epi64(0, 1, 4, 5, 8, 9, 12, 13), hi = _mm512_setr_epi64(2, 3, 6, 7, 10, 11, 14, 15);
   WallLanes side, floor;
+  __m512d max_d2 = _mm512_setzero_pd(), max_rod = _mm512_setzero_pd();
   std::size_t i = begin;
   for (; i + kLanes <= end; i += kLanes) {
     double* const rows = &p.sums[i].force.x;
@@ -249,42 +325,117 @@ struct WallLanes {
              _mm512_permutex2var_pd(m26, lo, n26)};
     const Lanes3 t{_mm512_permutex2var_pd(m37, lo, n37), _mm512_permutex2var_pd(m04, hi, n04),
                    _mm512_permutex2var_pd(m15, hi, n15)};
-    const __m512d r = _mm512_loadu_pd(p.radius + i);
+    // The state in: the arrays, or with Ahead the rows, whose radius and mass are the arrays'.
+    Lanes3 x{}, v{}, w{};
+    __m512d r, m;
+    if constexpr (Ahead) {
+      load_rows(p.ahead.position_radius + i, x.x, x.y, x.z, r);
+      load_rows(p.ahead.velocity + i, v.x, v.y, v.z, m);
+      __m512d unused;
+      load_rows(p.ahead.spin + i, w.x, w.y, w.z, unused);
+    } else {
+      r = _mm512_loadu_pd(p.radius + i);
+      m = _mm512_loadu_pd(p.mass + i);
+    }
     const __m512d minus_r = _mm512_xor_pd(r, sign);
     Lanes3 torque{_mm512_mul_pd(t.x, minus_r), _mm512_mul_pd(t.y, minus_r), _mm512_mul_pd(t.z, minus_r)};
 
-    const auto grain = static_cast<__mmask8>(~rod_lanes(p.kinematic + i));
+    const __mmask8 rod = rod_lanes(p.kinematic + i);
+    const auto grain = static_cast<__mmask8>(~rod);
     if (wall_lanes(p.side, i, side_slot, side)) add_wall_lanes(side, grain, r, f, torque);
     if (wall_lanes(p.floor, i, floor_slot, floor)) add_wall_lanes(floor, grain, r, f, torque);
-    const __m512d m = _mm512_loadu_pd(p.mass + i);
     f.x = _mm512_mask_add_pd(f.x, grain, f.x, _mm512_mul_pd(gx, m));
     f.y = _mm512_mask_add_pd(f.y, grain, f.y, _mm512_mul_pd(gy, m));
     f.z = _mm512_mask_add_pd(f.z, grain, f.z, _mm512_mul_pd(gz, m));
     const bool drags = p.drag > 0.0;
-    Lanes3 v{};
-    if (drags || p.second_kick) v = load3(p.v + i);
+    if constexpr (!Ahead) {
+      if (drags || p.second_kick) v = load3(p.v + i);
+    }
     if (drags) {
       const __m512d dm = _mm512_mul_pd(drag, m);
       f.x = _mm512_mask_sub_pd(f.x, grain, f.x, _mm512_mul_pd(v.x, dm));
       f.y = _mm512_mask_sub_pd(f.y, grain, f.y, _mm512_mul_pd(v.y, dm));
       f.z = _mm512_mask_sub_pd(f.z, grain, f.z, _mm512_mul_pd(v.z, dm));
     }
-    store3(p.force + i, f);
-    store3(p.torque + i, torque);
-    if (p.second_kick) {
+    if constexpr (Ahead) {
+      if (rod != 0) {
+        // Only the rod spheres' F and T are kept (for the rod's total).
+        alignas(64) double lanes[6][kLanes];
+        for (const auto& [at, from] : {std::pair{lanes[0], f.x}, {lanes[1], f.y}, {lanes[2], f.z},
+                                       {lanes[3], torque.x}, {lanes[4], torque.y}, {lanes[5], torque.z}})
+          _mm512_store_pd(at, from);
+        for (std::size_t l = 0; l < kLanes; ++l) {
+          if (((rod >> l) & 1u) == 0) continue;
+          p.force[i + l] = {lanes[0][l], lanes[1][l], lanes[2][l]};
+          p.torque[i + l] = {lanes[3][l], lanes[4][l], lanes[5][l]};
+        }
+      }
+    } else {
+      store3(p.force + i, f);
+      store3(p.torque + i, torque);
+    }
+    if (Ahead || p.second_kick) {
       const __m512d kv = _mm512_loadu_pd(p.kick_v + i), kw = _mm512_loadu_pd(p.kick_omega + i);
-      Lanes3 w = load3(p.omega + i);
-      v.x = _mm512_mask_add_pd(v.x, grain, v.x, _mm512_mul_pd(f.x, kv));
-      v.y = _mm512_mask_add_pd(v.y, grain, v.y, _mm512_mul_pd(f.y, kv));
-      v.z = _mm512_mask_add_pd(v.z, grain, v.z, _mm512_mul_pd(f.z, kv));
-      w.x = _mm512_mask_add_pd(w.x, grain, w.x, _mm512_mul_pd(torque.x, kw));
-      w.y = _mm512_mask_add_pd(w.y, grain, w.y, _mm512_mul_pd(torque.y, kw));
-      w.z = _mm512_mask_add_pd(w.z, grain, w.z, _mm512_mul_pd(torque.z, kw));
-      store3(p.v + i, v);
-      store3(p.omega + i, w);
+      if constexpr (!Ahead) w = load3(p.omega + i);
+      kick_lanes(v, f, kv, grain);
+      kick_lanes(w, torque, kw, grain);
+      if constexpr (Ahead) {
+        // The next step's first half-kick and drift (drift_one), on the grains' lanes; the rod
+        // spheres' keep their rows.
+        kick_lanes(v, f, kv, grain);
+        kick_lanes(w, torque, kw, grain);
+        x.x = _mm512_mask_add_pd(x.x, grain, x.x, _mm512_mul_pd(dt, v.x));
+        x.y = _mm512_mask_add_pd(x.y, grain, x.y, _mm512_mul_pd(dt, v.y));
+        x.z = _mm512_mask_add_pd(x.z, grain, x.z, _mm512_mul_pd(dt, v.z));
+        if (rod != 0) {
+          // The rod spheres' placement at the next step, as drift_avx512's; their spin is kept.
+          const Lanes3 ref = load3(p.ahead.x_ref + i);
+          x.x = _mm512_mask_add_pd(x.x, rod, ref.x, _mm512_set1_pd(off.x));
+          x.y = _mm512_mask_add_pd(x.y, rod, ref.y, _mm512_set1_pd(off.y));
+          x.z = _mm512_mask_add_pd(x.z, rod, ref.z, _mm512_set1_pd(off.z));
+          v.x = _mm512_mask_mov_pd(v.x, rod, _mm512_set1_pd(rod_v.x));
+          v.y = _mm512_mask_mov_pd(v.y, rod, _mm512_set1_pd(rod_v.y));
+          v.z = _mm512_mask_mov_pd(v.z, rod, _mm512_set1_pd(rod_v.z));
+        }
+        if (p.ahead.x_build != nullptr) {
+          const Lanes3 xb = load3(p.ahead.x_build + i);
+          const __m512d dx = _mm512_sub_pd(x.x, xb.x), dy = _mm512_sub_pd(x.y, xb.y), dz = _mm512_sub_pd(x.z, xb.z);
+          const __m512d d2 =
+              _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
+          // As drift_avx512's maximum, the grains' and the rod spheres' apart.
+          max_d2 = _mm512_mask_max_pd(max_d2, grain, d2, max_d2);
+          if (rod != 0) max_rod = _mm512_mask_max_pd(max_rod, rod, d2, max_rod);
+        }
+        store_rows(p.ahead.position_radius + i, x.x, x.y, x.z, r);
+        store_rows(p.ahead.velocity + i, v.x, v.y, v.z, m);
+        store_rows(p.ahead.spin + i, w.x, w.y, w.z, _mm512_setzero_pd());
+      } else {
+        store3(p.v + i, v);
+        store3(p.omega + i, w);
+      }
     }
   }
-  for (; i < end; ++i) finish_one(p, i, side_slot, floor_slot);
+  // A maximum is exact in any order.
+  alignas(64) double lanes[2][kLanes];
+  _mm512_store_pd(lanes[0], max_d2);
+  _mm512_store_pd(lanes[1], max_rod);
+  Moved out;
+  for (std::size_t l = 0; l < kLanes; ++l) {
+    out.grains = std::max(out.grains, lanes[0][l]);
+    out.rod = std::max(out.rod, lanes[1][l]);
+  }
+  for (; i < end; ++i) {
+    if constexpr (Ahead)
+      finish_ahead_one(p, i, side_slot, floor_slot, out);
+    else
+      finish_one(p, i, side_slot, floor_slot);
+  }
+  return out;
+}
+
+[[RODPULL_AVX512_TARGET]] Moved finish_avx512(const FinishPass& p, std::size_t begin, std::size_t end) {
+  return p.ahead.position_radius != nullptr ? finish_avx512_body<true>(p, begin, end)
+                                            : finish_avx512_body<false>(p, begin, end);
 }
 #pragma GCC diagnostic pop
 #endif
@@ -303,16 +454,20 @@ double drift_particles_scalar(const DriftPass& pass, std::size_t begin, std::siz
   return drift_scalar(pass, begin, end);
 }
 
-void finish_particles(const FinishPass& pass, std::size_t begin, std::size_t end) {
+Moved finish_particles(const FinishPass& pass, std::size_t begin, std::size_t end) {
 #if defined(__x86_64__)
   static const bool avx512 = __builtin_cpu_supports("x86-64-v4");
   if (avx512) return finish_avx512(pass, begin, end);
 #endif
-  finish_scalar(pass, begin, end);
+  return finish_scalar(pass, begin, end);
 }
 
-void finish_particles_scalar(const FinishPass& pass, std::size_t begin, std::size_t end) {
-  finish_scalar(pass, begin, end);
+Moved finish_particles_scalar(const FinishPass& pass, std::size_t begin, std::size_t end) {
+  return finish_scalar(pass, begin, end);
+}
+
+Moved drift_particles_apart(const DriftPass& pass, std::size_t begin, std::size_t end) {
+  return drift_apart_scalar(pass, begin, end);
 }
 
 }  // namespace rodpull

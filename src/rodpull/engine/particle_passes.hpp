@@ -38,7 +38,7 @@ struct DriftPass : ParticleArrays {
   const Vec3* x_build = nullptr;  ///< positions at the list's build; null: no displacement check
   PackedRow* position_radius = nullptr;  ///< PackedParticles' rows, written from the new state
   PackedRow* velocity = nullptr;
-  PackedRow* spin_radius = nullptr;
+  PackedRow* spin = nullptr;
   Vec3 rod_offset, rod_velocity;  ///< where the rod is at the new step, and its velocity
   double dt = 0.0;
   /// Ask for the inputs some particles ahead (the AVX-512 body). In a bed larger than the caches
@@ -54,6 +54,14 @@ struct DriftPass : ParticleArrays {
 double drift_particles(const DriftPass& pass, std::size_t begin, std::size_t end);
 /// The same with the scalar body, for tests on AVX-512 machines.
 double drift_particles_scalar(const DriftPass& pass, std::size_t begin, std::size_t end);
+/// Largest squared displacements since the list's build, of the grains and of the rod spheres
+/// apart: a step that finds the rod's motion changed since the last step placed it anew
+/// (Simulation, `ahead_`) and needs the grains' alone.
+struct Moved {
+  double grains = 0.0, rod = 0.0;
+};
+/// drift_particles (scalar) with the two maxima apart.
+Moved drift_particles_apart(const DriftPass& pass, std::size_t begin, std::size_t end);
 
 /// One wall's results for its candidates (Simulation's wall pass), and where each candidate's
 /// force is kept for observers.
@@ -73,7 +81,38 @@ struct FinishPass : ParticleArrays {
   Vec3 gravity;
   double drag = 0.0;
   bool second_kick = false;  ///< v and omega: the half-step values in, the full step's out
+  /// The next step's kick and drift in the same pass, for a step that nobody observes
+  /// (Simulation's `ahead_`); rows null: not. Each grain's x, v and omega (at the half step) come
+  /// from the rows instead of the arrays; after its second half-kick it is half-kicked and
+  /// drifted again with the same F and T, as the next step's kick-drift pass would do, and the
+  /// rows get the result; a rod sphere gets its F and T as in the plain pass, then its rows its
+  /// placement at the next step (rod_offset, rod_velocity). Only the rod spheres' F and T are
+  /// written to the arrays: in a bed larger than the caches, the two passes over every particle
+  /// and the arrays they stream were half of a step's traffic to memory. Needs second_kick.
+  struct Ahead {
+    PackedRow* position_radius = nullptr;
+    PackedRow* velocity = nullptr;
+    PackedRow* spin = nullptr;
+    const Vec3* x_build = nullptr;  ///< positions at the list's build; null: no displacement check
+    const Vec3* x_ref = nullptr;    ///< a rod sphere's position at zero rod offset
+    Vec3 rod_offset, rod_velocity;  ///< the rod at the next step
+    double dt = 0.0;
+  } ahead;
 };
+
+/// Particle i's F and T (finish_one_particle's sums, walls, gravity and drag): f in with its
+/// pair sums, out as F; returns T. v: its half-step velocity, read only for the drag.
+template <class AddWalls>
+[[gnu::always_inline]] inline Vec3 particle_forces(const FinishPass& p, std::size_t i, Vec3& f, const Vec3& t,
+                                                   const Vec3& v, AddWalls&& add_walls) {
+  Vec3 torque = -p.radius[i] * t;
+  if (!p.kinematic[i]) {
+    add_walls(f, torque);
+    f += p.mass[i] * p.gravity;
+    if (p.drag > 0.0) f -= (p.drag * p.mass[i]) * v;
+  }
+  return torque;
+}
 
 /// A step's wall result for particle i, if it is the wall's candidate at `slot` (the first
 /// candidate at or after i, advanced past i): f += the wall's force, torque -= R n x F_t.
@@ -93,13 +132,8 @@ struct FinishPass : ParticleArrays {
 template <class AddWalls>
 [[gnu::always_inline]] inline void finish_one_particle(const FinishPass& p, std::size_t i, Vec3 f, const Vec3& t,
                                                        AddWalls&& add_walls) {
-  Vec3 torque = -p.radius[i] * t;
+  const Vec3 torque = particle_forces(p, i, f, t, p.v[i], add_walls);
   const bool grain = !p.kinematic[i];
-  if (grain) {
-    add_walls(f, torque);
-    f += p.mass[i] * p.gravity;
-    if (p.drag > 0.0) f -= (p.drag * p.mass[i]) * p.v[i];
-  }
   p.force[i] = f;
   p.torque[i] = torque;
   // The second half-kick of velocity Verlet, in the same pass: the wall forces used the
@@ -124,9 +158,10 @@ template <class AddWalls>
 /// Particles [begin, end): F = (pair sums) + side wall + floor + m g - drag m v and
 /// T = -R (sums of n x F_t) - R (the walls' n x F_t), in that order, the walls and gravity only
 /// on grains; then, with second_kick, a grain's v += dt/2m F and omega += dt/2I T. Uses the
-/// AVX-512 body where the CPU has it.
-void finish_particles(const FinishPass& pass, std::size_t begin, std::size_t end);
+/// AVX-512 body where the CPU has it. With FinishPass::ahead, returns the largest squared
+/// displacements from ahead.x_build after the drift (zero without x_build or ahead).
+Moved finish_particles(const FinishPass& pass, std::size_t begin, std::size_t end);
 /// The same with the scalar body, for tests on AVX-512 machines.
-void finish_particles_scalar(const FinishPass& pass, std::size_t begin, std::size_t end);
+Moved finish_particles_scalar(const FinishPass& pass, std::size_t begin, std::size_t end);
 
 }  // namespace rodpull

@@ -1,6 +1,7 @@
 #include "rodpull/engine/simulation.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -22,6 +23,8 @@ constexpr std::size_t kWallChunk = 1024;
 /// Pair pass: gains measured at 51,546 and 394,100 particles, a loss at 4,348. Kick-drift pass,
 /// 1 thread: 1.03x at 394,100 particles, 1.01x at 51,546. The sizes between are not measured.
 constexpr std::size_t kPrefetchFrom = 16384;
+/// Doubles between two threads' maxima of the displacement (thread_moved_): a cache line each.
+constexpr std::size_t kMovedStride = 8;
 
 template <class T>
 void permute_vector(std::vector<T>& a, const std::vector<std::uint32_t>& perm) {
@@ -40,8 +43,8 @@ Simulation::Simulation(SimulationConfig config, ParticleStore particles)
   wall_force_floor_.assign(p_.size(), Vec3{});
 }
 
-Vec3 Simulation::kinematic_offset() const {
-  const double elapsed = static_cast<double>(step_ - motion_.origin_step) * cfg_.dt;
+Vec3 Simulation::kinematic_offset_at(std::uint64_t step) const {
+  const double elapsed = static_cast<double>(step - motion_.origin_step) * cfg_.dt;
   return motion_.base + elapsed * motion_.velocity;
 }
 
@@ -85,6 +88,7 @@ void Simulation::rebuild_neighbors() {
 
 void Simulation::restore_contacts(std::span<const SavedHistory> history, const Vec3& kinematic_force,
                                   std::uint64_t rebuilds) {
+  require_settled("restore_contacts");
   nl_.set_skin(cfg_.skin);
   nl_.build(p_, history);
   nl_.set_rebuild_count(rebuilds);
@@ -94,6 +98,7 @@ void Simulation::restore_contacts(std::span<const SavedHistory> history, const V
 
 void Simulation::restore_contacts_exact(PairList pairs, std::vector<Vec3> x_at_build, double list_skin,
                                         const Vec3& kinematic_force, std::uint64_t rebuilds) {
+  require_settled("restore_contacts_exact");
   // The list keeps the skin it was built with until its next rebuild, as in the saved run.
   nl_.set_skin(list_skin);
   nl_.restore(p_, std::move(pairs), std::move(x_at_build), rebuilds);
@@ -102,6 +107,7 @@ void Simulation::restore_contacts_exact(PairList pairs, std::vector<Vec3> x_at_b
 }
 
 void Simulation::reorder(const std::vector<std::uint32_t>& perm) {
+  require_settled("reorder");
   const auto saved = nl_.save_history(p_);
   apply_permutation(perm);
   nl_.build(p_, saved);
@@ -247,9 +253,7 @@ ParticleArrays Simulation::particle_arrays() {
           p_.force.data(),     p_.torque.data(), p_.x.data(),      p_.v.data(),      p_.omega.data()};
 }
 
-double Simulation::drift_range(const Drift& drift, std::size_t lo, std::size_t hi) {
-  // The rows of the pair pass are packed from the new values while they are in registers: a
-  // packing loop of its own read them back from memory, where a large bed's had gone.
+DriftPass Simulation::drift_pass(const Drift& drift) {
   const std::vector<Vec3>& x_build = nl_.positions_at_build();
   DriftPass pass;
   static_cast<ParticleArrays&>(pass) = particle_arrays();
@@ -257,15 +261,69 @@ double Simulation::drift_range(const Drift& drift, std::size_t lo, std::size_t h
   pass.x_build = x_build.size() == p_.size() ? x_build.data() : nullptr;
   pass.position_radius = packed_.position_radius.data();
   pass.velocity = packed_.velocity.data();
-  pass.spin_radius = packed_.spin_radius.data();
+  pass.spin = packed_.spin.data();
   pass.rod_offset = drift.rod_offset;
   pass.rod_velocity = drift.rod_velocity;
   pass.dt = cfg_.dt;
   pass.prefetch = p_.size() >= kPrefetchFrom;
-  return drift_particles(pass, lo, hi);
+  return pass;
 }
 
-bool Simulation::compute_forces(bool update_history, bool second_kick, const Drift* drift, PairResults results) {
+double Simulation::drift_range(const Drift& drift, std::size_t lo, std::size_t hi) {
+  // The rows of the pair pass are packed from the new values while they are in registers: a
+  // packing loop of its own read them back from memory, where a large bed's had gone.
+  return drift_particles(drift_pass(drift), lo, hi);
+}
+
+void Simulation::add_moved_ahead(std::size_t thread, const Moved& moved) {
+  double* mine = &thread_moved_ahead_[kMovedStride * thread];
+  mine[0] = std::max(mine[0], moved.grains);
+  mine[1] = std::max(mine[1], moved.rod);
+}
+
+double Simulation::place_rod_after_carry() {
+  Moved moved;
+  for (std::size_t t = 0; t < thread_moved_ahead_.size(); t += kMovedStride) {
+    moved.grains = std::max(moved.grains, thread_moved_ahead_[t]);
+    moved.rod = std::max(moved.rod, thread_moved_ahead_[t + 1]);
+  }
+  const Drift now{kinematic_offset(), motion_.velocity};
+  // Compared bit for bit, so that the placement made then is the one made now.
+  if (std::memcmp(&now, &carried_rod_, sizeof now) == 0)
+    return std::max(moved.grains, moved.rod);
+  // The rod's motion changed since (a force-controlled pull): placed anew, as drift_one does.
+  const std::vector<Vec3>& x_build = nl_.positions_at_build();
+  const bool check = x_build.size() == p_.size();
+  moved.rod = 0.0;
+  for (const std::uint32_t i : derived_.kinematic) {
+    const Vec3 xi = x_ref_[i] + now.rod_offset;
+    packed_.set(i, xi, p_.radius[i], now.rod_velocity, p_.omega[i], p_.mass[i]);
+    if (check) moved.rod = std::max(moved.rod, norm2(xi - x_build[i]));
+  }
+  return std::max(moved.grains, moved.rod);
+}
+
+void Simulation::settle_rows() {
+  const std::size_t n = p_.size();
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+  for (std::size_t i = 0; i < n; ++i) {
+    const PackedRow &x = packed_.position_radius[i], &v = packed_.velocity[i], &w = packed_.spin[i];
+    p_.x[i] = {x.a, x.b, x.c};
+    p_.v[i] = {v.a, v.b, v.c};
+    p_.omega[i] = {w.a, w.b, w.c};
+  }
+  ahead_ = false;
+}
+
+void Simulation::require_settled(const char* reader) const {
+  if (ahead_)
+    throw std::logic_error(std::string(reader) + ": step " + std::to_string(step_) +
+                           " left the grains in the next step (Simulation::step(PairResults::skip)); step with "
+                           "PairResults::store first");
+}
+
+bool Simulation::compute_forces(bool update_history, bool second_kick, const Drift* drift, PairResults results,
+                                bool rows_ready, bool carry) {
   derive_from_list();
   derive_kick_factors();
   plan_thread_ranges();
@@ -284,7 +342,7 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
   // Zero between passes: the per-particle pass zeroes the sums it reads.
   if (sums_in_pass && pair_sums_.size() != n) pair_sums_.assign(n, PairSums{});
   const PairPass pass{pl.first.data(), pl.second.data(), derived_.m_eff.data(), packed_.position_radius.data(),
-                      packed_.velocity.data(), packed_.spin_radius.data(), pl.shear.data(), pl.force.data(),
+                      packed_.velocity.data(), packed_.spin.data(), pl.shear.data(), pl.force.data(),
                       pl.n_cross_ft.data(), cfg_.contact, dt, n >= kPrefetchFrom};
   const Container& box = cfg_.container;
   const Vec3 g = cfg_.gravity;
@@ -293,7 +351,7 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
   const auto wall_pass = [&](std::vector<Vec3>& shear, std::vector<Vec3>& force,
                              const std::vector<std::uint32_t>& candidates, std::vector<Vec3>& ncf) {
     return WallPass{candidates.data(), packed_.position_radius.data(), packed_.velocity.data(),
-                    packed_.spin_radius.data(), shear.data(), force.data(), ncf.data(), box.wall, dt};
+                    packed_.spin.data(), shear.data(), force.data(), ncf.data(), box.wall, dt};
   };
   const WallPass side_pass = wall_pass(shear_side_, wall_cf_side_, derived_.side_candidates, wall_ncf_side_);
   const WallPass floor_pass = wall_pass(shear_floor_, wall_cf_floor_, derived_.floor_candidates, wall_ncf_floor_);
@@ -311,6 +369,25 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
   finishing.gravity = g;
   finishing.drag = drag;
   finishing.second_kick = second_kick;
+  // The next step's first half in the finishing pass (FinishPass::ahead): the halos, whose pairs'
+  // results are gathered, are kicked and drifted by the kick-drift pass's body after it.
+  carry = carry && sums_in_pass && update_history && second_kick;
+  // The rod where the next step puts it if its motion stays as it is (place_rod_after_carry).
+  const Drift next{kinematic_offset_at(step_ + 1), motion_.velocity};
+  DriftPass halo_drift{};
+  if (carry) {
+    const std::vector<Vec3>& x_build = nl_.positions_at_build();
+    finishing.ahead = {packed_.position_radius.data(),
+                       packed_.velocity.data(),
+                       packed_.spin.data(),
+                       x_build.size() == n ? x_build.data() : nullptr,
+                       x_ref_.data(),
+                       next.rod_offset,
+                       next.rod_velocity,
+                       dt};
+    halo_drift = drift_pass(next);
+    carried_rod_ = next;
+  }
   // Particle i's sums, its wall contacts and gravity, and its second half-kick. side_slot and
   // floor_slot: the first wall candidates at or after i, advanced past i (i is a candidate when
   // the slot names it). Instantiated apart for a step (Step true) and for an evaluation outside
@@ -369,7 +446,9 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
     if (!update_history) {
       for (std::size_t i = begin; i < end; ++i) finish_particle(std::false_type{}, summed, i, side_slot, floor_slot);
     } else if constexpr (decltype(summed)::value) {
-      finish_particles(finishing, begin, end);  // a step whose pair pass formed the sums: vectorised
+      // A step whose pair pass formed the sums: vectorised.
+      const Moved moved = finish_particles(finishing, begin, end);
+      if (carry) add_moved_ahead(static_cast<std::size_t>(omp_get_thread_num()), moved);
     } else {
       for (std::size_t i = begin; i < end; ++i) finish_particle(std::true_type{}, summed, i, side_slot, floor_slot);
     }
@@ -399,9 +478,8 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
     }
   };
   const bool can_check = nl_.positions_at_build().size() == n;
-  // A cache line per thread, so that the threads' maxima do not share one.
-  constexpr std::size_t kMovedStride = 8;
   thread_moved_.assign(kMovedStride * static_cast<std::size_t>(std::max(1, thread_count())), 0.0);
+  thread_moved_ahead_.assign(thread_moved_.size(), 0.0);
   bool moved_too_far = false;
   const std::uint64_t first_round = barrier_.open(static_cast<std::size_t>(std::max(1, thread_count())));
   // One parallel region for the whole step: on this VM an empty region costs ~3.3 us, twice an
@@ -432,8 +510,22 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
       else
         for (std::size_t i = begin; i < end; ++i) packed_.set(i, x[i], rad[i], v[i], om[i], mass[i]);
     };
-    for_halo_share(nt, me, first_half);
-    first_half(halo_end, hi);
+    // With the rows ready, only the halos' grains are read from the store (their gather's
+    // finishing reads v and omega there), so theirs are brought in from the rows.
+    const auto halo_from_rows = [&](std::size_t begin, std::size_t end) {
+      for (std::size_t i = begin; i < end; ++i) {
+        const PackedRow &xr = packed_.position_radius[i], &vr = packed_.velocity[i], &wr = packed_.spin[i];
+        p_.x[i] = {xr.a, xr.b, xr.c};
+        p_.v[i] = {vr.a, vr.b, vr.c};
+        p_.omega[i] = {wr.a, wr.b, wr.c};
+      }
+    };
+    if (rows_ready) {
+      for_halo_share(nt, me, halo_from_rows);
+    } else {
+      for_halo_share(nt, me, first_half);
+      first_half(halo_end, hi);
+    }
     const double t1 = omp_get_wtime();
     barrier_.wait(me, nt, first_round);
     // Every thread reaches the same verdict from the same maxima (a maximum is exact in any
@@ -474,25 +566,34 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
           side_at = side_end;
           floor_at = floor_end;
         }
+        // The chunk's particles above the halo have all their pairs and wall contacts now (a
+        // particle is second partner only of pairs whose first partner lies below it): finished
+        // while their sums and rows are in the cache.
+        if (b > halo_end) {
+          if (sums_in_pass)
+            finish_range(std::true_type{}, std::max(a, halo_end), b);
+          else
+            finish_range(std::false_type{}, std::max(a, halo_end), b);
+        }
         a = b;
       }
-      if (sums_in_pass)
-        finish_range(std::true_type{}, halo_end, hi);
-      else
-        finish_range(std::false_type{}, halo_end, hi);
       const double t3 = omp_get_wtime();
       barrier_.wait(me, nt, first_round + 1);
       const double t4 = omp_get_wtime();
       // The halos wait for the barrier; all threads share them, or each thread's halo would
       // keep the others waiting at the region's end (on the small bed, a seventh of a
       // thread's particles). Each particle's sums are its own, whoever forms them.
-      for_halo_share(nt, me, [&](std::size_t begin, std::size_t end) { finish_range(std::false_type{}, begin, end); });
+      for_halo_share(nt, me, [&](std::size_t begin, std::size_t end) {
+        finish_range(std::false_type{}, begin, end);
+        if (carry) add_moved_ahead(me, drift_particles_apart(halo_drift, begin, end));
+      });
       if (me < thread_busy_.size()) thread_busy_[me] += (t1 - t0) + (t3 - t2) + (omp_get_wtime() - t4);
     }
   }
   barrier_.close(moved_too_far ? first_round : first_round + 1);
   if (moved_too_far) return false;
   pair_results_stale_ = results == PairResults::skip;
+  ahead_ = carry;
   // The rod's total in deterministic_sum's blocks and order; the other particles add exact zeros
   // there (a sum that starts at +0 is never -0, and x + 0 = x for every other x), so summing
   // over the rod's particles alone gives the same bits.
@@ -523,10 +624,23 @@ void Simulation::step(PairResults results) {
   if (step_ % kBalancePeriod == 0) rebalance_threads();
   // Kick, drift and forces in one parallel region; the rare step whose drift took some particle
   // beyond half the skin rebuilds the list and evaluates the forces at the drifted positions.
+  // A step that nobody observes leaves its grains in the next step, in a bed whose pair pass
+  // forms the sums (ahead_); one that is observed, or that rebuilds, finds them in the store.
+  const bool carry = results == PairResults::skip;
+  if (ahead_) {
+    if (cfg_.dt != kick_.dt)
+      throw std::logic_error("Simulation::step: the time step changed after a step that left the grains in the next one");
+    const double moved = place_rod_after_carry();
+    const bool rebuild = nl_.positions_at_build().size() != p_.size() || nl_.moved_beyond_half_skin(moved);
+    if (rebuild || !carry) settle_rows();
+    if (rebuild) rebuild_neighbors();
+    compute_forces(true, true, nullptr, results, !rebuild, carry);
+    return;
+  }
   const Drift drift{kinematic_offset(), motion_.velocity};
-  if (compute_forces(true, true, &drift, results)) return;
+  if (compute_forces(true, true, &drift, results, false, carry)) return;
   rebuild_neighbors();
-  compute_forces(true, true, nullptr, results);  // with the second half-kick
+  compute_forces(true, true, nullptr, results, false, carry);  // with the second half-kick
 }
 
 void Simulation::run(std::uint64_t nsteps) {
@@ -534,12 +648,14 @@ void Simulation::run(std::uint64_t nsteps) {
 }
 
 double Simulation::kinetic_energy_translational() const {
+  require_settled("kinetic_energy_translational");
   return 0.5 * deterministic_sum<double>(p_.size(), [&](std::size_t i) {
            return p_.kinematic[i] ? 0.0 : p_.mass[i] * norm2(p_.v[i]);
          });
 }
 
 double Simulation::kinetic_energy_rotational() const {
+  require_settled("kinetic_energy_rotational");
   return 0.5 * deterministic_sum<double>(p_.size(), [&](std::size_t i) {
            return p_.kinematic[i] ? 0.0
                                   : sphere_inertia(p_.mass[i], p_.radius[i]) * norm2(p_.omega[i]);
@@ -556,6 +672,7 @@ std::size_t Simulation::contact_count() const {
 }
 
 void Simulation::quench() {
+  require_settled("quench");
   for (std::size_t i = 0; i < p_.size(); ++i) {
     if (p_.kinematic[i]) continue;
     p_.v[i] = {};

@@ -11,6 +11,12 @@
 ///   6. half kick of grains
 /// Every parallel loop writes only its own slots and every reduction has a fixed order, so a
 /// run gives the same bits with any number of threads.
+///
+/// A step that nobody observes (PairResults::skip), in a bed whose pair pass forms the sums, does
+/// the next step's phase 1 for its grains in its phase 5-6, particle by particle, and leaves the
+/// result in the pair pass's rows only (ahead_); the next step then starts at phase 2. The same
+/// operations in the same order, so the same bits: what changes is that a large bed's
+/// particles are streamed from memory once a step instead of twice.
 #include <cstdint>
 #include <span>
 #include <utility>
@@ -53,6 +59,11 @@ struct SimulationConfig {
 /// itself needs only their sums; the pairs' results are for observers of the state after it
 /// (stresses, the rod's normal load, contact counts, checkpoints). Storing them was a seventh of
 /// the full bed's step (51,546 particles, 1 thread), so the steps that nobody observes skip it.
+///
+/// A step that skips them may also leave its grains half-kicked and drifted into the next step
+/// (in a bed whose pair pass forms the sums, Simulation::ahead_): until the next step, only the
+/// rod's force and motion, the step count and the configuration may be read, the rod's velocity
+/// set, and particles() throws.
 enum class PairResults {
   store,  ///< every pair's results, as observers read them
   skip,   ///< no observer before the next step: the pairs' slots keep stale values
@@ -85,12 +96,20 @@ class Simulation {
   void require_pair_results(const char* reader) const;
 
   // --- state -----------------------------------------------------------------------------
-  [[nodiscard]] const ParticleStore& particles() const { return p_; }
+  /// Throws std::logic_error after a step that left the grains in the next step (PairResults).
+  [[nodiscard]] const ParticleStore& particles() const {
+    require_settled("particles");
+    return p_;
+  }
   /// Write access: masses or radii may change, so the kick factors are derived anew.
   [[nodiscard]] ParticleStore& particles() {
+    require_settled("particles");
     ++particle_edits_;
     return p_;
   }
+  /// Whether the particles are those of the current step (false after a step that left the
+  /// grains in the next one, PairResults::skip).
+  [[nodiscard]] bool settled() const { return !ahead_; }
   [[nodiscard]] const SimulationConfig& config() const { return cfg_; }
   [[nodiscard]] SimulationConfig& config() { return cfg_; }
   [[nodiscard]] std::uint64_t step_count() const { return step_; }
@@ -118,7 +137,9 @@ class Simulation {
   [[nodiscard]] const KinematicMotion& kinematic_motion() const { return motion_; }
   void set_kinematic_motion(const KinematicMotion& m) { motion_ = m; }
   /// Current displacement of the kinematic particles from their reference positions [m].
-  [[nodiscard]] Vec3 kinematic_offset() const;
+  [[nodiscard]] Vec3 kinematic_offset() const { return kinematic_offset_at(step_); }
+  /// The displacement at step `step` with the present motion.
+  [[nodiscard]] Vec3 kinematic_offset_at(std::uint64_t step) const;
   /// Total contact force on the kinematic particles at the last evaluation [N].
   [[nodiscard]] const Vec3& kinematic_force() const { return kinematic_force_; }
 
@@ -132,7 +153,10 @@ class Simulation {
   /// Zero the velocities and spins of all grains (quench during preparation).
   void quench();
   /// Recompute forces without advancing (history untouched), e.g. after editing the state.
-  void refresh_forces() { compute_forces(false); }
+  void refresh_forces() {
+    require_settled("refresh_forces");
+    compute_forces(false);
+  }
   /// Continue from a saved state: build the pair list (no re-sorting) with the saved history,
   /// keep the saved forces, and restore the rod force and the rebuild counter.
   void restore_contacts(std::span<const SavedHistory> history, const Vec3& kinematic_force,
@@ -143,7 +167,10 @@ class Simulation {
   void restore_contacts_exact(PairList pairs, std::vector<Vec3> x_at_build, double list_skin,
                               const Vec3& kinematic_force, std::uint64_t rebuilds);
   /// Rebuild the pair list now (history carried by ids).
-  void force_rebuild() { rebuild_neighbors(); }
+  void force_rebuild() {
+    require_settled("force_rebuild");
+    rebuild_neighbors();
+  }
   /// Reorder the particles (new index k = old perm[k]) and rebuild; history carried by ids.
   void reorder(const std::vector<std::uint32_t>& perm);
   /// Delete the particles whose index satisfies `drop` (e.g. trimming the bed surface); the
@@ -171,8 +198,23 @@ class Simulation {
   /// Forces of the current state. With `drift`, first the half-kick and drift; returns false,
   /// without evaluating, if some particle then moved beyond half the skin (the caller rebuilds
   /// and evaluates again).
+  /// With `rows_ready` (no `drift`), the rows already hold this step's drifted grains (left by
+  /// the last step, ahead_) and only the rod's rows were placed. With `carry`, a step's
+  /// finishing pass also half-kicks and drifts the grains into the next step (ahead_ after it).
   bool compute_forces(bool update_history, bool second_kick = false, const Drift* drift = nullptr,
-                      PairResults results = PairResults::store);
+                      PairResults results = PairResults::store, bool rows_ready = false, bool carry = false);
+  /// The kick-drift pass's inputs for the current state.
+  [[nodiscard]] DriftPass drift_pass(const Drift& drift);
+  /// With ahead_, at the new step: the rod's rows placed anew if its motion changed since the
+  /// last step placed it (carried_rod_); returns the largest squared displacement since the
+  /// list's build over the grains and the rod spheres.
+  double place_rod_after_carry();
+  /// Thread `thread`'s maxima of what its passes drifted ahead (thread_moved_ahead_).
+  void add_moved_ahead(std::size_t thread, const Moved& moved);
+  /// With ahead_: x, v and omega from the rows into the store, which the next evaluation then
+  /// reads as after a kick-drift pass (a rebuild, a step that stores).
+  void settle_rows();
+  void require_settled(const char* reader) const;
   /// The first half of a step for particles [lo, hi): half-kick and drift of the grains, the
   /// rod at its new position, and their rows for the pair pass. Returns the largest squared
   /// displacement since the list's build (0 if the list has no positions). Not inlined, so that
@@ -232,6 +274,13 @@ class Simulation {
   /// halos (PairPass::sums), zero outside a force evaluation.
   std::vector<PairSums> pair_sums_;
   bool pair_results_stale_ = false;  ///< the last evaluation skipped the pairs' results
+  /// The last step left its grains half-kicked and drifted into the next step, in packed_ only
+  /// (FinishPass::ahead): the store's grains are stale (their x, v, omega, F and T), the rod's
+  /// F and T current, its placement to come. Only in beds whose pair pass forms the sums.
+  bool ahead_ = false;
+  /// As thread_moved_, for what was drifted ahead: per thread the grains' and the rod's maxima.
+  std::vector<double> thread_moved_ahead_;
+  Drift carried_rod_;  ///< where the step that left the grains ahead placed the rod
   std::vector<double> thread_moved_;  ///< per thread (a cache line apart): largest squared drift since the build
   std::vector<double> thread_busy_;   ///< seconds each thread worked in force passes since the last rebalance
   std::vector<double> thread_share_;  ///< each thread's share of the estimated work (sums to 1)
