@@ -13,10 +13,10 @@
 namespace rodpull {
 namespace {
 
-// Both ways of forming the pair sums (SimulationConfig::pair_sums_from): in the pair pass, and
-// gathered in the per-particle pass (this bed's size by default).
-constexpr std::size_t kSumsInPass = 0, kSumsGathered = SimulationConfig{}.pair_sums_from;
-static_assert(kSumsGathered > 2000);
+// Both ways of forming the pair sums (SimulationConfig::pair_sums_from): in the pair pass (the
+// default), and gathered in the per-particle pass.
+constexpr std::size_t kSumsInPass = 0, kSumsGathered = ~std::size_t{0};
+static_assert(SimulationConfig{}.pair_sums_from == kSumsInPass);
 
 Simulation settling_bed(std::size_t pair_sums_from) {
   SettlingBedSpec spec;

@@ -48,11 +48,12 @@ struct SimulationConfig {
   KinematicMass kinematic_mass = KinematicMass::infinite;
   double drag = 0.0;           ///< viscous drag rate on grains, F = -drag m v [1/s] (preparation)
   /// Beds of at least this many particles have the pair pass form the per-particle pair sums
-  /// (PairPass::sums) and can skip storing the pairs' results (PairResults::skip); smaller ones
-  /// gather the sums from the stored results, in the same order, so with the same bits. Where
-  /// the results are in cache the gather is cheaper (4,348 particles: sums in the pass 0.95x on
-  /// 1 thread, 0.89x on 2); where they come from memory the sums are (51,546: 1.17x on 1 thread).
-  std::size_t pair_sums_from = 16384;
+  /// (PairPass::sums), can skip storing the pairs' results and leave their grains in the next
+  /// step (PairResults::skip); smaller ones gather the sums from the stored results, in the same
+  /// order, so with the same bits. Every bed by default: with the next step's kick and drift in
+  /// the finishing pass, the sums in the pass are faster even where the results are in cache
+  /// (4,348 particles: 1.15x on 1 thread, 1.02x on 2; before that pass, 0.95x and 0.89x).
+  std::size_t pair_sums_from = 0;
 };
 
 /// Whether a step stores each pair's force and n x F_t (PairList::force, n_cross_ft). The step
