@@ -93,6 +93,7 @@ TEST(Threads, SkippingThePairsResultsChangesNothing) {
     EXPECT_FALSE(skipped.settled());
     EXPECT_THROW((void)std::as_const(skipped).particles(), std::logic_error);
     EXPECT_THROW((void)skipped.kinetic_energy_translational(), std::logic_error);
+    EXPECT_THROW((void)skipped.wall_force_side(), std::logic_error);
     EXPECT_GE(skipped.neighbors().rebuild_count(), 2u);
     EXPECT_EQ(skipped.neighbors().rebuild_count(), stored.neighbors().rebuild_count());
     EXPECT_EQ(skipped.kinematic_force().z, stored.kinematic_force().z);
@@ -104,6 +105,17 @@ TEST(Threads, SkippingThePairsResultsChangesNothing) {
     stored.step(PairResults::store);
     ASSERT_TRUE(skipped.pair_results_current());
     ASSERT_TRUE(skipped.settled());
+    // The walls' forces kept per particle (not by the skipping steps), as the stores' steps kept them.
+    std::size_t at_walls = 0;
+    for (std::size_t i = 0; i < stored.wall_force_side().size(); ++i) {
+      for (const auto& [u, w] : {std::pair{stored.wall_force_side()[i], skipped.wall_force_side()[i]},
+                                 {stored.wall_force_floor()[i], skipped.wall_force_floor()[i]}}) {
+        ASSERT_EQ(u.x, w.x) << threads << " threads, wall force of particle " << i;
+        ASSERT_EQ(u.z, w.z) << threads << " threads, wall force of particle " << i;
+        at_walls += u.z != 0.0;
+      }
+    }
+    EXPECT_GT(at_walls, 5u);
     const auto& a = stored.particles();
     const auto& b = skipped.particles();
     ASSERT_EQ(a.size(), b.size());

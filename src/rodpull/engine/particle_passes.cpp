@@ -245,7 +245,7 @@ struct WallLanes {
     const std::size_t l = i - first;
     const Vec3& cf = wall.force[slot];
     const Vec3& ncf = wall.n_cross_ft[slot];
-    wall.kept[i] = cf;
+    if (wall.kept != nullptr) wall.kept[i] = cf;
     out.mask = static_cast<__mmask8>(out.mask | (1u << l));
     out.fx[l] = cf.x, out.fy[l] = cf.y, out.fz[l] = cf.z;
     out.tx[l] = ncf.x, out.ty[l] = ncf.y, out.tz[l] = ncf.z;

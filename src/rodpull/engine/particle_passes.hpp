@@ -70,7 +70,9 @@ struct WallResults {
   std::size_t count = 0;
   const Vec3* force = nullptr;       ///< per candidate
   const Vec3* n_cross_ft = nullptr;  ///< per candidate
-  Vec3* kept = nullptr;              ///< per particle: this wall's force on it
+  /// Per particle: this wall's force on it, for observers; null in a step nobody observes (its
+  /// scattered stores were a twentieth of a 394,100-particle step).
+  Vec3* kept = nullptr;
 };
 
 /// Inputs and outputs of the finishing pass of a step whose pair pass formed the sums (which
@@ -120,7 +122,7 @@ template <class AddWalls>
                                                    std::size_t& slot, Vec3& f, Vec3& torque) {
   if (slot < wall.count && wall.candidates[slot] == i) {
     const Vec3& cf = wall.force[slot];
-    wall.kept[i] = cf;
+    if (wall.kept != nullptr) wall.kept[i] = cf;
     f += cf;
     torque -= radius[i] * wall.n_cross_ft[slot++];
   }

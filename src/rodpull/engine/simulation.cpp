@@ -362,10 +362,12 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
   FinishPass finishing;
   static_cast<ParticleArrays&>(finishing) = particle_arrays();
   finishing.sums = pair_sums_.data();
+  // The walls' forces are kept per particle only for a step that is observed (wall_force_side).
+  const bool keep_walls = results == PairResults::store;
   finishing.side = {derived_.side_candidates.data(), derived_.side_candidates.size(), wall_cf_side_.data(),
-                      wall_ncf_side_.data(), wall_force_side_.data()};
+                    wall_ncf_side_.data(), keep_walls ? wall_force_side_.data() : nullptr};
   finishing.floor = {derived_.floor_candidates.data(), derived_.floor_candidates.size(), wall_cf_floor_.data(),
-                       wall_ncf_floor_.data(), wall_force_floor_.data()};
+                     wall_ncf_floor_.data(), keep_walls ? wall_force_floor_.data() : nullptr};
   finishing.gravity = g;
   finishing.drag = drag;
   finishing.second_kick = second_kick;

@@ -125,9 +125,16 @@ class Simulation {
   std::vector<Vec3>& wall_shear_side() { return shear_side_; }
   std::vector<Vec3>& wall_shear_floor() { return shear_floor_; }
   /// Force of the side wall and of the floor on each particle at the last evaluation [N]
-  /// (same index as particles), kept for the stress measurement (paper Eq. 3 with walls).
-  [[nodiscard]] const std::vector<Vec3>& wall_force_side() const { return wall_force_side_; }
-  [[nodiscard]] const std::vector<Vec3>& wall_force_floor() const { return wall_force_floor_; }
+  /// (same index as particles), kept for the stress measurement (paper Eq. 3 with walls). Like
+  /// the pairs' results, not kept by a step that skips them: then they throw std::logic_error.
+  [[nodiscard]] const std::vector<Vec3>& wall_force_side() const {
+    require_pair_results("wall_force_side");
+    return wall_force_side_;
+  }
+  [[nodiscard]] const std::vector<Vec3>& wall_force_floor() const {
+    require_pair_results("wall_force_floor");
+    return wall_force_floor_;
+  }
   /// Reference position of each kinematic particle (offset 0).
   [[nodiscard]] const std::vector<Vec3>& kinematic_reference() const { return x_ref_; }
   std::vector<Vec3>& kinematic_reference() { return x_ref_; }
