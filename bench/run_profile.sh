@@ -46,20 +46,24 @@ info = dict(l.split(None, 1) for l in open(out) if " " in l.strip())
 # function (drift_avx512 or drift_scalar of engine/particle_passes, called by drift_range from
 # compute_forces' region); the per-particle pass is a lambda of compute_forces, or finish_avx512
 # and finish_scalar where the pair pass formed the sums (those sums, sum_rows, are counted with
-# the pair pass); what is left in compute_forces' own symbol is mostly the threads spinning at
-# the region's two barriers (SpinBarrier, inlined there).
+# the pair pass), which in a step that nobody observes also do the next step's half-kick and
+# drift (FinishPass::ahead), so that drift_avx512 is left with the steps that store or rebuild;
+# what is left in compute_forces' own symbol is mostly the threads spinning at the region's two
+# barriers (SpinBarrier, inlined there).
 phases = [
     ("pair pass: contact law", r"pairs_avx512|pairs_portable"),
     ("pair pass: the pair sums (AVX-512 rows)", r"sum_rows"),
     ("pair pass: staging the rows (loads, transposes)", r"stage_lanes|stage_pair"),
     ("wall pass (contacts of the wall candidates)", r"walls_any"),
-    ("per-particle pass (pair sums, wall results, gravity, 2nd half-kick)",
+    ("per-particle pass (pair sums, wall results, gravity, 2nd half-kick; in a step nobody "
+     "observes, the next step's half-kick and drift too)",
      r"Simulation::compute_forces\(.*\)::\{lambda|finish_avx512|finish_scalar"),
     ("the region outside the passes (waits at its two spin barriers, rod total)",
      r"Simulation::compute_forces"),
     ("kick-drift pass (1st half-kick, drift, rod placement, row packing)",
      r"Simulation::drift_range|drift_avx512|drift_scalar"),
-    ("step() outside the passes (thread rebalancing)", r"Simulation::step"),
+    ("step() outside the passes (thread rebalancing, the rod placed anew after a change of its "
+     "motion, the rows copied back before a rebuild)", r"Simulation::step|place_rod_after_carry|settle_rows"),
     ("neighbour list build and spatial sort", r"NeighborList|permute|spatial_order"),
     ("OpenMP runtime (region starts and ends)", r"libgomp|GOMP_|gomp_"),
     ("kernel", r"\[k\]|kernel"),

@@ -13,8 +13,9 @@
 /// run gives the same bits with any number of threads.
 ///
 /// A step that nobody observes (PairResults::skip), in a bed whose pair pass forms the sums, does
-/// the next step's phase 1 for its grains in its phase 5-6, particle by particle, and leaves the
-/// result in the pair pass's rows only (ahead_); the next step then starts at phase 2. The same
+/// the next step's phases 1-2 in its phases 5-6, particle by particle (the rod placed by its
+/// present motion, and placed anew should that change before the next step), and leaves the
+/// result in the pair pass's rows only (ahead_); the next step then starts at phase 3. The same
 /// operations in the same order, so the same bits: what changes is that a large bed's
 /// particles are streamed from memory once a step instead of twice.
 #include <cstdint>
@@ -206,9 +207,9 @@ class Simulation {
   /// Forces of the current state. With `drift`, first the half-kick and drift; returns false,
   /// without evaluating, if some particle then moved beyond half the skin (the caller rebuilds
   /// and evaluates again).
-  /// With `rows_ready` (no `drift`), the rows already hold this step's drifted grains (left by
-  /// the last step, ahead_) and only the rod's rows were placed. With `carry`, a step's
-  /// finishing pass also half-kicks and drifts the grains into the next step (ahead_ after it).
+  /// With `rows_ready` (no `drift`), the rows already hold this step's drifted grains and placed
+  /// rod (left by the last step, ahead_). With `carry`, a step's finishing pass also half-kicks
+  /// and drifts the grains into the next step and places the rod there (ahead_ after it).
   bool compute_forces(bool update_history, bool second_kick = false, const Drift* drift = nullptr,
                       PairResults results = PairResults::store, bool rows_ready = false, bool carry = false);
   /// The kick-drift pass's inputs for the current state.
