@@ -144,6 +144,45 @@ TEST(Threads, SkippingThePairsResultsChangesNothing) {
   omp_set_num_threads(saved);
 }
 
+// The sums gathered from a step on (pair_sums_from raised) while the grains are left in the next
+// step, and formed in the pass again later: the bits of steps that store. A changed time step
+// after a step that left the grains ahead is an error, and the step is not counted.
+TEST(Threads, ChangingHowTheSumsAreFormedWhileAheadChangesNothing) {
+  const int saved = omp_get_max_threads();
+  for (const int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    Simulation stored = settling_bed(kSumsInPass), skipped = settling_bed(kSumsInPass);
+    for (int s = 0; s < 300; ++s) {
+      if (s == 120 || s == 200) {
+        const std::size_t from = s == 120 ? kSumsGathered : kSumsInPass;
+        stored.config().pair_sums_from = from;
+        skipped.config().pair_sums_from = from;
+      }
+      stored.step(PairResults::store);
+      skipped.step(PairResults::skip);
+    }
+    ASSERT_FALSE(skipped.settled());
+    const std::uint64_t count = skipped.step_count();
+    const double dt = skipped.config().dt;
+    skipped.config().dt = 0.5 * dt;
+    EXPECT_THROW(skipped.step(PairResults::store), std::logic_error);
+    EXPECT_EQ(skipped.step_count(), count);
+    skipped.config().dt = dt;
+    skipped.step(PairResults::store);
+    stored.step(PairResults::store);
+    const auto& a = stored.particles();
+    const auto& b = skipped.particles();
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      ASSERT_EQ(a.id[i], b.id[i]);
+      for (const auto& [u, w] : {std::pair{a.x[i], b.x[i]}, {a.v[i], b.v[i]}, {a.omega[i], b.omega[i]}}) {
+        ASSERT_EQ(u.x, w.x) << threads << " threads, particle " << a.id[i];
+        ASSERT_EQ(u.z, w.z) << threads << " threads, particle " << a.id[i];
+      }
+    }
+  }
+  omp_set_num_threads(saved);
+}
+
 // Three threads: two halos, shared by all three after the barrier, so a thread's share spans
 // the halos of two others.
 TEST(Threads, ThreeThreadsGiveTheBitsOfOne) {

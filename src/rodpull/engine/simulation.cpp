@@ -114,6 +114,8 @@ void Simulation::reorder(const std::vector<std::uint32_t>& perm) {
 }
 
 void Simulation::setup() {
+  // The grains left ahead are this step's state; the evaluation below recomputes F and T.
+  if (ahead_) settle_rows();
   place_kinematic();
   if (!nl_.built() || nl_.needs_rebuild(p_)) rebuild_neighbors();
   compute_forces(false);
@@ -620,6 +622,8 @@ void Simulation::require_pair_results(const char* reader) const {
 }
 
 void Simulation::step(PairResults results) {
+  if (ahead_ && cfg_.dt != kick_.dt)
+    throw std::logic_error("Simulation::step: the time step changed after a step that left the grains in the next one");
   if (!nl_.built()) setup();
   ++step_;
   // Only who computes what; compute_forces derives the list's data and plans the ranges anew.
@@ -630,11 +634,10 @@ void Simulation::step(PairResults results) {
   // forms the sums (ahead_); one that is observed, or that rebuilds, finds them in the store.
   const bool carry = results == PairResults::skip;
   if (ahead_) {
-    if (cfg_.dt != kick_.dt)
-      throw std::logic_error("Simulation::step: the time step changed after a step that left the grains in the next one");
     const double moved = place_rod_after_carry();
     const bool rebuild = nl_.positions_at_build().size() != p_.size() || nl_.moved_beyond_half_skin(moved);
-    if (rebuild || !carry) settle_rows();
+    // A bed whose sums are gathered (pair_sums_from raised since) reads its state from the store.
+    if (rebuild || !carry || p_.size() < cfg_.pair_sums_from) settle_rows();
     if (rebuild) rebuild_neighbors();
     compute_forces(true, true, nullptr, results, !rebuild, carry);
     return;

@@ -64,8 +64,9 @@ struct SimulationConfig {
 ///
 /// A step that skips them may also leave its grains half-kicked and drifted into the next step
 /// (in a bed whose pair pass forms the sums, Simulation::ahead_): until the next step, only the
-/// rod's force and motion, the step count and the configuration may be read, the rod's velocity
-/// set, and particles() throws.
+/// rod's force and motion, the step count and the configuration may be read, the rod's motion
+/// and the configuration set (a changed time step then makes step() throw), and particles()
+/// throws.
 enum class PairResults {
   store,  ///< every pair's results, as observers read them
   skip,   ///< no observer before the next step: the pairs' slots keep stale values
@@ -138,7 +139,10 @@ class Simulation {
   }
   /// Reference position of each kinematic particle (offset 0).
   [[nodiscard]] const std::vector<Vec3>& kinematic_reference() const { return x_ref_; }
-  std::vector<Vec3>& kinematic_reference() { return x_ref_; }
+  std::vector<Vec3>& kinematic_reference() {
+    require_settled("kinematic_reference");
+    return x_ref_;
+  }
 
   // --- kinematic particles (the rod) --------------------------------------------------------
   /// Move all kinematic particles at constant velocity from now on.
