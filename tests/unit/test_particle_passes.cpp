@@ -321,6 +321,7 @@ void expect_finished(FinishFn finish, double drag, bool second_kick, bool ahead 
       if (i >= begin && i < end) continue;
       expect_same(got.s.position_radius[i], before.s.position_radius[i], "position row (outside the range)", i);
       expect_same(got.s.velocity[i], before.s.velocity[i], "velocity row (outside the range)", i);
+      expect_same(got.s.spin[i], before.s.spin[i], "spin row (outside the range)", i);
     }
   }
 }
@@ -347,6 +348,8 @@ TEST(DriftPass, ApartGivesTheBitsAndTheMaximaOfEach) {
   const Moved apart = drift_particles_apart(s.pass(true), 5, 198);
   for (std::size_t i = 0; i < s.x.size(); ++i) {
     expect_same(s.x[i], t.x[i], "x", i);
+    expect_same(s.v[i], t.v[i], "v", i);
+    expect_same(s.omega[i], t.omega[i], "omega", i);
     expect_same(s.position_radius[i], t.position_radius[i], "position row", i);
     expect_same(s.velocity[i], t.velocity[i], "velocity row", i);
     expect_same(s.spin[i], t.spin[i], "spin row", i);
