@@ -305,14 +305,22 @@ double Simulation::place_rod_after_carry() {
   return std::max(moved.grains, moved.rod);
 }
 
-void Simulation::settle_rows() {
-  const std::size_t n = p_.size();
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (std::size_t i = 0; i < n; ++i) {
+void Simulation::rows_to_store(std::size_t begin, std::size_t end) {
+  for (std::size_t i = begin; i < end; ++i) {
     const PackedRow &x = packed_.position_radius[i], &v = packed_.velocity[i], &w = packed_.spin[i];
     p_.x[i] = {x.a, x.b, x.c};
     p_.v[i] = {v.a, v.b, v.c};
     p_.omega[i] = {w.a, w.b, w.c};
+  }
+}
+
+void Simulation::settle_rows() {
+  const std::size_t n = p_.size();
+#pragma omp parallel if (n >= kParallelMin)
+  {
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+    const auto me = static_cast<std::size_t>(omp_get_thread_num());
+    rows_to_store(n * me / nt, n * (me + 1) / nt);
   }
   ahead_ = false;
 }
@@ -376,10 +384,10 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
   // The next step's first half in the finishing pass (FinishPass::ahead): the halos, whose pairs'
   // results are gathered, are kicked and drifted by the kick-drift pass's body after it.
   carry = carry && sums_in_pass && update_history && second_kick;
-  // The rod where the next step puts it if its motion stays as it is (place_rod_after_carry).
-  const Drift next{kinematic_offset_at(step_ + 1), motion_.velocity};
   DriftPass halo_drift{};
   if (carry) {
+    // The rod where the next step puts it if its motion stays as it is (place_rod_after_carry).
+    const Drift next{kinematic_offset_at(step_ + 1), motion_.velocity};
     const std::vector<Vec3>& x_build = nl_.positions_at_build();
     finishing.ahead = {packed_.position_radius.data(),
                        packed_.velocity.data(),
@@ -514,18 +522,10 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
       else
         for (std::size_t i = begin; i < end; ++i) packed_.set(i, x[i], rad[i], v[i], om[i], mass[i]);
     };
-    // With the rows ready, only the halos' grains are read from the store (their gather's
-    // finishing reads v and omega there), so theirs are brought in from the rows.
-    const auto halo_from_rows = [&](std::size_t begin, std::size_t end) {
-      for (std::size_t i = begin; i < end; ++i) {
-        const PackedRow &xr = packed_.position_radius[i], &vr = packed_.velocity[i], &wr = packed_.spin[i];
-        p_.x[i] = {xr.a, xr.b, xr.c};
-        p_.v[i] = {vr.a, vr.b, vr.c};
-        p_.omega[i] = {wr.a, wr.b, wr.c};
-      }
-    };
+    // With the rows ready, only the halos' state is read from the store (their gather's
+    // finishing reads v and omega there), so theirs is brought in from the rows.
     if (rows_ready) {
-      for_halo_share(nt, me, halo_from_rows);
+      for_halo_share(nt, me, [&](std::size_t begin, std::size_t end) { rows_to_store(begin, end); });
     } else {
       for_halo_share(nt, me, first_half);
       first_half(halo_end, hi);

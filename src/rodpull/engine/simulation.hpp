@@ -227,6 +227,8 @@ class Simulation {
   /// With ahead_: x, v and omega from the rows into the store, which the next evaluation then
   /// reads as after a kick-drift pass (a rebuild, a step that stores).
   void settle_rows();
+  /// x, v and omega of particles [begin, end) from the rows into the store.
+  void rows_to_store(std::size_t begin, std::size_t end);
   void require_settled(const char* reader) const;
   /// The first half of a step for particles [lo, hi): half-kick and drift of the grains, the
   /// rod at its new position, and their rows for the pair pass. Returns the largest squared
