@@ -3,11 +3,12 @@
 #
 #   bench/run_pull_bench.sh [small|full] [steps] [repeats]     (defaults: small 50000 3)
 #
-# Runs, interleaved in each repeat: rodpull with 1 and 2 threads (rodpull_pull_bench) and LAMMPS
+# Runs, interleaved in each repeat: rodpull with 1 and 2 threads (rodpull_pull_bench), then LAMMPS
 # with 1 and 2 MPI ranks (bench/cases/in.pull_bench, `mpirun --bind-to core`). Throughput is
 # particles x steps / time of the stepping loop (LAMMPS: "Loop time"). Writes a Markdown table
-# with best and median of the repeats and the ratio rodpull/LAMMPS at equal core count to
-# $OUT (default bench/results/pull_<bed>.md) and prints it.
+# with best and median of the repeats and the ratio rodpull/LAMMPS at equal core count, and the
+# parallel efficiency of each engine (also repeat by repeat), to $OUT (default
+# bench/results/pull_<bed>.md) and prints it.
 # Environment: RODPULL_SHARED (default <repo>/../shared), RODPULL_BUILD_DIR (default <repo>/build),
 # NPS (thread/rank counts, default "1 2"), LAMMPS_SKIN_D (LAMMPS's neighbour skin in grain
 # diameters, default 0.1, the paper deck's) and RODPULL_SKIN_D (rodpull's, default "0.1 0.02":
@@ -42,9 +43,12 @@ runs=$work/runs.txt   # lines: engine cores rep particle_steps_per_s Fw_end
 ref=$SHARED/peer/lammps/rodforce_${bed}_np1_data.dat
 [[ $bed == full ]] && ref=$SHARED/peer/lammps/rodforce_full_np2_data.dat
 
+# In each repeat rodpull's thread counts follow each other at each skin, then LAMMPS's rank
+# counts: the parallel efficiency is then a ratio of runs made back to back, which the host's slow
+# spells (minutes here) hit alike, rather than of runs a LAMMPS run apart.
 for rep in $(seq 1 "$reps"); do
-  for np in $NPS; do
-    for skin in $RODPULL_SKIN_D; do
+  for skin in $RODPULL_SKIN_D; do
+    for np in $NPS; do
       extra=()
       [[ $rep == 1 && $np == 1 && $skin == "$first_skin" && -f $ref ]] && extra=(--reference "$ref")
       tag=${np}_${rep}_${skin}
@@ -57,7 +61,9 @@ for rep in $(seq 1 "$reps"); do
       [[ ${#extra[@]} -gt 0 ]] && cp "$work/rp_$tag.txt" "$work/reference_check.txt"
       echo "[$(date +%T)] rodpull  $np thread(s), skin $skin d, repeat $rep: $(tail -1 "$runs" | cut -d' ' -f4) particle-steps/s" >&2
     done
+  done
 
+  for np in $NPS; do
     lcmd=(lmp -in "$ROOT/bench/cases/in.pull_bench" -var data "$data" -var Dc "$dc"
           -var nsteps "$steps" -var skin "$LAMMPS_SKIN_D" -var rec "$work/fw_lammps_$np.dat" -log "$work/lmp_${np}_${rep}.log" -screen none)
     [[ $np -gt 1 ]] && lcmd=(mpirun --allow-run-as-root --bind-to core -np "$np" "${lcmd[@]}")
@@ -105,6 +111,28 @@ for np in sorted({k[1] for k in data}):
         rb, rm, lb, lm = max(r), statistics.median(r), max(l), statistics.median(l)
         print(f"| {np} | {skin} d | {rb/1e6:.2f} M | {rm/1e6:.2f} M | {lb/1e6:.2f} M | {lm/1e6:.2f} M | "
               f"{rb/lb:.2f} | {rm/lm:.2f} | {float(fw[(eng, np)]):.4f} / {float(fw[('lammps', np)]):.4f} |")
+# Parallel efficiency from the fewest to the most cores: of the best repeats, of the medians, and
+# repeat by repeat (runs of one repeat are made back to back: the paired figure is the one the
+# host's slow spells distort least).
+byrep = {}
+for line in open(runs):
+    eng, np, rep, rate = line.split()[:4]
+    byrep[(eng, int(np), int(rep))] = float(rate)
+nps = sorted({k[1] for k in data})
+if len(nps) > 1:
+    lo, hi = nps[0], nps[-1]
+    print(f"\nParallel efficiency, {lo} → {hi} cores (throughput at {hi} / ({hi / lo:g} × at {lo})):\n")
+    print("| engine | best repeats | medians | repeat by repeat: median | range |")
+    print("|---|---|---|---|---|")
+    for eng in ["rodpull@" + s for s in skins] + ["lammps"]:
+        a, b = data.get((eng, lo)), data.get((eng, hi))
+        if not a or not b: continue
+        scale = hi / lo
+        paired = [byrep[(eng, hi, r)] / (scale * byrep[(eng, lo, r)]) for r in range(1, int(reps) + 1)
+                  if (eng, hi, r) in byrep and (eng, lo, r) in byrep]
+        name = f"rodpull, skin {eng.split('@')[1]} d" if eng.startswith("rodpull@") else "LAMMPS"
+        print(f"| {name} | {100*max(b)/(scale*max(a)):.0f} % | {100*statistics.median(b)/(scale*statistics.median(a)):.0f} % | "
+              f"{100*statistics.median(paired):.0f} % | {100*min(paired):.0f}–{100*max(paired):.0f} % |")
 if "rodpull@" + first_skin in rss and "lammps" in rss:
     r, l = min(rss["rodpull@" + first_skin]), min(rss["lammps"])
     n = int(particles)
