@@ -16,10 +16,14 @@
 #include <tuple>
 #include <vector>
 
+#include "rodpull/core/particles.hpp"
 #include "rodpull/engine/particle_passes.hpp"
 
 namespace rodpull {
 namespace {
+
+/// The time step of every pass here.
+constexpr double kDt = 2.3e-6;
 
 struct State {
   std::vector<std::uint8_t> kinematic;
@@ -42,7 +46,7 @@ struct State {
     p.spin = spin.data();
     p.rod_offset = {1e-5, -2e-6, 3.7e-4};
     p.rod_velocity = {0.0, 0.0, 9.9e-5};
-    p.dt = 2.3e-6;
+    p.dt = kDt;
     return p;
   }
 };
@@ -65,8 +69,9 @@ State make_state(std::size_t n, unsigned seed) {
     s.kinematic.push_back(i % 11 == 3 || (i >= 60 && i < 75) ? 1 : 0);
     s.radius.push_back(0.8e-3 * (1.0 + 0.1 * u()));
     s.mass.push_back(5e-6 * (1.0 + 0.2 * u()));
-    s.kick_v.push_back(1.1e-6 / s.mass.back());
-    s.kick_omega.push_back(3.1e-6 / (0.4 * s.mass.back() * s.radius.back() * s.radius.back()));
+    // As Simulation::derive_kick_factors, whose values the finishing pass ahead forms itself.
+    s.kick_v.push_back(0.5 * kDt / s.mass.back());
+    s.kick_omega.push_back(0.5 * kDt / sphere_inertia(s.mass.back(), s.radius.back()));
     s.force.push_back(vec(1e-4));
     s.torque.push_back(vec(1e-8));
     s.x_ref.push_back(vec(1e-2));

@@ -300,6 +300,7 @@ template <bool Ahead>
   const __m512d drag = _mm512_set1_pd(p.drag);
   const __m512d sign = _mm512_set1_pd(-0.0);
   const __m512d dt = _mm512_set1_pd(p.ahead.dt);
+  const __m512d half = _mm512_set1_pd(0.5 * p.ahead.dt), two_fifths = _mm512_set1_pd(0.4);
   const Vec3 off = p.ahead.rod_offset, rod_v = p.ahead.rod_velocity;
   const __m512i lo = _mm512_setr_epi64(0, 1, 4, 5, 8, 9, 12, 13), hi = _mm512_setr_epi64(2, 3, 6, 7, 10, 11, 14, 15);
   WallLanes side, floor;
@@ -375,8 +376,18 @@ template <bool Ahead>
       store3(p.torque + i, torque);
     }
     if (Ahead || p.second_kick) {
-      const __m512d kv = _mm512_loadu_pd(p.kick_v + i), kw = _mm512_loadu_pd(p.kick_omega + i);
-      if constexpr (!Ahead) w = load3(p.omega + i);
+      __m512d kv, kw;
+      if constexpr (Ahead) {
+        // The kick factors from the rows' mass and radius, in derive_kick_factors' operations
+        // (dt/2 over m and over sphere_inertia), so with the arrays' bits: in a bed larger than
+        // the caches the two arrays were streams from memory that this pass waited on.
+        kv = _mm512_div_pd(half, m);
+        kw = _mm512_div_pd(half, _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(two_fifths, m), r), r));
+      } else {
+        kv = _mm512_loadu_pd(p.kick_v + i);
+        kw = _mm512_loadu_pd(p.kick_omega + i);
+        w = load3(p.omega + i);
+      }
       kick_lanes(v, f, kv, grain);
       kick_lanes(w, torque, kw, grain);
       if constexpr (Ahead) {

@@ -90,7 +90,9 @@ struct FinishPass : ParticleArrays {
   /// rows get the result; a rod sphere gets its F and T as in the plain pass, then its rows its
   /// placement at the next step (rod_offset, rod_velocity). Only the rod spheres' F and T are
   /// written to the arrays: in a bed larger than the caches, the two passes over every particle
-  /// and the arrays they stream were half of a step's traffic to memory. Needs second_kick.
+  /// and the arrays they stream were half of a step's traffic to memory. Needs second_kick, and
+  /// kick_v and kick_omega as Simulation::derive_kick_factors forms them from dt, the mass and
+  /// the radius: the AVX-512 body forms them itself from the rows (one stream fewer each).
   struct Ahead {
     PackedRow* position_radius = nullptr;
     PackedRow* velocity = nullptr;
