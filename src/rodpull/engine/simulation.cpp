@@ -531,7 +531,11 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
       first_half(halo_end, hi);
     }
     const double t1 = omp_get_wtime();
-    barrier_.wait(me, nt, first_round);
+    // With the rows ready, the first half wrote only the halos' store, which nothing reads
+    // before the barrier after the pairs, and the verdict below needs no maxima: no wait here.
+    // Each barrier on this VM costs the two threads their difference in time since the last one.
+    if (!rows_ready) barrier_.wait(me, nt, first_round);
+    const std::uint64_t pairs_round = rows_ready ? first_round : first_round + 1;
     // Every thread reaches the same verdict from the same maxima (a maximum is exact in any
     // order), so all or none of them take the barriers below.
     bool evaluate = true;
@@ -582,7 +586,7 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
         a = b;
       }
       const double t3 = omp_get_wtime();
-      barrier_.wait(me, nt, first_round + 1);
+      barrier_.wait(me, nt, pairs_round);
       const double t4 = omp_get_wtime();
       // The halos wait for the barrier; all threads share them, or each thread's halo would
       // keep the others waiting at the region's end (on the small bed, a seventh of a
@@ -594,7 +598,7 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
       if (me < thread_busy_.size()) thread_busy_[me] += (t1 - t0) + (t3 - t2) + (omp_get_wtime() - t4);
     }
   }
-  barrier_.close(moved_too_far ? first_round : first_round + 1);
+  barrier_.close(moved_too_far ? first_round : rows_ready ? first_round : first_round + 1);
   if (moved_too_far) return false;
   pair_results_stale_ = results == PairResults::skip;
   ahead_ = carry;
