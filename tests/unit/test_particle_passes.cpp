@@ -348,21 +348,35 @@ TEST(FinishPass, ScalarBodyAheadIsTheSecondHalfThenTheNextKickAndDrift) {
 }
 // The drift of the halos ahead (drift_particles_apart) is the kick-drift pass, its maxima apart.
 TEST(DriftPass, ApartGivesTheBitsAndTheMaximaOfEach) {
-  State s = make_state(203, 5), t = s;
+  State s = make_state(203, 5), t = s, u = s;
   const double both = drift_particles_scalar(t.pass(true), 5, 198);
-  const Moved apart = drift_particles_apart(s.pass(true), 5, 198);
+  const Moved apart = drift_particles_apart(s.pass(true), 5, 198);  // the AVX-512 body where the CPU has it
+  const Moved apart_scalar = drift_particles_apart_scalar(u.pass(true), 5, 198);
   for (std::size_t i = 0; i < s.x.size(); ++i) {
-    expect_same(s.x[i], t.x[i], "x", i);
-    expect_same(s.v[i], t.v[i], "v", i);
-    expect_same(s.omega[i], t.omega[i], "omega", i);
-    expect_same(s.position_radius[i], t.position_radius[i], "position row", i);
-    expect_same(s.velocity[i], t.velocity[i], "velocity row", i);
-    expect_same(s.spin[i], t.spin[i], "spin row", i);
+    for (const State* other : {&t, &u}) {
+      expect_same(s.x[i], other->x[i], "x", i);
+      expect_same(s.v[i], other->v[i], "v", i);
+      expect_same(s.omega[i], other->omega[i], "omega", i);
+      expect_same(s.position_radius[i], other->position_radius[i], "position row", i);
+      expect_same(s.velocity[i], other->velocity[i], "velocity row", i);
+      expect_same(s.spin[i], other->spin[i], "spin row", i);
+    }
   }
-  EXPECT_EQ(bits(std::max(apart.grains, apart.rod)), bits(both));
-  EXPECT_GT(apart.grains, 0.0);
-  EXPECT_GT(apart.rod, 0.0);
-  EXPECT_NE(bits(apart.grains), bits(apart.rod));
+  // Each maximum formed anew from the drifted positions.
+  double grains = 0.0, rod = 0.0;
+  for (std::size_t i = 5; i < 198; ++i) {
+    const Vec3 d = t.x[i] - t.x_build[i];
+    double& m = t.kinematic[i] ? rod : grains;
+    m = std::max(m, norm2(d));
+  }
+  for (const Moved& m : {apart, apart_scalar}) {
+    EXPECT_EQ(bits(m.grains), bits(grains));
+    EXPECT_EQ(bits(m.rod), bits(rod));
+  }
+  EXPECT_EQ(bits(std::max(grains, rod)), bits(both));
+  EXPECT_GT(grains, 0.0);
+  EXPECT_GT(rod, 0.0);
+  EXPECT_NE(bits(grains), bits(rod));
 }
 
 }  // namespace

@@ -163,15 +163,18 @@ template <class T>
 }
 
 /// drift_one on eight particles, lane by lane the same operations; a rod sphere's lanes take
-/// the placement by a blend.
-[[RODPULL_AVX512_TARGET]] double drift_avx512(const DriftPass& p, std::size_t begin, std::size_t end) {
+/// the placement by a blend. Apart: the grains' and the rod spheres' maxima apart (in `grains`
+/// and `rod`), otherwise the largest of all in `grains`.
+template <bool Apart>
+[[RODPULL_AVX512_TARGET gnu::always_inline]] inline Moved drift_avx512_body(const DriftPass& p, std::size_t begin,
+                                                                            std::size_t end) {
   constexpr std::size_t kLanes = 8;
   const __m512d dt = _mm512_set1_pd(p.dt);
   const __m512d off_x = _mm512_set1_pd(p.rod_offset.x), off_y = _mm512_set1_pd(p.rod_offset.y),
                 off_z = _mm512_set1_pd(p.rod_offset.z);
   const __m512d rod_vx = _mm512_set1_pd(p.rod_velocity.x), rod_vy = _mm512_set1_pd(p.rod_velocity.y),
                 rod_vz = _mm512_set1_pd(p.rod_velocity.z);
-  __m512d max_d2 = _mm512_setzero_pd();
+  __m512d max_d2 = _mm512_setzero_pd(), max_rod = _mm512_setzero_pd();
   std::size_t i = begin;
   for (; i + kLanes <= end; i += kLanes) {
     if (p.prefetch) {
@@ -213,19 +216,36 @@ template <class T>
       const __m512d d2 =
           _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)), _mm512_mul_pd(dz, dz));
       // vmaxpd returns its second operand when the first is NaN, as std::max(max, d2) keeps max.
-      max_d2 = _mm512_max_pd(d2, max_d2);
+      if constexpr (Apart) {
+        max_d2 = _mm512_mask_max_pd(max_d2, static_cast<__mmask8>(~rod), d2, max_d2);
+        max_rod = _mm512_mask_max_pd(max_rod, rod, d2, max_rod);
+      } else {
+        max_d2 = _mm512_max_pd(d2, max_d2);
+      }
     }
     store_rows(p.position_radius + i, xi.x, xi.y, xi.z, _mm512_loadu_pd(p.radius + i));
     store_rows(p.velocity + i, vi.x, vi.y, vi.z, _mm512_loadu_pd(p.mass + i));
     store_rows(p.spin + i, wi.x, wi.y, wi.z, _mm512_setzero_pd());
   }
   // A maximum is exact in any order.
-  alignas(64) double lanes[kLanes];
-  _mm512_store_pd(lanes, max_d2);
-  double out = 0.0;
-  for (const double m : lanes) out = std::max(out, m);
-  for (; i < end; ++i) drift_one(p, i, out);
+  alignas(64) double lanes[2][kLanes];
+  _mm512_store_pd(lanes[0], max_d2);
+  _mm512_store_pd(lanes[1], max_rod);
+  Moved out;
+  for (std::size_t l = 0; l < kLanes; ++l) {
+    out.grains = std::max(out.grains, lanes[0][l]);
+    out.rod = std::max(out.rod, lanes[1][l]);
+  }
+  for (; i < end; ++i) drift_one(p, i, Apart && p.kinematic[i] ? out.rod : out.grains);
   return out;
+}
+
+[[RODPULL_AVX512_TARGET]] double drift_avx512(const DriftPass& p, std::size_t begin, std::size_t end) {
+  return drift_avx512_body<false>(p, begin, end).grains;
+}
+
+[[RODPULL_AVX512_TARGET]] Moved drift_apart_avx512(const DriftPass& p, std::size_t begin, std::size_t end) {
+  return drift_avx512_body<true>(p, begin, end);
 }
 
 /// A wall's results for the candidates among eight particles from `first`, as lanes: the mask
@@ -478,6 +498,14 @@ Moved finish_particles_scalar(const FinishPass& pass, std::size_t begin, std::si
 }
 
 Moved drift_particles_apart(const DriftPass& pass, std::size_t begin, std::size_t end) {
+#if defined(__x86_64__)
+  static const bool avx512 = __builtin_cpu_supports("x86-64-v4");
+  if (avx512) return drift_apart_avx512(pass, begin, end);
+#endif
+  return drift_apart_scalar(pass, begin, end);
+}
+
+Moved drift_particles_apart_scalar(const DriftPass& pass, std::size_t begin, std::size_t end) {
   return drift_apart_scalar(pass, begin, end);
 }
 

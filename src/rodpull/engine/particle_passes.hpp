@@ -60,8 +60,10 @@ double drift_particles_scalar(const DriftPass& pass, std::size_t begin, std::siz
 struct Moved {
   double grains = 0.0, rod = 0.0;
 };
-/// drift_particles (scalar) with the two maxima apart.
+/// drift_particles with the two maxima apart (AVX-512 body where the CPU has it).
 Moved drift_particles_apart(const DriftPass& pass, std::size_t begin, std::size_t end);
+/// The same with the scalar body, for tests on AVX-512 machines.
+Moved drift_particles_apart_scalar(const DriftPass& pass, std::size_t begin, std::size_t end);
 
 /// One wall's results for its candidates (Simulation's wall pass), and where each candidate's
 /// force is kept for observers.
