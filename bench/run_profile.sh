@@ -56,9 +56,9 @@ phases = [
     ("pair pass: staging the rows (loads, transposes)", r"stage_lanes|stage_pair"),
     ("wall pass (contacts of the wall candidates)", r"walls_any"),
     ("per-particle pass (pair sums, wall results, gravity, 2nd half-kick; in a step nobody "
-     "observes, the next step's half-kick and drift too)",
-     r"Simulation::compute_forces\(.*\)::\{lambda|finish_avx512|finish_scalar"),
-    ("the region outside the passes (waits at its two spin barriers, rod total)",
+     "observes, the next step's half-kick and drift too, the halos' included)",
+     r"Simulation::compute_forces\(.*\)::\{lambda|finish_avx512|finish_scalar|drift_apart|drift_particles_apart"),
+    ("the region outside the passes (waits at its spin barriers, one in a step whose rows are ready, two otherwise; rod total)",
      r"Simulation::compute_forces"),
     ("kick-drift pass (1st half-kick, drift, rod placement, row packing)",
      r"Simulation::drift_range|drift_avx512|drift_scalar"),
