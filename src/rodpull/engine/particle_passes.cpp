@@ -162,6 +162,20 @@ template <class T>
   for (std::size_t b = 0; b < 8 * sizeof(T); b += 64) __builtin_prefetch(reinterpret_cast<const void*>(at + b), 0, 3);
 }
 
+/// The largest lane of each of the grains' and the rod spheres' running maxima (a maximum is
+/// exact in any order).
+[[RODPULL_AVX512_TARGET gnu::always_inline]] inline Moved lane_maxima(__m512d grains, __m512d rod) {
+  alignas(64) double lanes[2][8];
+  _mm512_store_pd(lanes[0], grains);
+  _mm512_store_pd(lanes[1], rod);
+  Moved out;
+  for (std::size_t l = 0; l < 8; ++l) {
+    out.grains = std::max(out.grains, lanes[0][l]);
+    out.rod = std::max(out.rod, lanes[1][l]);
+  }
+  return out;
+}
+
 /// drift_one on eight particles, lane by lane the same operations; a rod sphere's lanes take
 /// the placement by a blend. Apart: the grains' and the rod spheres' maxima apart (in `grains`
 /// and `rod`), otherwise the largest of all in `grains`.
@@ -227,15 +241,7 @@ template <bool Apart>
     store_rows(p.velocity + i, vi.x, vi.y, vi.z, _mm512_loadu_pd(p.mass + i));
     store_rows(p.spin + i, wi.x, wi.y, wi.z, _mm512_setzero_pd());
   }
-  // A maximum is exact in any order.
-  alignas(64) double lanes[2][kLanes];
-  _mm512_store_pd(lanes[0], max_d2);
-  _mm512_store_pd(lanes[1], max_rod);
-  Moved out;
-  for (std::size_t l = 0; l < kLanes; ++l) {
-    out.grains = std::max(out.grains, lanes[0][l]);
-    out.rod = std::max(out.rod, lanes[1][l]);
-  }
+  Moved out = lane_maxima(max_d2, max_rod);
   for (; i < end; ++i) drift_one(p, i, Apart && p.kinematic[i] ? out.rod : out.grains);
   return out;
 }
@@ -446,15 +452,7 @@ template <bool Ahead>
       }
     }
   }
-  // A maximum is exact in any order.
-  alignas(64) double lanes[2][kLanes];
-  _mm512_store_pd(lanes[0], max_d2);
-  _mm512_store_pd(lanes[1], max_rod);
-  Moved out;
-  for (std::size_t l = 0; l < kLanes; ++l) {
-    out.grains = std::max(out.grains, lanes[0][l]);
-    out.rod = std::max(out.rod, lanes[1][l]);
-  }
+  Moved out = lane_maxima(max_d2, max_rod);
   for (; i < end; ++i) {
     if constexpr (Ahead)
       finish_ahead_one(p, i, side_slot, floor_slot, out);
@@ -471,12 +469,19 @@ template <bool Ahead>
 #pragma GCC diagnostic pop
 #endif
 
+#if defined(__x86_64__)
+/// Whether the AVX-512 bodies run here (x86-64-v4), asked once.
+bool cpu_has_avx512() {
+  static const bool avx512 = __builtin_cpu_supports("x86-64-v4");
+  return avx512;
+}
+#endif
+
 }  // namespace
 
 double drift_particles(const DriftPass& pass, std::size_t begin, std::size_t end) {
 #if defined(__x86_64__)
-  static const bool avx512 = __builtin_cpu_supports("x86-64-v4");
-  if (avx512) return drift_avx512(pass, begin, end);
+  if (cpu_has_avx512()) return drift_avx512(pass, begin, end);
 #endif
   return drift_scalar(pass, begin, end);
 }
@@ -487,8 +492,7 @@ double drift_particles_scalar(const DriftPass& pass, std::size_t begin, std::siz
 
 Moved finish_particles(const FinishPass& pass, std::size_t begin, std::size_t end) {
 #if defined(__x86_64__)
-  static const bool avx512 = __builtin_cpu_supports("x86-64-v4");
-  if (avx512) return finish_avx512(pass, begin, end);
+  if (cpu_has_avx512()) return finish_avx512(pass, begin, end);
 #endif
   return finish_scalar(pass, begin, end);
 }
@@ -499,8 +503,7 @@ Moved finish_particles_scalar(const FinishPass& pass, std::size_t begin, std::si
 
 Moved drift_particles_apart(const DriftPass& pass, std::size_t begin, std::size_t end) {
 #if defined(__x86_64__)
-  static const bool avx512 = __builtin_cpu_supports("x86-64-v4");
-  if (avx512) return drift_apart_avx512(pass, begin, end);
+  if (cpu_has_avx512()) return drift_apart_avx512(pass, begin, end);
 #endif
   return drift_apart_scalar(pass, begin, end);
 }
