@@ -494,6 +494,9 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
   thread_moved_ahead_.assign(thread_moved_.size(), 0.0);
   bool moved_too_far = false;
   const std::uint64_t first_round = barrier_.open(static_cast<std::size_t>(std::max(1, thread_count())));
+  // The barrier after the pairs: the second of the region, or its only one where the rows are
+  // ready (below).
+  const std::uint64_t pairs_round = rows_ready ? first_round : first_round + 1;
   // One parallel region for the whole step: on this VM an empty region costs ~3.3 us, twice an
   // OpenMP barrier and ten times a SpinBarrier, and a step of the small bed takes ~100 us.
 #pragma omp parallel if (n >= kParallelMin)
@@ -535,7 +538,6 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
     // before the barrier after the pairs, and the verdict below needs no maxima: no wait here.
     // Each barrier on this VM costs the two threads their difference in time since the last one.
     if (!rows_ready) barrier_.wait(me, nt, first_round);
-    const std::uint64_t pairs_round = rows_ready ? first_round : first_round + 1;
     // Every thread reaches the same verdict from the same maxima (a maximum is exact in any
     // order), so all or none of them take the barriers below.
     bool evaluate = true;
@@ -598,7 +600,7 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
       if (me < thread_busy_.size()) thread_busy_[me] += (t1 - t0) + (t3 - t2) + (omp_get_wtime() - t4);
     }
   }
-  barrier_.close(moved_too_far ? first_round : rows_ready ? first_round : first_round + 1);
+  barrier_.close(moved_too_far ? first_round : pairs_round);
   if (moved_too_far) return false;
   pair_results_stale_ = results == PairResults::skip;
   ahead_ = carry;
