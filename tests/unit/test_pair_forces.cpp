@@ -264,7 +264,9 @@ void expect_walls_as_scalar(WallKind wall, bool update) {
   }
   const ContactParams law = test::paper_law();
   const double dt = paper::time_step();
-  std::vector<Vec3> shear_out = shear, force(index.size()), ncf(index.size());
+  // The pass keeps each candidate's history in the candidates' order.
+  std::vector<Vec3> shear_out(index.size()), force(index.size()), ncf(index.size());
+  for (std::size_t c = 0; c < index.size(); ++c) shear_out[c] = shear[index[c]];
   PackedParticles packed;
   packed.resize(x.size());
   for (std::size_t i = 0; i < x.size(); ++i) packed.set(i, x[i], radius[i], v[i], omega[i], mass[i]);
@@ -292,13 +294,7 @@ void expect_walls_as_scalar(WallKind wall, bool update) {
     };
     ASSERT_EQ(bits(force[c]), bits(cf.force)) << "candidate " << c << " (particle " << i << ") force";
     ASSERT_EQ(bits(ncf[c]), bits(cf.n_cross_ft)) << "candidate " << c << " n x Ft";
-    ASSERT_EQ(bits(shear_out[i]), bits(s)) << "candidate " << c << " history";
-  }
-  // Particles that are not candidates are left alone.
-  for (std::size_t i = 0; i < n; i += 7) {
-    EXPECT_EQ(shear_out[i].x, shear[i].x);
-    EXPECT_EQ(shear_out[i].y, shear[i].y);
-    EXPECT_EQ(shear_out[i].z, shear[i].z);
+    ASSERT_EQ(bits(shear_out[c]), bits(s)) << "candidate " << c << " history";
   }
   EXPECT_GT(touching, 250);
   EXPECT_LT(touching, static_cast<int>(index.size()) - 100);

@@ -530,15 +530,14 @@ template <bool Update, WallKind Wall>
       blk.wx[b] = w.a * xr.d;
       blk.wy[b] = w.b * xr.d;
       blk.wz[b] = w.c * xr.d;
-      blk.sx[b] = wp.shear[i].x;
-      blk.sy[b] = wp.shear[i].y;
-      blk.sz[b] = wp.shear[i].z;
+      blk.sx[b] = wp.shear[k0 + b].x;
+      blk.sy[b] = wp.shear[k0 + b].y;
+      blk.sz[b] = wp.shear[k0 + b].z;
     }
 #pragma omp simd
     for (std::size_t b = 0; b < nb; ++b) wall_body<Update, Wall>(wp, where, blk, b);
     for (std::size_t b = 0; b < nb; ++b) {
-      const std::uint32_t i = wp.index[k0 + b];
-      wp.shear[i] = {blk.sx[b], blk.sy[b], blk.sz[b]};
+      wp.shear[k0 + b] = {blk.sx[b], blk.sy[b], blk.sz[b]};
       wp.force[k0 + b] = {blk.fx[b], blk.fy[b], blk.fz[b]};
       wp.n_cross_ft[k0 + b] = {blk.tx[b], blk.ty[b], blk.tz[b]};
     }

@@ -102,8 +102,11 @@ struct WallPass {
   const PackedRow* position_radius = nullptr;  ///< PackedParticles' rows, indexed by particle
   const PackedRow* velocity = nullptr;
   const PackedRow* spin = nullptr;
-  Vec3* shear = nullptr;       ///< per particle: its history with this wall, updated in place
-  Vec3* force = nullptr;       ///< per candidate (as `index`): this wall's force on it
+  /// Per candidate (as `index`): its history with this wall, updated in place. Kept in the
+  /// candidates' order, not the particles': in a bed larger than the caches a per-particle array
+  /// cost a miss from memory per candidate, half of the wall pass (394,100 particles).
+  Vec3* shear = nullptr;
+  Vec3* force = nullptr;       ///< per candidate: this wall's force on it
   Vec3* n_cross_ft = nullptr;  ///< per candidate: n x F_t
   ContactParams law;
   double dt = 0.0;

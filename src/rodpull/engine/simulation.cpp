@@ -69,8 +69,29 @@ void Simulation::place_kinematic() {
   }
 }
 
+void Simulation::wall_shear_to_particles() const {
+  if (!wall_shear_in_candidates_) return;
+  for (std::size_t c = 0; c < derived_.side_candidates.size(); ++c)
+    shear_side_[derived_.side_candidates[c]] = wall_shear_cand_side_[c];
+  for (std::size_t c = 0; c < derived_.floor_candidates.size(); ++c)
+    shear_floor_[derived_.floor_candidates[c]] = wall_shear_cand_floor_[c];
+  wall_shear_in_candidates_ = false;
+}
+
+void Simulation::wall_shear_to_candidates() {
+  if (wall_shear_in_candidates_) return;
+  wall_shear_cand_side_.resize(derived_.side_candidates.size());
+  wall_shear_cand_floor_.resize(derived_.floor_candidates.size());
+  for (std::size_t c = 0; c < derived_.side_candidates.size(); ++c)
+    wall_shear_cand_side_[c] = shear_side_[derived_.side_candidates[c]];
+  for (std::size_t c = 0; c < derived_.floor_candidates.size(); ++c)
+    wall_shear_cand_floor_[c] = shear_floor_[derived_.floor_candidates[c]];
+  wall_shear_in_candidates_ = true;
+}
+
 void Simulation::apply_permutation(const std::vector<std::uint32_t>& perm) {
   ++particle_edits_;
+  wall_shear_to_particles();  // by the old candidates' indices
   p_.permute(perm);
   permute_vector(shear_side_, perm);
   permute_vector(shear_floor_, perm);
@@ -137,6 +158,7 @@ void Simulation::derive_kick_factors() {
 
 void Simulation::derive_from_list() {
   if (derived_.generation == nl_.generation() && derived_.rule == cfg_.kinematic_mass) return;
+  wall_shear_to_particles();  // by the old candidates' indices, before the new ones replace them
   const PairList& pl = nl_.pairs();
   const std::size_t npairs = pl.size();
   const bool infinite_kin = cfg_.kinematic_mass == KinematicMass::infinite;
@@ -335,6 +357,12 @@ void Simulation::require_settled(const char* reader) const {
 bool Simulation::compute_forces(bool update_history, bool second_kick, const Drift* drift, PairResults results,
                                 bool rows_ready, bool carry) {
   derive_from_list();
+  // A step's wall pass keeps the candidates' histories in their order; an evaluation outside a
+  // step checks every grain, by particle.
+  if (update_history)
+    wall_shear_to_candidates();
+  else
+    wall_shear_to_particles();
   derive_kick_factors();
   plan_thread_ranges();
   thread_busy_.resize(derived_.ranges.size() > 1 ? derived_.ranges.size() - 1 : 1, 0.0);
@@ -363,8 +391,10 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
     return WallPass{candidates.data(), packed_.position_radius.data(), packed_.velocity.data(),
                     packed_.spin.data(), shear.data(), force.data(), ncf.data(), box.wall, dt};
   };
-  const WallPass side_pass = wall_pass(shear_side_, wall_cf_side_, derived_.side_candidates, wall_ncf_side_);
-  const WallPass floor_pass = wall_pass(shear_floor_, wall_cf_floor_, derived_.floor_candidates, wall_ncf_floor_);
+  const WallPass side_pass =
+      wall_pass(wall_shear_cand_side_, wall_cf_side_, derived_.side_candidates, wall_ncf_side_);
+  const WallPass floor_pass =
+      wall_pass(wall_shear_cand_floor_, wall_cf_floor_, derived_.floor_candidates, wall_ncf_floor_);
   const auto first_candidate = [](const std::vector<std::uint32_t>& candidates, std::size_t i) {
     return static_cast<std::size_t>(std::lower_bound(candidates.begin(), candidates.end(), i) - candidates.begin());
   };

@@ -122,10 +122,24 @@ class Simulation {
   [[nodiscard]] NeighborList& neighbors() { return nl_; }
 
   /// History of each particle with the side wall and with the floor (same index as particles).
-  [[nodiscard]] const std::vector<Vec3>& wall_shear_side() const { return shear_side_; }
-  [[nodiscard]] const std::vector<Vec3>& wall_shear_floor() const { return shear_floor_; }
-  std::vector<Vec3>& wall_shear_side() { return shear_side_; }
-  std::vector<Vec3>& wall_shear_floor() { return shear_floor_; }
+  /// Between rebuilds a step keeps the wall candidates' histories in the candidates' order
+  /// (wall_shear_cand_); these accessors bring them back into the particles' arrays first.
+  [[nodiscard]] const std::vector<Vec3>& wall_shear_side() const {
+    wall_shear_to_particles();
+    return shear_side_;
+  }
+  [[nodiscard]] const std::vector<Vec3>& wall_shear_floor() const {
+    wall_shear_to_particles();
+    return shear_floor_;
+  }
+  std::vector<Vec3>& wall_shear_side() {
+    wall_shear_to_particles();
+    return shear_side_;
+  }
+  std::vector<Vec3>& wall_shear_floor() {
+    wall_shear_to_particles();
+    return shear_floor_;
+  }
   /// Force of the side wall and of the floor on each particle at the last evaluation [N]
   /// (same index as particles), kept for the stress measurement (paper Eq. 3 with walls). Like
   /// the pairs' results, not kept by a step that skips them: then they throw std::logic_error.
@@ -199,6 +213,12 @@ class Simulation {
 
  private:
   void place_kinematic();
+  /// The wall candidates' histories into shear_side_ and shear_floor_, which then hold them
+  /// (a rebuild, a reordering, an evaluation outside a step, a reader of the state).
+  void wall_shear_to_particles() const;
+  /// The wall candidates' histories from shear_side_ and shear_floor_ into wall_shear_cand_,
+  /// which then holds them (a step's wall pass).
+  void wall_shear_to_candidates();
   void rebuild_neighbors();
   void apply_permutation(const std::vector<std::uint32_t>& perm);
   /// The first half of a step, done by compute_forces in the same parallel region as the force
@@ -251,7 +271,14 @@ class Simulation {
   SimulationConfig cfg_;
   ParticleStore p_;
   NeighborList nl_;
-  std::vector<Vec3> shear_side_, shear_floor_, x_ref_;
+  /// The particles' wall histories; mutable, as the const accessors bring the candidates' back.
+  mutable std::vector<Vec3> shear_side_, shear_floor_;
+  std::vector<Vec3> x_ref_;
+  /// The wall candidates' histories in the candidates' order (Derived::side_candidates,
+  /// floor_candidates), and whether they, not shear_side_ and shear_floor_, hold the candidates'
+  /// present histories.
+  std::vector<Vec3> wall_shear_cand_side_, wall_shear_cand_floor_;
+  mutable bool wall_shear_in_candidates_ = false;
   std::vector<Vec3> wall_force_side_, wall_force_floor_;
   /// Force and n x F_t of each wall candidate (Derived::side_candidates, floor_candidates) in the
   /// step being evaluated, in candidate order: the per-particle pass reads them in its order,
