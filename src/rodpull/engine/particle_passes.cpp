@@ -333,6 +333,10 @@ template <bool Ahead>
   __m512d max_d2 = _mm512_setzero_pd(), max_rod = _mm512_setzero_pd();
   std::size_t i = begin;
   for (; i + kLanes <= end; i += kLanes) {
+    if constexpr (Ahead) {
+      if (p.ahead.x_build_ahead != 0 && p.ahead.x_build != nullptr)
+        prefetch_eight(p.ahead.x_build, i + p.ahead.x_build_ahead);
+    }
     double* const rows = &p.sums[i].force.x;
     __m512d row[kLanes];
     for (std::size_t l = 0; l < kLanes; ++l) {

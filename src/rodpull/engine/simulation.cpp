@@ -18,10 +18,11 @@ constexpr std::uint64_t kBalancePeriod = 50;
 /// Particles per chunk of the pair pass whose wall contacts follow it (compute_forces): the
 /// chunk's rows, 96 bytes a particle, stay in the L2.
 constexpr std::size_t kWallChunk = 1024;
-/// Beds from which the pair pass and the kick-drift pass ask for their inputs ahead: where the
-/// rows (96 bytes a particle) exceed the L2 of the cores we measured on (1 MiB) by half again.
-/// Pair pass: gains measured at 51,546 and 394,100 particles, a loss at 4,348. Kick-drift pass,
-/// 1 thread: 1.03x at 394,100 particles, 1.01x at 51,546. The sizes between are not measured.
+/// Beds from which the pair pass, the kick-drift pass and the finishing pass (its x_build) ask
+/// for their inputs ahead: where the rows (96 bytes a particle) exceed the L2 of the cores we
+/// measured on (1 MiB) by half again. Pair pass: gains measured at 51,546 and 394,100
+/// particles, a loss at 4,348. Kick-drift pass, 1 thread: 1.03x at 394,100 particles, 1.01x at
+/// 51,546. Finishing pass: 1.03x at 394,100. The sizes between are not measured.
 constexpr std::size_t kPrefetchFrom = 16384;
 /// Doubles between two threads' maxima of the displacement (thread_moved_): a cache line each.
 constexpr std::size_t kMovedStride = 8;
@@ -426,7 +427,8 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
                        x_ref_.data(),
                        next.rod_offset,
                        next.rod_velocity,
-                       dt};
+                       dt,
+                       n >= kPrefetchFrom ? kWallChunk : 0};  // x_build for the next chunk
     halo_drift = drift_pass(next);
     carried_rod_ = next;
   }
