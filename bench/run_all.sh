@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Every table and profile behind bench/README.md's Results, in one command (issue 7):
+#
+#   bench/run_all.sh            # ~45 min on the 2-core VM; writes into $RESULTS
+#
+# In order: the side-by-side withdrawal tables of the small and the full bed (run_pull_bench.sh),
+# the cost scaling on 1 and 2 threads (run_scaling_bench.sh), and the profiles of both beds on 1
+# and 2 threads (run_profile.sh). $RESULTS (default bench/results) must hold none of the files it
+# writes: move last round's tables first (we keep them under bench/results/<engine commit>/), so
+# that no result on disk is overwritten. The settings are those of the published round; each can
+# be changed: SMALL_STEPS (20000), SMALL_REPS (8), FULL_STEPS (10000), FULL_REPS (5),
+# SCALING_REPS (5), COPIES ("1 2 10 30 100 127"), PROFILE_SMALL_STEPS (20000),
+# PROFILE_FULL_STEPS (3000); BEDS ("small full"), PROFILES (1; 0: none, where perf is missing).
+set -euo pipefail
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+RESULTS=${RESULTS:-$ROOT/bench/results}
+SMALL_STEPS=${SMALL_STEPS:-20000}; SMALL_REPS=${SMALL_REPS:-8}
+FULL_STEPS=${FULL_STEPS:-10000}; FULL_REPS=${FULL_REPS:-5}
+SCALING_REPS=${SCALING_REPS:-5}; COPIES=${COPIES:-"1 2 10 30 100 127"}
+PROFILE_SMALL_STEPS=${PROFILE_SMALL_STEPS:-20000}; PROFILE_FULL_STEPS=${PROFILE_FULL_STEPS:-3000}
+BEDS=${BEDS:-"small full"}; PROFILES=${PROFILES:-1}
+
+read -r -a beds <<< "$BEDS"
+read -r -a copies <<< "$COPIES"
+for bed in "${beds[@]}"; do
+  [[ $bed == small || $bed == full ]] || { echo "run_all: BEDS holds '$bed'; allowed: small, full" >&2; exit 2; }
+done
+[[ $PROFILES == 0 || $PROFILES == 1 ]] || { echo "run_all: PROFILES is '$PROFILES'; allowed: 0 or 1" >&2; exit 2; }
+
+targets=("$RESULTS/scaling.md" "$RESULTS/scaling_2t.md")
+for bed in "${beds[@]}"; do
+  targets+=("$RESULTS/pull_$bed.md")
+  [[ $PROFILES == 1 ]] && targets+=("$RESULTS/profile_${bed}_1t.md" "$RESULTS/profile_${bed}_2t.md")
+done
+for f in "${targets[@]}"; do
+  if [[ -e $f ]]; then
+    echo "run_all: $f exists; move last round's results out of $RESULTS first (or set RESULTS)" >&2
+    exit 1
+  fi
+done
+mkdir -p "$RESULTS"
+
+steps_of() { [[ $1 == small ]] && echo "$SMALL_STEPS" || echo "$FULL_STEPS"; }
+reps_of() { [[ $1 == small ]] && echo "$SMALL_REPS" || echo "$FULL_REPS"; }
+profile_steps_of() { [[ $1 == small ]] && echo "$PROFILE_SMALL_STEPS" || echo "$PROFILE_FULL_STEPS"; }
+
+for bed in "${beds[@]}"; do
+  OUT=$RESULTS/pull_$bed.md "$ROOT/bench/run_pull_bench.sh" "$bed" "$(steps_of "$bed")" "$(reps_of "$bed")"
+done
+REPS=$SCALING_REPS THREADS=1 OUT=$RESULTS/scaling.md "$ROOT/bench/run_scaling_bench.sh" "${copies[@]}"
+REPS=$SCALING_REPS THREADS=2 OUT=$RESULTS/scaling_2t.md "$ROOT/bench/run_scaling_bench.sh" "${copies[@]}"
+if [[ $PROFILES == 1 ]]; then
+  for bed in "${beds[@]}"; do
+    for threads in 1 2; do
+      OUT=$RESULTS/profile_${bed}_${threads}t.md "$ROOT/bench/run_profile.sh" "$bed" "$(profile_steps_of "$bed")" "$threads"
+    done
+  done
+fi
+echo "run_all: wrote ${targets[*]}"
