@@ -10,12 +10,17 @@
 # threads (default 1), REPS repeats (default 3), at skin SKIN_D grain diameters (default 0.02,
 # rodpull's withdrawal default), the sizes taking turns. Writes a Markdown table of time per
 # particle-step (best and median of the repeats) and peak RSS per particle to $OUT (default
-# bench/results/scaling.md).
+# bench/results/scaling.md). With LAMMPS=1 each run of rodpull is followed by LAMMPS on the same
+# stack and steps (bench/cases/in.pull_bench, skin LAMMPS_SKIN_D, default 0.1 d; THREADS ranks,
+# `mpirun --bind-to core` from 2), and the table gets its cost beside rodpull's.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 SHARED=${RODPULL_SHARED:-$ROOT/../shared}
 BUILD=${RODPULL_BUILD_DIR:-$ROOT/build}
 PS=${PS:-2e8}; THREADS=${THREADS:-1}; REPS=${REPS:-3}; SKIN_D=${SKIN_D:-0.02}
+LAMMPS=${LAMMPS:-0}; LAMMPS_SKIN_D=${LAMMPS_SKIN_D:-0.1}
+[[ $LAMMPS == 0 || $LAMMPS == 1 ]] || { echo "run_scaling_bench: LAMMPS is '$LAMMPS'; allowed: 0 or 1" >&2; exit 2; }
+[[ $LAMMPS == 0 ]] || command -v lmp >/dev/null || { echo "run_scaling_bench: lmp missing: run scripts/install-deps.sh" >&2; exit 1; }
 OUT=${OUT:-$ROOT/bench/results/scaling.md}
 copies=("$@"); [[ ${#copies[@]} -gt 0 ]] || copies=(1 10 100)
 bench=$BUILD/rodpull_pull_bench
@@ -40,13 +45,22 @@ for rep in $(seq 1 "$REPS"); do
       /^particle_steps_per_s/{r=$2} /^rebuilds/{b=$2} /^pairs/{p=$2} /^contacts/{k=$2}
       END{print c, n, s, r, b, p, rss, k}' "$work/out.txt" >> "$runs"
     echo "[$(date +%T)] $c copies, $n particles, $steps steps, repeat $rep: $(tail -1 "$runs" | cut -d' ' -f4) particle-steps/s" >&2
+    if [[ $LAMMPS == 1 ]]; then
+      lcmd=(lmp -in "$ROOT/bench/cases/in.pull_bench" -var data "$work/bed_$c.data" -var Dc 20
+            -var nsteps "$steps" -var skin "$LAMMPS_SKIN_D" -var rec "$work/fw_lammps.dat" -log "$work/lmp.log" -screen none)
+      [[ $THREADS -gt 1 ]] && lcmd=(mpirun --allow-run-as-root --bind-to core -np "$THREADS" "${lcmd[@]}")
+      (cd "$work" && "${lcmd[@]}")
+      awk -v c="$c" '/^Loop time/{t=$4; n=$(NF-1); s=$9} END{printf "%s %.6e\n", c, n*s/t}' "$work/lmp.log" >> "$work/lammps.txt"
+      echo "[$(date +%T)] $c copies, LAMMPS $THREADS rank(s), repeat $rep: $(tail -1 "$work/lammps.txt" | cut -d' ' -f2) particle-steps/s" >&2
+    fi
   done
 done
 mkdir -p "$(dirname "$OUT")"
 commit=$(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown)
-/usr/bin/python3 - "$runs" "$THREADS" "$commit" "$SKIN_D" > "$OUT" <<'PY'
+[[ -f $work/lammps.txt ]] || : > "$work/lammps.txt"
+/usr/bin/python3 - "$runs" "$THREADS" "$commit" "$SKIN_D" "$work/lammps.txt" "$LAMMPS_SKIN_D" > "$OUT" <<'PY'
 import sys, datetime, statistics
-runs, threads, commit, skin = sys.argv[1:]
+runs, threads, commit, skin, lammps_runs, lammps_skin = sys.argv[1:]
 best, rates = {}, {}
 for line in open(runs):
     c, n, s, r, b, p, rss, k = line.split()
@@ -75,5 +89,22 @@ for c in sorted(best):
     print(f"| {c} | {b['n']:,} | {b['steps']:,} | {b['pairs']/b['n']:.2f} | {100*b['contacts']/b['pairs']:.0f} % | "
           f"{b['rate']/1e6:.2f} M | {ns:.1f} | {ns/base:.2f} | {ns_median:.1f} | {ns_median/base_median:.2f} | "
           f"{b['rebuilds']} | {b['rss']/1024:.0f} MiB | {b['rss']*1024/b['n']:.0f} |")
+lammps = {}
+for line in open(lammps_runs):
+    c, r = line.split()
+    lammps.setdefault(int(c), []).append(float(r))
+if lammps:
+    print(f"\nLAMMPS (`lmp`, {threads} rank(s), skin {lammps_skin} d) on the same stacks and steps, each run right "
+          "after rodpull's; ratio = rodpull's particle-steps/s over LAMMPS's (best over best, median over median)\n")
+    print("| copies | particles | LAMMPS ns per particle-step, best | vs smallest | ns, median | vs smallest | ratio best | ratio median |")
+    print("|---|---|---|---|---|---|---|---|")
+    base = base_median = None
+    for c in sorted(lammps):
+        ns = 1e9 / max(lammps[c])
+        ns_median = 1e9 / statistics.median(lammps[c])
+        base = base or ns
+        base_median = base_median or ns_median
+        print(f"| {c} | {best[c]['n']:,} | {ns:.1f} | {ns/base:.2f} | {ns_median:.1f} | {ns_median/base_median:.2f} | "
+              f"{best[c]['rate']/max(lammps[c]):.2f} | {statistics.median(rates[c])/statistics.median(lammps[c]):.2f} |")
 PY
 cat "$OUT"
