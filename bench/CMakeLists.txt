@@ -28,13 +28,14 @@ if(RODPULL_TESTS)
                    ${CMAKE_CURRENT_SOURCE_DIR}/run_scaling_bench.sh 1 2)
   set_tests_properties(bench.scaling_smoke PROPERTIES LABELS bench TIMEOUT 300
                        PASS_REGULAR_EXPRESSION "\\| 2 \\| 7,882 \\|")
-  # And for the one command of a whole round: the small bed only, a few steps, no profiles;
+  # And for the one command of a whole round: the small bed only, a few steps, no profiles
+  # (LAMMPS's scaling on the bed and a stack of two included);
   # then the same again, which must refuse to overwrite the first run's tables.
   set(all_dir ${CMAKE_BINARY_DIR}/bench_smoke/all)
   add_test(NAME bench.run_all_smoke
            COMMAND sh -c "rm -rf \"$0\" && \"$1\" && ! \"$1\" && ls \"$0\" && echo run_all refused to overwrite"
                    ${all_dir} ${CMAKE_CURRENT_SOURCE_DIR}/run_all.sh)
   set_tests_properties(bench.run_all_smoke PROPERTIES LABELS bench TIMEOUT 300
-                       ENVIRONMENT "RODPULL_BUILD_DIR=${CMAKE_BINARY_DIR};RODPULL_SHARED=${PROJECT_SOURCE_DIR}/../shared;RESULTS=${all_dir};BEDS=small;SMALL_STEPS=300;SMALL_REPS=1;SCALING_REPS=1;COPIES=1 2;PS=1e5;PROFILES=0"
-                       PASS_REGULAR_EXPRESSION "pull_small.md[^\n]*\nscaling.md[^\n]*\nscaling_2t.md[^\n]*\nrun_all refused to overwrite")
+                       ENVIRONMENT "RODPULL_BUILD_DIR=${CMAKE_BINARY_DIR};RODPULL_SHARED=${PROJECT_SOURCE_DIR}/../shared;RESULTS=${all_dir};BEDS=small;SMALL_STEPS=300;SMALL_REPS=1;SCALING_REPS=1;COPIES=1 2;PS=1e5;LAMMPS_SCALING_PS=1e5;LAMMPS_SCALING_REPS=1;PROFILES=0"
+                       PASS_REGULAR_EXPRESSION "pull_small.md[^\n]*\nscaling.md[^\n]*\nscaling_2t.md[^\n]*\nscaling_lammps.md[^\n]*\nscaling_lammps_2t.md[^\n]*\nrun_all refused to overwrite")
 endif()

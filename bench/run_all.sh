@@ -4,19 +4,24 @@
 #   bench/run_all.sh            # ~45 min on the 2-core VM; writes into $RESULTS
 #
 # In order: the side-by-side withdrawal tables of the small and the full bed (run_pull_bench.sh),
-# the cost scaling on 1 and 2 threads (run_scaling_bench.sh), and the profiles of both beds on 1
-# and 2 threads (run_profile.sh). $RESULTS (default bench/results) must hold none of the files it
+# the cost scaling on 1 and 2 threads (run_scaling_bench.sh), the same beside LAMMPS's on 1 and 2
+# cores (run_scaling_bench.sh with LAMMPS=1: fewer particle-steps and repeats, LAMMPS being the
+# slow part), and the profiles of both beds on 1 and 2 threads (run_profile.sh). $RESULTS (default bench/results) must hold none of the files it
 # writes: move last round's tables first (we keep them under bench/results/<engine commit>/), so
 # that no result on disk is overwritten. The settings are those of the published round; each can
 # be changed: SMALL_STEPS (20000), SMALL_REPS (8), FULL_STEPS (10000), FULL_REPS (5),
-# SCALING_REPS (5), COPIES ("1 2 10 30 100 127"), PROFILE_SMALL_STEPS (20000),
-# PROFILE_FULL_STEPS (3000); BEDS ("small full"), PROFILES (1; 0: none, where perf is missing).
+# SCALING_REPS (5), COPIES ("1 2 10 30 100 127"), LAMMPS_SCALING (1; 0: none),
+# LAMMPS_SCALING_PS (1e8 particle-steps a run), LAMMPS_SCALING_REPS (3), PROFILE_SMALL_STEPS
+# (20000), PROFILE_FULL_STEPS (3000); BEDS ("small full"), PROFILES (1; 0: none, where perf is
+# missing).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 RESULTS=${RESULTS:-$ROOT/bench/results}
 SMALL_STEPS=${SMALL_STEPS:-20000}; SMALL_REPS=${SMALL_REPS:-8}
 FULL_STEPS=${FULL_STEPS:-10000}; FULL_REPS=${FULL_REPS:-5}
 SCALING_REPS=${SCALING_REPS:-5}; COPIES=${COPIES:-"1 2 10 30 100 127"}
+LAMMPS_SCALING=${LAMMPS_SCALING:-1}; LAMMPS_SCALING_PS=${LAMMPS_SCALING_PS:-1e8}
+LAMMPS_SCALING_REPS=${LAMMPS_SCALING_REPS:-3}
 PROFILE_SMALL_STEPS=${PROFILE_SMALL_STEPS:-20000}; PROFILE_FULL_STEPS=${PROFILE_FULL_STEPS:-3000}
 BEDS=${BEDS:-"small full"}; PROFILES=${PROFILES:-1}
 
@@ -26,8 +31,11 @@ for bed in "${beds[@]}"; do
   [[ $bed == small || $bed == full ]] || { echo "run_all: BEDS holds '$bed'; allowed: small, full" >&2; exit 2; }
 done
 [[ $PROFILES == 0 || $PROFILES == 1 ]] || { echo "run_all: PROFILES is '$PROFILES'; allowed: 0 or 1" >&2; exit 2; }
+[[ $LAMMPS_SCALING == 0 || $LAMMPS_SCALING == 1 ]] ||
+  { echo "run_all: LAMMPS_SCALING is '$LAMMPS_SCALING'; allowed: 0 or 1" >&2; exit 2; }
 
 targets=("$RESULTS/scaling.md" "$RESULTS/scaling_2t.md")
+[[ $LAMMPS_SCALING == 1 ]] && targets+=("$RESULTS/scaling_lammps.md" "$RESULTS/scaling_lammps_2t.md")
 for bed in "${beds[@]}"; do
   targets+=("$RESULTS/pull_$bed.md")
   [[ $PROFILES == 1 ]] && targets+=("$RESULTS/profile_${bed}_1t.md" "$RESULTS/profile_${bed}_2t.md")
@@ -49,6 +57,13 @@ for bed in "${beds[@]}"; do
 done
 REPS=$SCALING_REPS THREADS=1 OUT=$RESULTS/scaling.md "$ROOT/bench/run_scaling_bench.sh" "${copies[@]}"
 REPS=$SCALING_REPS THREADS=2 OUT=$RESULTS/scaling_2t.md "$ROOT/bench/run_scaling_bench.sh" "${copies[@]}"
+if [[ $LAMMPS_SCALING == 1 ]]; then
+  for threads in 1 2; do
+    suffix=$([[ $threads == 1 ]] && echo "" || echo _2t)
+    PS=$LAMMPS_SCALING_PS REPS=$LAMMPS_SCALING_REPS THREADS=$threads LAMMPS=1 OUT=$RESULTS/scaling_lammps$suffix.md \
+      "$ROOT/bench/run_scaling_bench.sh" "${copies[@]}"
+  done
+fi
 if [[ $PROFILES == 1 ]]; then
   for bed in "${beds[@]}"; do
     for threads in 1 2; do
