@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Every table and profile behind bench/README.md's Results, in one command (issue 7):
 #
-#   bench/run_all.sh            # ~45 min on the 2-core VM; writes into $RESULTS
+#   bench/run_all.sh            # ~60 min on the 2-core VM; writes into $RESULTS
 #
 # In order: the side-by-side withdrawal tables of the small and the full bed (run_pull_bench.sh),
 # the cost scaling on 1 and 2 threads (run_scaling_bench.sh), the same beside LAMMPS's on 1 and 2
 # cores (run_scaling_bench.sh with LAMMPS=1: fewer particle-steps and repeats, LAMMPS being the
-# slow part), and the profiles of both beds on 1 and 2 threads (run_profile.sh). $RESULTS (default bench/results) must hold none of the files it
-# writes: move last round's tables first (we keep them under bench/results/<engine commit>/), so
+# slow part), and the profiles of both beds on 1 and 2 threads (run_profile.sh). $RESULTS
+# (default bench/results) must hold none of the files it writes: move last round's tables first (we keep them under bench/results/<engine commit>/), so
 # that no result on disk is overwritten. The settings are those of the published round; each can
 # be changed: SMALL_STEPS (20000), SMALL_REPS (8), FULL_STEPS (10000), FULL_REPS (5),
 # SCALING_REPS (5), COPIES ("1 2 10 30 100 127"), LAMMPS_SCALING (1; 0: none),
