@@ -18,6 +18,7 @@
 # the number of listed pairs and the rebuilds.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
+source "$ROOT/bench/lammps_run.sh"
 SHARED=${RODPULL_SHARED:-$ROOT/../shared}
 BUILD=${RODPULL_BUILD_DIR:-$ROOT/build}
 bed=${1:-small}; steps=${2:-50000}; reps=${3:-3}
@@ -64,14 +65,13 @@ for rep in $(seq 1 "$reps"); do
   done
 
   for np in $NPS; do
-    lcmd=(lmp -in "$ROOT/bench/cases/in.pull_bench" -var data "$data" -var Dc "$dc"
-          -var nsteps "$steps" -var skin "$LAMMPS_SKIN_D" -var rec "$work/fw_lammps_$np.dat" -log "$work/lmp_${np}_${rep}.log" -screen none)
-    [[ $np -gt 1 ]] && lcmd=(mpirun --allow-run-as-root --bind-to core -np "$np" "${lcmd[@]}")
+    log=$work/lmp_${np}_${rep}.log
+    lammps_command "$data" "$dc" "$steps" "$np" "$LAMMPS_SKIN_D" "$work/fw_lammps_$np.dat" "$log"
     # Peak RSS: of the one process at 1 rank (for mpirun, of the launcher only: not reported).
-    (cd "$work" && /usr/bin/time -f "%M" -o "$work/rss_lmp_${np}_${rep}.txt" "${lcmd[@]}")
+    (cd "$work" && /usr/bin/time -f "%M" -o "$work/rss_lmp_${np}_${rep}.txt" "${LAMMPS_CMD[@]}")
     rss=$(tail -1 "$work/rss_lmp_${np}_${rep}.txt"); [[ $np -gt 1 ]] && rss=-
-    awk -v np="$np" -v rep="$rep" -v rss="$rss" '/^Loop time/{t=$4; n=$(NF-1); s=$9} /^BENCH: Fw_end/{f=$3}
-      END{printf "lammps %s %s %.6e %s %s -\n", np, rep, n*s/t, f, rss}' "$work/lmp_${np}_${rep}.log" >> "$runs"
+    fw=$(awk '/^BENCH: Fw_end/{f=$3} END{print f}' "$log")
+    echo "lammps $np $rep $(lammps_rate "$log") $fw $rss -" >> "$runs"
     echo "[$(date +%T)] LAMMPS   $np rank(s),   repeat $rep: $(tail -1 "$runs" | cut -d' ' -f4) particle-steps/s" >&2
   done
 done

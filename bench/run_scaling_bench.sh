@@ -15,6 +15,7 @@
 # `mpirun --bind-to core` from 2), and the table gets its cost beside rodpull's.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
+source "$ROOT/bench/lammps_run.sh"
 SHARED=${RODPULL_SHARED:-$ROOT/../shared}
 BUILD=${RODPULL_BUILD_DIR:-$ROOT/build}
 PS=${PS:-2e8}; THREADS=${THREADS:-1}; REPS=${REPS:-3}; SKIN_D=${SKIN_D:-0.02}
@@ -46,11 +47,9 @@ for rep in $(seq 1 "$REPS"); do
       END{print c, n, s, r, b, p, rss, k}' "$work/out.txt" >> "$runs"
     echo "[$(date +%T)] $c copies, $n particles, $steps steps, repeat $rep: $(tail -1 "$runs" | cut -d' ' -f4) particle-steps/s" >&2
     if [[ $LAMMPS == 1 ]]; then
-      lcmd=(lmp -in "$ROOT/bench/cases/in.pull_bench" -var data "$work/bed_$c.data" -var Dc 20
-            -var nsteps "$steps" -var skin "$LAMMPS_SKIN_D" -var rec "$work/fw_lammps.dat" -log "$work/lmp.log" -screen none)
-      [[ $THREADS -gt 1 ]] && lcmd=(mpirun --allow-run-as-root --bind-to core -np "$THREADS" "${lcmd[@]}")
-      (cd "$work" && "${lcmd[@]}")
-      awk -v c="$c" '/^Loop time/{t=$4; n=$(NF-1); s=$9} END{printf "%s %.6e\n", c, n*s/t}' "$work/lmp.log" >> "$work/lammps.txt"
+      lammps_command "$work/bed_$c.data" 20 "$steps" "$THREADS" "$LAMMPS_SKIN_D" "$work/fw_lammps.dat" "$work/lmp.log"
+      (cd "$work" && "${LAMMPS_CMD[@]}")
+      echo "$c $(lammps_rate "$work/lmp.log")" >> "$work/lammps.txt"
       echo "[$(date +%T)] $c copies, LAMMPS $THREADS rank(s), repeat $rep: $(tail -1 "$work/lammps.txt" | cut -d' ' -f2) particle-steps/s" >&2
     fi
   done

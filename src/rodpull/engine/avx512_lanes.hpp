@@ -19,6 +19,12 @@ namespace rodpull::avx512 {
 
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 arrays are read as packed doubles");
 
+/// Whether the AVX-512 bodies run here (x86-64-v4), asked once per process.
+inline bool cpu_has_avx512() {
+  static const bool avx512 = __builtin_cpu_supports("x86-64-v4");
+  return avx512;
+}
+
 // GCC 12's AVX-512 intrinsics pass _mm512_undefined_pd() as the unused merge source, which
 // -Wuninitialized reports at every use (GCC bug 105593, fixed in GCC 13).
 #pragma GCC diagnostic push

@@ -563,8 +563,7 @@ void walls_any(const WallPass& wp, WallKind wall, double where, std::size_t begi
 
 void evaluate_pairs(const PairPass& pass, std::size_t begin, std::size_t end, bool update) {
 #if defined(__x86_64__)
-  static const bool avx512 = __builtin_cpu_supports("x86-64-v4");
-  if (avx512) return pairs_avx512(pass, begin, end, update);
+  if (avx512::cpu_has_avx512()) return pairs_avx512(pass, begin, end, update);
 #endif
   pairs_portable(pass, begin, end, update);
 }

@@ -473,19 +473,11 @@ template <bool Ahead>
 #pragma GCC diagnostic pop
 #endif
 
-#if defined(__x86_64__)
-/// Whether the AVX-512 bodies run here (x86-64-v4), asked once.
-bool cpu_has_avx512() {
-  static const bool avx512 = __builtin_cpu_supports("x86-64-v4");
-  return avx512;
-}
-#endif
-
 }  // namespace
 
 double drift_particles(const DriftPass& pass, std::size_t begin, std::size_t end) {
 #if defined(__x86_64__)
-  if (cpu_has_avx512()) return drift_avx512(pass, begin, end);
+  if (avx512::cpu_has_avx512()) return drift_avx512(pass, begin, end);
 #endif
   return drift_scalar(pass, begin, end);
 }
@@ -496,7 +488,7 @@ double drift_particles_scalar(const DriftPass& pass, std::size_t begin, std::siz
 
 Moved finish_particles(const FinishPass& pass, std::size_t begin, std::size_t end) {
 #if defined(__x86_64__)
-  if (cpu_has_avx512()) return finish_avx512(pass, begin, end);
+  if (avx512::cpu_has_avx512()) return finish_avx512(pass, begin, end);
 #endif
   return finish_scalar(pass, begin, end);
 }
@@ -507,7 +499,7 @@ Moved finish_particles_scalar(const FinishPass& pass, std::size_t begin, std::si
 
 Moved drift_particles_apart(const DriftPass& pass, std::size_t begin, std::size_t end) {
 #if defined(__x86_64__)
-  if (cpu_has_avx512()) return drift_apart_avx512(pass, begin, end);
+  if (avx512::cpu_has_avx512()) return drift_apart_avx512(pass, begin, end);
 #endif
   return drift_apart_scalar(pass, begin, end);
 }

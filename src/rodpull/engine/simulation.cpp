@@ -72,21 +72,24 @@ void Simulation::place_kinematic() {
 
 void Simulation::wall_shear_to_particles() const {
   if (!wall_shear_in_candidates_) return;
-  for (std::size_t c = 0; c < derived_.side_candidates.size(); ++c)
-    shear_side_[derived_.side_candidates[c]] = wall_shear_cand_side_[c];
-  for (std::size_t c = 0; c < derived_.floor_candidates.size(); ++c)
-    shear_floor_[derived_.floor_candidates[c]] = wall_shear_cand_floor_[c];
+  const auto scatter = [](const std::vector<std::uint32_t>& candidates, const std::vector<Vec3>& from,
+                          std::vector<Vec3>& to) {
+    for (std::size_t c = 0; c < candidates.size(); ++c) to[candidates[c]] = from[c];
+  };
+  scatter(derived_.side_candidates, wall_shear_cand_side_, shear_side_);
+  scatter(derived_.floor_candidates, wall_shear_cand_floor_, shear_floor_);
   wall_shear_in_candidates_ = false;
 }
 
 void Simulation::wall_shear_to_candidates() {
   if (wall_shear_in_candidates_) return;
-  wall_shear_cand_side_.resize(derived_.side_candidates.size());
-  wall_shear_cand_floor_.resize(derived_.floor_candidates.size());
-  for (std::size_t c = 0; c < derived_.side_candidates.size(); ++c)
-    wall_shear_cand_side_[c] = shear_side_[derived_.side_candidates[c]];
-  for (std::size_t c = 0; c < derived_.floor_candidates.size(); ++c)
-    wall_shear_cand_floor_[c] = shear_floor_[derived_.floor_candidates[c]];
+  const auto gather = [](const std::vector<std::uint32_t>& candidates, const std::vector<Vec3>& from,
+                         std::vector<Vec3>& to) {
+    to.resize(candidates.size());
+    for (std::size_t c = 0; c < candidates.size(); ++c) to[c] = from[candidates[c]];
+  };
+  gather(derived_.side_candidates, shear_side_, wall_shear_cand_side_);
+  gather(derived_.floor_candidates, shear_floor_, wall_shear_cand_floor_);
   wall_shear_in_candidates_ = true;
 }
 
