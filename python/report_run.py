@@ -89,8 +89,18 @@ def main(run, out):
     ax.set_xlabel("time since the start of the withdrawal [s]")
     ax.legend(fontsize=7, loc="best")
     verdict = res.get("steady_verdict", "n/a")
+    basis = res.get("steady_verdict_basis", "n/a")
+    # The verdict's basis on the force panel: the t statistic of the window's slope and its change
+    # between the first and last thirds, against their limits.
+    axes[1].text(0.01, 0.02,
+                 f"steady window: {verdict} (decided by {basis}); |t| = {fmt(abs(number(res, 'steady_drift_t')), '.2g')}"
+                 f" (limit 3), change first->last third {fmt(100 * number(res, 'steady_relative_change'), '.2g')} %"
+                 f" (limit {fmt(100 * number(res, 'steady_relative_limit'), '.2g')} %)",
+                 transform=axes[1].transAxes, fontsize=6.5, va="bottom",
+                 color="C2" if verdict == "stationary" else "C3")
     save(fig, "fig3_run", rf"Fig. 3 analogue: $\delta z(t)$ and $F(t)$; steady window {verdict}, "
-         rf"$\mu_\mathrm{{jam}}$ = {fmt(number(res, 'mu_jam'))}, $\mu_\mathrm{{direct}}$ = {fmt(number(res, 'mu_direct'))}")
+         rf"$\mu_\mathrm{{jam}}$ = {fmt(number(res, 'mu_jam'))} (contact point) / "
+         rf"{fmt(number(res, 'mu_jam_lammps'))} (LAMMPS split), $\mu_\mathrm{{direct}}$ = {fmt(number(res, 'mu_direct'))}")
 
     depth = h5["depth_m"][()]
     radius = h5["radius_m"][()]
@@ -141,11 +151,27 @@ def main(run, out):
         ax.plot(radius * MM, r_jam[k], "o-", ms=3, color=c, label=f"z = {depth[k] * MM:.3g} mm")
         if math.isfinite(crossing[k]):
             ax.plot([crossing[k] * MM], [0], "x", color=c, ms=8, mew=2)
+    # The static bed's own ratio (stress locked in by the pouring), averaged over the same depths.
+    if "R_jam_static" in h5:
+        r_static = h5["R_jam_static"][()]
+        ax.plot(radius * MM, np.nanmean(r_static[used], axis=0), "--", color="0.4", lw=1.2,
+                label="static bed (mean over depths)")
+        ax.plot(radius * MM, np.nanmean(h5["R_jam_excess"][()][used], axis=0), "-", color="C3", lw=1.5,
+                label=r"pull-induced excess $R_\mathrm{jam} - R_\mathrm{static}$")
     ax.axhline(0, color="k", lw=0.8)
-    jr, js = number(res, "jam_radius_m"), number(res, "jam_radius_spread_m")
+    status_text = res.get("jam_radius_status", "")
+    jr, js = number(res, "jam_radius_m"), number(res, "jam_radius_stderr_m")
+    if not math.isfinite(js):
+        js = 0.0
     if math.isfinite(jr):
         ax.axvspan((jr - js) * MM, (jr + js) * MM, color="C3", alpha=0.15)
-        ax.axvline(jr * MM, color="C3", lw=1.2, label=f"jammed radius {jr * MM:.3g} $\\pm$ {js * MM:.2g} mm")
+        ax.axvline(jr * MM, color="C3", lw=1.2, label=f"jammed radius {jr * MM:.3g} $\\pm$ {js * MM:.2g} mm (s.e.)")
+    elif status_text == "lower_bound":
+        lb = number(res, "jam_radius_lower_bound_m")
+        ax.axvline(lb * MM, color="C3", lw=1.2, ls="--", label=f"jammed radius > {lb * MM:.3g} mm (censored depths)")
+    elif status_text:
+        ax.text(0.98, 0.98, f"no headline radius: {status_text}", transform=ax.transAxes, ha="right", va="top",
+                fontsize=8, color="C3")
     if origin == "axis":
         ax.axvspan(0, 0.5 * rod_d * MM, color="0.8", label="rod")
     ax.set_xlabel(r_label)
@@ -184,8 +210,11 @@ def main(run, out):
     save(fig, "pressure_map", rf"Pressure around the rod over the steady window ({fa} frames)")
 
     keys = ["n_grains", "phi_global", "phi_core", "force_mean_N", "force_std_N", "N_hydro_N", "mu_hydro",
-            "N_jam_N", "N_direct_N", "mu_jam", "mu_direct", "N_jam_static_N", "jam_radius_m",
-            "jam_radius_spread_m", "n_jam", "jam_depths_found", "steady_verdict", "steady_drift_t"]
+            "N_jam_N", "N_direct_N", "mu_jam", "mu_jam_contact_point", "mu_jam_lammps", "mu_direct", "N_jam_static_N",
+            "measured_depth_m", "jam_radius_status", "jam_radius_m", "jam_radius_stderr_m", "jam_radius_lower_bound_m",
+            "n_jam", "jam_depths_found", "jam_excess_radius_status", "jam_excess_radius_m", "R_jam_next_to_rod",
+            "R_jam_static_next_to_rod", "R_jam_excess_next_to_rod", "steady_verdict", "steady_verdict_basis",
+            "steady_drift_t", "steady_relative_change"]
     table = "".join(f"<tr><td>{html.escape(k)}</td><td>{html.escape(str(res.get(k)))}</td></tr>" for k in keys)
     items = "\n".join(
         f'<h2>{html.escape(name)}</h2><p><img src="{name}.png" width="700"> <a href="{name}.pdf">PDF</a></p>'

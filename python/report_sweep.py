@@ -60,8 +60,8 @@ def points(rows, axes, ykey, yerr_key=None, scale=1.0):
         if len(members) > 1:
             ye = ys.std(ddof=1)
         elif yerr_key == "n_jam_spread":
-            # The jammed radius of one run: the spread of its crossings over the buried depths.
-            ye = number(members[0], "jam_radius_spread_m") / number(members[0], "grain_diameter_m")
+            # The jammed radius of one run: the standard error of its crossings over the depths.
+            ye = number(members[0], "jam_radius_stderr_m") / number(members[0], "grain_diameter_m")
         elif yerr_key is not None:
             ye = number(members[0], yerr_key) * scale
         else:

@@ -16,7 +16,8 @@ struct Series {
   std::vector<double> t, f;
 };
 
-/// F = 1 + slope t + AR(1) noise of unit variance and lag-1 correlation rho, n samples over 1 s.
+/// F = 100 + slope t + AR(1) noise of unit variance and lag-1 correlation rho, n samples over 1 s
+/// (the mean large beside the noise, so that only the t-test decides).
 Series ar1(std::size_t n, double rho, double slope, unsigned seed) {
   std::mt19937_64 gen(seed);
   std::normal_distribution<double> z(0.0, 1.0);
@@ -25,7 +26,7 @@ Series ar1(std::size_t n, double rho, double slope, unsigned seed) {
   for (std::size_t k = 0; k < n; ++k) {
     const double t = static_cast<double>(k) / static_cast<double>(n - 1);
     s.t.push_back(t);
-    s.f.push_back(1.0 + slope * t + e);
+    s.f.push_back(100.0 + slope * t + e);
     e = rho * e + std::sqrt(1.0 - rho * rho) * z(gen);
   }
   return s;
@@ -95,6 +96,32 @@ TEST(Stationarity, SlowRecordsAreJudgedByTheSizeOfTheDrift) {
   EXPECT_EQ(e.basis, "magnitude");
   EXPECT_LT(e.relative_drift, 0.05);
   EXPECT_EQ(e.verdict, "stationary");
+}
+
+
+TEST(Stationarity, ARelativeChangeAcrossTheWindowIsNotStationary) {
+  // A slow record 6.2 -> 4.9 -> 7.8 (mN): few effective samples, and a t-test of its line could
+  // pass, but the last third's mean is 25 % above the first third's.
+  Series s;
+  for (int k = 0; k < 60; ++k) {
+    const double x = k / 59.0;
+    s.t.push_back(x);
+    s.f.push_back(x < 0.5 ? 6.2 - 2.6 * x : 4.9 + 5.8 * (x - 0.5));
+  }
+  const DriftTest d = drift_test(s.t, s.f, 3.0, 0.05, 0.10);
+  double first = 0, last = 0, mean = 0;
+  for (int k = 0; k < 20; ++k) first += s.f[k] / 20, last += s.f[59 - k] / 20;
+  for (double v : s.f) mean += v / 60;
+  EXPECT_NEAR(d.relative_change, std::fabs(last - first) / mean, 1e-12);
+  EXPECT_GT(d.relative_change, 0.10);
+  EXPECT_EQ(d.verdict, "drifting");
+  EXPECT_FALSE(d.stationary);
+  // The same shape 100 times smaller on a large mean passes the relative criterion.
+  Series flat = s;
+  for (double& v : flat.f) v = 100.0 + (v - 6.0) * 0.01;
+  const DriftTest e = drift_test(flat.t, flat.f, 3.0, 0.05, 0.10);
+  EXPECT_LT(e.relative_change, 0.001);
+  EXPECT_NE(e.basis, "relative change");
 }
 
 }  // namespace

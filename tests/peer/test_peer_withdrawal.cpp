@@ -132,7 +132,7 @@ void expect_same_fields(const fs::path& rodpull_run, const fs::path& lammps_run,
                        name.find("_m") == name.size() - 2 || name.find("edges") != std::string::npos ||
                        name.find("frames") != std::string::npos || name.find("time") != std::string::npos;
     const double rel = d.scale > 0.0 ? d.max_abs / d.scale : d.max_abs;
-    if (name != "jam_crossing_m" && exact) {
+    if (name.find("crossing_m") == std::string::npos && exact) {  // crossings are interpolated
       EXPECT_EQ(d.max_abs, 0.0) << name;
     } else {
       EXPECT_LE(rel, tolerance) << name;

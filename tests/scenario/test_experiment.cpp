@@ -195,11 +195,55 @@ TEST(Experiment, ShortenedDefaultRunsEndToEndWithFiniteResults) {
   }
   EXPECT_NEAR(result["mu_jam"].get<double>(),
               result["force_mean_N"].get<double>() / result["N_jam_N"].get<double>(), 1e-12);
-  for (const char* k : {"jam_radius_m", "n_jam", "jam_radius_spread_m"}) {
+  for (const char* k : {"jam_radius_m", "n_jam", "jam_radius_spread_m", "jam_radius_found_mean_m",
+                        "jam_radius_lower_bound_m", "jam_static_radius_found_mean_m", "jam_excess_radius_m"}) {
     ASSERT_TRUE(result.contains(k)) << k;
     EXPECT_TRUE(result[k].is_null() || result[k].get<double>() >= 0.0) << k;
   }
-  EXPECT_EQ(result["jam_radius_m"].is_null(), result["jam_depths_found"].get<int>() == 0);
+  // The headline radius only where >= 3 depths cross and none is censored; n is the thickness
+  // of the annulus outside the rod surface in grain diameters (r' from the axis here).
+  const std::string jam_status = result["jam_radius_status"].get<std::string>();
+  EXPECT_EQ(result["jam_radius_m"].is_null(), jam_status != "measured") << jam_status;
+  EXPECT_EQ(result["jam_radius_lower_bound_m"].is_null(), jam_status != "lower_bound") << jam_status;
+  EXPECT_EQ(jam_status == "few_depths", result["jam_depths_found"].get<int>() > 0 &&
+                                            result["jam_depths_found"].get<int>() < 3 &&
+                                            result["jam_depths_beyond"].get<int>() == 0);
+  if (jam_status == "measured")
+    EXPECT_NEAR(result["n_jam"].get<double>(),
+                (result["jam_radius_m"].get<double>() - 0.5 * result["rod_diameter_m"].get<double>()) /
+                    result["grain_diameter_m"].get<double>(),
+                1e-12);
+  // mu_jam by each lever arm, from the N_jam columns of the timeseries.
+  for (const char* k : {"mu_jam_contact_point", "mu_jam_lammps", "N_jam_contact_point_N", "N_jam_lammps_N"})
+    ASSERT_TRUE(result[k].is_number()) << k;
+  EXPECT_NEAR(result["mu_jam_contact_point"].get<double>(), result["mu_jam"].get<double>(),
+              1e-9 * result["mu_jam"].get<double>()) << "the default split is the contact point";
+  EXPECT_GT(result["N_jam_lammps_N"].get<double>(), 2.0 * result["N_jam_contact_point_N"].get<double>())
+      << "LAMMPS's half-distance lever of a rod sphere is 3.7-5.3 times the contact point's";
+  {
+    // h at the measurement (D7): from the measured surface, less the mean displacement over the
+    // steady window, recomputed here from timeseries.csv.
+    std::ifstream t(out / "timeseries.csv");
+    std::string line;
+    std::getline(t, line);
+    double sum = 0.0;
+    std::size_t n = 0;
+    const double t0 = result["steady_start_s"].get<double>();
+    while (std::getline(t, line)) {
+      std::istringstream in(line);
+      std::string step, time, dz;
+      std::getline(in, step, ',');
+      std::getline(in, time, ',');
+      std::getline(in, dz, ',');
+      if (std::stod(time) >= t0 - 1e-15) sum += std::stod(dz), ++n;
+    }
+    ASSERT_GT(n, 0u);
+    const double surface = result["surface_height_m"].get<double>();
+    const double h0 = result["initial_depth_m"].get<double>() + (surface - 0.02);  // kSmallBed fill 20 mm
+    EXPECT_NEAR(result["initial_depth_surface_m"].get<double>(), h0, 1e-12);
+    EXPECT_NEAR(result["measured_depth_m"].get<double>(), h0 - sum / static_cast<double>(n), 1e-12);
+    EXPECT_LT(result["measured_depth_m"].get<double>(), h0);
+  }
   const std::string verdict = result["steady_verdict"].get<std::string>();
   EXPECT_TRUE(verdict == "stationary" || verdict == "drifting" || verdict == "too short") << verdict;
   EXPECT_EQ(result["steady_stationary"].get<bool>(), verdict == "stationary");

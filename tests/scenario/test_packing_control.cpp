@@ -2,7 +2,9 @@
 // and the target key's validation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 #include <filesystem>
 
 #include "rodpull/core/error.hpp"
@@ -177,6 +179,44 @@ TEST(PackingControl, CalibrationBedIsTheScenarioWhenItIsSmall) {
                                                     "rod.depth_m=0.008", "simulation.seed=5"}),
                                 "test");
   EXPECT_NE(calibration_identity(s), calibration_identity(seed));
+}
+
+
+// The feedback on the bed itself (app/packing_calibration.hpp): a bed that is denser than its
+// calibration bed by a constant 0.017 and falls more steeply with the friction. Newton steps
+// from the calibration curve's slope, then the secant of the bed's own points, reach each
+// target within 0.0025 in at most 4 beds from the calibration's setting.
+TEST(PackingControl, BedFeedbackCorrectsTheCalibrationBedsOffset) {
+  auto bed = [](double mu) { return curve(mu) + 0.017 - 0.004 * std::log(mu / kMuPrepMin); };
+  std::vector<std::pair<double, double>> cal;
+  for (double mu : {0.05, 0.1, 0.2, 0.4, 1.0}) cal.emplace_back(mu, curve(mu));
+  EXPECT_NEAR(curve_slope(cal, 0.2), -0.045 / std::log(kMuPrepMax / kMuPrepMin), 1e-9);
+  for (double target : {0.59, 0.60, 0.61, 0.62, 0.63}) {
+    double mu = std::clamp(inverse(target), kMuPrepMin, kMuPrepMax);  // the calibration's answer
+    std::vector<BedPoint> beds;
+    for (int k = 0; k < 6; ++k) {
+      beds.push_back({mu, 0, bed(mu), 0.0});
+      if (std::fabs(beds.back().phi_core - target) <= 0.0025) break;
+      mu = next_mu_prep(beds, target, cal);
+    }
+    EXPECT_NEAR(beds.back().phi_core, target, 0.0025) << target;
+    EXPECT_LE(beds.size(), 4u) << target;
+  }
+}
+
+TEST(PackingControl, BedFeedbackStaysInsideTheBracketAndTheRange) {
+  // Two beds on either side of the target: the next friction lies between them; a bed far too
+  // loose at the lowest friction cannot ask for less.
+  const std::vector<std::pair<double, double>> cal;
+  const double mu = next_mu_prep({{0.1, 0, 0.605, 0}, {0.2, 0, 0.595, 0}}, 0.6, cal);
+  EXPECT_GT(mu, 0.1);
+  EXPECT_LT(mu, 0.2);
+  EXPECT_NEAR(std::log(mu), 0.5 * (std::log(0.1) + std::log(0.2)), 0.05);
+  EXPECT_NEAR(next_mu_prep({{kMuPrepMin, 0, 0.60, 0}}, 0.63, cal), kMuPrepMin, 1e-12);
+  EXPECT_NEAR(next_mu_prep({{kMuPrepMax, 0, 0.60, 0}}, 0.50, cal), kMuPrepMax, 1e-12);
+  // No slope from the curve: the default one.
+  EXPECT_EQ(curve_slope(cal, 0.2), kDefaultSlope);
+  EXPECT_NEAR(std::log(next_mu_prep({{0.2, 0, 0.600, 0}}, 0.597, cal)), std::log(0.2) + 0.003 / 0.015, 1e-9);
 }
 
 }  // namespace

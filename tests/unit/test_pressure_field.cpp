@@ -115,8 +115,81 @@ TEST(PressureField, ScanReportsMissingAndUnboundedZones) {
   EXPECT_EQ(j.no_excess, 1u);
   EXPECT_NEAR(j.mean, 2.75 * mm, 1e-12);
   EXPECT_EQ(j.spread, 0.0);
+  // Censored: the zone of depth 1 reaches past the last window (centre 4 mm), so the depth-mean
+  // radius is at least (2.75 + 4)/2 mm; the mean over the found depth alone is no headline.
+  EXPECT_NEAR(j.censored_at[0], 4 * mm, 1e-12);
+  EXPECT_TRUE(std::isnan(j.censored_at[2]));
+  EXPECT_EQ(j.status_text, "lower_bound");
+  EXPECT_NEAR(j.lower_bound, 0.5 * (2.75 + 4.0) * mm, 1e-12);
   const JamRadius none = jam_radius(std::vector<double>(12, 1.0), g, 10 * mm);
   EXPECT_TRUE(std::isnan(none.mean));
+  EXPECT_EQ(none.status_text, "lower_bound");
+  EXPECT_NEAR(none.lower_bound, 4 * mm, 1e-12);
+  const JamRadius never = jam_radius(std::vector<double>(12, -1.0), g, 10 * mm);
+  EXPECT_EQ(never.status_text, "none");
+  EXPECT_TRUE(std::isnan(never.lower_bound));
+}
+
+TEST(PressureField, ARadiusAtTwoDepthsIsNoHeadline) {
+  FieldGrid g;
+  g.depth = windows_up_to(4 * mm, 1 * mm, 0.5 * mm);
+  g.radial = windows_up_to(4 * mm, 1 * mm, 0.5 * mm);
+  // Crossings at 1.5 mm and 2.5 mm at the first two depths, no excess at the others.
+  std::vector<double> r = {0.1, -0.1, -0.2, -0.3,  //
+                           0.2, 0.1, -0.1, -0.2,   //
+                           -0.1, -0.1, -0.1, -0.1,  //
+                           -0.1, -0.1, -0.1, -0.1};
+  const JamRadius two = jam_radius(r, g, 10 * mm);
+  EXPECT_EQ(two.found, 2u);
+  EXPECT_EQ(two.status_text, "few_depths");
+  EXPECT_NEAR(two.mean, 2.0 * mm, 1e-12);
+  EXPECT_NEAR(two.standard_error, std::sqrt(0.5) * mm / std::sqrt(2.0), 1e-12);
+  // A third depth with a crossing (at 3.5 mm) makes it a headline value.
+  for (int k = 0; k < 3; ++k) r[8 + k] = 0.3 - 0.1 * k;
+  r[11] = -0.1;
+  const JamRadius three = jam_radius(r, g, 10 * mm);
+  EXPECT_EQ(three.found, 3u);
+  EXPECT_EQ(three.status_text, "measured");
+  EXPECT_NEAR(three.mean, 2.5 * mm, 1e-12);
+  EXPECT_NEAR(three.spread, 1.0 * mm, 1e-12);
+  EXPECT_NEAR(three.standard_error, 1.0 * mm / std::sqrt(3.0), 1e-12);
+}
+
+TEST(PressureField, StaticBaselineIsSubtractedFromThePulledRatio) {
+  // A static bed with stress locked in next to the rod, R_static = 0.3 (1 - r/3 mm), and a pull
+  // that adds R_excess = 0.2 (1 - r/2 mm): R_jam crosses where the sum does (2.5 mm, found by
+  // hand), the excess exactly at 2 mm.
+  FieldGrid g;
+  g.depth = windows_up_to(3 * mm, 1 * mm, 0.5 * mm);
+  g.radial = windows_up_to(5 * mm, 0.5 * mm, 0.25 * mm);
+  const std::size_t nz = g.depth.count, nr = g.radial.count;
+  std::vector<double> hydro(nz), stat(nz * nr), pulled(nz * nr);
+  for (std::size_t kz = 0; kz < nz; ++kz) {
+    hydro[kz] = 100.0 * (kz + 1);
+    for (std::size_t kr = 0; kr < nr; ++kr) {
+      const double r = g.radial.centre(kr) / mm;
+      stat[kz * nr + kr] = hydro[kz] * (1 + 0.3 * (1 - r / 3));
+      pulled[kz * nr + kr] = hydro[kz] * (1 + 0.3 * (1 - r / 3) + 0.2 * (1 - r / 2));
+    }
+  }
+  const auto r_jam = jam_ratio(pulled, hydro, nr);
+  const auto r_static = jam_ratio(stat, hydro, nr);
+  const auto excess = jam_excess(r_jam, r_static);
+  for (std::size_t k = 0; k < nz * nr; ++k)
+    EXPECT_NEAR(excess[k], 0.2 * (1 - g.radial.centre(k % nr) / mm / 2), 1e-12);
+  const JamRadius pulled_j = jam_radius(r_jam, g, 10 * mm);
+  const JamRadius static_j = jam_radius(r_static, g, 10 * mm);
+  const JamRadius excess_j = jam_radius(excess, g, 10 * mm);
+  ASSERT_EQ(excess_j.found, nz);
+  EXPECT_EQ(excess_j.status_text, "measured");
+  EXPECT_NEAR(excess_j.mean, 2.0 * mm, 1e-12);
+  // R_jam alone: 0.3 + 0.2 - (0.1 + 0.1) r = 0 at r = 2.5 mm; R_static at 3 mm.
+  EXPECT_NEAR(pulled_j.mean, 2.5 * mm, 1e-12);
+  EXPECT_NEAR(static_j.mean, 3.0 * mm, 1e-12);
+  // An empty window in either map leaves the excess undefined there.
+  std::vector<double> holed = r_static;
+  holed[1] = std::nan("");
+  EXPECT_TRUE(std::isnan(jam_excess(r_jam, holed)[1]));
 }
 
 TEST(PressureField, NJamIntegratesTheRodPressureOverTheBuriedLength) {

@@ -8,8 +8,24 @@
 
 namespace rodpull::analysis {
 
-DriftTest drift_test(std::span<const double> t, std::span<const double> f, double threshold, double tolerance) {
+namespace {
+
+/// The relative-change criterion on top of a verdict of the t-test or the magnitude test.
+DriftTest& with_relative_change(DriftTest& d) {
+  if (d.stationary && (d.relative_change > d.relative_limit || d.relative_drift > d.relative_limit)) {
+    d.stationary = false;
+    d.verdict = "drifting";
+    d.basis = "relative change";
+  }
+  return d;
+}
+
+}  // namespace
+
+DriftTest drift_test(std::span<const double> t, std::span<const double> f, double threshold, double tolerance,
+                     double relative_limit) {
   DriftTest d;
+  d.relative_limit = relative_limit;
   d.slope_stderr_N_s = d.t_statistic = std::nan("");
   const std::size_t n = std::min(t.size(), f.size());
   d.samples = n;
@@ -24,6 +40,12 @@ DriftTest drift_test(std::span<const double> t, std::span<const double> f, doubl
   for (std::size_t k = 0; k < n; ++k) mean += f[k];
   mean /= static_cast<double>(n);
   d.relative_drift = mean != 0.0 ? std::fabs(d.drift_N / mean) : INFINITY;
+  {
+    const std::size_t third = std::max<std::size_t>(1, n / 3);
+    double first = 0, last = 0;
+    for (std::size_t k = 0; k < third; ++k) first += f[k], last += f[n - 1 - k];
+    d.relative_change = mean != 0.0 ? std::fabs(last - first) / static_cast<double>(third) / std::fabs(mean) : INFINITY;
+  }
   std::vector<double> res(n);
   for (std::size_t k = 0; k < n; ++k) res[k] = f[k] - (c0 + c1 * t[k]);
   double num = 0, den = 0;
@@ -38,7 +60,7 @@ DriftTest drift_test(std::span<const double> t, std::span<const double> f, doubl
     d.basis = "magnitude";
     d.stationary = d.relative_drift < tolerance;
     d.verdict = d.stationary ? "stationary" : "drifting";
-    return d;
+    return with_relative_change(d);
   }
   d.basis = "t-test";
   // Var(b) = s^2 / Sxx with s^2 from n_eff - 2 degrees of freedom; Sxx scales with the sample
@@ -54,7 +76,7 @@ DriftTest drift_test(std::span<const double> t, std::span<const double> f, doubl
   d.t_statistic = d.slope_stderr_N_s > 0 ? d.slope_N_s / d.slope_stderr_N_s : (d.slope_N_s == 0 ? 0.0 : INFINITY);
   d.stationary = std::fabs(d.t_statistic) < threshold;
   d.verdict = d.stationary ? "stationary" : "drifting";
-  return d;
+  return with_relative_change(d);
 }
 
 }  // namespace rodpull::analysis

@@ -13,13 +13,17 @@ struct DriftTest {
   double slope_stderr_N_s = 0.0;   ///< its standard error with n_eff samples [N/s]; NaN if n_eff < 5
   double drift_N = 0.0;            ///< b times the window's duration: the change across it [N]
   double relative_drift = 0.0;     ///< |drift_N| / |mean F|
+  /// |mean F of the last third - mean F of the first third| / |mean F|: a change across the
+  /// window that a slowly fluctuating record can hide from the t-test
+  double relative_change = 0.0;
+  double relative_limit = 0.0;     ///< the largest relative_change (and relative_drift) called stationary
   double t_statistic = 0.0;        ///< b / stderr; NaN if n_eff < 5
   double lag1_correlation = 0.0;   ///< rho of the residuals (clamped to [0, 0.99])
   double effective_samples = 0.0;  ///< n (1 - rho) / (1 + rho)
   std::size_t samples = 0;
   bool stationary = false;
   std::string verdict;             ///< "stationary", "drifting" or "too short"
-  std::string basis;               ///< "t-test", "magnitude" or "none": what decided
+  std::string basis;               ///< "t-test", "magnitude", "relative change" or "none": what decided
 };
 
 /// Fewer effective samples than this cannot support a t-test.
@@ -33,7 +37,11 @@ inline constexpr double kMinEffectiveSamples = 5.0;
 ///   drift cannot be told apart): "stationary" when the change across the window is below
 ///   `tolerance` of the mean force (basis "magnitude");
 /// - fewer than 4 samples: "too short".
+/// Beside either test, a window whose mean force changes between its first and last thirds, or
+/// along its fitted line, by more than `relative_limit` of the mean is "drifting" (basis
+/// "relative change"): a record whose force goes 6.2 -> 4.9 -> 7.8 mN may pass a t-test whose
+/// few effective samples make the slope's error large, and it is still not a steady state.
 DriftTest drift_test(std::span<const double> time_s, std::span<const double> force_N, double threshold = 3.0,
-                     double tolerance = 0.05);
+                     double tolerance = 0.05, double relative_limit = 0.10);
 
 }  // namespace rodpull::analysis

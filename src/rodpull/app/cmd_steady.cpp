@@ -56,6 +56,7 @@ nlohmann::json to_json(const std::string& path, const Analysed& a) {
                       {"F_end_N", s.F_end_N}, {"sigma_end_N", s.sigma_end_N},
                       {"record", path}, {"steady_samples", s.sample_count},
                       {"steady_drift_N_s", a.drift.slope_N_s}, {"steady_drift_relative", a.drift.relative_drift},
+                      {"steady_relative_change", a.drift.relative_change},
                       {"steady_drift_t", a.drift.t_statistic}, {"steady_verdict", a.drift.verdict},
                       {"steady_verdict_basis", a.drift.basis}};
   if (!a.record.displacement_m.empty()) j["displacement_mean_m"] = a.displacement_m;

@@ -112,25 +112,34 @@ void write_json(const fs::path& path, const json& j) { io::write_file_atomic(pat
 
 const char* kTimeseriesHeader =
     "step,time_s,rod_displacement_m,buried_depth_m,force_N,normal_force_N,kinetic_energy_J,"
-    "commanded_force_N,force_x_N,force_y_N,rod_contacts,force_rho_g_d3,N_jam_N\n";
+    "commanded_force_N,force_x_N,force_y_N,rod_contacts,force_rho_g_d3,N_jam_N,N_jam_contact_point_N,"
+    "N_jam_lammps_N\n";
 
 /// The measurement set-up of the scenario's `measure.*` keys (spec §2.2-2.3).
-measure::FieldSetup field_setup_of(const Scenario& s) {
+measure::FieldSetup field_setup_of(const Scenario& s, double surface_z) {
   const scenario::Values& v = s.values;
   measure::FieldSetup f;
   f.stress.split = measure::split_from_name(v.text("measure.stress_split"));
   f.stress.include_walls = v.flag("measure.stress_walls");
   f.rod_diameter = s.rod.effective_diameter();
   f.radial_origin = v.text("measure.radial_origin");
-  f.grid.surface_z = s.fill_height;
+  f.grid.surface_z = surface_z;
   f.grid.radial_origin = f.radial_origin == "axis" ? 0.0 : 0.5 * f.rod_diameter;
-  f.grid.depth = measure::windows_up_to(s.fill_height, v.real("measure.depth_step_m"), v.real("measure.depth_window_m"));
+  f.grid.depth = measure::windows_up_to(surface_z, v.real("measure.depth_step_m"), v.real("measure.depth_window_m"));
   f.grid.radial = measure::windows_up_to(s.container_radius - f.grid.radial_origin, v.real("measure.radial_step_m"),
                                          v.real("measure.radial_window_m"));
-  f.rod_bins.surface_z = s.fill_height;
+  f.rod_bins.surface_z = surface_z;
   f.rod_bins.bin = v.real("measure.rod_bin_m");
-  f.rod_bins.count = static_cast<std::size_t>(std::ceil(s.depth / f.rod_bins.bin - 1e-9));
+  // Down to the rod's lowest point: the nominal depth plus the surface's offset from the fill height.
+  const double buried = std::max(s.depth + (surface_z - s.fill_height), f.rod_bins.bin);
+  f.rod_bins.count = static_cast<std::size_t>(std::ceil(buried / f.rod_bins.bin - 1e-9));
   return f;
+}
+
+double surface_of(const Scenario& s, const ParticleStore& bed) {
+  const double hs =
+      measure::packing_fractions(bed, s.container_radius, s.rod.effective_diameter(), s.grain_diameter).surface_height;
+  return std::isfinite(hs) && hs > 0.0 ? hs : s.fill_height;
 }
 
 /// The bed with its pair and wall forces evaluated, for the measurements: a state read from a
@@ -153,7 +162,8 @@ fs::path final_field_state_path(const fs::path& dir) { return dir / "checkpoints
 /// `state` (a resumed run).
 std::unique_ptr<measure::FieldAccumulator> field_accumulator(const Scenario& s, const Simulation& bed_with_forces,
                                                              const fs::path& state) {
-  auto acc = std::make_unique<measure::FieldAccumulator>(field_setup_of(s), bed_with_forces);
+  auto acc = std::make_unique<measure::FieldAccumulator>(
+      field_setup_of(s, surface_of(s, bed_with_forces.particles())), bed_with_forces);
   if (!state.empty()) io::read_field_state(state.string(), *acc);
   return acc;
 }
@@ -201,7 +211,7 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, co
   const measure::StressOptions stress = fields->setup().stress;
   auto write_sample = [&](const Simulation& measured) {
     const scenario::Sample x = w.sample();
-    ts.print("{}", timeseries_row(x, force_unit, fields->rod(measured).n_jam));
+    ts.print("{}", timeseries_row(x, force_unit, fields->rod(measured).n_jam, fields->n_jam_by_split(measured)));
     return x;
   };
   if (from == nullptr) {
@@ -274,25 +284,90 @@ double column_mean(const analysis::CsvTable& t, const std::string& name, std::si
   return t.rows.size() > first ? sum / static_cast<double>(t.rows.size() - first) : std::nan("");
 }
 
+/// Mean of a timeseries column over rows [first, end), NaN where the column is absent (a run
+/// directory of an older rodpull).
+double optional_column_mean(const analysis::CsvTable& t, const std::string& name, std::size_t first) {
+  return t.column(name) >= 0 ? column_mean(t, name, first) : std::nan("");
+}
+
+/// A length for result.json: null where it is not a number.
+json length_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+/// The result.json keys of one jammed-radius reading (prefix "jam", "jam_static", "jam_excess"):
+/// its status and the values that status allows as a headline (pressure_field.hpp, JamRadius).
+/// r' is converted to the radius from the axis and to the law's n, the thickness of the annulus
+/// outside the rod surface in grain diameters (Eqs. 5-6).
+json jam_keys(const std::string& prefix, const measure::JamRadius& j, double radial_origin, double D, double Dg) {
+  const bool headline = j.status_text == "measured";
+  const double axis = j.mean + radial_origin;  // r' of the mean crossing, from the axis
+  json out = {{prefix + "_radius_status", j.status_text},
+              {prefix + "_depths_found", j.found},
+              {prefix + "_depths_no_excess", j.no_excess},
+              {prefix + "_depths_beyond", j.beyond},
+              {prefix + "_radius_found_mean_m", length_or_null(j.mean)},
+              {prefix + "_radius_spread_m", length_or_null(j.spread)},
+              {prefix + "_radius_stderr_m", length_or_null(j.standard_error)},
+              {prefix + "_radius_lower_bound_m",
+               length_or_null(j.status_text == "lower_bound" ? j.lower_bound + radial_origin : std::nan(""))},
+              {prefix + "_radius_axis_m", length_or_null(headline ? axis : std::nan(""))},
+              {prefix + "_thickness_m", length_or_null(headline ? axis - 0.5 * D : std::nan(""))}};
+  // The headline r' in the grid's own origin, as the paper's Fig. 7b reads the crossing.
+  out[prefix + "_radius_m"] = length_or_null(headline ? j.mean : std::nan(""));
+  out[prefix == "jam" ? "n_jam" : prefix + "_n"] = length_or_null(headline ? (axis - 0.5 * D) / Dg : std::nan(""));
+  return out;
+}
+
+/// Mean of R over the used depths at the innermost radial window with data: the sign of the
+/// ratio next to the rod (paper Fig. 7b: R_jam > 0 there).
+double ratio_next_to_rod(std::span<const double> r, const measure::JamRadius& j, std::size_t nr) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (std::size_t kz = 0; kz < j.status.size(); ++kz) {
+    if (j.status[kz] == measure::Crossing::excluded) continue;
+    for (std::size_t kr = 0; kr < nr; ++kr)
+      if (std::isfinite(r[kz * nr + kr])) {
+        sum += r[kz * nr + kr];
+        ++n;
+        break;
+      }
+  }
+  return n > 0 ? sum / static_cast<double>(n) : std::nan("");
+}
+
 /// N_jam, N_direct and their friction coefficients over the steady window and its drift test,
 /// from timeseries.csv, and the fields (written to fields.h5) with the jammed radius (paper
 /// §3.3-3.4) from `fields`: a native run's accumulator, or an imported LAMMPS run's (fed from its
-/// per-contact dumps, io/lammps_contacts.hpp).
+/// per-contact dumps, io/lammps_contacts.hpp). Depths are from the bed's measured free surface
+/// (fields.setup().grid.surface_z); h at the measurement is h0 - <dz> over the steady window (D7).
 json jamming_results(const Scenario& s, const fs::path& dir, const analysis::ForceRecord& rec,
                      const analysis::SteadyForce& st, const measure::FieldAccumulator& fields) {
   const analysis::CsvTable ts = analysis::read_csv((dir / "timeseries.csv").string());
   const std::size_t first = st.first_index;
   const double n_jam = column_mean(ts, "N_jam_N", first);
+  const double n_jam_cp = optional_column_mean(ts, "N_jam_contact_point_N", first);
+  const double n_jam_lammps = optional_column_mean(ts, "N_jam_lammps_N", first);
   const double n_direct = column_mean(ts, "normal_force_N", first);
-  const double h_end = ts.number(ts.rows.size() - 1, ts.require_column("buried_depth_m"));
+  const double surface_offset = fields.setup().grid.surface_z - s.fill_height;
+  const double h0 = s.depth + surface_offset;  // from the measured surface to the rod's lowest point
+  const double mean_dz = column_mean(ts, "rod_displacement_m", first);
+  const double h_end = ts.number(ts.rows.size() - 1, ts.require_column("buried_depth_m")) + surface_offset;
   const std::span<const double> t_win(rec.time_s.data() + first, rec.time_s.size() - first);
   const std::span<const double> f_win(rec.force_N.data() + first, rec.force_N.size() - first);
-  const analysis::DriftTest drift = analysis::drift_test(t_win, f_win, s.values.real("measure.drift_threshold"),
-                                                         s.values.real("measure.drift_tolerance"));
+  const analysis::DriftTest drift =
+      analysis::drift_test(t_win, f_win, s.values.real("measure.drift_threshold"),
+                           s.values.real("measure.drift_tolerance"), s.values.real("measure.drift_relative_limit"));
   auto ratio = [](double a, double b) { return b > 0 ? a / b : std::nan(""); };
-  json out = {{"N_jam_N", n_jam},
+  json out = {{"surface_offset_m", surface_offset},
+              {"initial_depth_surface_m", h0},
+              {"measured_depth_m", h0 - mean_dz},
+              {"steady_mean_displacement_m", mean_dz},
+              {"N_jam_N", n_jam},
+              {"N_jam_contact_point_N", length_or_null(n_jam_cp)},
+              {"N_jam_lammps_N", length_or_null(n_jam_lammps)},
               {"N_direct_N", n_direct},
               {"mu_jam", ratio(st.force_mean_N, n_jam)},
+              {"mu_jam_contact_point", length_or_null(ratio(st.force_mean_N, n_jam_cp))},
+              {"mu_jam_lammps", length_or_null(ratio(st.force_mean_N, n_jam_lammps))},
               {"mu_direct", ratio(st.force_mean_N, n_direct)},
               {"stress_split", s.values.text("measure.stress_split")},
               {"stress_walls", s.values.flag("measure.stress_walls")},
@@ -301,6 +376,8 @@ json jamming_results(const Scenario& s, const fs::path& dir, const analysis::For
               {"steady_drift_stderr_N_s", drift.slope_stderr_N_s},
               {"steady_drift_N", drift.drift_N},
               {"steady_drift_relative", drift.relative_drift},
+              {"steady_relative_change", drift.relative_change},
+              {"steady_relative_limit", drift.relative_limit},
               {"steady_drift_t", drift.t_statistic},
               {"steady_effective_samples", drift.effective_samples},
               {"steady_stationary", drift.stationary},
@@ -308,13 +385,15 @@ json jamming_results(const Scenario& s, const fs::path& dir, const analysis::For
               {"steady_verdict_basis", drift.basis}};
   const measure::FieldSummary fs_ = fields.finish(st.steady_start_s, st.steady_end_s, h_end);
   io::write_fields((dir / "fields.h5").string(), fields, fs_, st.steady_start_s, st.steady_end_s);
+  const double origin = fields.setup().grid.radial_origin, D = s.rod.effective_diameter(), Dg = s.grain_diameter;
+  const std::size_t nr = fields.setup().grid.radial.count;
+  out.update(jam_keys("jam", fs_.jam, origin, D, Dg));
+  out.update(jam_keys("jam_static", fs_.jam_static, origin, D, Dg));
+  out.update(jam_keys("jam_excess", fs_.jam_excess, origin, D, Dg));
   out.update({{"N_jam_static_N", fs_.n_jam_static},
-              {"jam_radius_m", fs_.jam.mean},
-              {"jam_radius_spread_m", fs_.jam.spread},
-              {"n_jam", fs_.jam.mean / s.grain_diameter},
-              {"jam_depths_found", fs_.jam.found},
-              {"jam_depths_no_excess", fs_.jam.no_excess},
-              {"jam_depths_beyond", fs_.jam.beyond},
+              {"R_jam_next_to_rod", length_or_null(ratio_next_to_rod(fs_.r_jam, fs_.jam, nr))},
+              {"R_jam_static_next_to_rod", length_or_null(ratio_next_to_rod(fs_.r_jam_static, fs_.jam, nr))},
+              {"R_jam_excess_next_to_rod", length_or_null(ratio_next_to_rod(fs_.r_jam_excess, fs_.jam, nr))},
               {"fields_frames_averaged", fs_.frames_averaged}});
   return out;
 }
@@ -357,6 +436,10 @@ json results(const Scenario& s, const ParticleStore& before, const fs::path& dir
           {"mu_hydro", n_hydro > 0 ? st.force_mean_N / n_hydro : 0.0},
           {"force_mean_rho_g_d3", st.force_mean_N / (s.density * s.gravity * 1e-9)}};
   out.update(jamming_results(s, dir, rec, st, fields));
+  // N_hydro over the buried depth from the measured surface, as the fields' depths.
+  const double h0 = out["initial_depth_surface_m"].get<double>();
+  out["N_hydro_N"] = std::numbers::pi * s.density * pf.phi_global * s.gravity * h0 * h0 * D / 2.0;
+  out["mu_hydro"] = st.force_mean_N / out["N_hydro_N"].get<double>();
   return out;
 }
 
@@ -420,8 +503,8 @@ void write_run_started(const Scenario& s, const fs::path& dir, const RunStart& s
   write_json(dir / "run.json", run);
 }
 
-json prepare_into(const Scenario& s, const fs::path& dir, Simulation* out_sim, const json& calibration,
-                  Simulation* deposited) {
+json prepare_into(const Scenario& given, const fs::path& dir, Simulation* out_sim, const CalibratedScenario* cal,
+                  Simulation* deposited, Scenario* kept) {
   scenario::PreparationReport rep;
   Progress progress;
   const auto t0 = Clock::now();
@@ -429,8 +512,25 @@ json prepare_into(const Scenario& s, const fs::path& dir, Simulation* out_sim, c
     progress.report(fmt::format("prepare/{}", phase), done, done + 1,
                     fmt::format("KE {:.3e} J, {} contacts", sm.kinetic_energy_translational(), sm.contact_count()));
   };
+  const bool targeted = cal != nullptr && !cal->record.is_null() && deposited == nullptr;
+  Scenario s = given;
+  json calibration = cal != nullptr ? cal->record : json();
+  bool reached = true;
   // With `deposited` (a LAMMPS data file, see load_deposited_bed) the bed is only relaxed.
-  Simulation sim = deposited ? std::move(*deposited) : scenario::prepare_bed(s, &rep, report);
+  Simulation sim = deposited ? std::move(*deposited) : Simulation(SimulationConfig{}, ParticleStore{});
+  if (targeted) {
+    TargetBed tb = prepare_bed_at_target(*cal, report);
+    s = tb.scenario;
+    sim = std::move(tb.sim);
+    rep = tb.report;
+    calibration = tb.record;
+    reached = tb.reached;
+    // The setting of the bed kept, so that `resume` prepares this bed again.
+    io::write_file_atomic((dir / "scenario.toml").string(), resolved_toml(s));
+  } else if (!deposited) {
+    sim = scenario::prepare_bed(s, &rep, report);
+  }
+  if (kept != nullptr) *kept = s;
   if (deposited) {
     for (std::size_t i = 0; i < sim.particles().size(); ++i)
       (sim.particles().kinematic[i] ? rep.rod_spheres : rep.grains_created) += 1;
@@ -448,9 +548,17 @@ json prepare_into(const Scenario& s, const fs::path& dir, Simulation* out_sim, c
             {"wall_s", wall}};
   if (!calibration.is_null()) j["calibration"] = calibration;
   // preparation.json before bed.h5: a directory with bed.h5 has a complete preparation.
+  if (targeted) j["target_reached"] = reached;
   write_json(dir / "preparation.json", j);
   io::write_state((dir / "bed.h5").string(), sim, resolved_toml(s));
   *out_sim = std::move(sim);
+  if (!reached)
+    throw RunError(fmt::format(
+        "preparation.target_phi_core = {}: no bed within +-{} after {} preparations of this bed (closest phi_core "
+        "{:.4f} at mu_prep {:.4g}, {} taps, kept in {}; see preparation.json)",
+        s.values.real("preparation.target_phi_core"), kBedTolerance, calibration["bed_attempts"].size(),
+        j["phi_core"].get<double>(), s.values.real("preparation.mu_prep"), s.values.integer("preparation.taps"),
+        (dir / "bed.h5").string()));
   return j;
 }
 
@@ -474,10 +582,12 @@ void finish_into(const Scenario& s, const fs::path& dir, const RunStart& start) 
 
 std::string timeseries_header() { return kTimeseriesHeader; }
 
-std::string timeseries_row(const scenario::Sample& x, double force_unit, double n_jam) {
-  return fmt::format("{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{:.6e},{:.9e}\n", x.step,
-                     x.time, x.displacement, x.depth, x.force, x.normal_force, x.kinetic_energy, x.commanded_force,
-                     x.force_x, x.force_y, x.rod_contacts, x.force / force_unit, n_jam);
+std::string timeseries_row(const scenario::Sample& x, double force_unit, double n_jam,
+                           const measure::NJamBySplit& by_split) {
+  return fmt::format("{},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{:.6e},{:.9e},{:.9e},{:.9e}\n",
+                     x.step, x.time, x.displacement, x.depth, x.force, x.normal_force, x.kinetic_energy,
+                     x.commanded_force, x.force_x, x.force_y, x.rod_contacts, x.force / force_unit, n_jam,
+                     by_split.contact_point, by_split.lammps);
 }
 
 json run_results(const Scenario& s, const ParticleStore& before, const std::string& dir,
@@ -485,7 +595,11 @@ json run_results(const Scenario& s, const ParticleStore& before, const std::stri
   return results(s, before, dir, fields);
 }
 
-measure::FieldSetup field_setup(const Scenario& s) { return field_setup_of(s); }
+measure::FieldSetup field_setup(const Scenario& s, const ParticleStore& bed) {
+  return field_setup_of(s, surface_of(s, bed));
+}
+
+double measured_surface(const Scenario& s, const ParticleStore& bed) { return surface_of(s, bed); }
 
 scenario::Scenario load_scenario(const std::string& file, const std::vector<std::string>& overrides) {
   if (file.empty()) return scenario::resolve(scenario::parse("", "embedded default", overrides), "embedded default");
@@ -503,7 +617,7 @@ void run_prepare(const Scenario& given, const RunOptions& o, const std::string& 
   const steps::RunStart start{"prepare", io::utc_now(), 0.0};
   const fs::path dir = start_run_dir(s, o, start);
   Simulation sim(SimulationConfig{}, ParticleStore{});
-  const json prep = steps::prepare_into(s, dir, &sim, cal.record, deposited.get());
+  const json prep = steps::prepare_into(s, dir, &sim, &cal, deposited.get());
   json run = provenance(s);
   run.update({{"command", start.command}, {"status", "complete"}, {"started", start.started},
               {"finished", io::utc_now()}, {"wall_s", prep["wall_s"]}, {"steps", sim.step_count()},
@@ -523,9 +637,10 @@ void run_experiment(const Scenario& given, const RunOptions& o) {
   steps::RunStart start{"run", io::utc_now(), 0.0};
   const fs::path dir = start_run_dir(s, o, start);
   Simulation sim(SimulationConfig{}, ParticleStore{});
-  const json prep = steps::prepare_into(s, dir, &sim, cal.record);
+  Scenario kept = s;
+  const json prep = steps::prepare_into(s, dir, &sim, &cal, nullptr, &kept);
   start.prep_wall_s = prep["wall_s"].get<double>();
-  steps::pull_into(s, sim, dir, start, nullptr);
+  steps::pull_into(kept, sim, dir, start, nullptr);
 }
 
 void run_pull(const Scenario& s, const std::string& bed, const RunOptions& o) {

@@ -34,15 +34,21 @@ void resume_run(const std::string& dir, const RunOptions& opts);
 
 /// Header line of timeseries.csv (with its newline).
 std::string timeseries_header();
-/// One row of timeseries.csv (with its newline); `force_unit` scales the last, dimensionless column.
-/// `n_jam` is N_jam of the rod at that sample [N].
-std::string timeseries_row(const scenario::Sample& x, double force_unit, double n_jam);
+/// One row of timeseries.csv (with its newline); `force_unit` scales the dimensionless force column.
+/// `n_jam` is N_jam of the rod at that sample by the scenario's split [N], `by_split` by each split.
+std::string timeseries_row(const scenario::Sample& x, double force_unit, double n_jam,
+                           const measure::NJamBySplit& by_split);
 /// result.json of the run directory `dir` from its timeseries.csv (the steady-force rule), the
 /// bed before the withdrawal and the withdrawal's field averages (also written to dir/fields.h5).
 nlohmann::json run_results(const scenario::Scenario& s, const ParticleStore& before, const std::string& dir,
                            const measure::FieldAccumulator& fields);
 /// The field measurement of the scenario's `measure.*` keys (spec §2.2-2.3), for native and
-/// imported runs alike.
-measure::FieldSetup field_setup(const scenario::Scenario& s);
+/// imported runs alike. Depths are measured from the free surface of `bed` (the bed before the
+/// withdrawal), not from the nominal fill height: P_hydro(z), the maps and the rod's bins.
+measure::FieldSetup field_setup(const scenario::Scenario& s, const ParticleStore& bed);
+
+/// The free surface of a bed: H_s of measure::packing_fractions (where phi(z) falls to half its
+/// bulk value), or the fill height where that is not found [m].
+double measured_surface(const scenario::Scenario& s, const ParticleStore& bed);
 
 }  // namespace rodpull::app

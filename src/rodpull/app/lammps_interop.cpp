@@ -356,6 +356,7 @@ namespace {
 struct ImportedFields {
   std::unique_ptr<measure::FieldAccumulator> acc;
   std::map<std::uint64_t, double> n_jam;        ///< by LAMMPS step
+  std::map<std::uint64_t, measure::NJamBySplit> n_jam_by_split;  ///< by LAMMPS step
   std::map<std::uint64_t, double> normal_load;  ///< sum of |F_n| of the grain-rod contacts, by LAMMPS step [N]
   json check;
 };
@@ -391,7 +392,7 @@ ImportedFields measure_fields(const LammpsImport& run) {
   if (!run.manifest.contains("rod_zone_radius_m"))
     throw InputError(run.dir + "/" + files::manifest + ": no rod_zone_radius_m; export and run it again");
   const double zone = run.manifest.at("rod_zone_radius_m").get<double>();
-  const measure::FieldSetup setup = field_setup(s);
+  const measure::FieldSetup setup = field_setup(s, run.bed);
   const Container box = scenario::withdrawal_config(s).container;
   const io::LammpsContactLaw law{s.values.real("material.kn_pa"), s.values.real("material.gamma_n"), run.dt,
                                  s.mass_rule == KinematicMass::infinite};
@@ -473,6 +474,7 @@ ImportedFields measure_fields(const LammpsImport& run) {
         const ParticleStore& p = *f.particles;
         const auto pressure = measure::particle_pressure(p, box, f.contacts, setup.stress);
         out.n_jam[f.step] = out.acc->rod(p, pressure).n_jam;
+        out.n_jam_by_split[f.step] = out.acc->n_jam_by_split(p, box, f.contacts);
         // The normal load from the force pass's normal forces (the record's sum is pair single()'s,
         // end-of-step); where a field frame has the same step, the zone must have all the rod's contacts.
         const auto [contacts, load] = rod_normal_load(p, f.contacts);
@@ -513,7 +515,8 @@ void import_lammps(const std::string& dir_in, const std::string& out, bool force
   std::string ts = timeseries_header();
   for (scenario::Sample x : run.samples) {
     x.normal_force = fields.normal_load.at(x.step - run.start_step);
-    ts += timeseries_row(x, force_unit, fields.n_jam.at(x.step - run.start_step));
+    ts += timeseries_row(x, force_unit, fields.n_jam.at(x.step - run.start_step),
+                         fields.n_jam_by_split.at(x.step - run.start_step));
   }
   io::write_file_atomic((rd / "timeseries.csv").string(), ts);
   const json res = run_results(s, run.bed, out, *fields.acc);

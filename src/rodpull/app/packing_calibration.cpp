@@ -1,5 +1,8 @@
 #include "rodpull/app/packing_calibration.hpp"
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -40,6 +43,12 @@ json load_cache(const std::string& path, bool* ok) {
 /// (knob value, phi_core) pairs of a calibration bed: (mu_prep, phi) or (taps, phi).
 using Points = std::vector<std::pair<double, double>>;
 
+std::vector<json> as_json(const Points& pts) {
+  std::vector<json> out;
+  for (const auto& [x, phi] : pts) out.push_back({x, phi});
+  return out;
+}
+
 Points cached_points(const json& cache, const std::string& identity) {
   Points pts;
   for (const json& bed : cache["beds"])
@@ -48,9 +57,14 @@ Points cached_points(const json& cache, const std::string& identity) {
   return pts;
 }
 
+/// A point's key: its knob value, and the taps of a bed point [mu_prep, phi_core, taps].
+std::pair<double, double> point_key(const json& p) {
+  return {p.at(0).get<double>(), p.size() > 2 ? p.at(2).get<double>() : 0.0};
+}
+
 /// Merge new points into the file as it is now, then replace it atomically.
 void save_points(const std::string& path, const std::string& identity, const char* knob, const scenario::Scenario& s,
-                 const Points& fresh) {
+                 const std::vector<json>& fresh) {
   if (path.empty() || fresh.empty()) return;
   bool ok = true;
   json cache = load_cache(path, &ok);
@@ -66,10 +80,10 @@ void save_points(const std::string& path, const std::string& identity, const cha
                              {"points", json::array()}});
     entry = &cache["beds"].back();
   }
-  for (const auto& [x, phi] : fresh) {
+  for (const json& p : fresh) {
     bool have = false;
-    for (const json& q : (*entry)["points"]) have = have || q.at(0).get<double>() == x;
-    if (!have) (*entry)["points"].push_back({x, phi});
+    for (const json& q : (*entry)["points"]) have = have || point_key(q) == point_key(p);
+    if (!have) (*entry)["points"].push_back(p);
   }
   try {
     fs::create_directories(fs::path(path).parent_path());
@@ -77,6 +91,13 @@ void save_points(const std::string& path, const std::string& identity, const cha
   } catch (const std::exception& e) {
     fmt::print(stderr, "rodpull: warning: calibration cache not saved ({})\n", e.what());
   }
+}
+
+/// Whether the scenario's bed is its own calibration bed (small enough to be calibrated whole).
+bool is_own_calibration_bed(const scenario::Scenario& s, scenario::PackingKnob knob) {
+  const scenario::Scenario c = knob == scenario::PackingKnob::taps ? scenario::tap_calibration_scenario(s, 0)
+                                                                    : scenario::calibration_scenario(s, 0.0);
+  return c.container_radius == s.container_radius && c.fill_height == s.fill_height && c.depth == s.depth;
 }
 
 double phi_core_of(const scenario::Scenario& c, const Simulation& bed) {
@@ -137,8 +158,8 @@ CalibratedScenario calibrate_friction(const scenario::Scenario& s, double target
   const scenario::MuPrepSearch r = scenario::find_mu_prep(target, kTolerance, known, phi_of, 14);
   Points fresh;
   for (const auto& p : r.evaluated) fresh.emplace_back(p.mu_prep, p.phi_core);
-  save_points(path, identity, "preparation.mu_prep", s, fresh);
-  if (!r.reached)
+  save_points(path, identity, "preparation.mu_prep", s, as_json(fresh));
+  if (!r.reached && is_own_calibration_bed(s, scenario::PackingKnob::friction))
     throw InputError(fmt::format(
         "{}: key 'preparation.target_phi_core' = {}: not reached by the preparation protocol for these grains "
         "(calibration beds: phi_core {:.4f} at mu_prep {} to {:.4f} at mu_prep {}; closest {:.4f} at mu_prep {:.4g}); "
@@ -149,7 +170,10 @@ CalibratedScenario calibrate_friction(const scenario::Scenario& s, double target
   v.set("preparation.mu_prep", r.mu_prep, "calibration");
   CalibratedScenario out{scenario::resolve(v, s.source),
                          calibration_record(target, "preparation.mu_prep", r.mu_prep, r.phi_core,
-                                            r.evaluated.size(), known.size(), path)};
+                                            r.evaluated.size(), known.size(), path),
+                         {}};
+  for (const auto& p : known) out.friction_curve.emplace_back(p.mu_prep, p.phi_core);
+  for (const auto& p : r.evaluated) out.friction_curve.emplace_back(p.mu_prep, p.phi_core);
   fmt::print(stderr, "target phi_core {}: mu_prep {:.5g} (calibration bed phi_core {:.4f}; {} new beds, {} cached)\n",
              target, r.mu_prep, r.phi_core, r.evaluated.size(), known.size());
   return out;
@@ -166,8 +190,10 @@ CalibratedScenario calibrate_taps(const scenario::Scenario& s, double target, co
       scenario::find_taps(target, kTolerance, known, [&](std::uint64_t n) { return series.phi(n); });
   Points fresh;
   for (const auto& p : r.evaluated) fresh.emplace_back(static_cast<double>(p.taps), p.phi_core);
-  save_points(path, identity, "preparation.taps", s, fresh);
-  if (!r.reached)
+  save_points(path, identity, "preparation.taps", s, as_json(fresh));
+  // Already denser untapped than the target: the target is one for the friction, not the taps.
+  if (r.phi_untapped > target + kTolerance) return calibrate_friction(s, target, path, cache);
+  if (!r.reached && is_own_calibration_bed(s, scenario::PackingKnob::taps))
     throw InputError(fmt::format(
         "{}: key 'preparation.target_phi_core' = {}: not reached by the preparation protocol for these grains "
         "(tapped calibration beds, mu_prep {}: phi_core {:.4f} untapped, at most {:.4f} in 0 to {} taps; closest "
@@ -179,7 +205,8 @@ CalibratedScenario calibrate_taps(const scenario::Scenario& s, double target, co
   v.set("preparation.taps", static_cast<long long>(r.taps), "calibration");
   CalibratedScenario out{scenario::resolve(v, s.source),
                          calibration_record(target, "preparation.taps", scenario::kMuPrepMin, r.phi_core,
-                                            r.evaluated.size(), known.size(), path)};
+                                            r.evaluated.size(), known.size(), path),
+                         {}};
   out.record["taps"] = r.taps;
   fmt::print(stderr,
              "target phi_core {}: {} taps after mu_prep {} (calibration bed phi_core {:.4f}; {} new beds, {} cached)\n",
@@ -206,8 +233,157 @@ CalibratedScenario calibrate_packing(const scenario::Scenario& s) {
   bool ok = true;
   const json cache = load_cache(path, &ok);
   if (!ok) fmt::print(stderr, "rodpull: warning: {} is not a calibration cache; calibrating without it\n", path);
-  return scenario::knob_for_target(target) == scenario::PackingKnob::taps ? calibrate_taps(s, target, path, cache)
-                                                                          : calibrate_friction(s, target, path, cache);
+  const auto t0 = std::chrono::steady_clock::now();
+  CalibratedScenario out = scenario::knob_for_target(target) == scenario::PackingKnob::taps
+                               ? calibrate_taps(s, target, path, cache)
+                               : calibrate_friction(s, target, path, cache);
+  out.record["calibration_wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace rodpull::app
+
+namespace rodpull::app {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+scenario::Scenario with_setting(const scenario::Scenario& s, double mu, std::uint64_t taps) {
+  scenario::Values v = s.values;
+  v.set("preparation.mu_prep", mu, "calibration");
+  v.set("preparation.taps", static_cast<long long>(taps), "calibration");
+  return scenario::resolve(v, s.source);
+}
+
+}  // namespace
+
+TargetBed prepare_bed_at_target(const CalibratedScenario& cal, const scenario::PreparationProgress& progress) {
+  const scenario::Scenario& s0 = cal.scenario;
+  const double target = s0.values.real("preparation.target_phi_core");
+  std::vector<BedAttempt> friction_beds;  // taps = 0
+  std::vector<BedAttempt> all;
+  std::optional<TargetBed> best;
+  auto consider = [&](const scenario::Scenario& s, Simulation&& sim, const scenario::PreparationReport& rep,
+                      const BedAttempt& a) {
+    all.push_back(a);
+    fmt::print(stderr, "bed: mu_prep {:.5g}, {} taps -> phi_core {:.4f} (target {}; {:.0f} s)\n", a.mu_prep, a.taps,
+               a.phi_core, target, a.wall_s);
+    if (!best || std::fabs(a.phi_core - target) < std::fabs(best->phi_core - target))
+      best.emplace(TargetBed{s, std::move(sim), rep, nlohmann::json(), false, a.phi_core});
+    best->reached = std::fabs(best->phi_core - target) <= kBedTolerance;
+  };
+
+  // Beds of this very scenario prepared before (any target): exact, since the preparation is
+  // deterministic, so they steer the first attempt better than the calibration beds.
+  const std::string path = calibration_cache_path();
+  const std::string identity = scenario::bed_identity(s0);
+  std::vector<BedAttempt> known;
+  {
+    bool ok = true;
+    const json cache = load_cache(path, &ok);
+    if (ok)
+      for (const json& bed : cache["beds"])
+        if (bed.value("identity", "") == identity)
+          for (const json& p : bed["points"])
+            known.push_back({p.at(0).get<double>(), static_cast<std::uint64_t>(p.at(2).get<double>()),
+                             p.at(1).get<double>(), 0.0});
+  }
+  std::vector<BedAttempt> known_friction;
+  for (const BedAttempt& b : known)
+    if (b.taps == 0) known_friction.push_back(b);
+
+  const bool tapped = s0.values.integer("preparation.taps") > 0 ||
+                      (cal.record.is_object() && cal.record.value("knob", "") == "preparation.taps");
+  double mu = s0.values.real("preparation.mu_prep");
+  bool to_taps = tapped;
+  if (!known_friction.empty()) {
+    // The closest known bed when it is within the tolerance (it is prepared again identically),
+    // else a step from the known beds.
+    const BedAttempt* closest = nullptr;
+    for (const BedAttempt& b : known_friction)
+      if (!closest || std::fabs(b.phi_core - target) < std::fabs(closest->phi_core - target)) closest = &b;
+    const bool densest_too_loose = std::any_of(known_friction.begin(), known_friction.end(), [&](const BedAttempt& b) {
+      return b.mu_prep <= scenario::kMuPrepMin * (1 + 1e-9) && b.phi_core < target - kBedTolerance;
+    });
+    if (std::fabs(closest->phi_core - target) <= kBedTolerance) mu = closest->mu_prep, to_taps = false;
+    else if (densest_too_loose) to_taps = true;
+    else mu = scenario::next_mu_prep(known_friction, target, cal.friction_curve), to_taps = false;
+  }
+  int attempts = 0;
+  while (!to_taps && attempts < kMaxBedAttempts) {
+    const scenario::Scenario s = with_setting(s0, mu, 0);
+    const auto t0 = Clock::now();
+    scenario::PreparationReport rep;
+    Simulation sim = scenario::prepare_bed(s, &rep, progress);
+    const BedAttempt a{mu, 0, phi_core_of(s, sim), seconds_since(t0)};
+    ++attempts;
+    friction_beds.push_back(a);
+    consider(s, std::move(sim), rep, a);
+    if (best->reached) break;
+    // The densest friction too loose: taps from here on.
+    if (a.phi_core < target && mu <= scenario::kMuPrepMin * (1 + 1e-9)) {
+      to_taps = true;
+      break;
+    }
+    std::vector<BedAttempt> steer = friction_beds;
+    steer.insert(steer.end(), known_friction.begin(), known_friction.end());
+    const double next = scenario::next_mu_prep(steer, target, cal.friction_curve);
+    bool seen = false;
+    for (const BedAttempt& b : steer) seen = seen || std::fabs(std::log(b.mu_prep / next)) < 1e-4;
+    if (seen) break;  // the bracket closed on a jump of the curve
+    mu = next;
+  }
+  if (to_taps && attempts < kMaxBedAttempts) {
+    // One deposition at the densest friction, tapped further and further; each count is
+    // finished (trim, relax) on a copy, the same calls as prepare_bed with that many taps.
+    const scenario::Scenario sd = with_setting(s0, scenario::kMuPrepMin, 0);
+    const auto t0 = Clock::now();
+    scenario::PreparationReport dep_rep;
+    Simulation deposited = scenario::deposit_bed(sd, &dep_rep, progress);
+    double deposit_s = seconds_since(t0);
+    auto phi_of = [&](std::uint64_t taps) {
+      const auto t1 = Clock::now();
+      scenario::tap_deposited_bed(sd, deposited, taps - dep_rep.taps, &dep_rep, progress);
+      Simulation finished = deposited;
+      scenario::PreparationReport rep = dep_rep;
+      const scenario::Scenario s = with_setting(s0, scenario::kMuPrepMin, taps);
+      scenario::trim_bed(s, finished);
+      scenario::relax_bed(s, finished, &rep, progress);
+      const BedAttempt a{scenario::kMuPrepMin, taps, phi_core_of(s, finished), seconds_since(t1) + deposit_s};
+      deposit_s = 0.0;
+      const double phi = a.phi_core;
+      consider(s, std::move(finished), rep, a);
+      return phi;
+    };
+    // The untapped bed of that friction, if prepared above, is the scan's first point (and is
+    // already among the beds considered). Cached tap counts are not skipped: each count costs
+    // only its taps, and the bed of the count chosen must be in memory.
+    std::vector<scenario::TapPoint> untapped;
+    for (const BedAttempt& b : friction_beds)
+      if (b.mu_prep <= scenario::kMuPrepMin * (1 + 1e-9)) untapped = {{0, b.phi_core}};
+    scenario::find_taps(target, kBedTolerance, untapped, phi_of);
+  }
+  std::vector<json> fresh;
+  for (const BedAttempt& a : all) fresh.push_back({a.mu_prep, a.phi_core, static_cast<double>(a.taps)});
+  save_points(path, identity, "bed", s0, fresh);
+  TargetBed out = std::move(*best);
+  nlohmann::json beds = nlohmann::json::array();
+  double total = 0.0;
+  for (const BedAttempt& a : all) {
+    beds.push_back({{"mu_prep", a.mu_prep}, {"taps", a.taps}, {"phi_core", a.phi_core}, {"wall_s", a.wall_s}});
+    total += a.wall_s;
+  }
+  out.record = cal.record.is_null() ? nlohmann::json::object() : cal.record;
+  out.record["bed_attempts"] = beds;
+  out.record["bed_attempts_wall_s"] = total;
+  out.record["bed_tolerance"] = kBedTolerance;
+  out.record["target_reached"] = out.reached;
+  out.record["mu_prep"] = out.scenario.values.real("preparation.mu_prep");
+  out.record["taps"] = out.scenario.values.integer("preparation.taps");
+  out.record["knob"] = out.scenario.values.integer("preparation.taps") > 0 ? "preparation.taps" : "preparation.mu_prep";
+  return out;
 }
 
 }  // namespace rodpull::app

@@ -12,10 +12,16 @@
 /// rename) after merging with what is on disk at that moment; an unreadable or corrupt file is
 /// left untouched (with a warning) and the calibration runs without it. Deleting it only costs
 /// recomputation.
+#include <cstdint>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "rodpull/engine/simulation.hpp"
+#include "rodpull/scenario/packing_control.hpp"
+#include "rodpull/scenario/prepare.hpp"
 #include "rodpull/scenario/scenario.hpp"
 
 namespace rodpull::app {
@@ -23,12 +29,46 @@ namespace rodpull::app {
 struct CalibratedScenario {
   scenario::Scenario scenario;  ///< with preparation.mu_prep (and .taps) set (unchanged without a target)
   nlohmann::json record;        ///< what was done, for preparation.json (null without a target)
+  /// The calibration beds' (mu_prep, phi_core) curve: the slope of the first correction step.
+  std::vector<std::pair<double, double>> friction_curve;
 };
 
 /// Without a target: `s` as it is. With one: the calibrated mu_prep or taps (from the cache or new
-/// calibration beds, which are added to the cache). InputError naming the key, the value and the
-/// range measured when the target is out of the protocol's reach for these grains.
+/// calibration beds, which are added to the cache). When the scenario's bed is its own
+/// calibration bed, InputError naming the key, the value and the range measured when the target
+/// is out of the protocol's reach for these grains; a larger bed reaches other values (it is
+/// denser), so there the closest setting is returned and prepare_bed_at_target decides.
 CalibratedScenario calibrate_packing(const scenario::Scenario& s);
+
+using BedAttempt = scenario::BedPoint;
+
+/// The bed of a target, found by feedback on the bed itself.
+struct TargetBed {
+  scenario::Scenario scenario;        ///< with the preparation.mu_prep and .taps of the bed kept
+  Simulation sim;                     ///< the bed kept: within the tolerance, or else the closest
+  scenario::PreparationReport report; ///< of the bed kept
+  nlohmann::json record;              ///< the calibration record with the attempts added
+  bool reached = false;
+  double phi_core = 0.0;
+};
+
+/// Tolerance on the prepared bed's own phi_core (the target asks for +-0.003).
+inline constexpr double kBedTolerance = 0.0025;
+/// Preparations of the scenario's own bed at most (friction steps, then the taps' single
+/// deposition counts as one).
+inline constexpr int kMaxBedAttempts = 5;
+
+/// Prepare the scenario's own bed at the target of `cal` (calibrate_packing's result).
+///
+/// A calibration bed is smaller than the bed it stands for, and the two differ by a few 1e-3 to
+/// 2e-2 in phi_core (the small bed's core is closer to its walls; measured: 0.598 on the default
+/// bed against 0.589 on its calibration bed, 0.615 against 0.598 on the paper's bed). So the bed
+/// itself is measured and the setting corrected: the deposition friction by Newton steps in
+/// log(mu_prep), with the slope of the calibration beds' curve until two beds give a secant; the
+/// densest friction too loose, the bed is tapped one tap at a time (each count finished on a
+/// copy). At most kMaxBedAttempts beds; without one within kBedTolerance the closest is
+/// returned with reached = false.
+TargetBed prepare_bed_at_target(const CalibratedScenario& cal, const scenario::PreparationProgress& progress = {});
 
 /// Where the cache lives (see above); empty when no location is known.
 std::string calibration_cache_path();

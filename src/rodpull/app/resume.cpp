@@ -1,4 +1,5 @@
 #include "rodpull/app/resume.hpp"
+#include "rodpull/app/packing_calibration.hpp"
 
 #include <fstream>
 
@@ -106,11 +107,21 @@ void resume_run(const std::string& dir_name, const RunOptions& o) {
       break;
     }
     case From::preparation: {
-      // scenario.toml holds the mu_prep that a target's calibration found: no new calibration.
+      // A target's bed is found by preparing the bed itself (prepare_bed_at_target), and an
+      // interrupted search left scenario.toml at one of its steps: search again. The calibration
+      // beds and the beds already prepared are in the cache, so it goes straight to the setting
+      // found before, where that one was reached.
       Simulation sim(SimulationConfig{}, ParticleStore{});
-      const json prep = steps::prepare_into(s, dir, &sim);
+      scenario::Scenario kept = s;
+      json prep;
+      if (s.values.real("preparation.target_phi_core") > 0.0) {
+        const CalibratedScenario cal = calibrate_packing(s);
+        prep = steps::prepare_into(cal.scenario, dir, &sim, &cal, nullptr, &kept);
+      } else {
+        prep = steps::prepare_into(s, dir, &sim);
+      }
       start.prep_wall_s = prep["wall_s"].get<double>();
-      steps::pull_into(s, sim, dir, start, nullptr);
+      steps::pull_into(kept, sim, dir, start, nullptr);
       break;
     }
   }

@@ -170,10 +170,23 @@ void write_fields(const std::string& path, const measure::FieldAccumulator& acc,
   dataset(f, "P_steady_count", s.steady_map_count, {nz, nr}, "1", "grain-frames in each window");
   dataset(f, "R_jam", s.r_jam, {nz, nr}, "1", "Eq. (4): <P(r', z)>/<P_hydro(z)> - 1, [depth][radius]");
   dataset(f, "jam_crossing_m", s.jam.crossing, {nz}, "m", "r' where R_jam first crosses zero at each depth (NaN: none)");
-  std::vector<double> status(s.jam.status.size());
-  for (std::size_t k = 0; k < status.size(); ++k) status[k] = static_cast<double>(s.jam.status[k]);
-  dataset(f, "jam_crossing_status", status, {nz}, "1",
-          "0 crossing found, 1 no excess at the rod, 2 excess beyond the last window, 3 depth not used");
+  auto statuses = [](const measure::JamRadius& j) {
+    std::vector<double> v(j.status.size());
+    for (std::size_t k = 0; k < v.size(); ++k) v[k] = static_cast<double>(j.status[k]);
+    return v;
+  };
+  const char* status_text = "0 crossing found, 1 no excess at the rod, 2 excess beyond the last window, 3 depth not used";
+  dataset(f, "jam_crossing_status", statuses(s.jam), {nz}, "1", status_text);
+  dataset(f, "jam_censored_at_m", s.jam.censored_at, {nz}, "m",
+          "for a depth whose excess reaches past the last window (status 2): r' of that window, a lower bound");
+  dataset(f, "R_jam_static", s.r_jam_static, {nz, nr}, "1",
+          "the static bed's P_static(r', z)/<P_hydro(z)> - 1: stress locked in by the pouring, [depth][radius]");
+  dataset(f, "R_jam_excess", s.r_jam_excess, {nz, nr}, "1",
+          "pull-induced excess R_jam - R_jam_static = (<P> - P_static)/<P_hydro>, [depth][radius]");
+  dataset(f, "jam_static_crossing_m", s.jam_static.crossing, {nz}, "m", "r' where R_jam_static first crosses zero");
+  dataset(f, "jam_static_crossing_status", statuses(s.jam_static), {nz}, "1", status_text);
+  dataset(f, "jam_excess_crossing_m", s.jam_excess.crossing, {nz}, "m", "r' where R_jam_excess first crosses zero");
+  dataset(f, "jam_excess_crossing_status", statuses(s.jam_excess), {nz}, "1", status_text);
 
   std::vector<double> rod_edges(2 * nb);
   for (std::size_t k = 0; k < nb; ++k) {
@@ -220,6 +233,11 @@ void write_fields(const std::string& path, const measure::FieldAccumulator& acc,
   number_attr(f, "buried_depth_m", s.buried_depth);
   number_attr(f, "jam_radius_m", s.jam.mean);
   number_attr(f, "jam_radius_spread_m", s.jam.spread);
+  number_attr(f, "jam_radius_stderr_m", s.jam.standard_error);
+  number_attr(f, "jam_radius_lower_bound_m", s.jam.lower_bound);
+  string_attr(f, "jam_radius_status", s.jam.status_text);
+  number_attr(f, "jam_excess_radius_m", s.jam_excess.mean);
+  string_attr(f, "jam_excess_radius_status", s.jam_excess.status_text);
   H5Fclose(f);
   rename_into_place(tmp, path);
 }

@@ -26,6 +26,30 @@ RodProfile FieldAccumulator::rod(const ParticleStore& p, std::span<const double>
   return rod_profile(p, pressure, setup_.rod_bins, setup_.rod_diameter);
 }
 
+namespace {
+
+StressOptions rod_only(StressSplit split) {
+  StressOptions o;
+  o.split = split;
+  o.include_walls = false;
+  o.include_kinetic = false;
+  o.rod_only = true;
+  return o;
+}
+
+}  // namespace
+
+NJamBySplit FieldAccumulator::n_jam_by_split(const Simulation& sim) const {
+  return {rod(sim.particles(), particle_pressure(sim, rod_only(StressSplit::contact_point))).n_jam,
+          rod(sim.particles(), particle_pressure(sim, rod_only(StressSplit::lammps))).n_jam};
+}
+
+NJamBySplit FieldAccumulator::n_jam_by_split(const ParticleStore& p, const Container& box,
+                                             const ContactForces& c) const {
+  return {rod(p, particle_pressure(p, box, c, rod_only(StressSplit::contact_point))).n_jam,
+          rod(p, particle_pressure(p, box, c, rod_only(StressSplit::lammps))).n_jam};
+}
+
 void FieldAccumulator::frame(double time_s, const Simulation& sim) {
   frame(time_s, sim.particles(), particle_pressure(sim, setup_.stress));
 }
@@ -49,6 +73,11 @@ FieldSummary FieldAccumulator::finish(double t0, double t1, double buried_depth)
   s.rod_steady_mean = rod_.average(t0, t1).mean();
   s.buried_depth = buried_depth;
   s.jam = jam_radius(s.r_jam, setup_.grid, buried_depth);
+  // The static bed's own ratio, judged over the rod's buried length before the pull.
+  s.r_jam_static = jam_ratio(s.static_map_mean, s.hydro_mean, setup_.grid.radial.count);
+  s.r_jam_excess = jam_excess(s.r_jam, s.r_jam_static);
+  s.jam_static = jam_radius(s.r_jam_static, setup_.grid, buried_depth);
+  s.jam_excess = jam_radius(s.r_jam_excess, setup_.grid, buried_depth);
   s.n_jam_static = n_jam_static_;
   return s;
 }

@@ -28,12 +28,25 @@ struct FieldSummary {
   std::vector<double> static_map_mean, static_map_count;  ///< P(r', z) of the static bed [Pa]
   std::vector<double> steady_map_mean, steady_map_count;  ///< <P(r', z)> over the steady window [Pa]
   std::vector<double> r_jam;                             ///< Eq. (4), [depth][radial]
+  std::vector<double> r_jam_static;  ///< the static bed's P_static(r', z)/<P_hydro(z)> - 1, [depth][radial]
+  std::vector<double> r_jam_excess;  ///< the pull-induced excess r_jam - r_jam_static, [depth][radial]
+  JamRadius jam_static;              ///< crossing of r_jam_static (stress locked in by the pouring)
+  JamRadius jam_excess;              ///< crossing of r_jam_excess
   std::vector<double> rod_static_mean, rod_steady_mean;  ///< pressure on the rod by depth bin [Pa]
   JamRadius jam;
   double buried_depth = 0.0;              ///< h at the end of the steady window [m]
   double average_start_s = 0.0, average_end_s = 0.0;  ///< span of the frames averaged [s]
   std::size_t frames_averaged = 0;
   double n_jam_static = 0.0;              ///< N_jam of the static bed [N]
+};
+
+/// N_jam by each lever arm of the rod spheres' stress (spec §2.2): the paper's Eq. (3) with the
+/// contact point at R_i - delta/2 (0.125 d from a rod sphere's centre), and LAMMPS's
+/// compute stress/atom, which gives each partner half the distance (0.46-0.66 d). The paper ran
+/// LAMMPS, so its N_jam may be either; the ratio is 3.7-5.3 (spec §2.3).
+struct NJamBySplit {
+  double contact_point = 0.0;  ///< [N]
+  double lammps = 0.0;         ///< [N]
 };
 
 class FieldAccumulator {
@@ -47,6 +60,10 @@ class FieldAccumulator {
   /// Pressure on the rod now, and N_jam (one timeseries sample).
   [[nodiscard]] RodProfile rod(const Simulation& sim) const;
   [[nodiscard]] RodProfile rod(const ParticleStore& p, std::span<const double> pressure) const;
+  /// N_jam now by each split (the rod spheres' stress only; walls never touch the rod).
+  [[nodiscard]] NJamBySplit n_jam_by_split(const Simulation& sim) const;
+  [[nodiscard]] NJamBySplit n_jam_by_split(const ParticleStore& p, const Container& box,
+                                           const ContactForces& contacts) const;
   /// Add one frame of the pressure map and of the rod profile at withdrawal time t [s].
   void frame(double time_s, const Simulation& sim);
   void frame(double time_s, const ParticleStore& p, std::span<const double> pressure);

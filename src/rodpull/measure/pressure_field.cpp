@@ -169,8 +169,9 @@ JamRadius jam_radius(std::span<const double> r_jam, const FieldGrid& g, double b
   const std::size_t nz = g.depth.count, nr = g.radial.count;
   JamRadius out;
   out.crossing.assign(nz, kNaN);
+  out.censored_at.assign(nz, kNaN);
   out.status.assign(nz, Crossing::excluded);
-  double sum = 0.0, sum2 = 0.0;
+  double sum = 0.0, sum2 = 0.0, bound_sum = 0.0;
   for (std::size_t kz = 0; kz < nz; ++kz) {
     if (g.depth.lo(kz) < 0.0 || g.depth.hi(kz) > buried_depth) continue;
     // Outward scan over the windows with data; the first sign change is the edge of the zone.
@@ -200,19 +201,39 @@ JamRadius jam_radius(std::span<const double> r_jam, const FieldGrid& g, double b
         ++out.found;
         sum += out.crossing[kz];
         sum2 += out.crossing[kz] * out.crossing[kz];
+        bound_sum += out.crossing[kz];
         break;
       case Crossing::no_excess: ++out.no_excess; break;
-      case Crossing::beyond: ++out.beyond; break;
+      case Crossing::beyond:
+        ++out.beyond;
+        out.censored_at[kz] = g.radial.centre(prev);
+        bound_sum += out.censored_at[kz];
+        break;
       case Crossing::excluded: break;
     }
   }
+  out.standard_error = kNaN;
   if (out.found == 0) {
     out.mean = out.spread = kNaN;
   } else {
     const double n = static_cast<double>(out.found);
     out.mean = sum / n;
     out.spread = out.found > 1 ? std::sqrt(std::max(0.0, (sum2 - n * out.mean * out.mean) / (n - 1.0))) : 0.0;
+    if (out.found > 1) out.standard_error = out.spread / std::sqrt(n);
   }
+  const std::size_t bounded = out.found + out.beyond;
+  out.lower_bound = bounded > 0 ? bound_sum / static_cast<double>(bounded) : kNaN;
+  if (out.beyond > 0) out.status_text = "lower_bound";
+  else if (out.found >= kMinHeadlineDepths) out.status_text = "measured";
+  else if (out.found > 0) out.status_text = "few_depths";
+  else out.status_text = "none";
+  return out;
+}
+
+std::vector<double> jam_excess(std::span<const double> r_jam, std::span<const double> r_static) {
+  std::vector<double> out(r_jam.size(), kNaN);
+  for (std::size_t k = 0; k < r_jam.size() && k < r_static.size(); ++k)
+    if (std::isfinite(r_jam[k]) && std::isfinite(r_static[k])) out[k] = r_jam[k] - r_static[k];
   return out;
 }
 

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstddef>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "rodpull/core/particles.hpp"
@@ -115,17 +116,39 @@ enum class Crossing : int {
   excluded = 3,    ///< depth window not inside the buried length, or no data
 };
 
+/// Fewer depths with a crossing than this give no headline radius (status "few_depths").
+inline constexpr std::size_t kMinHeadlineDepths = 3;
+
 struct JamRadius {
   std::vector<double> crossing;  ///< per depth window: r' of the first crossing [m], NaN if none
   std::vector<Crossing> status;
+  /// per depth window: for a censored depth (beyond), the centre of its outermost window with
+  /// data, which the radius exceeds [m]; NaN otherwise
+  std::vector<double> censored_at;
   double mean = 0.0;             ///< mean crossing over the depths where one was found [m]; NaN if none
   double spread = 0.0;           ///< their standard deviation [m] (0 for one depth, NaN for none)
+  double standard_error = 0.0;   ///< spread / sqrt(found) [m]; NaN below 2 depths
+  /// mean over the found and the censored depths, each censored one counted at censored_at: a
+  /// lower bound of the depth-mean radius when some depths are censored [m]; NaN if none of either
+  double lower_bound = 0.0;
   std::size_t found = 0, no_excess = 0, beyond = 0;
+  /// What the radius may be reported as:
+  /// - "measured": crossings at >= kMinHeadlineDepths depths, none censored: the headline is `mean`;
+  /// - "lower_bound": some depths censored (the zone reaches past the last window): the radius is
+  ///   at least `lower_bound`, and `mean` (over the others) is biased low;
+  /// - "few_depths": crossings at 1 or 2 depths only, none censored: not a headline value;
+  /// - "none": no depth has an excess next to the rod.
+  std::string status_text;
 };
 
 /// The jammed radius: at each depth window that lies inside the buried length [0, buried_depth],
 /// scan R_jam outward from the rod and interpolate linearly the first crossing of zero.
 JamRadius jam_radius(std::span<const double> r_jam, const FieldGrid& g, double buried_depth);
+
+/// R_jam of the static bed, P(r', z)/<P_hydro(z)> - 1 (stress locked in by the pouring), and the
+/// pull-induced excess R_jam - R_static = (<P(r', z)> - P_static(r', z)) / <P_hydro(z)>; NaN where
+/// either window is empty or P_hydro <= 0. Layout [depth][radial].
+std::vector<double> jam_excess(std::span<const double> r_jam, std::span<const double> r_static);
 
 template <class F>
 void Windows::for_each_containing(double x, F&& visit) const {

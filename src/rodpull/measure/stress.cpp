@@ -42,6 +42,7 @@ std::vector<Tensor3> accumulate_stress(const ParticleStore& p, const Container& 
   for_each_pair([&](std::size_t i, std::size_t j, const Vec3& f) {
     if (f.x == 0.0 && f.y == 0.0 && f.z == 0.0) return;  // not touching at the last evaluation
     if (p.kinematic[i] && p.kinematic[j]) return;
+    if (o.rod_only && !p.kinematic[i] && !p.kinematic[j]) return;
     const Vec3 del = p.x[i] - p.x[j];
     const double r = norm(del);
     const Vec3 n = (1.0 / r) * del;
@@ -54,10 +55,10 @@ std::vector<Tensor3> accumulate_stress(const ParticleStore& p, const Container& 
       case StressSplit::lammps: break;
     }
     // r_ij = -a_i n for i; j sees -f at r_ji = +a_j n, so both get -a f (x) n.
-    add_outer(s[i], -a_i, f, n);
-    add_outer(s[j], -(r - a_i), f, n);
+    if (!o.rod_only || p.kinematic[i]) add_outer(s[i], -a_i, f, n);
+    if (!o.rod_only || p.kinematic[j]) add_outer(s[j], -(r - a_i), f, n);
   });
-  if (o.include_walls && walls) {
+  if (o.include_walls && walls && !o.rod_only) {
     for (std::size_t i = 0; i < p.size(); ++i) {
       if (p.kinematic[i]) continue;
       if (box.radius > 0.0) add_wall(s[i], cylinder_contact(p.x[i], p.radius[i], box.radius), p.radius[i], side(i));
@@ -65,6 +66,7 @@ std::vector<Tensor3> accumulate_stress(const ParticleStore& p, const Container& 
     }
   }
   for (std::size_t i = 0; i < p.size(); ++i) {
+    if (o.rod_only && !p.kinematic[i]) continue;
     if (o.include_kinetic) add_outer(s[i], -p.mass[i], p.v[i], p.v[i]);
     const double inv_v = 1.0 / sphere_volume(p.radius[i]);
     for (double& c : s[i].c) c *= inv_v;

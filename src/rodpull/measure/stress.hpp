@@ -32,6 +32,9 @@ struct StressOptions {
   bool include_walls = true;
   /// The kinetic term -m v (x) v / V_i (LAMMPS's default; Eq. 3 has none).
   bool include_kinetic = false;
+  /// Only the kinematic (rod) particles' stress, from their contacts (N_jam of another split
+  /// without the cost of every grain's tensor); the grains' entries are left zero.
+  bool rod_only = false;
 };
 
 /// A 3x3 tensor, c[3 a + b] = component (a, b) [Pa].

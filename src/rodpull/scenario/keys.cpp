@@ -141,6 +141,10 @@ std::vector<KeySpec> build_table() {
            "when F(t) fluctuates too slowly for that test (< 5 effective samples): stationary when the change "
            "across the window is below this fraction of <F>",
            true),
+      real("measure.drift_relative_limit", 0.10, 0, 10, "",
+           "beside either test, the steady window is drifting when the mean F of its last third differs from that "
+           "of its first third (or the fitted line changes across it) by more than this fraction of <F>",
+           true),
       integer("output.sample_every", 100, 1, 1e12, "steps between timeseries rows"),
       integer("output.dump_every", 0, 0, 1e12, "steps between particle dumps (0: first and last frame only)"),
       integer("output.checkpoint_every", 20000, 0, 1e12, "steps between checkpoints (0: only on signals)"),

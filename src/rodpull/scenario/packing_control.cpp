@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
+#include <initializer_list>
 
 namespace rodpull::scenario {
 
@@ -100,6 +103,8 @@ TapSearch find_taps(double target, double tolerance, const std::vector<TapPoint>
     // edge: go on while the next tap brings the bed closer, then stop (each tap costs a flight
     // and a landing of the whole bed).
     const bool inside = std::fabs(phi - target) <= tolerance;
+    // Taps only compact: an untapped bed already too dense is a target for the friction.
+    if (n == 0 && phi > target + tolerance) return out;
     if (out.reached && (!inside || out.taps != n)) return out;
     out.reached = out.reached || inside;
   }
@@ -132,20 +137,72 @@ Scenario tap_calibration_scenario(const Scenario& s, std::uint64_t taps) {
   return resolve(v, s.source + " (calibration bed)");
 }
 
+namespace {
+
+/// Every key of `c` that shapes its bed, as text, less those named.
+std::string identity_text(const Scenario& c, std::initializer_list<const char*> skip) {
+  std::string id;
+  for (const auto& [path, value] : c.values.all()) {
+    const std::string section = path.substr(0, path.find('.'));
+    bool skipped = section == "withdrawal" || section == "output" || path == "simulation.threads" ||
+                   path == "preparation.target_phi_core";
+    for (const char* k : skip) skipped = skipped || path == k;
+    if (!skipped) id += path + "=" + render_value(value) + "\n";
+  }
+  return id;
+}
+
+}  // namespace
+
 std::string calibration_identity(const Scenario& s, PackingKnob knob) {
   // Only what shapes the bed: the withdrawal, the output and the thread count do not.
   const bool tapped = knob == PackingKnob::taps;
   const Scenario c = tapped ? tap_calibration_scenario(s, 0) : calibration_scenario(s, 0.0);
-  const std::string knob_key = tapped ? "preparation.taps" : "preparation.mu_prep";
-  std::string id = tapped ? "knob=preparation.taps\n" : "";
-  for (const auto& [path, value] : c.values.all()) {
-    const std::string section = path.substr(0, path.find('.'));
-    if (section == "withdrawal" || section == "output" || path == "simulation.threads" || path == knob_key ||
-        path == "preparation.target_phi_core")
-      continue;
-    id += path + "=" + render_value(value) + "\n";
+  const char* knob_key = tapped ? "preparation.taps" : "preparation.mu_prep";
+  return (tapped ? "knob=preparation.taps\n" : "") + identity_text(c, {knob_key});
+}
+
+std::string bed_identity(const Scenario& s) {
+  return "bed=scenario\n" + identity_text(s, {"preparation.mu_prep", "preparation.taps"});
+}
+
+double curve_slope(const std::vector<std::pair<double, double>>& curve, double mu) {
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (const auto& [m, phi] : curve) {
+    if (m <= 0.0 || std::fabs(std::log(m / mu)) > std::log(3.0)) continue;
+    const double x = std::log(m);
+    n += 1, sx += x, sy += phi, sxx += x * x, sxy += x * phi;
   }
-  return id;
+  const double det = n * sxx - sx * sx;
+  if (n < 2 || det <= 1e-12) return kDefaultSlope;
+  const double b = (n * sxy - sx * sy) / det;
+  return b < -1e-4 ? b : kDefaultSlope;
+}
+
+double next_mu_prep(const std::vector<BedPoint>& beds, double target, const std::vector<std::pair<double, double>>& curve) {
+  std::vector<BedPoint> by_error = beds;
+  std::sort(by_error.begin(), by_error.end(), [&](const BedPoint& a, const BedPoint& b) {
+    return std::fabs(a.phi_core - target) < std::fabs(b.phi_core - target);
+  });
+  const BedPoint& best = by_error.front();
+  double slope = curve_slope(curve, best.mu_prep);
+  if (by_error.size() > 1) {
+    const BedPoint& other = by_error[1];
+    const double ds = std::log(other.mu_prep) - std::log(best.mu_prep);
+    if (std::fabs(ds) > 1e-6) {
+      const double secant = (other.phi_core - best.phi_core) / ds;
+      if (secant < -1e-4) slope = secant;
+    }
+  }
+  double lo = std::log(kMuPrepMin), hi = std::log(kMuPrepMax);
+  for (const BedPoint& b : beds) {
+    const double x = std::log(b.mu_prep);
+    if (b.phi_core > target) lo = std::max(lo, x);  // too dense: more friction
+    else hi = std::min(hi, x);
+  }
+  double x = std::log(best.mu_prep) + (target - best.phi_core) / slope;
+  if (lo < hi) x = std::clamp(x, lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo));
+  return std::exp(std::clamp(x, std::log(kMuPrepMin), std::log(kMuPrepMax)));
 }
 
 }  // namespace rodpull::scenario

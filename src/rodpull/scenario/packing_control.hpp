@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "rodpull/scenario/scenario.hpp"
@@ -61,7 +62,8 @@ struct TapSearch {
 
 /// Scan taps = 0, 1, ... max_taps (phi_of is called with increasing counts, so a caller can tap
 /// one bed further and further) until a bed is within the tolerance and the next is no closer.
-/// `known` as for find_mu_prep.
+/// An untapped bed already denser than target + tolerance ends the scan at once (taps only
+/// compact). `known` as for find_mu_prep.
 TapSearch find_taps(double target, double tolerance, const std::vector<TapPoint>& known,
                     const std::function<double(std::uint64_t)>& phi_of, std::uint64_t max_taps = kTapsMax);
 
@@ -90,5 +92,35 @@ Scenario tap_calibration_scenario(const Scenario& s, std::uint64_t taps);
 /// those of the withdrawal, the output and the threads; the tap knob's text starts with a line
 /// naming it, so the two curves of one scenario never share a key.
 std::string calibration_identity(const Scenario& s, PackingKnob knob = PackingKnob::friction);
+
+/// The same for the scenario's own bed (not its calibration bed), whatever its mu_prep and taps:
+/// the key of the beds prepare_bed_at_target (app/packing_calibration.hpp) made of it, each
+/// cached as (mu_prep, taps, phi_core).
+std::string bed_identity(const Scenario& s);
+
+
+/// A bed of the scenario itself (not a calibration bed) and the phi_core it reached.
+struct BedPoint {
+  double mu_prep = 0.0;
+  std::uint64_t taps = 0;
+  double phi_core = 0.0;
+  double wall_s = 0.0;  ///< what preparing it cost [s]
+};
+
+/// phi_core falls with log(mu_prep): about -0.015 per unit from 0.618 at 0.05 to 0.573 at 1 on
+/// the calibration beds. The slope used where no beds give one.
+inline constexpr double kDefaultSlope = -0.015;
+
+/// d phi_core / d log(mu_prep) of a (mu_prep, phi_core) curve at mu: the least-squares line
+/// through the points within a factor 3 of mu (the curve is a trend plus a few 1e-3 of noise);
+/// kDefaultSlope where they do not give a falling one.
+double curve_slope(const std::vector<std::pair<double, double>>& curve, double mu);
+
+/// The next mu_prep for a bed from its beds prepared so far (all untapped): a Newton step in
+/// log(mu) from the closest bed, with the secant of the two closest beds when it falls, else
+/// the slope of the calibration beds' `curve` there; kept inside the bracket the beds give
+/// (10 % in from its ends) and inside [kMuPrepMin, kMuPrepMax].
+double next_mu_prep(const std::vector<BedPoint>& beds, double target,
+                    const std::vector<std::pair<double, double>>& curve);
 
 }  // namespace rodpull::scenario
