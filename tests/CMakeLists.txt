@@ -81,3 +81,12 @@ if(RODPULL_SLOW_TESTS)
   target_link_libraries(test_slow PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
   add_dependencies(test_slow rodpull)
 endif()
+
+# One tiny piece of the paper-scale study end to end (validation/paper_scale.sh and its report,
+# ~25 s): the study's scripts cannot rot between the long runs.
+add_test(NAME validation.paper_scale_smoke
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/validation/paper_scale_smoke.sh ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE:rodpull> ${CMAKE_CURRENT_BINARY_DIR}/validation_smoke)
+set_tests_properties(validation.paper_scale_smoke PROPERTIES LABELS validation TIMEOUT 300
+                     ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive"
+                     PASS_REGULAR_EXPRESSION "paper_scale smoke: ok")

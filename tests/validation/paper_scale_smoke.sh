@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# One tiny piece of the paper-scale study end to end (validation/paper_scale.sh, then
+# validation/paper_scale_report.py), on a bed 12 mm wide instead of 51 mm: the script's
+# preparation, withdrawal and copies, that a second call continues (does nothing more), and
+# that the report writes its tables and figures from the copies alone.
+# usage: paper_scale_smoke.sh SOURCE_DIR RODPULL WORK_DIR
+set -euo pipefail
+src=$1 rodpull=$2 work=$3
+rm -rf "$work"
+mkdir -p "$work"
+cat >"$work/table.tsv" <<'TSV'
+# piece target_phi_core grain_diameter_m seed speed_factor travel_m
+smoke 0.600 1.6e-3 4928459 10 2e-5
+TSV
+export RODPULL=$rodpull TABLE=$work/table.tsv RUNS=$work/runs RESULTS=$work/results THREADS=1
+export RODPULL_CACHE_DIR=$work/cache
+export SET="--set container.diameter_m=0.012 --set container.fill_height_m=0.02 --set rod.depth_m=0.008 \
+--set rod.above_m=0.004 --set preparation.relax_block_steps=5000 --set preparation.final_steps=5000"
+"$src/validation/paper_scale.sh" smoke
+for f in result.json preparation.json prepare_run.json pull_run.json scenario.toml rjam.csv crossings.csv rod.csv \
+  timeseries.csv commands.txt; do
+  test -s "$work/results/smoke/$f" || { echo "missing $f"; exit 1; }
+done
+cmp "$work/runs/smoke/pull/result.json" "$work/results/smoke/result.json"
+# The bed reached its target on the bed itself.
+/usr/bin/python3 - "$work/results/smoke/preparation.json" <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1]))
+assert abs(p["phi_core"] - 0.600) <= 0.003, p["phi_core"]
+assert p["calibration"]["target_reached"] is True
+assert len(p["calibration"]["bed_attempts"]) >= 1
+print("phi_core", p["phi_core"], "attempts", len(p["calibration"]["bed_attempts"]))
+PY
+before=$(wc -l <"$work/results/smoke/commands.txt")
+"$src/validation/paper_scale.sh" smoke
+after=$(wc -l <"$work/results/smoke/commands.txt")
+test "$before" -eq "$after" || { echo "a second call ran commands again"; exit 1; }
+/usr/bin/python3 "$src/validation/paper_scale_report.py" "$work/results" "$work/report"
+for f in summary.csv claims.md fig6_force_njam_mu.png fig7a_hydro.png fig7b_rjam.png fig7c_radius.png \
+  pressure_map.png; do
+  test -s "$work/report/$f" || { echo "missing report/$f"; exit 1; }
+done
+grep -c "^| [0-9]" "$work/report/claims.md"
+echo "paper_scale smoke: ok"

@@ -1,0 +1,349 @@
+#!/usr/bin/python3
+"""Figures and the claim-by-claim comparison of the paper-scale study.
+
+    paper_scale_report.py [RESULTS_DIR] [OUT_DIR]
+
+RESULTS_DIR (default validation/results/paper_scale) holds one folder per finished piece of
+validation/paper_scale.sh (result.json, preparation.json, rjam.csv, crossings.csv, ...). Writes to
+OUT_DIR (default RESULTS_DIR):
+- summary.csv: one row per piece with the quantities of Figs. 6 and 7;
+- fig6_force_njam_mu.png: <F>, N_jam (both lever arms) with N_hydro, and mu_jam against phi_core;
+- fig7a_hydro.png, fig7b_rjam.png, fig7c_radius.png, pressure_map.png (the reference piece);
+- claims.md: each of the paper's DEM claims, reproduced or not, with the numbers and the rule
+  that decided it (the rules are in this file, stated beside each claim).
+Derived files: they are replaced on every call (the results they come from never are).
+"""
+import csv
+import json
+import math
+import pathlib
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+MM, MN = 1e3, 1e3
+# The paper's Fig. 7a/7b point (Dg/D = 1.422, phi = 0.621) and its crossing r' ~ 11 d.
+PAPER_PHI, PAPER_CROSSING_M = 0.621, 11e-3
+
+
+def num(d, k):
+    v = d.get(k)
+    return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else math.nan
+
+
+def read_csv(path):
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    return {k: np.array([float(r[k]) if r[k] not in ("", None) else np.nan for r in rows]) for k in rows[0]} \
+        if rows else {}
+
+
+def load(results):
+    pieces = []
+    for d in sorted(p for p in results.iterdir() if (p / "result.json").exists()):
+        res = json.loads((d / "result.json").read_text())
+        prep = json.loads((d / "preparation.json").read_text()) if (d / "preparation.json").exists() else {}
+        run = json.loads((d / "pull_run.json").read_text()) if (d / "pull_run.json").exists() else {}
+        prun = json.loads((d / "prepare_run.json").read_text()) if (d / "prepare_run.json").exists() else {}
+        ts = read_csv(d / "timeseries.csv")
+        n = len(ts.get("time_s", []))
+        # <F>'s standard error from block means of the steady window (the samples are correlated).
+        err = math.nan
+        if n:
+            t0 = num(res, "steady_start_s")
+            f = ts["force_N"][ts["time_s"] >= t0 - 1e-12]
+            blocks = [b.mean() for b in np.array_split(f, 8) if len(b)]
+            if len(blocks) > 2:
+                err = float(np.std(blocks, ddof=1) / math.sqrt(len(blocks)))
+        ratio = num(res, "grain_diameter_m") / num(res, "rod_diameter_m")
+        cal = prep.get("calibration", {})
+        pieces.append({"piece": d.name, "dir": d, "res": res, "prep": prep, "ratio": round(ratio, 3),
+                       "phi": num(res, "phi_core"), "F": num(res, "force_mean_N"), "F_err": err,
+                       "target": num(cal, "target_phi_core"),
+                       "prep_wall_s": num(prun, "wall_s") + num(cal, "calibration_wall_s") if cal else num(prun, "wall_s"),
+                       "pull_wall_s": num(run, "withdrawal_wall_s"), "particles": num(run, "particles")})
+    return pieces
+
+
+SUMMARY_KEYS = ["phi_core", "phi_global", "n_grains", "pull_speed_m_s", "inertial_number", "measured_depth_m",
+                "force_mean_N", "force_std_N", "N_hydro_N", "mu_hydro", "N_jam_contact_point_N", "N_jam_lammps_N",
+                "N_direct_N", "mu_jam_contact_point", "mu_jam_lammps", "mu_direct", "N_jam_static_N",
+                "steady_verdict", "steady_verdict_basis", "steady_relative_change", "jam_radius_status",
+                "jam_radius_m", "jam_radius_stderr_m", "jam_radius_lower_bound_m", "jam_radius_found_mean_m",
+                "jam_depths_found", "jam_depths_beyond", "jam_depths_no_excess", "n_jam", "jam_excess_radius_status",
+                "jam_excess_radius_m", "jam_excess_radius_found_mean_m", "jam_excess_depths_found",
+                "jam_static_radius_status", "jam_static_radius_found_mean_m", "R_jam_next_to_rod",
+                "R_jam_static_next_to_rod", "R_jam_excess_next_to_rod"]
+
+
+def write_summary(pieces, out):
+    with open(out / "summary.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["piece", "size_ratio", "target_phi_core", "force_stderr_N", "prepare_wall_s", "pull_wall_s",
+                    "particles"] + SUMMARY_KEYS)
+        for p in pieces:
+            w.writerow([p["piece"], p["ratio"], p["target"], p["F_err"], p["prep_wall_s"], p["pull_wall_s"],
+                        p["particles"]] + [p["res"].get(k) for k in SUMMARY_KEYS])
+
+
+def by_ratio(pieces):
+    groups = {}
+    for p in pieces:
+        groups.setdefault(p["ratio"], []).append(p)
+    for g in groups.values():
+        g.sort(key=lambda p: p["phi"])
+    return groups
+
+
+def slope_with_error(x, y, yerr):
+    """Weighted least-squares slope and its standard error (errors scaled by the fit's scatter)."""
+    x, y, yerr = map(np.asarray, (x, y, yerr))
+    ok = np.isfinite(x) & np.isfinite(y)
+    x, y, yerr = x[ok], y[ok], yerr[ok]
+    if len(x) < 3:
+        return math.nan, math.nan
+    w = np.where(np.isfinite(yerr) & (yerr > 0), 1.0 / np.maximum(yerr, 1e-300) ** 2, 1.0)
+    A = np.vstack([np.ones_like(x), x]).T
+    cov = np.linalg.inv(A.T @ (A * w[:, None]))
+    beta = cov @ (A.T @ (w * y))
+    chi2 = float(np.sum(w * (y - A @ beta) ** 2)) / max(len(x) - 2, 1)
+    return float(beta[1]), float(math.sqrt(cov[1, 1] * max(chi2, 1.0)))
+
+
+def reference(pieces):
+    """The piece closest to the paper's Fig. 7a/7b point."""
+    cands = [p for p in pieces if abs(p["ratio"] - 1.422) < 0.05] or pieces
+    return min(cands, key=lambda p: abs(p["phi"] - PAPER_PHI)) if cands else None
+
+
+def fig6(pieces, out):
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2))
+    for i, (ratio, g) in enumerate(sorted(by_ratio(pieces).items())):
+        c = f"C{i}"
+        phi = [p["phi"] for p in g]
+        axes[0].errorbar(phi, [p["F"] * MN for p in g], yerr=[p["F_err"] * MN for p in g], fmt="o-", color=c,
+                         label=f"$D_g/D$ = {ratio:g}")
+        axes[1].plot(phi, [num(p["res"], "N_jam_contact_point_N") * MN for p in g], "o-", color=c,
+                     label=f"$N_{{jam}}$ Eq. 3 contact point, {ratio:g}")
+        axes[1].plot(phi, [num(p["res"], "N_jam_lammps_N") * MN for p in g], "s--", color=c, mfc="none",
+                     label=f"$N_{{jam}}$ LAMMPS half split, {ratio:g}")
+        axes[1].plot(phi, [num(p["res"], "N_hydro_N") * MN for p in g], ":", color="r")
+        for key, m, ls in (("mu_jam_contact_point", "o", "-"), ("mu_jam_lammps", "s", "--"), ("mu_direct", "^", ":")):
+            axes[2].plot(phi, [num(p["res"], key) for p in g], m + ls, color=c, mfc="none" if m != "o" else c,
+                         label=f"{key}, {ratio:g}")
+    axes[2].axhline(0.2, color="0.5", lw=0.8)
+    axes[2].text(axes[2].get_xlim()[0], 0.205, r" $\mu_c$ = 0.2", fontsize=7, color="0.4")
+    axes[0].set_ylabel(r"$\langle F\rangle$ [mN]")
+    axes[1].set_ylabel(r"$N_{jam}$ [mN] (red dotted: $N_{hydro}$)")
+    axes[2].set_ylabel(r"$\mu_{jam} = \langle F\rangle / N_{jam}$, $\mu_{direct}$")
+    titles = ["Fig. 6a: mean withdrawal force", "Fig. 6b: normal force on the rod", "Fig. 6c: friction coefficient"]
+    for ax, t in zip(axes, titles):
+        ax.set_xlabel(r"$\phi_{core}$ of the prepared bed")
+        ax.set_title(t, fontsize=9)
+        ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(out / "fig6_force_njam_mu.png", dpi=120)
+    plt.close(fig)
+
+
+def hydro_fit(rj, buried):
+    """Linear fit of P_hydro(z) over z <= the rod depth, and the slope below it."""
+    z = np.unique(rj["depth_m"])
+    ph = np.array([rj["P_hydro_Pa"][rj["depth_m"] == v][0] for v in z])
+    ok = np.isfinite(ph)
+    z, ph = z[ok], ph[ok]
+    shallow = (z >= 3e-3) & (z <= buried)
+    deep = z > buried + 5e-3
+    out = {"z": z, "P": ph}
+    if shallow.sum() >= 3:
+        a = np.polyfit(z[shallow], ph[shallow], 1)
+        pred = np.polyval(a, z[shallow])
+        out["slope"], out["intercept"] = a[0], a[1]
+        out["r2"] = 1 - np.sum((ph[shallow] - pred) ** 2) / np.sum((ph[shallow] - ph[shallow].mean()) ** 2)
+    if deep.sum() >= 3:
+        out["deep_slope"] = np.polyfit(z[deep & (z < z.max() - 3e-3)], ph[deep & (z < z.max() - 3e-3)], 1)[0] \
+            if (deep & (z < z.max() - 3e-3)).sum() >= 3 else math.nan
+    return out
+
+
+def fig7(ref, pieces, out):
+    d = ref["dir"]
+    rj = read_csv(d / "rjam.csv")
+    cr = read_csv(d / "crossings.csv")
+    res = ref["res"]
+    buried = num(res, "measured_depth_m")
+    h = hydro_fit(rj, buried)
+    rho_g = 2500 * 9.8
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    ax.plot(h["z"] * MM, h["P"] / (rho_g * 1e-3), "o", ms=3, label=r"$\langle P_{hydro}(z)\rangle$, static bed")
+    if "slope" in h:
+        zz = np.linspace(0, buried, 20)
+        ax.plot(zz * MM, (h["slope"] * zz + h["intercept"]) / (rho_g * 1e-3), "-", color="C1",
+                label=f"linear fit to the rod depth, $R^2$ = {h['r2']:.4f}")
+    ax.axvline(buried * MM, color="0.6", ls=":", lw=1)
+    ax.set_xlabel("depth $z$ below the measured free surface [d = mm]")
+    ax.set_ylabel(r"$\langle P_{hydro}\rangle / \rho g d$")
+    ax.set_title(f"Fig. 7a: {ref['piece']} ($\\phi_{{core}}$ {ref['phi']:.4f})", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "fig7a_hydro.png", dpi=120)
+    plt.close(fig)
+
+    depths = np.unique(rj["depth_m"])
+    used = [z for z in depths if 2e-3 <= z <= buried - 2e-3]
+    pick = [used[int(round(i))] for i in np.linspace(0, len(used) - 1, min(5, len(used)))] if used else []
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5), sharey=True)
+    for z, c in zip(pick, plt.cm.viridis(np.linspace(0, 0.85, len(pick)))):
+        m = rj["depth_m"] == z
+        axes[0].plot(rj["radius_m"][m] * MM, rj["R_jam"][m], "o-", ms=2.5, color=c, label=f"z = {z * MM:.0f} d")
+        axes[1].plot(rj["radius_m"][m] * MM, rj["R_jam_excess"][m], "o-", ms=2.5, color=c, label=f"z = {z * MM:.0f} d")
+    for ax, name in zip(axes, ("R_jam (Eq. 4)", "pull-induced excess R_jam - R_static")):
+        ax.axhline(0, color="k", lw=0.8)
+        ax.axvline(PAPER_CROSSING_M * MM, color="r", ls=":", lw=1, label="paper: crossing at r' = 11 d")
+        ax.set_xlabel("r' from the rod axis [d = mm]")
+        ax.set_title(name, fontsize=9)
+        ax.legend(fontsize=6)
+    axes[0].set_ylabel(r"$R_{jam}$")
+    status = res.get("jam_radius_status")
+    fig.suptitle(f"Fig. 7b: {ref['piece']} ($\\phi_{{core}}$ {ref['phi']:.4f}); radius status: {status}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out / "fig7b_rjam.png", dpi=120)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for i, (ratio, g) in enumerate(sorted(by_ratio(pieces).items())):
+        for key, mk, lab in (("jam", "o", "R_jam"), ("jam_excess", "s", "excess")):
+            for p in g:
+                r = p["res"]
+                st = r.get(f"{key}_radius_status")
+                if st == "measured":
+                    ax.errorbar(p["phi"], num(r, f"{key}_radius_axis_m") * MM,
+                                yerr=num(r, f"{key}_radius_stderr_m") * MM, fmt=mk, color=f"C{i}")
+                elif st == "lower_bound":
+                    lb = num(r, f"{key}_radius_lower_bound_m") * MM
+                    ax.annotate("", xy=(p["phi"], lb + 3), xytext=(p["phi"], lb),
+                                arrowprops={"arrowstyle": "->", "color": f"C{i}"})
+                    ax.plot(p["phi"], lb, mk, color=f"C{i}", mfc="none")
+                elif st == "few_depths":
+                    ax.plot(p["phi"], num(r, f"{key}_radius_found_mean_m") * MM, mk, color=f"C{i}", mfc="none",
+                            alpha=0.5)
+        ax.plot([], [], "o", color=f"C{i}", label=f"$D_g/D$ = {ratio:g}: R_jam crossing (s: excess)")
+    ax.plot([PAPER_PHI], [PAPER_CROSSING_M * MM], "r*", ms=12, label="paper, Fig. 7b")
+    ax.set_xlabel(r"$\phi_{core}$")
+    ax.set_ylabel("jammed radius r' from the axis [d = mm]")
+    ax.set_title("Fig. 7c (open: <3 depths, not a headline; arrows: lower bounds)", fontsize=8)
+    ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(out / "fig7c_radius.png", dpi=120)
+    plt.close(fig)
+
+    rad, dep = np.unique(rj["radius_m"]), depths
+    grid = rj["R_jam_excess"].reshape(len(dep), len(rad))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5), sharey=True)
+    for ax, field, name in ((axes[0], rj["P_steady_Pa"].reshape(len(dep), len(rad)), "<P(r', z)> [Pa]"),
+                            (axes[1], grid, "R_jam - R_static")):
+        lim = None if field is not grid else min(np.nanmax(np.abs(grid)), 1.0)
+        m = ax.pcolormesh(rad * MM, dep * MM, np.ma.masked_invalid(field), shading="nearest",
+                          cmap="magma" if lim is None else "RdBu_r",
+                          **({} if lim is None else {"vmin": -lim, "vmax": lim}))
+        fig.colorbar(m, ax=ax, label=name)
+        ax.set_xlabel("r' from the rod axis [mm]")
+        ax.set_ylim(dep.max(), 0)
+    axes[0].set_ylabel("depth z [mm]")
+    fig.suptitle(f"Pressure around the rod over the steady window, {ref['piece']}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out / "pressure_map.png", dpi=120)
+    plt.close(fig)
+    return h
+
+
+def verdict(ok, undecided=False):
+    return "undecided" if undecided else ("reproduced" if ok else "not reproduced")
+
+
+def claims(pieces, ref, h, out):
+    lines = ["| # | the paper's claim | rule (decides the verdict) | rodpull, numbers | verdict |", "|---|---|---|---|---|"]
+    g142 = by_ratio(pieces).get(min(by_ratio(pieces), key=lambda r: abs(r - 1.422)), []) if pieces else []
+    phi = [p["phi"] for p in g142]
+    s, e = slope_with_error(phi, [p["F"] for p in g142], [p["F_err"] for p in g142])
+    sj, ej = slope_with_error(phi, [num(p["res"], "N_jam_contact_point_N") for p in g142], [math.nan] * len(g142))
+    lines.append(f"| 1 | <F> and N_jam rise with phi (Dg/D 1.422) | slopes d<F>/dphi and dN_jam/dphi > 2 standard errors "
+                 f"over >= 3 packings | d<F>/dphi = {s:.3g} +- {e:.3g} N; dN_jam/dphi = {sj:.3g} +- {ej:.3g} N "
+                 f"({len(g142)} packings, phi {min(phi, default=math.nan):.4f}-{max(phi, default=math.nan):.4f}) | "
+                 f"{verdict(s > 2 * e and sj > 2 * ej, not math.isfinite(s))} |")
+    dense = max(g142, key=lambda p: p["phi"]) if g142 else None
+    if dense:
+        r_cp = num(dense["res"], "N_jam_contact_point_N") / num(dense["res"], "N_hydro_N")
+        r_l = num(dense["res"], "N_jam_lammps_N") / num(dense["res"], "N_hydro_N")
+        lines.append(f"| 2 | N_jam >> N_hydro at dense packings | N_jam/N_hydro > 2 at the densest packing, for the "
+                     f"lever arm that reproduces mu_jam ~ mu_c | phi {dense['phi']:.4f}: N_jam/N_hydro = {r_cp:.3g} "
+                     f"(Eq. 3 contact point), {r_l:.3g} (LAMMPS split) | "
+                     f"{verdict(max(r_cp, r_l) > 2)} |")
+    for key, name in (("mu_jam_contact_point", "Eq. 3 contact point"), ("mu_jam_lammps", "LAMMPS half split"),
+                      ("mu_direct", "F / sum F_n")):
+        mus = np.array([num(p["res"], key) for p in g142])
+        mus = mus[np.isfinite(mus)]
+        if len(mus):
+            rel = mus.std(ddof=1) / mus.mean() if len(mus) > 1 else math.nan
+            lines.append(f"| 3 | mu_jam nearly constant, close to mu_c = 0.2 ({name}) | spread < 25 % of the mean "
+                         f"and mean in [0.1, 0.3] | mean {mus.mean():.3f}, spread {100 * rel:.2g} % "
+                         f"({len(mus)} packings) | {verdict(rel < 0.25 and 0.1 <= mus.mean() <= 0.3, len(mus) < 2)} |")
+    if h and "slope" in h:
+        ratio = h.get("deep_slope", math.nan) / h["slope"]
+        lines.append(f"| 4 | P_hydro(z) linear to 35 d, Janssen saturation deeper | R^2 > 0.99 of the linear fit to the "
+                     f"rod depth; slope below it < 0.8 of the slope above | R^2 = {h['r2']:.4f}, slope "
+                     f"{h['slope'] / (2500 * 9.8):.3g} rho g; deeper slope ratio {ratio:.2f} | "
+                     f"{verdict(h['r2'] > 0.99 and ratio < 0.8, not math.isfinite(ratio))} |")
+    if ref:
+        r = ref["res"]
+        near = num(r, "R_jam_next_to_rod")
+        near_x = num(r, "R_jam_excess_next_to_rod")
+        cross = num(r, "jam_radius_axis_m")
+        spread = num(r, "jam_radius_spread_m")
+        st = r.get("jam_radius_status")
+        lines.append(f"| 5a | R_jam > 0 next to the rod (phi 0.621) | mean R_jam of the innermost window over the "
+                     f"depths > 0 | {ref['piece']} (phi {ref['phi']:.4f}): R_jam {near:.3g}, static bed "
+                     f"{num(r, 'R_jam_static_next_to_rod'):.3g}, pull-induced excess {near_x:.3g} | "
+                     f"{verdict(near > 0)} |")
+        lines.append(f"| 5b | R_jam crosses zero near r' ~ 11 d, independent of depth | headline crossing (>= 3 depths, "
+                     f"none censored) within 11 +- 2 d, spread over depths < 2 d | status {st}; crossing "
+                     f"{cross * MM:.3g} d, spread {spread * MM:.2g} d, {r.get('jam_depths_found')} depths found, "
+                     f"{r.get('jam_depths_beyond')} censored, {r.get('jam_depths_no_excess')} without excess; excess: "
+                     f"{r.get('jam_excess_radius_status')} {num(r, 'jam_excess_radius_found_mean_m') * MM:.3g} d | "
+                     f"{verdict(st == 'measured' and abs(cross - PAPER_CROSSING_M) <= 2e-3 and spread < 2e-3)} |")
+    rad = [(p["phi"], num(p["res"], "jam_radius_axis_m"), num(p["res"], "jam_radius_stderr_m")) for p in g142
+           if p["res"].get("jam_radius_status") == "measured"]
+    if rad:
+        sr, er = slope_with_error(*zip(*rad)) if len(rad) >= 3 else (math.nan, math.nan)
+        lines.append(f"| 6 | the jammed radius nDg rises with phi | slope > 2 standard errors over >= 3 packings with a "
+                     f"headline radius | {len(rad)} packings with a headline radius; slope {sr:.3g} +- {er:.3g} m | "
+                     f"{verdict(sr > 2 * er, not math.isfinite(sr))} |")
+    else:
+        lines.append("| 6 | the jammed radius nDg rises with phi | slope > 2 standard errors over >= 3 packings with a "
+                     "headline radius | no packing has a headline radius | not reproduced |")
+    (out / "claims.md").write_text("\n".join(lines) + "\n")
+    return lines
+
+
+def main(results, out):
+    results, out = pathlib.Path(results), pathlib.Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    pieces = load(results)
+    if not pieces:
+        sys.exit(f"paper_scale_report: no finished piece in {results}")
+    write_summary(pieces, out)
+    fig6(pieces, out)
+    ref = reference(pieces)
+    h = fig7(ref, pieces, out)
+    for line in claims(pieces, ref, h, out):
+        print(line)
+
+
+if __name__ == "__main__":
+    args = sys.argv[1:]
+    res_dir = args[0] if args else "validation/results/paper_scale"
+    main(res_dir, args[1] if len(args) > 1 else res_dir)
