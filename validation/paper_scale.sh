@@ -5,7 +5,10 @@
 #   validation/paper_scale.sh --list              # the pieces of validation/paper_scale.tsv
 #
 # A piece is one line of validation/paper_scale.tsv: a bed prepared at the paper's geometry
-# (examples/paper.toml) at a target phi_core, then one withdrawal from it. Each piece fits in
+# (examples/paper.toml; the container diameter may differ) at a target phi_core, then one
+# withdrawal from it at the piece's speed, travel and time step. Pieces whose beds are the same
+# (target, grain diameter, seed, container) share one bed, prepared by the first of them, in
+# $RUNS/beds/. Each piece fits in
 # about 2 hours on 2 cores (measured times in docs/validation.md) and is resumable: run the same
 # command again after an interruption. The bed is prepared again from the start if its
 # preparation was interrupted (the calibration cache makes the second search go straight to the
@@ -61,17 +64,27 @@ for piece in "$@"; do
     echo "paper_scale: no piece '$piece' in $table (pieces: $(pieces | tr '\n' ' '))" >&2
     exit 1
   fi
-  read -r _ phi dg seed factor travel <<<"$line"
+  read -r _ phi dg seed factor travel container dt_factor <<<"$line"
+  container=${container:-0.051}
+  dt_factor=${dt_factor:-1}
   speed=$(awk -v f="$factor" 'BEGIN {printf "%.10g", f * 9.899494937e-05}')
+  # The paper's time step 1e-4 sqrt(d/g), d = 1 mm, g = 9.8 m/s^2.
+  dt=$(awk -v f="$dt_factor" 'BEGIN {printf "%.17g", f * 1.0101525445522107e-06}')
   dir=$runs/$piece
   out=$results/$piece
   mkdir -p "$dir" "$out"
   log=$out/commands.txt
   # shellcheck disable=SC2206
-  common=(--set "preparation.target_phi_core=$phi" --set "grains.diameter_m=$dg" --set "simulation.seed=$seed" $extra)
-  if [[ ! -f $dir/bed/bed.h5 ]]; then
-    rm -rf "$dir/bed"  # an interrupted preparation: prepared again from the start
-    logged "$log" "$rodpull" prepare examples/paper.toml --out "$dir/bed" --threads "$threads" "${common[@]}"
+  common=(--set "preparation.target_phi_core=$phi" --set "grains.diameter_m=$dg" --set "simulation.seed=$seed"
+          --set "container.diameter_m=$container" $extra)
+  bed=$runs/beds/phi${phi}_dg${dg}_s${seed}_c${container}
+  [[ -f $dir/bed/bed.h5 ]] && bed=$dir/bed  # the first piece's bed, prepared before beds were shared
+  if [[ ! -f $bed/bed.h5 ]]; then
+    rm -rf "$bed"  # an interrupted preparation: prepared again from the start
+    mkdir -p "$(dirname "$bed")"
+    logged "$log" "$rodpull" prepare examples/paper.toml --out "$bed" --threads "$threads" "${common[@]}"
+  elif [[ ! -d $dir/pull ]]; then
+    echo "# bed: $bed (shared; its preparation is logged with the piece that made it)" >>"$log"
   fi
   if [[ ! -f $dir/pull/result.json ]]; then
     if [[ -d $dir/pull ]]; then
@@ -79,12 +92,13 @@ for piece in "$@"; do
     else
       # The bed's own resolved scenario (with the preparation setting its target search kept).
       # shellcheck disable=SC2086
-      logged "$log" "$rodpull" pull --bed "$dir/bed/bed.h5" "$dir/bed/scenario.toml" --out "$dir/pull" \
-        --threads "$threads" $extra --set "withdrawal.speed_m_s=$speed" --set "withdrawal.travel_m=$travel"
+      logged "$log" "$rodpull" pull --bed "$bed/bed.h5" "$bed/scenario.toml" --out "$dir/pull" \
+        --threads "$threads" $extra --set "withdrawal.speed_m_s=$speed" --set "withdrawal.travel_m=$travel" \
+        --set "simulation.time_step_s=$dt"
     fi
   fi
-  cp "$dir/bed/preparation.json" "$out/preparation.json"
-  cp "$dir/bed/run.json" "$out/prepare_run.json"
+  cp "$bed/preparation.json" "$out/preparation.json"
+  cp "$bed/run.json" "$out/prepare_run.json"
   cp "$dir/pull/result.json" "$out/result.json"
   cp "$dir/pull/run.json" "$out/pull_run.json"
   cp "$dir/pull/scenario.toml" "$out/scenario.toml"
