@@ -52,8 +52,9 @@ struct TargetBed {
   double phi_core = 0.0;
 };
 
-/// Tolerance on the prepared bed's own phi_core (the target asks for +-0.003).
-inline constexpr double kBedTolerance = 0.0025;
+/// Tolerance on the prepared bed's own phi_core: the +-0.003 promised. It is measured on the bed
+/// kept, so no margin is needed (the calibration beds keep theirs: they only stand for the bed).
+inline constexpr double kBedTolerance = 0.003;
 /// Preparations of the scenario's own bed at most (friction steps, then the taps' single
 /// deposition counts as one).
 inline constexpr int kMaxBedAttempts = 5;

@@ -85,7 +85,7 @@ std::vector<KeySpec> build_table() {
            "target packing fraction phi_core; 0: none (mu_prep and taps as given). Otherwise found on small "
            "calibration beds (cached, see docs/scenario.md): up to 0.615 mu_prep by bisection, above it the number "
            "of taps after a deposition at mu_prep = 0.05 (on beds up to 15 Dg wide); then corrected on the bed "
-           "itself until its phi_core is within 0.0025; accepted: [0.575, 0.64]",
+           "itself until its phi_core is within 0.003; accepted: [0.575, 0.64]",
            false, "spec §4.1 D8, §6.4"),
       integer("preparation.taps", 0, 0, 100000,
               "taps after deposition, before the trim (0: none); each gives every grain the upward velocity "
