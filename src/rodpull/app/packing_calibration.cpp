@@ -265,9 +265,16 @@ TargetBed prepare_bed_at_target(const CalibratedScenario& cal, const scenario::P
   std::vector<BedAttempt> friction_beds;  // taps = 0
   std::vector<BedAttempt> all;
   std::optional<TargetBed> best;
+  // Beds of this very scenario prepared before (any target): exact, since the preparation is
+  // deterministic, so they steer the first attempt better than the calibration beds.
+  const std::string path = calibration_cache_path();
+  const std::string identity = scenario::bed_identity(s0);
   auto consider = [&](const scenario::Scenario& s, Simulation&& sim, const scenario::PreparationReport& rep,
                       const BedAttempt& a) {
     all.push_back(a);
+    // Cached at once: a search interrupted later (each bed of the paper's size takes minutes)
+    // starts again from every bed it had.
+    save_points(path, identity, "bed", s0, {json{a.mu_prep, a.phi_core, static_cast<double>(a.taps)}});
     fmt::print(stderr, "bed: mu_prep {:.5g}, {} taps -> phi_core {:.4f} (target {}; {:.0f} s)\n", a.mu_prep, a.taps,
                a.phi_core, target, a.wall_s);
     if (!best || std::fabs(a.phi_core - target) < std::fabs(best->phi_core - target))
@@ -275,10 +282,6 @@ TargetBed prepare_bed_at_target(const CalibratedScenario& cal, const scenario::P
     best->reached = std::fabs(best->phi_core - target) <= kBedTolerance;
   };
 
-  // Beds of this very scenario prepared before (any target): exact, since the preparation is
-  // deterministic, so they steer the first attempt better than the calibration beds.
-  const std::string path = calibration_cache_path();
-  const std::string identity = scenario::bed_identity(s0);
   std::vector<BedAttempt> known;
   {
     bool ok = true;
@@ -365,9 +368,6 @@ TargetBed prepare_bed_at_target(const CalibratedScenario& cal, const scenario::P
       if (b.mu_prep <= scenario::kMuPrepMin * (1 + 1e-9)) untapped = {{0, b.phi_core}};
     scenario::find_taps(target, kBedTolerance, untapped, phi_of);
   }
-  std::vector<json> fresh;
-  for (const BedAttempt& a : all) fresh.push_back({a.mu_prep, a.phi_core, static_cast<double>(a.taps)});
-  save_points(path, identity, "bed", s0, fresh);
   TargetBed out = std::move(*best);
   nlohmann::json beds = nlohmann::json::array();
   double total = 0.0;
