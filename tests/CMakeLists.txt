@@ -69,8 +69,10 @@ rodpull_test_tier(test_scenario scenario
   scenario/test_lammps_cli.cpp
   scenario/test_resume.cpp
   scenario/test_packing_control.cpp
-  scenario/test_tapping.cpp)
-target_link_libraries(test_scenario PRIVATE rodpull_scenario rodpull_measure rodpull_io nlohmann_json::nlohmann_json fmt::fmt)
+  scenario/test_tapping.cpp
+  scenario/test_bad_beds.cpp)
+target_link_libraries(test_scenario PRIVATE rodpull_scenario rodpull_measure rodpull_io nlohmann_json::nlohmann_json fmt::fmt
+                      HDF5::HDF5)
 add_dependencies(test_scenario rodpull)
 
 # Slow tier, off by default (2-3 minutes on one core): packing targets reached end to end.

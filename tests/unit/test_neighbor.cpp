@@ -3,11 +3,15 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
 #include <map>
 #include <numeric>
 #include <set>
 #include <utility>
 
+#include "rodpull/core/error.hpp"
 #include "rodpull/core/rng.hpp"
 #include "rodpull_test/fixtures.hpp"
 
@@ -153,4 +157,24 @@ TEST(NeighborList, FrequentRebuildsDoNotChangeTheTrajectory) {
 }
 
 }  // namespace
+// A non-finite position (a run gone bad, or a state that slipped past validation) ends the
+// neighbour search with an error naming the particle: it sent the grid's cell search into an
+// endless loop before.
+TEST(NeighborList, NonFinitePositionIsAnErrorNotAHang) {
+  Simulation sim = random_packing(4, 200);
+  sim.particles().x[17].y = std::numeric_limits<double>::infinity();
+  NeighborList nl(1e-4);
+  try {
+    nl.build(sim.particles(), {});
+    FAIL() << "no error";
+  } catch (const RunError& e) {
+    EXPECT_NE(std::string(e.what()).find("particle id " + std::to_string(sim.particles().id[17])),
+              std::string::npos)
+        << e.what();
+  }
+  sim.particles().x[17].y = std::nan("");
+  EXPECT_THROW(nl.spatial_order(sim.particles()), RunError);
+}
+
+
 }  // namespace rodpull::test

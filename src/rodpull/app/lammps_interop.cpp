@@ -55,6 +55,7 @@ LammpsData read_data_bed(const Scenario& s, const std::string& path) {
   if (!fs::exists(path)) throw InputError("bed file " + path + " does not exist");
   LammpsData data = read_lammps_data(path);
   const ParticleStore& p = data.particles;
+  io::validate_particles(p, path);
   std::size_t grains = 0, rods = 0;
   double rod_bottom = std::numeric_limits<double>::infinity();
   const double r_rod = 0.5 * s.rod.sphere_diameter;
@@ -124,8 +125,44 @@ double rod_zone_radius(const ParticleStore& p, double skin) {
 
 }  // namespace
 
+/// The keys that shape a bed and that a withdrawal from it must share: a withdrawal with another
+/// depth, container or grain size than its bed measures something else than it says (a rod
+/// "5 mm deep" in a bed prepared 15 mm deep gave mu_hydro 2.1 instead of 0.23).
+constexpr const char* kBedKeys[] = {
+    "container.diameter_m", "container.fill_height_m", "grains.diameter_m", "grains.polydispersity",
+    "grains.distribution",  "material.density_kg_m3", "rod.depth_m",       "rod.above_m",
+    "rod.ring_diameter_m",  "rod.ring_spacing_m",     "rod.sphere_diameter_m", "rod.spheres_per_ring"};
+
+/// A bed.h5 against the scenario of the withdrawal: the keys of its own scenario, and its grains
+/// inside the container. InputError naming the key, both values and what is allowed.
+void check_bed_against_scenario(const Scenario& s, const io::SavedState& bed, const std::string& path) {
+  if (!bed.scenario_toml.empty()) {
+    const scenario::Values own = scenario::parse(bed.scenario_toml, path + " (its scenario)");
+    for (const char* key : kBedKeys) {
+      const std::string a = scenario::render_value(own.all().at(key)), b = scenario::render_value(s.values.all().at(key));
+      if (a != b)
+        throw InputError(fmt::format("{}: key '{}' = {} in the scenario, but the bed was prepared with {}; allowed: {} "
+                                     "(withdraw with the bed's own scenario.toml, or prepare a bed for this one)",
+                                     s.source, key, b, path, a, a));
+    }
+  }
+  const ParticleStore& p = bed.particles;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.kinematic[i]) continue;
+    const double rxy = std::hypot(p.x[i].x, p.x[i].y);
+    if (rxy + p.radius[i] > s.container_radius * (1.0 + 1e-3) || p.x[i].z - p.radius[i] < -1e-3 * s.grain_diameter)
+      throw InputError(fmt::format("{}: grain id {} at (r = {:.6g} m, z = {:.6g} m) lies outside the scenario's "
+                                   "container (container.diameter_m = {:.6g} m, floor at z = 0)",
+                                   path, p.id[i], rxy, p.x[i].z, 2.0 * s.container_radius));
+  }
+}
+
 Simulation load_bed(const Scenario& s, const std::string& path) {
-  if (is_hdf5_file(path)) return io::restore(io::read_state(path), scenario::withdrawal_config(s));
+  if (is_hdf5_file(path)) {
+    io::SavedState bed = io::read_state(path);
+    check_bed_against_scenario(s, bed, path);
+    return io::restore(std::move(bed), scenario::withdrawal_config(s));
+  }
   LammpsData data = read_data_bed(s, path);
   Simulation sim(scenario::withdrawal_config(s), std::move(data.particles));
   // As LAMMPS's setup: pair list and forces at the file's state, springs at zero, not advanced.

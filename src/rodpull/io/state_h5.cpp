@@ -3,7 +3,9 @@
 #include <unistd.h>
 
 #include <cstring>
+#include <cmath>
 #include <filesystem>
+#include <unordered_set>
 #include <stdexcept>
 
 #include <fmt/core.h>
@@ -64,12 +66,28 @@ std::vector<T> read_ds(hid_t file, const char* name, hsize_t cols, const std::st
   const hid_t ds = H5Dopen2(file, name, H5P_DEFAULT);
   if (ds < 0) throw InputError(fmt::format("{}: not a rodpull state (dataset '{}' missing)", path, name));
   const hid_t space = H5Dget_space(ds);
+  const int rank = H5Sget_simple_extent_ndims(space);
   hsize_t dims[2] = {0, 1};
-  H5Sget_simple_extent_dims(space, dims, nullptr);
-  std::vector<T> out(dims[0] * cols);
-  if (dims[0] > 0) H5Dread(ds, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data());
+  if (rank >= 1 && rank <= 2) H5Sget_simple_extent_dims(space, dims, nullptr);
+  const hid_t type = H5Dget_type(ds);
+  const H5T_class_t cls = H5Tget_class(type);
+  H5Tclose(type);
+  // A state written by another program may hold a dataset of another shape or kind (strings
+  // where numbers belong): HDF5 would convert or read past it, so both are checked first.
+  const bool numeric = cls == H5T_INTEGER || cls == H5T_FLOAT;
+  const bool shaped = (rank == 1 && cols == 1) || (rank == 2 && dims[1] == cols);
+  std::vector<T> out(shaped ? dims[0] * cols : 0);
+  herr_t status = 0;
+  if (numeric && shaped && dims[0] > 0) status = H5Dread(ds, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data());
   H5Sclose(space);
   H5Dclose(ds);
+  if (!numeric)
+    throw InputError(fmt::format("{}: dataset '{}' does not hold numbers; allowed: an integer or float dataset", path,
+                                 name));
+  if (!shaped)
+    throw InputError(fmt::format("{}: dataset '{}' has rank {} and {} columns; allowed: {} column(s)", path, name, rank,
+                                 rank == 2 ? dims[1] : 1, cols));
+  if (status < 0) throw InputError(fmt::format("{}: dataset '{}' cannot be read", path, name));
   return out;
 }
 
@@ -182,6 +200,30 @@ void write_state(const std::string& path, const Simulation& sim, const std::stri
   if (ec) throw RunError(fmt::format("cannot rename {} to {}: {}", tmp, path, ec.message()));
 }
 
+void validate_particles(const ParticleStore& p, const std::string& source) {
+  auto finite = [](const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); };
+  std::unordered_set<ParticleId> ids;
+  ids.reserve(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const auto where = [&] { return fmt::format("{}: particle id {} (row {})", source, p.id[i], i); };
+    if (static_cast<std::uint8_t>(p.species[i]) > static_cast<std::uint8_t>(Species::rod))
+      throw InputError(fmt::format("{}: species {}; allowed: 0 (grain) or 1 (rod)", where(),
+                                   static_cast<int>(p.species[i])));
+    if (!(std::isfinite(p.radius[i]) && p.radius[i] > 0.0))
+      throw InputError(fmt::format("{}: radius {}; allowed: a finite value > 0", where(), p.radius[i]));
+    if (!(std::isfinite(p.mass[i]) && p.mass[i] > 0.0))
+      throw InputError(fmt::format("{}: mass {}; allowed: a finite value > 0", where(), p.mass[i]));
+    const Vec3* vecs[] = {&p.x[i], i < p.v.size() ? &p.v[i] : nullptr, i < p.omega.size() ? &p.omega[i] : nullptr,
+                          i < p.force.size() ? &p.force[i] : nullptr, i < p.torque.size() ? &p.torque[i] : nullptr};
+    const char* names[] = {"position", "velocity", "angular velocity", "force", "torque"};
+    for (int k = 0; k < 5; ++k)
+      if (vecs[k] != nullptr && !finite(*vecs[k]))
+        throw InputError(fmt::format("{}: {} ({}, {}, {}); allowed: finite values", where(), names[k], vecs[k]->x,
+                                     vecs[k]->y, vecs[k]->z));
+    if (!ids.insert(p.id[i]).second) throw InputError(fmt::format("{}: duplicate id; allowed: unique ids", where()));
+  }
+}
+
 SavedState read_state(const std::string& path) {
   if (!std::filesystem::exists(path)) throw InputError(fmt::format("{}: no such file", path));
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
@@ -198,6 +240,16 @@ SavedState read_state(const std::string& path) {
   const auto radius = read_ds<double>(f, "radius", 1, path);
   const auto mass = read_ds<double>(f, "mass", 1, path);
   const auto x = read_vec3(f, "position", path);
+  auto same_length = [&](std::size_t n, const char* name) {
+    if (n != id.size())
+      throw InputError(fmt::format("{}: dataset '{}' has {} rows for {} particles (dataset 'id'); allowed: {}", path,
+                                   name, n, id.size(), id.size()));
+  };
+  same_length(species.size(), "species");
+  same_length(kin.size(), "kinematic");
+  same_length(radius.size(), "radius");
+  same_length(mass.size(), "mass");
+  same_length(x.size(), "position");
   ParticleStore& p = s.particles;
   for (std::size_t i = 0; i < id.size(); ++i)
     p.add_with_mass(id[i], static_cast<Species>(species[i]), radius[i], mass[i], x[i], kin[i] != 0);
@@ -208,6 +260,14 @@ SavedState read_state(const std::string& path) {
   s.x_ref = read_vec3(f, "reference_position", path);
   s.shear_side = read_vec3(f, "wall_shear_side", path);
   s.shear_floor = read_vec3(f, "wall_shear_floor", path);
+  same_length(p.v.size(), "velocity");
+  same_length(p.omega.size(), "angular_velocity");
+  same_length(p.force.size(), "force");
+  same_length(p.torque.size(), "torque");
+  same_length(s.x_ref.size(), "reference_position");
+  same_length(s.shear_side.size(), "wall_shear_side");
+  same_length(s.shear_floor.size(), "wall_shear_floor");
+  validate_particles(p, path);
   const auto keys = read_ds<std::uint64_t>(f, "pair_key", 1, path);
   const auto shear = read_vec3(f, "pair_shear", path);
   for (std::size_t k = 0; k < keys.size(); ++k) s.history.push_back({keys[k], shear[k]});

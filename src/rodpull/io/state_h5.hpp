@@ -41,6 +41,12 @@ struct SavedState {
   std::optional<WithdrawalCheckpoint> withdrawal;  ///< set in withdrawal checkpoints only
 };
 
+/// Refuse (InputError naming the source, the particle, the value and what is allowed) a particle
+/// state that no simulation can start from: an unknown species, a radius or mass that is not
+/// finite and positive, a non-finite position, velocity, angular velocity, force or torque, or a
+/// duplicate id. read_state calls it; so do the readers of LAMMPS data files and dumps.
+void validate_particles(const ParticleStore& p, const std::string& source);
+
 /// Write the state atomically to `path` (temporary + rename); with `withdrawal`, a checkpoint
 /// of a withdrawal. The same state gives the same bytes (no time stamps in the file).
 void write_state(const std::string& path, const Simulation& sim, const std::string& scenario_toml,

@@ -4,7 +4,10 @@
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
+#include <string>
 
+
+#include "rodpull/core/error.hpp"
 #include "rodpull/core/parallel.hpp"
 
 namespace rodpull {
@@ -35,15 +38,26 @@ NeighborList::Grid NeighborList::make_grid(const ParticleStore& p) const {
     return g;
   }
   Vec3 lo = p.x[0], hi = p.x[0];
-  double rmax = 0.0;
+  double rmax = 0.0, sum = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     lo = {std::min(lo.x, p.x[i].x), std::min(lo.y, p.x[i].y), std::min(lo.z, p.x[i].z)};
     hi = {std::max(hi.x, p.x[i].x), std::max(hi.y, p.x[i].y), std::max(hi.z, p.x[i].z)};
     rmax = std::max(rmax, p.radius[i]);
+    sum += p.x[i].x + p.x[i].y + p.x[i].z + p.radius[i];  // NaN or inf stays in the sum
   }
   // A cell at least as wide as the largest cutoff, so that 27 cells hold every candidate.
   double cell = 2.0 * rmax + skin_;
   const Vec3 ext = hi - lo;
+  // A non-finite position or radius makes the loop below endless or the cell index undefined
+  // (seen: an infinite velocity in a bed file sent it spinning); states are validated at load,
+  // so this is a run gone bad.
+  if (!std::isfinite(sum) || !(std::isfinite(cell) && cell > 0.0)) {
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (!(std::isfinite(p.x[i].x) && std::isfinite(p.x[i].y) && std::isfinite(p.x[i].z) &&
+            std::isfinite(p.radius[i])))
+        throw RunError("neighbour list: particle id " + std::to_string(p.id[i]) + " has a non-finite position or radius");
+    throw RunError("neighbour list: non-finite extent of the particles");
+  }
   // Stray particles (a grain thrown high while pouring) must not inflate the grid.
   const double max_cells = 8.0 * static_cast<double>(p.size()) + 1000.0;
   for (;;) {
