@@ -60,6 +60,12 @@ const BadCase kCases[] = {
      "[0, 0.64]"},
     {"target_too_loose", "[preparation]\ntarget_phi_core = 0.56\n", "", "preparation.target_phi_core",
      "[0.575, 0.64]"},
+    // Checked before the run, no longer after it has written its files (issue 27, item 6).
+    {"travel_too_short", "[withdrawal]\ntravel_m = 1e-7\n", "", "withdrawal.travel_m", "at least 6 samples"},
+    {"duration_too_short", "[withdrawal]\nmode = \"force\"\nduration_s = 1e-5\n", "", "withdrawal.duration_s",
+     "samples"},
+    {"set_hexadecimal", nullptr, "--set simulation.seed=0x10", "simulation.seed", "not a number"},
+    {"set_nan", nullptr, "--set grains.diameter_m=nan", "grains.diameter_m", "not a number"},
 };
 
 class BadScenario : public ::testing::TestWithParam<BadCase> {};
@@ -96,6 +102,15 @@ TEST(BadScenario, MissingFileAndBed) {
   EXPECT_EQ(o.rc, 1);
   EXPECT_NE(o.output.find("/nonexistent/bed.h5"), std::string::npos) << o.output;
   EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(BadScenario, ADirectoryIsNoScenarioFile) {
+  const fs::path dir = rodpull::test::scratch_path("rodpull_bad_dir_scenario");
+  fs::create_directories(dir);
+  const Outcome o = run_cli("check " + dir.string());
+  EXPECT_EQ(o.rc, 1) << o.output;
+  EXPECT_NE(o.output.find("a directory, not a scenario file"), std::string::npos) << o.output;
+  fs::remove_all(dir);
 }
 
 TEST(BadScenario, ExistingOutputIsNeverOverwritten) {

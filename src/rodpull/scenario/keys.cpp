@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -329,8 +330,11 @@ void Values::set_from_string(const std::string& path, const std::string& value, 
     case KeyType::integer: {
       std::size_t used = 0;
       double x = 0.0;
+      // Decimal only: std::stod also reads hexadecimal ("0x10" = 16) and "nan".
+      const bool decimal = value.find_first_of("xXpP") == std::string::npos &&
+                           value.find_first_not_of("0123456789+-.eE") == std::string::npos;
       try {
-        x = std::stod(value, &used);
+        if (decimal) x = std::stod(value, &used);
       } catch (const std::exception&) {
         used = 0;
       }
@@ -388,6 +392,9 @@ Values parse(const std::string& toml_text, const std::string& source, const std:
 }
 
 Values parse_file(const std::string& path, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(fmt::format("{}: a directory, not a scenario file (SCENARIO.toml)", path));
   std::ifstream in(path);
   if (!in) throw InputError(fmt::format("{}: cannot read the scenario file", path));
   std::stringstream ss;

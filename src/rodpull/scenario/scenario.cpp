@@ -120,6 +120,26 @@ Scenario resolve(const Values& v, const std::string& source) {
     fail(fmt::format("the withdrawal would take {:.3g} steps (withdrawal.* / simulation.time_step_s); "
                      "at most 1e13", steps));
   s.withdrawal_steps = s.rest_steps + static_cast<std::uint64_t>(std::llround(std::max(steps, 1.0)));
+  // The steady-force rule needs at least 2 samples in its last window (output.steady_window_fraction
+  // of the record): refused here, before anything is written, not after the withdrawal.
+  {
+    const auto every = static_cast<double>(v.integer("output.sample_every"));
+    const double fraction = v.real("output.steady_window_fraction");
+    const double samples = std::floor(static_cast<double>(s.withdrawal_steps) / every);
+    const double needed = std::ceil(1.0 / std::max(fraction, 1e-12)) + 1.0;
+    if (samples < needed) {
+      const double min_time = needed * every * s.dt;
+      fail(s.force_control
+               ? fmt::format("key 'withdrawal.duration_s' = {:.6g} gives {:.0f} timeseries samples (output.sample_every "
+                             "= {:.0f} steps of {:.6g} s); allowed: at least {:.0f} samples, i.e. "
+                             "withdrawal.duration_s >= {:.6g} s, or a smaller output.sample_every",
+                             s.duration, samples, every, s.dt, needed, min_time)
+               : fmt::format("key 'withdrawal.travel_m' = {:.6g} gives {:.0f} timeseries samples (output.sample_every = "
+                             "{:.0f} steps of {:.6g} s at {:.6g} m/s); allowed: at least {:.0f} samples, i.e. "
+                             "withdrawal.travel_m >= {:.6g} m, or a smaller output.sample_every",
+                             s.travel, samples, every, s.dt, s.pull_speed, needed, min_time * s.pull_speed));
+    }
+  }
 
   // Stability: at least kStepsPerContact steps per contact at the fastest impacts expected.
   const double g = s.gravity;
