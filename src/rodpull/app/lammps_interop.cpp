@@ -150,7 +150,9 @@ void check_bed_against_scenario(const Scenario& s, const io::SavedState& bed, co
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (p.kinematic[i]) continue;
     const double rxy = std::hypot(p.x[i].x, p.x[i].y);
-    if (rxy + p.radius[i] > s.container_radius * (1.0 + 1e-3) || p.x[i].z - p.radius[i] < -1e-3 * s.grain_diameter)
+    // Centres, as for a data file: a grain pressed into the floor or the wall overlaps it by up
+    // to a few per cent of its radius in a deep bed (the paper's bed: 34 um at the floor's edge).
+    if (rxy > s.container_radius || p.x[i].z < 0.0)
       throw InputError(fmt::format("{}: grain id {} at (r = {:.6g} m, z = {:.6g} m) lies outside the scenario's "
                                    "container (container.diameter_m = {:.6g} m, floor at z = 0)",
                                    path, p.id[i], rxy, p.x[i].z, 2.0 * s.container_radius));

@@ -19,7 +19,12 @@ FieldAccumulator::FieldAccumulator(FieldSetup setup, const ParticleStore& before
 }
 
 RodProfile FieldAccumulator::rod(const Simulation& sim) const {
-  return rod(sim.particles(), particle_pressure(sim, setup_.stress));
+  // Only the rod spheres' stress: the same terms in the same order as the full pass gives them
+  // (rod-rod pairs and walls never enter a rod sphere's stress), without every grain's tensor,
+  // which cost the paper's bed a third of its withdrawal time at one sample per 100 steps.
+  StressOptions o = setup_.stress;
+  o.rod_only = true;
+  return rod(sim.particles(), particle_pressure(sim, o));
 }
 
 RodProfile FieldAccumulator::rod(const ParticleStore& p, std::span<const double> pressure) const {
