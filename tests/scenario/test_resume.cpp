@@ -5,6 +5,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -135,6 +136,44 @@ TEST(Resume, KilledWithdrawalResumesToTheSameBytes) {
   EXPECT_NE(again.output.find("nothing to resume"), std::string::npos) << again.output;
   EXPECT_EQ(read_bytes(killed / "run.json"), before);
   fs::remove_all(base);
+}
+
+// One writer per run directory (issue 27, item 2): while another process holds the run's lock
+// (a run still going, or a first resume), `resume` is refused at once with exit 1 and the
+// holder's pid, and touches nothing; once the holder is gone the lock is free again.
+TEST(Resume, ASecondWriterIsRefusedWithTheHoldersPid) {
+  const fs::path dir = fs::temp_directory_path() / fmt::format("rodpull_locked_run-{}", ::getpid());
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "scenario.toml") << "# not read while the lock is held\n";
+  std::ofstream(dir / "run.json") << "{}\n";
+  const std::string lock = (dir / ".rodpull.lock").string();
+  const pid_t holder = ::fork();
+  if (holder == 0) {  // the other writer: holds the lock, as a running rodpull does
+    const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT, 0644);
+    ::flock(fd, LOCK_EX);
+    const std::string pid = std::to_string(::getpid()) + "\n";
+    if (::write(fd, pid.data(), pid.size()) < 0) ::_exit(2);
+    ::pause();
+    ::_exit(0);
+  }
+  for (int k = 0; k < 200; ++k) {  // until the holder has written its pid
+    std::ifstream in(lock);
+    std::string text;
+    if (std::getline(in, text) && text == std::to_string(holder)) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const auto o = test::run_cli("resume " + dir.string());
+  EXPECT_EQ(o.rc, 1) << o.output;
+  EXPECT_NE(o.output.find(fmt::format("another rodpull (pid {})", holder)), std::string::npos) << o.output;
+  ::kill(holder, SIGKILL);
+  ::waitpid(holder, nullptr, 0);
+  // The holder gone, its lock is gone with it: the next resume gets past the lock (and is
+  // refused for what the directory holds).
+  const auto again = test::run_cli("resume " + dir.string());
+  EXPECT_EQ(again.rc, 1);
+  EXPECT_EQ(again.output.find("another rodpull"), std::string::npos) << again.output;
+  fs::remove_all(dir);
 }
 
 TEST(Resume, RejectsADirectoryThatIsNoRun) {

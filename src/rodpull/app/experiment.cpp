@@ -448,6 +448,7 @@ json results(const Scenario& s, const ParticleStore& before, const fs::path& dir
 fs::path start_run_dir(const Scenario& s, const RunOptions& o, const steps::RunStart& start) {
   steps::set_threads(s, o);
   io::create_output_dir(o.out, o.force);
+  io::lock_run_dir(o.out);
   const fs::path dir(o.out);
   io::write_file_atomic((dir / "scenario.toml").string(), steps::resolved_toml(s));
   steps::write_run_started(s, dir, start);

@@ -548,6 +548,7 @@ void import_lammps(const std::string& dir_in, const std::string& out, bool force
   const io::LammpsRun& pull = run.log.runs.back();  // the withdrawal is the deck's last run
   const std::string started = io::utc_now();
   io::create_output_dir(out, force);
+  io::lock_run_dir(out);
   const fs::path rd(out);
   io::write_file_atomic((rd / "scenario.toml").string(), scenario::render(s.values, true));
   const double force_unit = s.density * s.gravity * 1e-9;  // rho g d^3 with d = 1 mm, as `run`

@@ -37,6 +37,9 @@ void resume_outputs(const fs::path& timeseries, const fs::path& dump, const io::
 
 void resume_run(const std::string& dir_name, const RunOptions& o) {
   const fs::path dir(dir_name);
+  // One writer at a time, decided before anything is read: a run still going, or a second
+  // resume, is refused with the holder's pid.
+  if (fs::exists(dir / "scenario.toml") && fs::exists(dir / "run.json")) io::lock_run_dir(dir_name);
   if (!fs::exists(dir / "scenario.toml") || !fs::exists(dir / "run.json"))
     throw InputError(fmt::format("'{}': not a run directory (scenario.toml or run.json missing)", dir_name));
   if (fs::exists(dir / "result.json"))

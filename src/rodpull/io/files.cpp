@@ -1,10 +1,15 @@
 #include "rodpull/io/files.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <ctime>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <sstream>
 
@@ -35,6 +40,49 @@ std::string utc_now() {
   char buf[32];
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
   return buf;
+}
+
+namespace {
+
+/// The locks this process holds, by directory: their descriptors stay open to keep them.
+std::map<std::string, int>& held_locks() {
+  static std::map<std::string, int> locks;
+  return locks;
+}
+
+}  // namespace
+
+void lock_run_dir(const std::string& dir) {
+  const std::string key = std::filesystem::weakly_canonical(dir).string();
+  if (held_locks().count(key) != 0) return;
+  const std::string path = (std::filesystem::path(dir) / ".rodpull.lock").string();
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw RunError(fmt::format("cannot open {}: {}", path, std::strerror(errno)));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    char buf[32] = {};
+    const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+    ::close(fd);
+    const std::string pid = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "unknown";
+    if (err == EWOULDBLOCK)
+      throw InputError(fmt::format("{}: another rodpull (pid {}) is writing this run directory; wait for it to end "
+                                   "(or stop it: it checkpoints on SIGTERM), then run the command again",
+                                   dir, pid.substr(0, pid.find('\n'))));
+    throw RunError(fmt::format("cannot lock {}: {}", path, std::strerror(err)));
+  }
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd, 0) != 0 || ::pwrite(fd, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
+    // The pid is only for the message of a refused writer; the lock holds without it.
+  }
+  held_locks()[key] = fd;
+}
+
+void release_run_lock(const std::string& dir) {
+  const std::string key = std::filesystem::weakly_canonical(dir).string();
+  const auto it = held_locks().find(key);
+  if (it == held_locks().end()) return;
+  ::close(it->second);
+  held_locks().erase(it);
 }
 
 void create_output_dir(const std::string& dir, bool force, std::string* moved_to) {
