@@ -252,7 +252,7 @@ def fig7(ref, pieces, out):
                           **({} if lim is None else {"vmin": -lim, "vmax": lim}))
         fig.colorbar(m, ax=ax, label=name)
         ax.set_xlabel("r' from the rod axis [mm]")
-        ax.set_ylim(dep.max(), 0)
+        ax.set_ylim(dep.max() * MM, 0)
     axes[0].set_ylabel("depth z [mm]")
     fig.suptitle(f"Pressure around the rod over the steady window, {ref['piece']}", fontsize=9)
     fig.tight_layout()
@@ -261,12 +261,40 @@ def fig7(ref, pieces, out):
     return h
 
 
+def depth_averaged(rj, key, buried, z_min=5e-3, margin=3e-3):
+    """R(r') averaged over the depth windows between z_min and the rod tip less a margin, with the
+    standard error over those depths, and where it first falls to <= 0 (linear interpolation)."""
+    depths = np.unique(rj["depth_m"])
+    rad = np.unique(rj["radius_m"])
+    use = [z for z in depths if z_min <= z <= buried - margin]
+    if not use:
+        return rad, np.full(len(rad), np.nan), np.full(len(rad), np.nan), math.nan
+    rows = np.array([[rj[key][(rj["depth_m"] == z) & (rj["radius_m"] == r)][0] for r in rad] for z in use])
+    mean = np.nanmean(rows, axis=0)
+    err = np.nanstd(rows, axis=0, ddof=1) / np.sqrt(np.sum(np.isfinite(rows), axis=0))
+    cross = math.nan
+    ok = np.isfinite(mean)
+    r_ok, m_ok = rad[ok], mean[ok]
+    if len(m_ok) and m_ok[0] > 0:
+        for k in range(1, len(m_ok)):
+            if m_ok[k] <= 0:
+                cross = r_ok[k - 1] + (r_ok[k] - r_ok[k - 1]) * m_ok[k - 1] / (m_ok[k - 1] - m_ok[k])
+                break
+    return rad, mean, err, cross
+
+
 def verdict(ok, undecided=False):
     return "undecided" if undecided else ("reproduced" if ok else "not reproduced")
 
 
 def claims(pieces, ref, h, out):
     lines = ["| # | the paper's claim | rule (decides the verdict) | rodpull, numbers | verdict |", "|---|---|---|---|---|"]
+    steady = [p for p in pieces if p["res"].get("steady_verdict") == "stationary"]
+    lines.append("| 0 | (premise) the force is measured in a steady slipping state | the steady window's verdict is "
+                 "`stationary` (t-test and relative change <= 10 %) | " +
+                 "; ".join(f"{p['piece']}: {p['res'].get('steady_verdict')} ({p['res'].get('steady_verdict_basis')}, "
+                           f"change {100 * num(p['res'], 'steady_relative_change'):.0f} %)" for p in pieces) +
+                 f" | {verdict(len(steady) == len(pieces))} |")
     g142 = by_ratio(pieces).get(min(by_ratio(pieces), key=lambda r: abs(r - 1.422)), []) if pieces else []
     phi = [p["phi"] for p in g142]
     s, e = slope_with_error(phi, [p["F"] for p in g142], [p["F_err"] for p in g142])
@@ -276,13 +304,18 @@ def claims(pieces, ref, h, out):
                  f"({len(g142)} packings, phi {min(phi, default=math.nan):.4f}-{max(phi, default=math.nan):.4f}) | "
                  f"{verdict(s > 2 * e and sj > 2 * ej, not math.isfinite(s))} |")
     dense = max(g142, key=lambda p: p["phi"]) if g142 else None
+    # The lever arm of the paper: the one whose mu_jam lies closer to mu_c = 0.2 (its Fig. 6c).
+    mu_cp = np.nanmean([num(p["res"], "mu_jam_contact_point") for p in g142]) if g142 else math.nan
+    mu_l = np.nanmean([num(p["res"], "mu_jam_lammps") for p in g142]) if g142 else math.nan
+    lammps_arm = abs(mu_l - 0.2) < abs(mu_cp - 0.2)
+    arm = "LAMMPS half split" if lammps_arm else "Eq. 3 contact point"
     if dense:
         r_cp = num(dense["res"], "N_jam_contact_point_N") / num(dense["res"], "N_hydro_N")
         r_l = num(dense["res"], "N_jam_lammps_N") / num(dense["res"], "N_hydro_N")
         lines.append(f"| 2 | N_jam >> N_hydro at dense packings | N_jam/N_hydro > 2 at the densest packing, for the "
-                     f"lever arm that reproduces mu_jam ~ mu_c | phi {dense['phi']:.4f}: N_jam/N_hydro = {r_cp:.3g} "
-                     f"(Eq. 3 contact point), {r_l:.3g} (LAMMPS split) | "
-                     f"{verdict(max(r_cp, r_l) > 2)} |")
+                     f"lever arm whose mu_jam is closer to mu_c (here: {arm}) | phi {dense['phi']:.4f}: N_jam/N_hydro "
+                     f"= {r_cp:.3g} (Eq. 3 contact point), {r_l:.3g} (LAMMPS split) | "
+                     f"{verdict((r_l if lammps_arm else r_cp) > 2)} |")
     for key, name in (("mu_jam_contact_point", "Eq. 3 contact point"), ("mu_jam_lammps", "LAMMPS half split"),
                       ("mu_direct", "F / sum F_n")):
         mus = np.array([num(p["res"], key) for p in g142])
@@ -300,15 +333,24 @@ def claims(pieces, ref, h, out):
                      f"{verdict(h['r2'] > 0.99 and ratio < 0.8, not math.isfinite(ratio))} |")
     if ref:
         r = ref["res"]
+        rj = read_csv(ref["dir"] / "rjam.csv")
+        buried = num(r, "measured_depth_m")
+        _, raw, raw_e, raw_cross = depth_averaged(rj, "R_jam", buried)
+        _, exc, exc_e, exc_cross = depth_averaged(rj, "R_jam_excess", buried)
+        lines.append(f"| 5a | a high-pressure region next to the rod (phi 0.621): R_jam > 0 there | depth-averaged R "
+                     f"(z from 5 d to the tip less 3 d) in the innermost window > 2 standard errors over depths | "
+                     f"{ref['piece']} (phi {ref['phi']:.4f}): R_jam {raw[0]:.3g} +- {raw_e[0]:.2g}; pull-induced "
+                     f"excess {exc[0]:.3g} +- {exc_e[0]:.2g} | {verdict(raw[0] > 2 * raw_e[0])} (excess: "
+                     f"{verdict(exc[0] > 2 * exc_e[0])}) |")
+        lines.append(f"| 5c | the zone's edge near r' ~ 11 d (depth-averaged profile) | where the depth-averaged R "
+                     f"first falls to 0, within 11 +- 2 d | R_jam: {raw_cross * MM:.3g} d; pull-induced excess: "
+                     f"{exc_cross * MM:.3g} d | {verdict(abs(raw_cross - PAPER_CROSSING_M) <= 2e-3)} (excess: "
+                     f"{verdict(abs(exc_cross - PAPER_CROSSING_M) <= 2e-3)}) |")
         near = num(r, "R_jam_next_to_rod")
         near_x = num(r, "R_jam_excess_next_to_rod")
         cross = num(r, "jam_radius_axis_m")
         spread = num(r, "jam_radius_spread_m")
         st = r.get("jam_radius_status")
-        lines.append(f"| 5a | R_jam > 0 next to the rod (phi 0.621) | mean R_jam of the innermost window over the "
-                     f"depths > 0 | {ref['piece']} (phi {ref['phi']:.4f}): R_jam {near:.3g}, static bed "
-                     f"{num(r, 'R_jam_static_next_to_rod'):.3g}, pull-induced excess {near_x:.3g} | "
-                     f"{verdict(near > 0)} |")
         lines.append(f"| 5b | R_jam crosses zero near r' ~ 11 d, independent of depth | headline crossing (>= 3 depths, "
                      f"none censored) within 11 +- 2 d, spread over depths < 2 d | status {st}; crossing "
                      f"{cross * MM:.3g} d, spread {spread * MM:.2g} d, {r.get('jam_depths_found')} depths found, "
