@@ -92,3 +92,15 @@ add_test(NAME validation.paper_scale_smoke
 set_tests_properties(validation.paper_scale_smoke PROPERTIES LABELS validation TIMEOUT 300
                      ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive"
                      PASS_REGULAR_EXPRESSION "paper_scale smoke: ok")
+
+# Fault injection (issue 27): a full disk without privileges, by an LD_PRELOAD shim that fails
+# every write past a byte budget with ENOSPC (tests/faults/enospc_shim.c; a tmpfs would need
+# mount rights that CI does not have). ctest -L faults.
+add_library(rodpull_enospc_shim MODULE faults/enospc_shim.c)
+target_link_libraries(rodpull_enospc_shim PRIVATE ${CMAKE_DL_LIBS})
+add_test(NAME faults.full_disk
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/faults/full_disk.sh $<TARGET_FILE:rodpull>
+                 $<TARGET_FILE:rodpull_enospc_shim> ${CMAKE_CURRENT_BINARY_DIR}/faults_full_disk)
+set_tests_properties(faults.full_disk PROPERTIES LABELS faults TIMEOUT 600
+                     ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive"
+                     PASS_REGULAR_EXPRESSION "full disk: ok")

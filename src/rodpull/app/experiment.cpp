@@ -191,9 +191,8 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, co
   // written again, identically.
   if (from != nullptr) resume_outputs(ts_partial, dump_path, *from);
   else fs::remove(dump_path);
-  auto ts = fmt::output_file(ts_partial.string(), fmt::file::WRONLY | fmt::file::CREATE |
-                                                      (from != nullptr ? fmt::file::APPEND : fmt::file::TRUNC));
-  if (from == nullptr) ts.print("{}", kTimeseriesHeader);
+  io::AppendFile ts(ts_partial.string(), from == nullptr);
+  if (from == nullptr) ts.write(kTimeseriesHeader);
   // The paper's force unit rho g d^3 with its length unit d = 1 mm (an extra, dimensionless column).
   const double force_unit = s.density * s.gravity * 1e-9;
   scenario::Withdrawal w(s, sim, from != nullptr ? scenario::WithdrawalProgress{from->start_step, from->done}
@@ -211,7 +210,7 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, co
   const measure::StressOptions stress = fields->setup().stress;
   auto write_sample = [&](const Simulation& measured) {
     const scenario::Sample x = w.sample();
-    ts.print("{}", timeseries_row(x, force_unit, fields->rod(measured).n_jam, fields->n_jam_by_split(measured)));
+    ts.write(timeseries_row(x, force_unit, fields->rod(measured).n_jam, fields->n_jam_by_split(measured)));
     return x;
   };
   if (from == nullptr) {

@@ -10,6 +10,7 @@
 #include <hdf5.h>
 
 #include "rodpull/core/error.hpp"
+#include "rodpull/io/files.hpp"
 #include "rodpull/io/h5_attributes.hpp"
 
 namespace rodpull::io {
@@ -114,23 +115,16 @@ void read_blocks(hid_t file, const char* group, measure::BlockAverage& avg, cons
   H5Gclose(g);
 }
 
-void rename_into_place(const std::string& tmp, const std::string& path) {
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw RunError(fmt::format("cannot rename {} to {}: {}", tmp, path, ec.message()));
-}
 
 }  // namespace
 
 void write_field_state(const std::string& path, const measure::FieldAccumulator& acc) {
-  const std::string tmp = fmt::format("{}.tmp-{}", path, ::getpid());
-  const hid_t f = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (f < 0) throw RunError(fmt::format("cannot create {}", tmp));
+  h5::MemoryFile file(path);
+  const hid_t f = file.id();
   write_blocks(f, "map", acc.map_blocks());
   write_blocks(f, "rod", acc.rod_blocks());
   number_attr(f, "field_state_version", kFieldsFormatVersion);
-  H5Fclose(f);
-  rename_into_place(tmp, path);
+  write_file_atomic(path, file.image());
 }
 
 void read_field_state(const std::string& path, measure::FieldAccumulator& acc) {
@@ -150,9 +144,8 @@ void read_field_state(const std::string& path, measure::FieldAccumulator& acc) {
 
 void write_fields(const std::string& path, const measure::FieldAccumulator& acc, const measure::FieldSummary& s,
                   double steady_start_s, double steady_end_s) {
-  const std::string tmp = fmt::format("{}.tmp-{}", path, ::getpid());
-  const hid_t f = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (f < 0) throw RunError(fmt::format("cannot create {}", tmp));
+  h5::MemoryFile file(path);
+  const hid_t f = file.id();
   const measure::FieldSetup& setup = acc.setup();
   const auto& g = setup.grid;
   const hsize_t nz = g.depth.count, nr = g.radial.count, nb = setup.rod_bins.count;
@@ -238,8 +231,7 @@ void write_fields(const std::string& path, const measure::FieldAccumulator& acc,
   string_attr(f, "jam_radius_status", s.jam.status_text);
   number_attr(f, "jam_excess_radius_m", s.jam_excess.mean);
   string_attr(f, "jam_excess_radius_status", s.jam_excess.status_text);
-  H5Fclose(f);
-  rename_into_place(tmp, path);
+  write_file_atomic(path, file.image());
 }
 
 }  // namespace rodpull::io

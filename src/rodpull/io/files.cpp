@@ -19,18 +19,95 @@
 
 namespace rodpull::io {
 
+void fail_write(const std::string& tmp, const std::string& path, const std::string& reason) {
+  std::error_code ec;
+  std::filesystem::remove(tmp, ec);
+  throw RunError(fmt::format("cannot write {}: {}", path, reason));
+}
+
+namespace {
+
+/// fsync of a file or directory by path; the errno text on failure, empty on success.
+std::string sync_path(const std::string& p, bool directory) {
+  const int fd = ::open(p.c_str(), (directory ? O_RDONLY | O_DIRECTORY : O_RDONLY) | O_CLOEXEC);
+  if (fd < 0) return std::strerror(errno);
+  const int rc = ::fsync(fd);
+  const int err = errno;
+  ::close(fd);
+  return rc == 0 ? std::string() : std::strerror(err);
+}
+
+}  // namespace
+
+void commit_file(const std::string& tmp, const std::string& path) {
+  if (const std::string e = sync_path(tmp, false); !e.empty()) fail_write(tmp, path, e);
+  if (::rename(tmp.c_str(), path.c_str()) != 0) fail_write(tmp, path, std::strerror(errno));
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  // The rename itself is durable once the directory is: a power cut then keeps either file.
+  if (const std::string e = sync_path(dir.empty() ? "." : dir.string(), true); !e.empty())
+    throw RunError(fmt::format("cannot write {}: {} (syncing its directory)", path, e));
+}
+
 void write_file_atomic(const std::string& path, const std::string& content) {
   const std::string tmp = fmt::format("{}.tmp-{}", path, ::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw RunError(fmt::format("cannot write {}", tmp));
-    out << content;
-    out.flush();
-    if (!out) throw RunError(fmt::format("write failed: {}", tmp));
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw RunError(fmt::format("cannot write {}: {}", path, std::strerror(errno)));
+  std::size_t done = 0;
+  while (done < content.size()) {
+    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string reason = n < 0 ? std::strerror(errno) : "short write";
+      ::close(fd);
+      fail_write(tmp, path, reason);
+    }
+    done += static_cast<std::size_t>(n);
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw RunError(fmt::format("cannot rename {} to {}: {}", tmp, path, ec.message()));
+  if (::close(fd) != 0) fail_write(tmp, path, std::strerror(errno));
+  commit_file(tmp, path);
+}
+
+AppendFile::AppendFile(const std::string& path, bool truncate) : path_(path) {
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | (truncate ? O_TRUNC : O_APPEND), 0644);
+  if (fd_ < 0) throw RunError(fmt::format("cannot open {}: {}", path, std::strerror(errno)));
+}
+
+AppendFile::~AppendFile() {
+  try {
+    close();
+  } catch (...) {
+    // Already unwinding or at the end of a failed run: the error that matters was reported.
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
+}
+
+void AppendFile::write(const std::string& text) {
+  buffer_ += text;
+  if (buffer_.size() > (1u << 20)) flush();
+}
+
+void AppendFile::flush() {
+  std::size_t done = 0;
+  while (done < buffer_.size()) {
+    const ssize_t n = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string reason = n < 0 ? std::strerror(errno) : "short write";
+      buffer_.erase(0, done);
+      throw RunError(fmt::format("cannot write {}: {}", path_, reason));
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  buffer_.clear();
+}
+
+void AppendFile::close() {
+  if (fd_ < 0) return;
+  flush();
+  const int rc = ::close(fd_);
+  fd_ = -1;
+  if (rc != 0) throw RunError(fmt::format("cannot write {}: {}", path_, std::strerror(errno)));
 }
 
 std::string utc_now() {

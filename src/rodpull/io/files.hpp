@@ -5,8 +5,17 @@
 
 namespace rodpull::io {
 
-/// Write `content` to `path` atomically (temporary + rename).
+/// Write `content` to `path` atomically and durably: a temporary beside it, fsync, rename, fsync
+/// of the directory. On any error the temporary is removed, the previous file (if any) stays
+/// as it was, and RunError gives the system's reason ("No space left on device").
 void write_file_atomic(const std::string& path, const std::string& content);
+
+/// The last steps of such a write for a temporary written elsewhere (an HDF5 file): fsync `tmp`,
+/// rename it to `path`, fsync the directory; on error remove `tmp` and throw RunError.
+void commit_file(const std::string& tmp, const std::string& path);
+
+/// Remove a failed temporary and throw RunError "cannot write PATH: REASON".
+[[noreturn]] void fail_write(const std::string& tmp, const std::string& path, const std::string& reason);
 
 /// Create the output directory `dir`. If it exists: without `force`, InputError (exit 1); with
 /// `force`, the old directory is renamed to `dir.replaced-<UTC time>` — never deleted — and the
@@ -21,6 +30,24 @@ void create_output_dir(const std::string& dir, bool force, std::string* moved_to
 void lock_run_dir(const std::string& dir);
 /// Let go of the lock this process holds on `dir` (tests; a command's lock lasts its process).
 void release_run_lock(const std::string& dir);
+
+/// A file written by appending (timeseries.csv, the dumps): buffered writes whose errors are
+/// RunError with the system's reason ("No space left on device"), and a destructor that never
+/// throws (an error while unwinding from another one ended the process with std::terminate).
+class AppendFile {
+ public:
+  /// Open for writing; `truncate` empties it first, else writes go at its end.
+  AppendFile(const std::string& path, bool truncate);
+  ~AppendFile();
+  AppendFile(const AppendFile&) = delete;
+  AppendFile& operator=(const AppendFile&) = delete;
+  void write(const std::string& text);  ///< buffered; written out past 1 MiB or on flush
+  void flush();                         ///< every buffered byte to the file (not fsync)
+  void close();                         ///< flush, then close; errors reported
+ private:
+  std::string path_, buffer_;
+  int fd_ = -1;
+};
 
 /// ISO-8601 UTC time of now.
 std::string utc_now();

@@ -2,7 +2,9 @@
 /// \file Scalar HDF5 attributes, shared by the state files (bed.h5, checkpoints) and fields.h5.
 #include <hdf5.h>
 
+#include <cerrno>
 #include <cstdint>
+#include <cstring>
 #include <string>
 
 #include <fmt/core.h>
@@ -10,6 +12,47 @@
 #include "rodpull/core/error.hpp"
 
 namespace rodpull::io::h5 {
+
+/// An HDF5 file built in memory (the core driver, no backing store), then written to disk in
+/// one piece by io::write_file_atomic: temporary, fsync, rename, fsync of the directory. HDF5
+/// itself never writes to the disk, so a full disk cannot fail a write deep inside the library
+/// and leave a file open that it would close again at exit (a crash in H5F__close_cb); the
+/// error is the system's, and the previous file stays.
+class MemoryFile {
+ public:
+  explicit MemoryFile(const std::string& name, hid_t fcpl = H5P_DEFAULT) : name_(name) {
+    fapl_ = H5Pcreate(H5P_FILE_ACCESS);
+    H5Pset_fapl_core(fapl_, 1 << 20, 0);
+    id_ = H5Fcreate(name.c_str(), H5F_ACC_TRUNC, fcpl, fapl_);
+    if (id_ < 0) {
+      H5Pclose(fapl_);
+      throw RunError(fmt::format("cannot create {} in memory", name));
+    }
+  }
+  ~MemoryFile() { close(); }
+  MemoryFile(const MemoryFile&) = delete;
+  MemoryFile& operator=(const MemoryFile&) = delete;
+  [[nodiscard]] hid_t id() const { return id_; }
+  /// The file's bytes, then the file closed.
+  std::string image() {
+    H5Fflush(id_, H5F_SCOPE_LOCAL);
+    const ssize_t n = H5Fget_file_image(id_, nullptr, 0);
+    std::string bytes(n > 0 ? static_cast<std::size_t>(n) : 0, '\0');
+    if (n <= 0 || H5Fget_file_image(id_, bytes.data(), bytes.size()) != n)
+      throw RunError(fmt::format("cannot form the image of {}", name_));
+    close();
+    return bytes;
+  }
+
+ private:
+  void close() {
+    if (id_ >= 0) H5Fclose(id_);
+    if (fapl_ >= 0) H5Pclose(fapl_);
+    id_ = fapl_ = -1;
+  }
+  std::string name_;
+  hid_t fapl_ = -1, id_ = -1;
+};
 
 template <class T>
 hid_t native_type();

@@ -12,6 +12,7 @@
 #include <hdf5.h>
 
 #include "rodpull/core/error.hpp"
+#include "rodpull/io/files.hpp"
 #include "rodpull/io/h5_attributes.hpp"
 
 namespace rodpull::io {
@@ -126,12 +127,11 @@ void write_state(const std::string& path, const Simulation& sim, const std::stri
                  const WithdrawalCheckpoint* withdrawal) {
   // A resumed run continues from the list's last forces.
   sim.require_pair_results("write_state");
-  const std::string tmp = fmt::format("{}.tmp-{}", path, ::getpid());
   const hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
   H5Pset_obj_track_times(fcpl, 0);
-  const hid_t f = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
+  h5::MemoryFile file(path, fcpl);
   H5Pclose(fcpl);
-  if (f < 0) throw RunError(fmt::format("cannot create {}", tmp));
+  const hid_t f = file.id();
   const ParticleStore& p = sim.particles();
   const std::size_t n = p.size();
   std::vector<std::uint8_t> species(n), kin(n);
@@ -194,10 +194,7 @@ void write_state(const std::string& path, const Simulation& sim, const std::stri
     H5Gclose(g);
   }
   write_string_attr(f, "scenario", scenario_toml);
-  H5Fclose(f);
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw RunError(fmt::format("cannot rename {} to {}: {}", tmp, path, ec.message()));
+  write_file_atomic(path, file.image());
 }
 
 void validate_particles(const ParticleStore& p, const std::string& source) {
