@@ -66,6 +66,8 @@ const BadCase kCases[] = {
      "samples"},
     {"set_hexadecimal", nullptr, "--set simulation.seed=0x10", "simulation.seed", "not a number"},
     {"set_nan", nullptr, "--set grains.diameter_m=nan", "grains.diameter_m", "not a number"},
+    {"bed_beyond_memory", "[container]\ndiameter_m = 10.0\nfill_height_m = 100.0\n", "", "container.diameter_m",
+     "simulation.allow_exceeding_memory"},
 };
 
 class BadScenario : public ::testing::TestWithParam<BadCase> {};

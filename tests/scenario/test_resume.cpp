@@ -176,6 +176,36 @@ TEST(Resume, ASecondWriterIsRefusedWithTheHoldersPid) {
   fs::remove_all(dir);
 }
 
+// SIGTERM during a preparation (issue 27, items 3 and 8): it ended the process with the
+// default action (exit 143) and, while a phase was stuck, not at all; now the preparation ends
+// at its next chunk of steps with exit 2, and a second SIGTERM ends the process at once.
+TEST(Resume, SigtermEndsAPreparationWithExitTwo) {
+  for (int signals : {1, 2}) {
+    const fs::path out = fs::temp_directory_path() / fmt::format("rodpull_sigterm_prep-{}-{}", ::getpid(), signals);
+    fs::remove_all(out);
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const int devnull = ::open("/dev/null", O_WRONLY);
+      ::dup2(devnull, STDOUT_FILENO);
+      ::dup2(devnull, STDERR_FILENO);
+      // The default bed: a sedimentation of several seconds, long enough to be interrupted.
+      ::execl(RODPULL_BINARY, RODPULL_BINARY, "prepare", "--out", out.c_str(), "--threads", "1", nullptr);
+      ::_exit(127);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int k = 0; k < signals; ++k) ::kill(pid, SIGTERM);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_TRUE(WIFEXITED(status)) << "ended by a signal, not an exit";
+    EXPECT_EQ(WEXITSTATUS(status), 2) << signals << " signal(s)";
+    EXPECT_LT(waited, 10.0) << signals << " signal(s)";
+    EXPECT_FALSE(fs::exists(out / "bed.h5"));
+    fs::remove_all(out);
+  }
+}
+
 TEST(Resume, RejectsADirectoryThatIsNoRun) {
   const fs::path dir = fs::temp_directory_path() / fmt::format("rodpull_resume_none_{}", ::getpid());
   fs::create_directories(dir);

@@ -25,6 +25,7 @@
 #include "rodpull/analysis/stationarity.hpp"
 #include "rodpull/analysis/steady.hpp"
 #include "rodpull/core/error.hpp"
+#include "rodpull/core/stop.hpp"
 #include "rodpull/core/version.hpp"
 #include "rodpull/io/dump.hpp"
 #include "rodpull/io/fields_h5.hpp"
@@ -42,12 +43,11 @@ using scenario::Scenario;
 
 namespace {
 
-std::atomic<int> g_signal{0};
-extern "C" void on_signal(int sig) { g_signal = sig; }
-
-void install_signal_handlers() {
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+std::atomic<int>& g_signal = stop_signal();
+/// The first signal asks the running phase to stop at its next chunk (a withdrawal checkpoints
+/// first); a second one ends the process at once, with exit code 2.
+extern "C" void on_signal(int sig) {
+  if (g_signal.exchange(sig) != 0) ::_exit(2);
 }
 
 using Clock = std::chrono::steady_clock;
@@ -181,7 +181,6 @@ struct PullOutcome {
 };
 
 PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, const io::WithdrawalCheckpoint* from) {
-  install_signal_handlers();
   fs::create_directories(dir / "dumps");
   fs::create_directories(dir / "checkpoints");
   const fs::path ts_partial = dir / "timeseries.csv.partial";
@@ -488,6 +487,11 @@ void finish(const Scenario& s, const Simulation& final_sim, const fs::path& dir,
 
 }  // namespace
 
+void install_signal_handlers() {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+}
+
 namespace steps {
 
 void set_threads(const Scenario& s, const RunOptions& o) {
@@ -607,6 +611,7 @@ scenario::Scenario load_scenario(const std::string& file, const std::vector<std:
 }
 
 void run_prepare(const Scenario& given, const RunOptions& o, const std::string& bed) {
+  install_signal_handlers();
   steps::set_threads(given, o);
   // An existing --out is refused (exit 1) before the calibration, which may take minutes.
   if (!o.force && fs::exists(o.out)) io::create_output_dir(o.out, false);
@@ -629,6 +634,7 @@ void run_prepare(const Scenario& given, const RunOptions& o, const std::string& 
 }
 
 void run_experiment(const Scenario& given, const RunOptions& o) {
+  install_signal_handlers();
   steps::set_threads(given, o);
   // An existing --out is refused (exit 1) before the calibration, which may take minutes.
   if (!o.force && fs::exists(o.out)) io::create_output_dir(o.out, false);
@@ -644,6 +650,7 @@ void run_experiment(const Scenario& given, const RunOptions& o) {
 }
 
 void run_pull(const Scenario& s, const std::string& bed, const RunOptions& o) {
+  install_signal_handlers();
   Simulation sim = load_bed(s, bed);  // bed.h5 or a LAMMPS data file; read before creating anything
   const steps::RunStart start{"pull", io::utc_now(), 0.0};
   const fs::path dir = start_run_dir(s, o, start);

@@ -42,6 +42,11 @@ std::string timeseries_row(const scenario::Sample& x, double force_unit, double 
 /// bed before the withdrawal and the withdrawal's field averages (also written to dir/fields.h5).
 nlohmann::json run_results(const scenario::Scenario& s, const ParticleStore& before, const std::string& dir,
                            const measure::FieldAccumulator& fields);
+/// SIGINT and SIGTERM ask the running phase to stop (core/stop.hpp): a withdrawal checkpoints
+/// and exits 2, a preparation or calibration exits 2 at its next chunk of steps; a second
+/// signal exits 2 at once. Installed by run, pull, prepare and resume.
+void install_signal_handlers();
+
 /// The field measurement of the scenario's `measure.*` keys (spec §2.2-2.3), for native and
 /// imported runs alike. Depths are measured from the free surface of `bed` (the bed before the
 /// withdrawal), not from the nominal fill height: P_hydro(z), the maps and the rod's bins.

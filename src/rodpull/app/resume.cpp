@@ -36,6 +36,7 @@ void resume_outputs(const fs::path& timeseries, const fs::path& dump, const io::
 }
 
 void resume_run(const std::string& dir_name, const RunOptions& o) {
+  install_signal_handlers();
   const fs::path dir(dir_name);
   // One writer at a time, decided before anything is read: a run still going, or a second
   // resume, is refused with the holder's pid.

@@ -48,6 +48,9 @@ std::vector<KeySpec> build_table() {
            "time step of the withdrawal (paper: 1e-4 sqrt(d/g)); checked against the contact-time stability limit",
            true),
       integer("simulation.threads", 0, 0, 1024, "OpenMP threads; 0 = all cores (results do not depend on it)"),
+      boolean("simulation.allow_exceeding_memory", false,
+              "run even when the grains' estimated memory exceeds 3/4 of this machine's RAM (refused otherwise, "
+              "before anything is written)"),
       // 0.02 d, not the LAMMPS deck's 0.1 d: the vectorised pair pass pays the whole law for every
       // listed pair, touching or not, and in a settled bed 0.02 d lists 16 % fewer pairs (72 % ->
       // 87 % in contact); at the paper's pull speed a grain needs ~1e5 steps to move skin/2, so

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "rodpull/core/stop.hpp"
 #include "rodpull/geometry/lattice_fill.hpp"
 #include "rodpull/scenario/tapping.hpp"
 
@@ -71,6 +72,7 @@ Simulation deposit_bed(const Scenario& s, PreparationReport* report, const Prepa
   const double ke_sed = v.real("preparation.ke_sediment");
   while (report->sediment_steps < max_sed) {
     sim.run(check);
+    throw_if_stopped("preparation (sedimentation)");
     report->sediment_steps += check;
     if (progress) progress("sediment", report->sediment_steps, sim);
     const double ke = sim.kinetic_energy_translational() + sim.kinetic_energy_rotational();
@@ -90,6 +92,7 @@ void tap_deposited_bed(const Scenario& s, Simulation& sim, std::uint64_t taps, P
       static_cast<std::uint64_t>(std::llround(v.real("preparation.tap_period_s") / sim.config().dt));
   sim.config().contact.mu = v.real("preparation.tap_mu");
   tap_bed(sim, tp, [&](std::uint64_t) {
+    throw_if_stopped("preparation (taps)");
     report->taps += 1;
     report->tap_steps += tp.period_steps;
     if (progress) progress("tap", report->tap_steps, sim);
@@ -127,7 +130,12 @@ void relax_bed(const Scenario& s, Simulation& sim, PreparationReport* report, co
   const double ke_ok = v.real("preparation.ke_settled");
   const double relax_unit = grain_mass(sim) * g * s.grain_diameter;
   for (std::uint64_t b = 0; b < max_blocks; ++b) {
-    sim.run(block);
+    for (std::uint64_t done = 0; done < block;) {
+      const std::uint64_t n = std::min<std::uint64_t>(check, block - done);
+      sim.run(n);
+      throw_if_stopped("preparation (relaxation)");
+      done += n;
+    }
     report->relax_blocks += 1;
     report->relax_steps += block;
     if (progress) progress("relax", report->relax_steps, sim);
@@ -145,6 +153,7 @@ void relax_bed(const Scenario& s, Simulation& sim, PreparationReport* report, co
   for (std::uint64_t done = 0; done < final_steps;) {
     const std::uint64_t n = std::min<std::uint64_t>(check * 10, final_steps - done);
     sim.run(n);
+    throw_if_stopped("preparation (final steps)");
     done += n;
     if (progress) progress("final", done, sim);
   }

@@ -1,5 +1,7 @@
 #include "rodpull/scenario/scenario.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -85,6 +87,26 @@ Scenario resolve(const Values& v, const std::string& source) {
     fail(fmt::format("no room for grains: container.diameter_m = {:.6g} m must exceed the rod diameter {:.6g} m "
                      "plus four largest grains (4 x {:.6g} m)",
                      2.0 * s.container_radius, D, dmax));
+  // The problem's size against the machine (issue 27, item 7): a 10 m x 100 m container asks for
+  // ~1e12 grains and died with std::bad_alloc after writing its directory. The estimate: the
+  // grains created (overfill x phi_estimate of the bed volume), ~2 KiB each at their peak (state,
+  // neighbour lists, the preparation's copies), against the physical memory.
+  {
+    const double w = s.polydispersity;
+    const double mean_d3 = s.distribution == SizeDistribution::uniform ? 1.0 + w * w : 1.0 + 3.0 * w * w;
+    const double v_grain = std::numbers::pi / 6.0 * mean_d3 * std::pow(s.grain_diameter, 3);
+    const double grains = v.real("preparation.overfill") * v.real("preparation.phi_estimate") * std::numbers::pi *
+                          s.container_radius * s.container_radius * s.fill_height / v_grain;
+    const double bytes = grains * 2048.0;
+    const double ram = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+    if (ram > 0 && bytes > 0.75 * ram && !v.flag("simulation.allow_exceeding_memory"))
+      fail(fmt::format("keys 'container.diameter_m' = {:.6g}, 'container.fill_height_m' = {:.6g}, "
+                       "'grains.diameter_m' = {:.6g}: about {:.3g} grains, {:.3g} GiB, more than 3/4 of this machine's "
+                       "{:.3g} GiB of memory; allowed: a bed of at most {:.3g} grains here (or set "
+                       "simulation.allow_exceeding_memory = true)",
+                       2.0 * s.container_radius, s.fill_height, s.grain_diameter, grains, bytes / (1 << 30),
+                       ram / (1 << 30), 0.75 * ram / 2048.0));
+  }
   if (s.depth >= s.fill_height)
     fail(fmt::format("key 'rod.depth_m' = {:.6g}: the fill height container.fill_height_m = {:.6g} m is below "
                      "the rod depth; allowed: (0, {:.6g}) m",
