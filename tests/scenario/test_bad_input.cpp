@@ -115,6 +115,31 @@ TEST(BadScenario, ADirectoryIsNoScenarioFile) {
   fs::remove_all(dir);
 }
 
+// Output paths that cannot become a directory (issue 27, item 8): exit 1 with the reason, not
+// exit 2 with a raw filesystem error.
+TEST(BadScenario, BadOutputPathsAreBadInput) {
+  const fs::path base = rodpull::test::scratch_path("rodpull_bad_out");
+  fs::remove_all(base);
+  fs::create_directories(base / "locked");
+  fs::permissions(base / "locked", fs::perms::owner_read | fs::perms::owner_exec);
+  fs::create_symlink(base / "nowhere", base / "dangling");
+  std::ofstream(base / "file") << "x";
+  const std::string long_name(300, 'a');
+  const std::pair<std::string, const char*> cases[] = {
+      {"''", "empty path"},
+      {(base / "dangling").string(), "dangling symbolic link"},
+      {(base / long_name).string(), "at most 255 bytes"},
+      {(base / "file" / "sub").string(), "cannot create"},
+  };
+  for (const auto& [out, want] : cases) {
+    const Outcome p = run_cli("prepare --out " + out);
+    EXPECT_EQ(p.rc, 1) << out << "\n" << p.output;
+    EXPECT_NE(p.output.find(want), std::string::npos) << out << "\n" << p.output;
+  }
+  fs::permissions(base / "locked", fs::perms::owner_all);
+  fs::remove_all(base);
+}
+
 TEST(BadScenario, ExistingOutputIsNeverOverwritten) {
   const fs::path out = rodpull::test::scratch_path("rodpull_existing_out");
   fs::remove_all(out);

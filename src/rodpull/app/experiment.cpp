@@ -614,6 +614,7 @@ void run_prepare(const Scenario& given, const RunOptions& o, const std::string& 
   install_signal_handlers();
   steps::set_threads(given, o);
   // An existing --out is refused (exit 1) before the calibration, which may take minutes.
+  io::validate_output_path(o.out);
   if (!o.force && fs::exists(o.out)) io::create_output_dir(o.out, false);
   const CalibratedScenario cal = calibrate_packing(given);  // may reject the target: before any output
   const Scenario& s = cal.scenario;
@@ -637,6 +638,7 @@ void run_experiment(const Scenario& given, const RunOptions& o) {
   install_signal_handlers();
   steps::set_threads(given, o);
   // An existing --out is refused (exit 1) before the calibration, which may take minutes.
+  io::validate_output_path(o.out);
   if (!o.force && fs::exists(o.out)) io::create_output_dir(o.out, false);
   const CalibratedScenario cal = calibrate_packing(given);  // may reject the target: before any output
   const Scenario& s = cal.scenario;

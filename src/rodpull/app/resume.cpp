@@ -40,7 +40,17 @@ void resume_run(const std::string& dir_name, const RunOptions& o) {
   const fs::path dir(dir_name);
   // One writer at a time, decided before anything is read: a run still going, or a second
   // resume, is refused with the holder's pid.
-  if (fs::exists(dir / "scenario.toml") && fs::exists(dir / "run.json")) io::lock_run_dir(dir_name);
+  if (fs::exists(dir / "scenario.toml") && fs::exists(dir / "run.json")) {
+    io::lock_run_dir(dir_name);
+    // Temporaries of a writer killed mid-write (its pid in the name): never renamed into place,
+    // so never part of the run; the lock says no writer is left.
+    for (const fs::path& d : {dir, dir / "checkpoints", dir / "dumps"}) {
+      std::error_code ec;
+      if (!fs::is_directory(d, ec)) continue;
+      for (const auto& e : fs::directory_iterator(d, ec))
+        if (e.path().filename().string().find(".tmp-") != std::string::npos) fs::remove(e.path(), ec);
+    }
+  }
   if (!fs::exists(dir / "scenario.toml") || !fs::exists(dir / "run.json"))
     throw InputError(fmt::format("'{}': not a run directory (scenario.toml or run.json missing)", dir_name));
   if (fs::exists(dir / "result.json"))

@@ -162,8 +162,25 @@ void release_run_lock(const std::string& dir) {
   held_locks().erase(it);
 }
 
+void validate_output_path(const std::string& dir) {
+  namespace fs = std::filesystem;
+  // A path that cannot become a directory is bad input (exit 1), named with the system's reason.
+  if (dir.empty()) throw InputError("--out: an empty path; allowed: a directory path that does not exist yet");
+  std::error_code ec;
+  if (fs::is_symlink(fs::symlink_status(dir, ec)) && !fs::exists(dir, ec))
+    throw InputError(fmt::format("--out: '{}' is a dangling symbolic link; allowed: a directory path that does not "
+                                 "exist yet",
+                                 dir));
+  for (const auto& part : fs::path(dir))
+    if (part.string().size() > 255)
+      throw InputError(fmt::format("--out: '{}': a name of {} bytes; allowed: names of at most 255 bytes", dir,
+                                   part.string().size()));
+}
+
 void create_output_dir(const std::string& dir, bool force, std::string* moved_to) {
   namespace fs = std::filesystem;
+  validate_output_path(dir);
+  std::error_code ec;
   if (fs::exists(dir)) {
     if (!force)
       throw InputError(fmt::format("--out: '{}' exists; nothing was written (pass --force to keep it as "
@@ -177,7 +194,10 @@ void create_output_dir(const std::string& dir, bool force, std::string* moved_to
     fs::rename(dir, target);
     if (moved_to) *moved_to = target;
   }
-  fs::create_directories(dir);
+  fs::create_directories(dir, ec);
+  if (ec)
+    throw InputError(fmt::format("--out: cannot create '{}': {}; allowed: a directory path that can be created",
+                                 dir, ec.message()));
 }
 
 long long peak_rss_bytes() {

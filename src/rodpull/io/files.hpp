@@ -21,6 +21,9 @@ void commit_file(const std::string& tmp, const std::string& path);
 /// `force`, the old directory is renamed to `dir.replaced-<UTC time>` — never deleted — and the
 /// new name is returned in `*moved_to`.
 void create_output_dir(const std::string& dir, bool force, std::string* moved_to = nullptr);
+/// InputError (exit 1, the reason named) for an output path that can never become a directory:
+/// empty, a dangling link, a name over 255 bytes. create_output_dir calls it first.
+void validate_output_path(const std::string& dir);
 
 /// One writer per run directory: an exclusive lock (flock) on DIR/.rodpull.lock, held until the
 /// process ends (or `release_run_lock`). A second writer — a `resume` of a run still going, two
