@@ -8,14 +8,14 @@ set_target_properties(rodpull_pull_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${C
 if(RODPULL_TESTS)
   add_test(NAME bench.pull_smoke
            COMMAND ${CMAKE_COMMAND} -E env RODPULL_BUILD_DIR=${CMAKE_BINARY_DIR}
-                   RODPULL_SHARED=${PROJECT_SOURCE_DIR}/../shared
+                   RODPULL_SHARED=${RODPULL_REFERENCE_DIR}
                    OUT=${CMAKE_BINARY_DIR}/bench_smoke/pull_small.md
                    ${CMAKE_CURRENT_SOURCE_DIR}/run_pull_bench.sh small 300 1)
   set_tests_properties(bench.pull_smoke PROPERTIES LABELS bench TIMEOUT 300
                        PASS_REGULAR_EXPRESSION "Fw_max_rel_dev")
   # The same for the A/B script: one repeat of the build against itself.
   add_test(NAME bench.ab_solo_smoke
-           COMMAND ${CMAKE_COMMAND} -E env RODPULL_SHARED=${PROJECT_SOURCE_DIR}/../shared
+           COMMAND ${CMAKE_COMMAND} -E env RODPULL_SHARED=${RODPULL_REFERENCE_DIR}
                    ${CMAKE_CURRENT_SOURCE_DIR}/run_ab_solo.sh small 100 1 1
                    $<TARGET_FILE:rodpull_pull_bench> $<TARGET_FILE:rodpull_pull_bench>)
   set_tests_properties(bench.ab_solo_smoke PROPERTIES LABELS bench TIMEOUT 120
@@ -23,7 +23,7 @@ if(RODPULL_TESTS)
   # And for the scaling script: the small bed once and stacked twice, two turns, a few steps.
   add_test(NAME bench.scaling_smoke
            COMMAND ${CMAKE_COMMAND} -E env RODPULL_BUILD_DIR=${CMAKE_BINARY_DIR}
-                   RODPULL_SHARED=${PROJECT_SOURCE_DIR}/../shared PS=1e5 REPS=2
+                   RODPULL_SHARED=${RODPULL_REFERENCE_DIR} PS=1e5 REPS=2
                    OUT=${CMAKE_BINARY_DIR}/bench_smoke/scaling.md
                    ${CMAKE_CURRENT_SOURCE_DIR}/run_scaling_bench.sh 1 2)
   set_tests_properties(bench.scaling_smoke PROPERTIES LABELS bench TIMEOUT 300
@@ -36,6 +36,6 @@ if(RODPULL_TESTS)
            COMMAND sh -c "rm -rf \"$0\" && \"$1\" && ! \"$1\" && ls \"$0\" && echo run_all refused to overwrite"
                    ${all_dir} ${CMAKE_CURRENT_SOURCE_DIR}/run_all.sh)
   set_tests_properties(bench.run_all_smoke PROPERTIES LABELS bench TIMEOUT 300
-                       ENVIRONMENT "RODPULL_BUILD_DIR=${CMAKE_BINARY_DIR};RODPULL_SHARED=${PROJECT_SOURCE_DIR}/../shared;RESULTS=${all_dir};BEDS=small;SMALL_STEPS=300;SMALL_REPS=1;SCALING_REPS=1;COPIES=1 2;PS=1e5;LAMMPS_SCALING_PS=1e5;LAMMPS_SCALING_REPS=1;PROFILES=0"
+                       ENVIRONMENT "RODPULL_BUILD_DIR=${CMAKE_BINARY_DIR};RODPULL_SHARED=${RODPULL_REFERENCE_DIR};RESULTS=${all_dir};BEDS=small;SMALL_STEPS=300;SMALL_REPS=1;SCALING_REPS=1;COPIES=1 2;PS=1e5;LAMMPS_SCALING_PS=1e5;LAMMPS_SCALING_REPS=1;PROFILES=0"
                        PASS_REGULAR_EXPRESSION "pull_small.md[^\n]*\nscaling.md[^\n]*\nscaling_2t.md[^\n]*\nscaling_lammps.md[^\n]*\nscaling_lammps_2t.md[^\n]*\nrun_all refused to overwrite")
 endif()

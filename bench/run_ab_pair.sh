@@ -8,10 +8,10 @@
 # host's drift hits both alike, and the product of the two ratios B/A cancels the difference
 # between the cores (they ran up to 30 % apart here, either one the slower). Prints each repeat and the
 # geometric mean of B/A. XA and XB add arguments to A's and B's command (e.g. XB="--skin 0.02").
-# Environment: RODPULL_SHARED (default <repo>/../shared).
+# Environment: RODPULL_SHARED (default <build>/reference: data/reference unpacked by the build).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
-SHARED=${RODPULL_SHARED:-$ROOT/../shared}
+SHARED=${RODPULL_SHARED:-${RODPULL_BUILD_DIR:-$ROOT/build}/reference}
 [[ $# -eq 5 ]] || { echo "usage: run_ab_pair.sh [small|full] STEPS REPEATS BIN_A BIN_B" >&2; exit 2; }
 bed=$1; steps=$2; reps=$3; A=$4; B=$5
 case $bed in

@@ -9,7 +9,7 @@
 # default); XA and XB, extra arguments for A and B (e.g. XB="--pair-sums-from 0").
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
-SHARED=${RODPULL_SHARED:-$ROOT/../shared}
+SHARED=${RODPULL_SHARED:-${RODPULL_BUILD_DIR:-$ROOT/build}/reference}
 SKIN_D=${SKIN_D:-0.02}
 [[ $# == 6 ]] || { echo "usage: run_ab_solo.sh [small|full] STEPS REPEATS THREADS BIN_A BIN_B" >&2; exit 2; }
 bed=$1; steps=$2; reps=$3; threads=$4; bin_a=$5; bin_b=$6

@@ -11,7 +11,7 @@
 # run_pull_bench.sh; SKIN_D, rodpull's skin in grain diameters (default 0.02, its withdrawal default).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
-SHARED=${RODPULL_SHARED:-$ROOT/../shared}
+SHARED=${RODPULL_SHARED:-${RODPULL_BUILD_DIR:-$ROOT/build}/reference}
 BUILD=${RODPULL_BUILD_DIR:-$ROOT/build}
 bed=${1:-small}; steps=${2:-20000}; threads=${3:-1}
 case $bed in

@@ -9,7 +9,7 @@
 # with best and median of the repeats and the ratio rodpull/LAMMPS at equal core count, and the
 # parallel efficiency of each engine (also repeat by repeat), to $OUT (default
 # bench/results/pull_<bed>.md) and prints it.
-# Environment: RODPULL_SHARED (default <repo>/../shared), RODPULL_BUILD_DIR (default <repo>/build),
+# Environment: RODPULL_SHARED (default <build>/reference: data/reference unpacked by the build), RODPULL_BUILD_DIR (default <repo>/build),
 # NPS (thread/rank counts, default "1 2"), LAMMPS_SKIN_D (LAMMPS's neighbour skin in grain
 # diameters, default 0.1, the paper deck's) and RODPULL_SKIN_D (rodpull's, default "0.1 0.02":
 # the deck's and rodpull's withdrawal default, simulation.skin_m). With several skins rodpull runs
@@ -19,7 +19,7 @@
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 source "$ROOT/bench/lammps_run.sh"
-SHARED=${RODPULL_SHARED:-$ROOT/../shared}
+SHARED=${RODPULL_SHARED:-${RODPULL_BUILD_DIR:-$ROOT/build}/reference}
 BUILD=${RODPULL_BUILD_DIR:-$ROOT/build}
 bed=${1:-small}; steps=${2:-50000}; reps=${3:-3}
 NPS=${NPS:-"1 2"}

@@ -16,7 +16,7 @@
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 source "$ROOT/bench/lammps_run.sh"
-SHARED=${RODPULL_SHARED:-$ROOT/../shared}
+SHARED=${RODPULL_SHARED:-${RODPULL_BUILD_DIR:-$ROOT/build}/reference}
 BUILD=${RODPULL_BUILD_DIR:-$ROOT/build}
 PS=${PS:-2e8}; THREADS=${THREADS:-1}; REPS=${REPS:-3}; SKIN_D=${SKIN_D:-0.02}
 LAMMPS=${LAMMPS:-0}; LAMMPS_SKIN_D=${LAMMPS_SKIN_D:-0.1}

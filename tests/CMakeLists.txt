@@ -1,10 +1,32 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The reference data (data/reference: collision table, settled beds, LAMMPS force records),
+# unpacked into the build tree in the layout the tests and the bench scripts read.
+set(RODPULL_REFERENCE_DIR ${CMAKE_BINARY_DIR}/reference)
+set(RODPULL_REFERENCE_DIR ${RODPULL_REFERENCE_DIR} PARENT_SCOPE)
+file(MAKE_DIRECTORY ${RODPULL_REFERENCE_DIR}/spec ${RODPULL_REFERENCE_DIR}/peer/lammps)
+configure_file(${PROJECT_SOURCE_DIR}/data/reference/restitution_reference.csv
+               ${RODPULL_REFERENCE_DIR}/spec/restitution_reference.csv COPYONLY)
+foreach(f rodforce_small_np1_data.dat rodforce_full_np2_data.dat)
+  configure_file(${PROJECT_SOURCE_DIR}/data/reference/${f} ${RODPULL_REFERENCE_DIR}/peer/lammps/${f} COPYONLY)
+endforeach()
+foreach(bed small full)
+  set(gz ${PROJECT_SOURCE_DIR}/data/reference/${bed}_settled.data.gz)
+  set(out ${RODPULL_REFERENCE_DIR}/peer/lammps/${bed}_settled.data)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${gz})
+  if(NOT EXISTS ${out} OR ${gz} IS_NEWER_THAN ${out})
+    execute_process(COMMAND gzip -dc ${gz} OUTPUT_FILE ${out} RESULT_VARIABLE rc)
+    if(NOT rc EQUAL 0)
+      message(FATAL_ERROR "cannot unpack ${gz}")
+    endif()
+  endif()
+endforeach()
+
 add_library(rodpull_test_support INTERFACE)
 target_include_directories(rodpull_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(rodpull_test_support INTERFACE
-  RODPULL_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+  RODPULL_SHARED_DIR="${RODPULL_REFERENCE_DIR}"
   RODPULL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   RODPULL_BINARY="$<TARGET_FILE:rodpull>")
 

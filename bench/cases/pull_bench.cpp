@@ -1,5 +1,5 @@
 // Withdrawal-phase benchmark: a settled LAMMPS bed read from its data file, the rod pulled up at
-// 1e-3 sqrt(g d) with Table 1 physics and the settings of ../shared/peer/lammps/in.pull
+// 1e-3 sqrt(g d) with Table 1 physics and the settings of the paper's LAMMPS pull deck (in.pull)
 // (skin 0.1 d, the rod as fix freeze + fix move: m_eff = m_grain). Prints throughput, neighbour
 // rebuilds, peak RSS and the withdrawal force Fw = -F_z(rod) in rho g d^3.
 //

@@ -1,6 +1,6 @@
 // Peer tier, experiment level: the same withdrawal run by rodpull (`pull --bed`) and by LAMMPS
 // through rodpull's own export and import (`export-lammps`, `lmp -in`, `import-lammps`), from the
-// same bed: the shared small settled bed (../shared/peer/lammps/small_settled.data, 3,248 grains,
+// same bed: the shared small settled bed (data/reference/small_settled.data.gz, 3,248 grains,
 // 1,100 rod spheres, container 20 d, rod 15 d deep; the embedded default scenario describes it).
 //
 // The steady withdrawal force of the two run directories (result.json, rodpull's steady-force rule

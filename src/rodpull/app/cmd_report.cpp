@@ -143,7 +143,7 @@ void run_python(const std::string& cmd) {
   if (rc != 0) throw RunError(fmt::format("report: '{}' failed (status {})", cmd, rc));
 }
 
-/// A run directory written by `rodpull run` or `pull` (shared/spec/interface.md).
+/// A run directory written by `rodpull run` or `pull` (docs/outputs.md).
 bool is_run_directory(const fs::path& p) {
   return fs::is_directory(p) && fs::exists(p / "result.json") && fs::exists(p / "timeseries.csv");
 }

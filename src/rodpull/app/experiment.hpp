@@ -1,6 +1,6 @@
 #pragma once
 /// \file The rod-withdrawal experiment as the CLI runs it: preparation and withdrawal into a
-/// run directory (shared/spec/interface.md), with progress, checkpoints, guards and results.
+/// run directory (docs/outputs.md), with progress, checkpoints, guards and results.
 #include <string>
 #include <vector>
 

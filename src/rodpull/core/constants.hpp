@@ -1,5 +1,5 @@
 #pragma once
-/// \file The paper's Table 1 in SI (shared/spec/physics.md §1.11).
+/// \file The paper's Table 1 in SI (docs/scenario.md, the material.* keys).
 /// The paper writes parameters in units of the length d = 1 mm, g and rho; these helpers turn
 /// them into SI once so that nothing downstream ever sees reduced units.
 #include <cmath>
