@@ -79,6 +79,10 @@ TEST(Cli, SteadyRefusals) {
   const auto d = scratch();
   write(d / "back.csv", "time_s,force_N\n0,1\n1,1\n0.5,1\n");
   expect_refusal("steady " + (d / "back.csv").string(), {"does not increase"});
+  // A run log whose volume is in the wrong unit (phi = 1.3e5): refused before any record is read.
+  write(d / "runs.csv", "record,mass_kg,volume_m3,grain_diameter_m,rod_diameter_m,depth_m\n"
+                         "records/run01.csv,0.32,1e-9,0.0004,0.0012,0.045\n");
+  expect_refusal("steady --runs " + (d / "runs.csv").string(), {"phi = 1.28e+05", "packing fraction in (0, 1)"});
 }
 
 TEST(Cli, LawPredictJsonAndRefusals) {

@@ -1,6 +1,7 @@
 // `rodpull steady RECORD.csv...`: the paper's steady-force rule (§3.1) and the yield point on
 // creep-meter or simulation force records; with --runs it completes a run log into an
 // experiment table (the first of the three commands an experimentalist types).
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -102,6 +103,20 @@ void complete_run_log(const SteadyOptions& o) {
   for (std::size_t k = 0; k < added.size(); ++k) header += added[k] + (k + 1 < added.size() ? "," : "\n");
   text += header;
   const fs::path base = fs::path(o.runs).parent_path();
+  // The packing fraction the table will give (M/(rho V)) checked here, before any record is
+  // analysed: a volume in the wrong unit gave phi = 1.3e5 and surfaced only in `law fit`.
+  const int c_mass = log.column("mass_kg"), c_volume = log.column("volume_m3"), c_rho = log.column("density_kg_m3");
+  if (c_mass >= 0 && c_volume >= 0)
+    for (std::size_t i = 0; i < log.rows.size(); ++i) {
+      const double m = log.number(i, static_cast<std::size_t>(c_mass));
+      const double v = log.number(i, static_cast<std::size_t>(c_volume));
+      const double rho = c_rho >= 0 ? log.number(i, static_cast<std::size_t>(c_rho)) : 2500.0;
+      const double phi = m / (rho * v);
+      if (!(std::isfinite(phi) && phi > 0.0 && phi < 1.0))
+        throw InputError(fmt::format("{}: row {}: mass_kg = {} and volume_m3 = {} (density {} kg/m^3) give phi = {:.4g}; "
+                                     "allowed: a packing fraction in (0, 1) (masses in kg, volumes in m^3)",
+                                     o.runs, i + 1, m, v, rho, phi));
+    }
   for (std::size_t i = 0; i < log.rows.size(); ++i) {
     const std::string rel = log.rows[i][c_record];
     const std::string path = fs::path(rel).is_absolute() ? rel : (base / rel).string();
