@@ -1,5 +1,5 @@
 // Spec §5 T2 (elastic collision), T3 (viscoelastic restitution against the independent table
-// of spec §8 and the Brilliantov series) and the dynamic half of T11 (time-step convergence),
+// of physics.md §8 and the Brilliantov series) and the dynamic half of T11 (time-step convergence),
 // for grain-grain, grain-floor, grain-cylinder and grain-rod-sphere contacts.
 #include <gtest/gtest.h>
 
@@ -119,8 +119,8 @@ TEST(Restitution, MatchesIndependentReferenceTable) {
   std::string worst_e_row;
   for (const ReferenceRow& row : rows) {
     const Partner partner = partner_of(row.name);
-    // Own-mass rod contacts last ~20 paper steps: test them at a tenth of the step (spec §8).
-    // The damping force sees half-step velocities (LAMMPS's scheme, spec §1.9), which makes
+    // Own-mass rod contacts last ~20 paper steps: test them at a tenth of the step (physics.md §8).
+    // The damping force sees half-step velocities (LAMMPS's scheme, physics.md §1.9), which makes
     // the restitution error first order in dt; for the nearly plastic wall impacts (e < 0.1)
     // that is ~2% at the paper's step, so those are tested at a quarter of it.
     double dt = paper::time_step();
@@ -145,7 +145,7 @@ TEST(Restitution, MatchesIndependentReferenceTable) {
 }
 
 TEST(Restitution, PaperQuotedPair) {
-  // 1.6 mm grain pair at 0.099 m/s with Table 1: e = 0.599 (spec §1.11).
+  // 1.6 mm grain pair at 0.099 m/s with Table 1: e = 0.599 (physics.md §1.11).
   const CollisionResult c = collide(1.6e-3, Partner::grain, 0.099, paper::time_step());
   EXPECT_NEAR(c.restitution, 0.599, 0.006);
   measured("T3 restitution, 1.6 mm pair at 0.099 m/s", c.restitution, 0.599);

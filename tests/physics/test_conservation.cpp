@@ -1,6 +1,6 @@
 // Spec §5 T9: pair forces are antisymmetric, so a free cluster conserves linear momentum to
 // rounding; total angular momentum (orbital + 0.4 m R^2 omega) is not exactly conserved, and
-// its change is bounded by the torque residual -delta n x F_t of each contact (spec §1.5).
+// its change is bounded by the torque residual -delta n x F_t of each contact (physics.md §1.5).
 #include <gtest/gtest.h>
 
 #include <cmath>

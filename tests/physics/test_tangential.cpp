@@ -98,7 +98,7 @@ TEST(TangentialSpring, SetupEvaluationLeavesHistoryUntouched) {
 }
 
 TEST(RotatingContact, RigidRotationLeavesOnlyTheOverlapSlip) {
-  // A touching pair spinning rigidly about z: v_tr = -delta Omega x n (spec T10).
+  // A touching pair spinning rigidly about z: v_tr = -delta Omega x n (physics.md T10).
   const double R = 0.8e-3, delta = 1e-6, r = 2 * R - delta, Omega = 50.0;
   const Vec3 w{0.0, 0.0, Omega};
   for (double th : {0.0, 0.7, 2.0}) {

@@ -1,4 +1,4 @@
-// Stress in prepared beds (spec §5 T7, T8; paper §3.3): the force-virial identity of a static
+// Stress in prepared beds (physics.md §5 T7, T8; paper §3.3): the force-virial identity of a static
 // bed with a rod, N_jam of a rod at rest against the hydrostatic N_hydro, and a static column's
 // pressure against (1 + 2K)/3 rho g z and Janssen's saturation length Rc / (2 mu_w K).
 #include <gtest/gtest.h>
@@ -99,7 +99,7 @@ double fit_janssen_kappa(const std::vector<double>& z, const std::vector<double>
   return kappa;
 }
 
-// Spec T7 (Janssen) and the hydrostatic slope (spec §2.2, §5): a static column. The depth bins of
+// Spec T7 (Janssen) and the hydrostatic slope (physics.md §2.2, §5): a static column. The depth bins of
 // 2 mm hold ~60 grains each; the top bin (surface roughness) and the bottom bins (floor
 // layering, within 2 Dg of the floor) are left out.
 TEST(StaticBed, ColumnPressureIsHydrostaticAndWallSupportFollowsJanssen) {
@@ -125,7 +125,7 @@ TEST(StaticBed, ColumnPressureIsHydrostaticAndWallSupportFollowsJanssen) {
   }
   const double K = sum_rr / sum_zz;  // sigma_rr / sigma_zz, measured in this bed
   // <P_i> / (rho g z) -> (1 + 2K)/3 where the walls carry little: per-grain stresses with solid
-  // volumes are the continuum stress / phi, so phi cancels (spec §2.2). Tolerance 15 %: the bins'
+  // volumes are the continuum stress / phi, so phi cancels (physics.md §2.2). Tolerance 15 %: the bins'
   // scatter (~8 %, 60 grains), sigma_thetatheta differing from sigma_rr by ~10 % in this narrow
   // column, and the wall support (below).
   double ratio = 0;
@@ -167,7 +167,7 @@ TEST(StaticBed, ColumnPressureIsHydrostaticAndWallSupportFollowsJanssen) {
 }
 
 // A rod in an unpulled bed (the scenario tier's small bed): the force-virial identity of the
-// static bed (spec T8) and N_jam against N_hydro (spec §2.3).
+// static bed (physics.md T8) and N_jam against N_hydro (physics.md §2.3).
 TEST(StaticBed, RodAtRestVirialIdentityAndNJam) {
   const Scenario s = bed_scenario({"container.diameter_m=0.012", "container.fill_height_m=0.02", "rod.depth_m=0.008",
                                    "rod.above_m=0.004", "preparation.relax_block_steps=5000",
@@ -209,7 +209,7 @@ TEST(StaticBed, RodAtRestVirialIdentityAndNJam) {
   const double n_direct = rod_normal_load(sim);
   const auto pf = measure::packing_fractions(p, s.container_radius, D, s.grain_diameter);
   const double n_hydro = std::numbers::pi * s.density * pf.phi_global * s.gravity * s.depth * s.depth * D / 2;
-  // Geometry of Eq. (3) on the rod (spec §2.3): a rod sphere of radius a with lever ~a carries
+  // Geometry of Eq. (3) on the rod (physics.md §2.3): a rod sphere of radius a with lever ~a carries
   // P = sum |f_n| / (4 pi a^2); 11 spheres per ring and a ring every 0.25 mm give
   // N_jam = D dz / (11 * 4 a^2) N_direct = 0.409 N_direct. The lever is a - delta/2 and the top
   // and bottom bins are partly filled: 3 %.

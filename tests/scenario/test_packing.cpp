@@ -1,4 +1,4 @@
-// Packing fraction from exact volumes (spec §4.2) against analytic values.
+// Packing fraction from exact volumes (physics.md §4.2) against analytic values.
 #include <gtest/gtest.h>
 
 #include <cmath>

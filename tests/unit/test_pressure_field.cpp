@@ -1,4 +1,4 @@
-// The R_jam machinery (paper Eq. 4, spec §2.3) on synthetic pressure fields with a known
+// The R_jam machinery (paper Eq. 4, physics.md §2.3) on synthetic pressure fields with a known
 // crossing, the rod's N_jam integral on a synthetic rod, and the bounded block averages.
 #include <gtest/gtest.h>
 

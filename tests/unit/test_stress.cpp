@@ -1,6 +1,6 @@
-// Per-particle stress (paper Eq. 3, spec §2.2) on hand-built states of 1-4 spheres whose stress
+// Per-particle stress (paper Eq. 3, physics.md §2.2) on hand-built states of 1-4 spheres whose stress
 // tensors follow from the Hertz law in closed form, and the virial sum identity on a cluster
-// with many oblique, sliding contacts (spec T8: the total is the same for every split).
+// with many oblique, sliding contacts (physics.md T8: the total is the same for every split).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -18,7 +18,7 @@ using measure::Tensor3;
 
 double volume(double r) { return 4.0 / 3.0 * std::numbers::pi * r * r * r; }
 
-/// Static Hertz normal force Kn sqrt(R_eff delta) delta (spec T1).
+/// Static Hertz normal force Kn sqrt(R_eff delta) delta (physics.md T1).
 double hertz(double r1, double r2, double overlap) {
   return paper::k_n() * std::sqrt(overlap * r1 * r2 / (r1 + r2)) * overlap;
 }
@@ -53,7 +53,7 @@ TEST(Stress, TwoEqualSpheresUnderCompression) {
 }
 
 TEST(Stress, UnequalSpheresSplitTheVirialAsEachConventionSays) {
-  // A grain against a rod-sized sphere: the three splits differ by the lever arms (spec §2.2).
+  // A grain against a rod-sized sphere: the three splits differ by the lever arms (physics.md §2.2).
   const double R1 = 0.8e-3, R2 = 0.125e-3, delta = 1e-6;
   const double r = R1 + R2 - delta;
   ParticleStore p;

@@ -1,5 +1,5 @@
 #pragma once
-/// \file The steady-force rule of paper §3.1 (as spec interface.md fixes it) and the yield
+/// \file The steady-force rule of paper §3.1 (docs/analysis.md) and the yield
 /// point of a creep-meter record (paper Fig. 3).
 #include <optional>
 #include <string>

@@ -1,5 +1,5 @@
 #pragma once
-/// \file Experiment tables (spec interface.md) and simulation run directories as rows of one
+/// \file Experiment tables (docs/analysis.md) and simulation run directories as rows of one
 /// analysis: φ, geometry, depth and steady force in; N_hydro, μ and the jammed radius n out.
 #include <string>
 #include <vector>

@@ -1,6 +1,6 @@
 #pragma once
 /// \file Flags shared by the analysis subcommands (steady, law, report): material and law
-/// parameters with the paper's values as defaults (spec interface.md), and JSON helpers.
+/// parameters with the paper's values as defaults (docs/analysis.md), and JSON helpers.
 #include <string>
 
 #include <CLI/CLI.hpp>

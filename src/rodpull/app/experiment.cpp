@@ -115,7 +115,7 @@ const char* kTimeseriesHeader =
     "commanded_force_N,force_x_N,force_y_N,rod_contacts,force_rho_g_d3,N_jam_N,N_jam_contact_point_N,"
     "N_jam_lammps_N\n";
 
-/// The measurement set-up of the scenario's `measure.*` keys (spec §2.2-2.3).
+/// The measurement set-up of the scenario's `measure.*` keys (physics.md §2.2-2.3).
 measure::FieldSetup field_setup_of(const Scenario& s, double surface_z) {
   const scenario::Values& v = s.values;
   measure::FieldSetup f;

@@ -47,7 +47,7 @@ nlohmann::json run_results(const scenario::Scenario& s, const ParticleStore& bef
 /// signal exits 2 at once. Installed by run, pull, prepare and resume.
 void install_signal_handlers();
 
-/// The field measurement of the scenario's `measure.*` keys (spec §2.2-2.3), for native and
+/// The field measurement of the scenario's `measure.*` keys (physics.md §2.2-2.3), for native and
 /// imported runs alike. Depths are measured from the free surface of `bed` (the bed before the
 /// withdrawal), not from the nominal fill height: P_hydro(z), the maps and the rod's bins.
 measure::FieldSetup field_setup(const scenario::Scenario& s, const ParticleStore& bed);

@@ -1,11 +1,11 @@
 #pragma once
-/// \file The paper's contact law, Eqs. (1)-(2): LAMMPS `gran/hertz/history` (spec §1.2-1.5),
-/// for sphere-sphere pairs and for the container walls (spec §1.8).
+/// \file The paper's contact law, Eqs. (1)-(2): LAMMPS `gran/hertz/history` (physics.md §1.2-1.5),
+/// for sphere-sphere pairs and for the container walls (physics.md §1.8).
 ///
 /// Kept as pure inline functions of the contact's kinematics: the walls, the tests and the
 /// vectorised pair pass (engine/pair_forces.cpp, which repeats this body branch-free and is
 /// tested against it bit for bit) rest on this one. The arithmetic follows the
-/// order of the spec's formulas (ccel = h (Kn delta/r - m_eff gamma_n v_nn/r^2), force = del*ccel)
+/// order of docs/physics.md §1's formulas (ccel = h (Kn delta/r - m_eff gamma_n v_nn/r^2), force = del*ccel)
 /// so that comparisons with LAMMPS hold to rounding.
 #include <cmath>
 
@@ -23,7 +23,7 @@ struct ContactParams {
 };
 
 /// Result of one contact evaluation: the force on particle i, and n x F_t from which each
-/// partner's torque follows as -R n x F_t (spec §1.5: both partners get the same sign).
+/// partner's torque follows as -R n x F_t (physics.md §1.5: both partners get the same sign).
 struct ContactForce {
   Vec3 force;
   Vec3 n_cross_ft;
@@ -51,13 +51,13 @@ inline ContactForce hertz_history(const Vec3& del, double r, double overlap, dou
   const double polyhertz = std::sqrt(overlap * r_eff);
   const double ccel = (p.k_n * overlap * rinv - damp) * polyhertz;
 
-  // Contact-point tangential velocity; lever arms are the full radii (spec §1.3).
+  // Contact-point tangential velocity; lever arms are the full radii (physics.md §1.3).
   const Vec3 vtr = vt - cross(wr, del);
 
   if (update) shear += dt * vtr;
   const double shrmag = norm(shear);
   if (update) {
-    // A projection, not a rotation: |s| shrinks when the normal turns (spec §1.4 step 3).
+    // A projection, not a rotation: |s| shrinks when the normal turns (physics.md §1.4 step 3).
     const double rsht = dot(shear, del) * rsqinv;
     shear -= rsht * del;
   }
@@ -81,7 +81,7 @@ inline ContactForce hertz_history(const Vec3& del, double r, double overlap, dou
   return {ccel * del + fs, rinv * cross(del, fs)};
 }
 
-/// Effective mass of a pair (spec §1.6). A kinematic partner counted as infinitely heavy
+/// Effective mass of a pair (physics.md §1.6). A kinematic partner counted as infinitely heavy
 /// (LAMMPS `fix freeze`) leaves the other particle's mass.
 inline double effective_mass(double m_i, double m_j, bool infinite_i, bool infinite_j) {
   if (infinite_j) return m_i;

@@ -61,7 +61,7 @@ static_assert(sizeof(PairSums) == 64, "the AVX-512 bodies read and write PairSum
 struct PairPass {
   const std::uint32_t* first = nullptr;
   const std::uint32_t* second = nullptr;
-  const double* m_eff = nullptr;  ///< effective mass of the pair (spec §1.6), fixed at the build
+  const double* m_eff = nullptr;  ///< effective mass of the pair (physics.md §1.6), fixed at the build
   const PackedRow* position_radius = nullptr;
   const PackedRow* velocity = nullptr;
   const PackedRow* spin = nullptr;

@@ -2,7 +2,7 @@
 /// \file Simulation: owns the state and runs the fixed phases of one time step.
 ///
 /// One step, in this order (the order of LAMMPS `run` with fix nve/sphere, so forces and the
-/// history increment see full-step positions and half-step velocities, spec §1.9):
+/// history increment see full-step positions and half-step velocities, physics.md §1.9):
 ///   1. half kick of grains (v, omega) and drift of their positions
 ///   2. move the kinematic particles (the rod) to their prescribed positions
 ///   3. rebuild the pair list if some particle moved more than skin/2 (optionally re-sorting)
@@ -33,7 +33,7 @@
 
 namespace rodpull {
 
-/// How a kinematic partner enters the contact's effective mass (spec §1.6).
+/// How a kinematic partner enters the contact's effective mass (physics.md §1.6).
 enum class KinematicMass {
   infinite,  ///< m_eff = m_grain (LAMMPS fix freeze on the rod): the default
   own,       ///< m_eff from the rod sphere's own mass (a plain LAMMPS fix move)

@@ -1,6 +1,6 @@
 #pragma once
 /// \file The container: the inside of a vertical cylinder (axis x = y = 0) and a floor.
-/// Walls use the pair law with the wall rules of spec §1.8 (LAMMPS `fix wall/gran`
+/// Walls use the pair law with the wall rules of physics.md §1.8 (LAMMPS `fix wall/gran`
 /// `zcylinder` and `zplane`): the wall is infinitely heavy and does not move or spin.
 #include <cmath>
 
@@ -37,7 +37,7 @@ inline WallContact floor_contact(const Vec3& x, double radius, double floor_z) {
 }
 
 /// Side-wall contact from inside (`zcylinder`): R_eff = R_i r_w/(r_w + R_i) with r_w = -2 Rc
-/// inside and +2 Rc outside (spec §1.8), i.e. ~ R_i (1 + R_i/(2 Rc)) for a concave wall.
+/// inside and +2 Rc outside (physics.md §1.8), i.e. ~ R_i (1 + R_i/(2 Rc)) for a concave wall.
 inline WallContact cylinder_contact(const Vec3& x, double radius, double cyl_radius) {
   WallContact c;
   const double rho = std::sqrt(x.x * x.x + x.y * x.y);

@@ -8,7 +8,7 @@
 
 namespace rodpull {
 
-/// Grain-size distribution of the paper's "10% polydispersity" (spec §4.1 item 5).
+/// Grain-size distribution of the paper's "10% polydispersity" (physics.md §4.1 item 5).
 enum class SizeDistribution {
   uniform,   ///< diameter uniform in [1 - w, 1 + w] Dg (LAMMPS `diam range`), the default
   gaussian,  ///< Gaussian with sigma/mean = w, truncated at +-3 sigma

@@ -10,7 +10,7 @@
 /// in the tangent plane and drops out of tr(f (x) r) (Eq. 3).
 ///
 /// Normal forces are those of the step's force pass, evaluated from the dumped state by pair
-/// gran/hertz/history's normal law (spec §1.2):
+/// gran/hertz/history's normal law (physics.md §1.2):
 ///     F_n = sqrt(delta R_i R_j / (R_i + R_j)) (Kn delta - m_eff gamma_n (v_i - v_j) . n),
 /// n = (x_i - x_j)/r, m_eff as pair gran (m_grain against a frozen rod sphere), with the
 /// velocities the force pass saw: v - f dt / (2m) for an integrated grain (the dump is written

@@ -67,7 +67,7 @@ std::string lammps_deck(const SimulationConfig& cfg, const LammpsDeckOptions& op
 
   const bool frozen = cfg.kinematic_mass == KinematicMass::infinite;
   std::string d;
-  d += "# LAMMPS deck written by rodpull: the physics of rodpull's Simulation (spec section 1).\n";
+  d += "# LAMMPS deck written by rodpull: the physics of rodpull's Simulation (docs/physics.md §1).\n";
   d += "# Run: lmp -in THIS -var steps N   or   mpirun -np P lmp -in THIS -var steps N\n";
   d += "variable steps index " + std::to_string(opt.default_steps) + "\n";
   d += "units si\natom_style sphere\natom_modify map array\nboundary f f f\n";

@@ -249,7 +249,7 @@ std::string lammps_experiment_deck(const scenario::Scenario& s, bool prepare, do
         "instead would be a different experiment; use withdrawal.mode = \"speed\"");
   std::string d;
   d += "# LAMMPS deck written by rodpull export-lammps: the scenario " + s.source + "\n";
-  d += "# (physics: spec section 1, the same as rodpull's engine).\n";
+  d += "# (physics: docs/physics.md §1, the same as rodpull's engine).\n";
   d += prepare ? "# It prepares the bed from rodpull's poured grains (" + std::string(lammps_files::initial) +
                      ") as rodpull's `prepare` does, writes " + lammps_files::prepared + ", then withdraws the rod.\n"
                : "# It withdraws the rod from the bed " + std::string(lammps_files::bed) + ".\n";

@@ -5,7 +5,7 @@
 /// the scenario's values: pair gran/hertz/history (Kn Kt gamma_n gamma_t mu dampflag), fix
 /// wall/gran hertz/history zcylinder and zplane on the grains, gravity and nve/sphere on the
 /// grains, the rod moved by fix move (linear, or variable when the scenario rests it first) and,
-/// for the default m_eff rule (rod.mass_rule = infinite, spec §1.6), fix freeze on the rod: pair
+/// for the default m_eff rule (rod.mass_rule = infinite, physics.md §1.6), fix freeze on the rod: pair
 /// gran then uses m_eff = m_grain in grain-rod contacts, as rodpull does.
 ///
 /// Two variants:

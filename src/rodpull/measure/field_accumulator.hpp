@@ -40,10 +40,10 @@ struct FieldSummary {
   double n_jam_static = 0.0;              ///< N_jam of the static bed [N]
 };
 
-/// N_jam by each lever arm of the rod spheres' stress (spec §2.2): the paper's Eq. (3) with the
+/// N_jam by each lever arm of the rod spheres' stress (physics.md §2.2): the paper's Eq. (3) with the
 /// contact point at R_i - delta/2 (0.125 d from a rod sphere's centre), and LAMMPS's
 /// compute stress/atom, which gives each partner half the distance (0.46-0.66 d). The paper ran
-/// LAMMPS, so its N_jam may be either; the ratio is 3.7-5.3 (spec §2.3).
+/// LAMMPS, so its N_jam may be either; the ratio is 3.7-5.3 (physics.md §2.3).
 struct NJamBySplit {
   double contact_point = 0.0;  ///< [N]
   double lammps = 0.0;         ///< [N]

@@ -1,5 +1,5 @@
 #pragma once
-/// \file Packing fraction from exact sphere-region volumes (spec §4.2).
+/// \file Packing fraction from exact sphere-region volumes (physics.md §4.2).
 #include <vector>
 
 #include "rodpull/core/particles.hpp"
@@ -26,7 +26,7 @@ struct PackingFractions {
 
 /// phi of the grains (kinematic particles excluded) in a cylinder of radius Rc with a floor at
 /// z = 0, around a rod of diameter D. The core excludes `margin` (default 3 Dg) next to each
-/// boundary (spec §4.2 suggests 3-5 Dg), less in a container too narrow for it.
+/// boundary (physics.md §4.2 suggests 3-5 Dg), less in a container too narrow for it.
 PackingFractions packing_fractions(const ParticleStore& p, double container_radius, double rod_diameter,
                                    double grain_diameter, double margin_in_grains = 3.0);
 

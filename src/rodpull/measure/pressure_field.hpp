@@ -1,5 +1,5 @@
 #pragma once
-/// \file Pressure fields around the rod (paper §3.3, Eq. 4; spec §2.3): the static profile
+/// \file Pressure fields around the rod (paper §3.3, Eq. 4; physics.md §2.3): the static profile
 /// <P_hydro(z)>, the time-averaged map <P(r', z)>, the pressure on the rod by depth and N_jam,
 /// R_jam = <P>/<P_hydro> - 1 and the jammed radius where R_jam crosses zero.
 ///
@@ -56,7 +56,7 @@ WindowSums depth_profile(const ParticleStore& p, std::span<const double> pressur
 WindowSums pressure_map(const ParticleStore& p, std::span<const double> pressure, const FieldGrid& g);
 
 /// Depth bins of the rod for N_jam: [k dh, (k+1) dh) below the surface, the last one ending at
-/// the buried depth (spec §2.3).
+/// the buried depth (physics.md §2.3).
 struct RodBins {
   double surface_z = 0.0;  ///< [m]
   double bin = 0.0;        ///< dh [m]

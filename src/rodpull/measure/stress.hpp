@@ -1,13 +1,13 @@
 #pragma once
 /// \file Per-particle stress of the paper's Eq. (3) and the LAMMPS `compute stress/atom` split
-/// (spec §2.1-2.2), from the last force evaluation of a Simulation.
+/// (physics.md §2.1-2.2), from the last force evaluation of a Simulation.
 ///
 ///   sigma_i = (1/V_i) sum_j f_ij (x) r_ij,  r_ij = c_ij - x_i,  V_i = pi D_i^3 / 6
 ///   P_i     = -tr(sigma_i) / 3   (tension-positive tensor, so P_i > 0 in compression)
 ///
 /// Component (a, b) of f (x) r is f_a r_b. Every split puts the contact point on the line of
 /// centres at a_i from x_i and a_j from x_j with a_i + a_j = r, so sum_i V_i sigma_i over the
-/// pairs is sum_pairs f_ij (x) (x_j - x_i) whatever the split (spec T8). LAMMPS's S_i / V_i is the
+/// pairs is sum_pairs f_ij (x) (x_j - x_i) whatever the split (physics.md T8). LAMMPS's S_i / V_i is the
 /// transpose of sigma_i in the lammps split (it stores del (x) F).
 #include <array>
 #include <cstdint>
@@ -20,7 +20,7 @@ namespace rodpull::measure {
 
 /// Where each partner's lever arm ends on the line of centres.
 enum class StressSplit {
-  contact_point,  ///< paper Eq. (3), a_i = R_i - delta/2 (spec §2.2): the default
+  contact_point,  ///< paper Eq. (3), a_i = R_i - delta/2 (physics.md §2.2): the default
   radical_plane,  ///< a_i = (r^2 + R_i^2 - R_j^2) / (2 r): exact for the lens of unequal spheres
   lammps,         ///< LAMMPS compute stress/atom: a_i = a_j = r/2
 };
@@ -28,7 +28,7 @@ enum class StressSplit {
 struct StressOptions {
   StressSplit split = StressSplit::contact_point;
   /// Container contacts enter sigma_i with a_i = R_i - delta/2 toward the wall; LAMMPS leaves
-  /// them out, which shows as a spurious pressure drop next to the walls (spec §2.2).
+  /// them out, which shows as a spurious pressure drop next to the walls (physics.md §2.2).
   bool include_walls = true;
   /// The kinetic term -m v (x) v / V_i (LAMMPS's default; Eq. 3 has none).
   bool include_kinetic = false;

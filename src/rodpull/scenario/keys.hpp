@@ -1,6 +1,6 @@
 #pragma once
 /// \file Every scenario key, declared once: name, type, default, allowed range, unit, help and
-/// the open choice of the spec (§6) it settles. Parsing, validation, `rodpull scenario`,
+/// the open choice of docs/physics.md §6 it settles. Parsing, validation, `rodpull scenario`,
 /// `rodpull check` and docs/scenario.md are all generated from this table.
 #include <map>
 #include <string>
@@ -21,7 +21,7 @@ struct KeySpec {
   std::vector<std::string> choices;  ///< allowed values for text
   std::string unit;
   std::string help;
-  std::string settles;  ///< which open choice of the spec this key settles, if any
+  std::string settles;  ///< which open choice of docs/physics.md §6 this key settles, if any
 };
 
 /// The table of keys, in the order they are documented and printed.

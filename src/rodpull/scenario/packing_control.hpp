@@ -1,5 +1,5 @@
 #pragma once
-/// \file Packing-fraction control (spec §4.1, D8): the preparation friction mu_prep that gives a
+/// \file Packing-fraction control (physics.md §4.1, D8): the preparation friction mu_prep that gives a
 /// target phi_core, found by bisection on small calibration beds.
 ///
 /// phi_core falls as mu_prep rises (frictionless deposition packs densest). The search works on

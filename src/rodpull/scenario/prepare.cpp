@@ -106,7 +106,7 @@ void trim_bed(const Scenario& s, Simulation& sim) {
 
 Simulation prepare_bed(const Scenario& s, PreparationReport* report, const PreparationProgress& progress) {
   Simulation sim = deposit_bed(s, report, progress);
-  // 1b. Tapping (spec §4.1) compacts the poured bed beyond what the deposition friction gives;
+  // 1b. Tapping (physics.md §4.1) compacts the poured bed beyond what the deposition friction gives;
   // before the trim, so the loose layer at a tapped surface goes with the overfill.
   tap_deposited_bed(s, sim, static_cast<std::uint64_t>(s.values.integer("preparation.taps")), report, progress);
   // 2. Trim to a flat free surface at the fill height.

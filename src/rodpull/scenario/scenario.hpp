@@ -36,7 +36,7 @@ Scenario resolve(const Values& v, const std::string& source);
 /// Engine configuration of the withdrawal phase.
 SimulationConfig withdrawal_config(const Scenario& s);
 
-/// Hertz contact time of a head-on collision at speed v (spec T2) [s].
+/// Hertz contact time of a head-on collision at speed v (physics.md T2) [s].
 double hertz_contact_time(double k_n, double r_eff, double m_eff, double v);
 
 /// Smallest contact time of any contact the scenario can produce at speed v [s].

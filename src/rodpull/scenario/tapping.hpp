@@ -1,5 +1,5 @@
 #pragma once
-/// \file Tapping (spec §4.1): the container is given short vertical pulses; between two pulses
+/// \file Tapping (physics.md §4.1): the container is given short vertical pulses; between two pulses
 /// the bed flies up, lands and settles, and every landing lets grains drop into the holes below
 /// them, so the bed compacts tap by tap.
 ///

@@ -1,5 +1,5 @@
 #pragma once
-// Head-on collisions measured the way the reference table was computed (spec §8): restitution
+// Head-on collisions measured the way the reference table was computed (physics.md §8): restitution
 // from the normal velocities before and after, contact time from first touch until the overlap
 // returns to zero, and the largest overlap. Touch and release instants are interpolated on the
 // free flight before and after, which is exact for uniform motion.
