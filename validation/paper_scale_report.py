@@ -150,6 +150,27 @@ def fig6(pieces, out):
     plt.close(fig)
 
 
+def fig_force_records(pieces, out):
+    """F against the rod's displacement for every piece, with each one's steady window (Fig. 3)."""
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for i, p in enumerate(sorted(pieces, key=lambda p: (p["ratio"], p["phi"]))):
+        ts = read_csv(p["dir"] / "timeseries.csv")
+        if not ts:
+            continue
+        dz, f, t = ts["rod_displacement_m"] * MM, ts["force_N"] * MN, ts["time_s"]
+        ax.plot(dz, f, lw=0.6, color=f"C{i}", label=f"{p['piece']} (phi_core {p['phi']:.4f}): "
+                f"<F> {p['F'] * MN:.3g} mN, {p['res'].get('steady_verdict')}")
+        w = t >= num(p["res"], "steady_start_s") - 1e-12
+        ax.plot(dz[w], np.full(w.sum(), p["F"] * MN), "--", color=f"C{i}", lw=1.2)
+    ax.set_xlabel(r"rod displacement $\delta z$ [d = mm]")
+    ax.set_ylabel("withdrawal force F [mN]")
+    ax.set_title("Force records (dashed: <F> over each steady window)", fontsize=9)
+    ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(out / "fig3_force_records.png", dpi=120)
+    plt.close(fig)
+
+
 def hydro_fit(rj, buried):
     """Linear fit of P_hydro(z) over z <= the rod depth, and the slope below it."""
     z = np.unique(rj["depth_m"])
@@ -378,6 +399,7 @@ def main(results, out):
     if not pieces:
         sys.exit(f"paper_scale_report: no finished piece in {results}")
     write_summary(pieces, out)
+    fig_force_records(pieces, out)
     fig6(pieces, out)
     ref = reference(pieces)
     h = fig7(ref, pieces, out)
