@@ -150,6 +150,17 @@ def fig6(pieces, out):
     plt.close(fig)
 
 
+def finish(fig, ax, xlabel, ylabel, title, path):
+    """Labels, legend, and the figure written to path (PNG) and closed."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=8)
+    ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def fig_force_records(pieces, out):
     """F against the rod's displacement for every piece, with each one's steady window (Fig. 3)."""
     fig, ax = plt.subplots(figsize=(7, 4.5))
@@ -162,13 +173,8 @@ def fig_force_records(pieces, out):
                 f"<F> {p['F'] * MN:.3g} mN, {p['res'].get('steady_verdict')}")
         w = t >= num(p["res"], "steady_start_s") - 1e-12
         ax.plot(dz[w], np.full(w.sum(), p["F"] * MN), "--", color=f"C{i}", lw=1.2)
-    ax.set_xlabel(r"rod displacement $\delta z$ [d = mm]")
-    ax.set_ylabel("withdrawal force F [mN]")
-    ax.set_title("Force records (dashed: <F> over each steady window)", fontsize=9)
-    ax.legend(fontsize=6)
-    fig.tight_layout()
-    fig.savefig(out / "fig3_force_records.png", dpi=120)
-    plt.close(fig)
+    finish(fig, ax, r"rod displacement $\delta z$ [d = mm]", "withdrawal force F [mN]",
+           "Force records (dashed: <F> over each steady window)", out / "fig3_force_records.png")
 
 
 def hydro_fit(rj, buried):
@@ -254,13 +260,8 @@ def fig7(ref, pieces, out):
                             alpha=0.5)
         ax.plot([], [], "o", color=f"C{i}", label=f"$D_g/D$ = {ratio:g}: R_jam crossing (s: excess)")
     ax.plot([PAPER_PHI], [PAPER_CROSSING_M * MM], "r*", ms=12, label="paper, Fig. 7b")
-    ax.set_xlabel(r"$\phi_{core}$")
-    ax.set_ylabel("jammed radius r' from the axis [d = mm]")
-    ax.set_title("Fig. 7c (open: <3 depths, not a headline; arrows: lower bounds)", fontsize=8)
-    ax.legend(fontsize=6)
-    fig.tight_layout()
-    fig.savefig(out / "fig7c_radius.png", dpi=120)
-    plt.close(fig)
+    finish(fig, ax, r"$\phi_{core}$", "jammed radius r' from the axis [d = mm]",
+           "Fig. 7c (open: <3 depths, not a headline; arrows: lower bounds)", out / "fig7c_radius.png")
 
     rad, dep = np.unique(rj["radius_m"]), depths
     grid = rj["R_jam_excess"].reshape(len(dep), len(rad))

@@ -48,20 +48,31 @@ void commit_file(const std::string& tmp, const std::string& path) {
     throw RunError(fmt::format("cannot write {}: {} (syncing its directory)", path, e));
 }
 
+namespace {
+
+/// Write all of [data, data + size) to fd; the bytes written go in *done; the reason on failure,
+/// empty on success.
+std::string write_all(int fd, const char* data, std::size_t size, std::size_t* done) {
+  *done = 0;
+  while (*done < size) {
+    const ssize_t n = ::write(fd, data + *done, size - *done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return n < 0 ? std::strerror(errno) : "short write";
+    *done += static_cast<std::size_t>(n);
+  }
+  return {};
+}
+
+}  // namespace
+
 void write_file_atomic(const std::string& path, const std::string& content) {
   const std::string tmp = fmt::format("{}.tmp-{}", path, ::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw RunError(fmt::format("cannot write {}: {}", path, std::strerror(errno)));
   std::size_t done = 0;
-  while (done < content.size()) {
-    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const std::string reason = n < 0 ? std::strerror(errno) : "short write";
-      ::close(fd);
-      fail_write(tmp, path, reason);
-    }
-    done += static_cast<std::size_t>(n);
+  if (const std::string e = write_all(fd, content.data(), content.size(), &done); !e.empty()) {
+    ::close(fd);
+    fail_write(tmp, path, e);
   }
   if (::close(fd) != 0) fail_write(tmp, path, std::strerror(errno));
   commit_file(tmp, path);
@@ -89,15 +100,9 @@ void AppendFile::write(const std::string& text) {
 
 void AppendFile::flush() {
   std::size_t done = 0;
-  while (done < buffer_.size()) {
-    const ssize_t n = ::write(fd_, buffer_.data() + done, buffer_.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const std::string reason = n < 0 ? std::strerror(errno) : "short write";
-      buffer_.erase(0, done);
-      throw RunError(fmt::format("cannot write {}: {}", path_, reason));
-    }
-    done += static_cast<std::size_t>(n);
+  if (const std::string e = write_all(fd_, buffer_.data(), buffer_.size(), &done); !e.empty()) {
+    buffer_.erase(0, done);
+    throw RunError(fmt::format("cannot write {}: {}", path_, e));
   }
   buffer_.clear();
 }
