@@ -61,11 +61,18 @@ def load(results):
                 err = float(np.std(blocks, ddof=1) / math.sqrt(len(blocks)))
         ratio = num(res, "grain_diameter_m") / num(res, "rod_diameter_m")
         cal = prep.get("calibration", {})
+        profiles = {}
+        if (d / "rjam.csv").exists():
+            rj = read_csv(d / "rjam.csv")
+            for key in ("R_jam", "R_jam_excess"):
+                _, m, e, c = depth_averaged(rj, key, num(res, "measured_depth_m"))
+                profiles[key] = (float(m[0]), float(e[0]), c)
         pieces.append({"piece": d.name, "dir": d, "res": res, "prep": prep, "ratio": round(ratio, 3),
                        "phi": num(res, "phi_core"), "F": num(res, "force_mean_N"), "F_err": err,
                        "target": num(cal, "target_phi_core"),
                        "prep_wall_s": num(prun, "wall_s") + num(cal, "calibration_wall_s") if cal else num(prun, "wall_s"),
-                       "pull_wall_s": num(run, "withdrawal_wall_s"), "particles": num(run, "particles")})
+                       "pull_wall_s": num(run, "withdrawal_wall_s"), "particles": num(run, "particles"),
+                       "profiles": profiles})
     return pieces
 
 
@@ -83,11 +90,14 @@ SUMMARY_KEYS = ["phi_core", "phi_global", "n_grains", "pull_speed_m_s", "inertia
 def write_summary(pieces, out):
     with open(out / "summary.csv", "w", newline="") as f:
         w = csv.writer(f)
+        prof = ["R_jam_profile_next_to_rod", "R_jam_profile_stderr", "R_jam_profile_crossing_m",
+                "excess_profile_next_to_rod", "excess_profile_stderr", "excess_profile_crossing_m"]
         w.writerow(["piece", "size_ratio", "target_phi_core", "force_stderr_N", "prepare_wall_s", "pull_wall_s",
-                    "particles"] + SUMMARY_KEYS)
+                    "particles"] + prof + SUMMARY_KEYS)
         for p in pieces:
+            pr = [v for key in ("R_jam", "R_jam_excess") for v in p["profiles"].get(key, (math.nan,) * 3)]
             w.writerow([p["piece"], p["ratio"], p["target"], p["F_err"], p["prep_wall_s"], p["pull_wall_s"],
-                        p["particles"]] + [p["res"].get(k) for k in SUMMARY_KEYS])
+                        p["particles"]] + pr + [p["res"].get(k) for k in SUMMARY_KEYS])
 
 
 def by_ratio(pieces):
@@ -259,6 +269,13 @@ def fig7(ref, pieces, out):
                     ax.plot(p["phi"], num(r, f"{key}_radius_found_mean_m") * MM, mk, color=f"C{i}", mfc="none",
                             alpha=0.5)
         ax.plot([], [], "o", color=f"C{i}", label=f"$D_g/D$ = {ratio:g}: R_jam crossing (s: excess)")
+    for i, (ratio, g) in enumerate(sorted(by_ratio(pieces).items())):
+        pts = [(p["phi"], p["profiles"]["R_jam_excess"]) for p in g if "R_jam_excess" in p["profiles"]]
+        for phi, (m, e, c) in pts:
+            ax.plot(phi, c * MM if math.isfinite(c) else 0.0, "D", color=f"C{i}", mfc="none" if not math.isfinite(c)
+                    else f"C{i}", ms=7)
+        if pts:
+            ax.plot([], [], "D", color=f"C{i}", label=f"{ratio:g}: depth-averaged excess crossing (open, at 0: none)")
     ax.plot([PAPER_PHI], [PAPER_CROSSING_M * MM], "r*", ms=12, label="paper, Fig. 7b")
     finish(fig, ax, r"$\phi_{core}$", "jammed radius r' from the axis [d = mm]",
            "Fig. 7c (open: <3 depths, not a headline; arrows: lower bounds)", out / "fig7c_radius.png")
@@ -389,6 +406,18 @@ def claims(pieces, ref, h, out):
     else:
         lines.append("| 6 | the jammed radius nDg rises with phi | slope > 2 standard errors over >= 3 packings with a "
                      "headline radius | no packing has a headline radius | not reproduced |")
+    zone = [(p["phi"],) + p["profiles"]["R_jam_excess"] for p in g142 if "R_jam_excess" in p["profiles"]]
+    if zone:
+        txt = "; ".join(f"phi {phi:.4f}: excess next to the rod {m:+.3f} +- {e:.3f}, "
+                        + (f"zone to {c * MM:.3g} d" if math.isfinite(c) else ("no zone (the pull unloads the grains "
+                                                                               "next to the rod)" if m < 0 else
+                                                                               "zone beyond the last window"))
+                        for phi, m, e, c in sorted(zone))
+        sizes = [(phi, c if math.isfinite(c) else (0.0 if m < 0 else math.inf)) for phi, m, e, c in sorted(zone)]
+        rising = len(sizes) >= 2 and all(b[1] > a[1] for a, b in zip(sizes, sizes[1:]))
+        lines.append(f"| 6b | the zone grows with phi (pull-induced excess) | the depth-averaged excess profile's zero "
+                     f"crossing (0 where the excess is negative next to the rod) rises with phi, >= 3 packings | {txt} | "
+                     f"{verdict(rising, len(sizes) < 3)} |")
     (out / "claims.md").write_text("\n".join(lines) + "\n")
     return lines
 
