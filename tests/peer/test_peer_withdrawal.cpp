@@ -21,6 +21,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <iterator>
 #include <map>
 #include <string>
@@ -321,6 +322,39 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
   EXPECT_EQ(bad.rc, 1) << bad.output;
   EXPECT_NE(bad.output.find("stress/atom"), std::string::npos) << bad.output;
   EXPECT_FALSE(fs::exists(dir / "broken_run"));
+  // A particle dump cut short (a LAMMPS run killed while writing it), or with a NaN in it: refused
+  // before anything is written (it wrote result.json and fields.h5, then exited 1).
+  {
+    fs::remove_all(broken);
+    fs::copy(dir / "lammps", broken, fs::copy_options::recursive);
+    const fs::path dump = broken / "withdrawal.dump";
+    std::ifstream in(dump);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    in.close();
+    std::ofstream(dump, std::ios::trunc) << text.substr(0, text.size() - text.size() / 3);
+    const auto cut = test::run_cli("import-lammps " + broken.string() + " --out " + (dir / "broken_run").string());
+    EXPECT_EQ(cut.rc, 1) << cut.output;
+    EXPECT_NE(cut.output.find("withdrawal.dump"), std::string::npos) << cut.output;
+    EXPECT_FALSE(fs::exists(dir / "broken_run"));
+    // The same dump whole, but one velocity NaN.
+    const std::size_t atoms = text.find("ITEM: ATOMS");
+    const std::size_t row = text.find('\n', atoms) + 1;
+    std::string line = text.substr(row, text.find('\n', row) - row);
+    std::istringstream fields(line);
+    std::vector<std::string> cols;
+    for (std::string c; fields >> c;) cols.push_back(c);
+    ASSERT_GT(cols.size(), 7u);
+    cols[6] = "nan";  // vx (id type radius x y z vx ...)
+    std::string bad_line;
+    for (const auto& c : cols) bad_line += (bad_line.empty() ? "" : " ") + c;
+    std::string nan_text = text;
+    nan_text.replace(row, line.size(), bad_line);
+    std::ofstream(dump, std::ios::trunc) << nan_text;
+    const auto nan = test::run_cli("import-lammps " + broken.string() + " --out " + (dir / "broken_run").string());
+    EXPECT_EQ(nan.rc, 1) << nan.output;
+    EXPECT_NE(nan.output.find("finite"), std::string::npos) << nan.output;
+    EXPECT_FALSE(fs::exists(dir / "broken_run"));
+  }
   // A run of a deck without the per-contact output (an older export) is refused the same way.
   fs::remove(broken / "rod_pairs.dump");
   const auto old = test::run_cli("import-lammps " + broken.string() + " --out " + (dir / "broken_run").string());

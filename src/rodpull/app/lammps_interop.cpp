@@ -545,6 +545,12 @@ void import_lammps(const std::string& dir_in, const std::string& out, bool force
   const LammpsImport run = read_lammps_import(dir_in);  // read and checked before anything is written
   const Scenario& s = run.scenario;
   const ImportedFields fields = measure_fields(run);  // also before anything is written
+  // The particle frames too, read once before anything is written (they are converted below): a
+  // truncated dump or a non-finite value is refused now, not after result.json was written.
+  const std::string dump_source = (fs::path(run.dir) / files::dump).string();
+  const std::size_t frames_checked = for_each_lammps_frame(run, [&](const io::ParticleFrame& f) {
+    io::validate_particles(f.particles, fmt::format("{} (step {})", dump_source, f.step));
+  });
   const io::LammpsRun& pull = run.log.runs.back();  // the withdrawal is the deck's last run
   const std::string started = io::utc_now();
   io::create_output_dir(out, force);
@@ -567,22 +573,28 @@ void import_lammps(const std::string& dir_in, const std::string& out, bool force
   const std::string path = (rd / "dumps" / "withdrawal.dump").string();
   std::size_t frames = 0;
   {
-    auto o = fmt::output_file(path);
+    io::AppendFile o(path, true);
     frames = for_each_lammps_frame(run, [&](const io::ParticleFrame& f) {
       const ParticleStore& p = f.particles;
       const auto pressure = io::frame_pressure(f);
       double zmax = 0.0;
       for (const Vec3& x : p.x) zmax = std::max(zmax, x.z);
-      o.print("ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS ff ff ff\n", f.step, p.size());
-      o.print("{:.9e} {:.9e}\n{:.9e} {:.9e}\n{:.9e} {:.9e}\n", -s.container_radius, s.container_radius,
-              -s.container_radius, s.container_radius, 0.0, zmax + 1e-3);
-      o.print("ITEM: ATOMS id type radius x y z vx vy vz fx fy fz pressure\n");
+      o.write(fmt::format("ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS ff ff ff\n", f.step,
+                          p.size()));
+      o.write(fmt::format("{:.9e} {:.9e}\n{:.9e} {:.9e}\n{:.9e} {:.9e}\n", -s.container_radius, s.container_radius,
+                          -s.container_radius, s.container_radius, 0.0, zmax + 1e-3));
+      o.write("ITEM: ATOMS id type radius x y z vx vy vz fx fy fz pressure\n");
       for (std::size_t i = 0; i < p.size(); ++i)
-        o.print("{} {} {:.9e} {:.12e} {:.12e} {:.12e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e}\n", p.id[i] + 1,
-                p.species[i] == Species::rod ? 2 : 1, p.radius[i], p.x[i].x, p.x[i].y, p.x[i].z, p.v[i].x, p.v[i].y,
-                p.v[i].z, p.force[i].x, p.force[i].y, p.force[i].z, pressure[i]);
+        o.write(fmt::format("{} {} {:.9e} {:.12e} {:.12e} {:.12e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e}\n",
+                            p.id[i] + 1, p.species[i] == Species::rod ? 2 : 1, p.radius[i], p.x[i].x, p.x[i].y,
+                            p.x[i].z, p.v[i].x, p.v[i].y, p.v[i].z, p.force[i].x, p.force[i].y, p.force[i].z,
+                            pressure[i]));
     });
+    o.close();
   }
+  if (frames != frames_checked)
+    throw RunError(fmt::format("{}: {} frames when checked, {} when converted (changed meanwhile?)", dump_source,
+                               frames_checked, frames));
   const double ps = pull.loop_time_s > 0 ? static_cast<double>(pull.atoms) * static_cast<double>(pull.steps) /
                                                pull.loop_time_s
                                          : 0.0;
