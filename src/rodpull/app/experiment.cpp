@@ -549,7 +549,12 @@ json prepare_into(const Scenario& given, const fs::path& dir, Simulation* out_si
             {"settled", rep.settled},                 {"ke_translational_over_MgDg", rep.ke_translational_final},
             {"phi_global", pf.phi_global},            {"phi_core", pf.phi_core},
             {"surface_height_m", pf.surface_height},  {"static_force_N", scenario::withdrawal_force(sim)},
-            {"wall_s", wall}};
+            {"wall_s", wall},
+            {"phase_wall_s",
+             {{"sedimentation", rep.sediment_s}, {"taps", rep.tap_s}, {"relaxation", rep.relax_s},
+              {"final_steps", rep.final_s},
+              {"calibration_beds", calibration.is_object() ? calibration.value("calibration_wall_s", 0.0) : 0.0},
+              {"bed_attempts", calibration.is_object() ? calibration.value("bed_attempts_wall_s", 0.0) : 0.0}}}};
   if (!calibration.is_null()) j["calibration"] = calibration;
   // preparation.json before bed.h5: a directory with bed.h5 has a complete preparation.
   if (targeted) j["target_reached"] = reached;

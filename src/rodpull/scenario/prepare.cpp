@@ -1,5 +1,6 @@
 #include "rodpull/scenario/prepare.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <numbers>
 
@@ -8,6 +9,14 @@
 #include "rodpull/scenario/tapping.hpp"
 
 namespace rodpull::scenario {
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
 
 double grain_mass(const Simulation& sim) {
   const auto& p = sim.particles();
@@ -70,6 +79,7 @@ Simulation deposit_bed(const Scenario& s, PreparationReport* report, const Prepa
   sim.setup();
   const auto max_sed = static_cast<std::uint64_t>(v.integer("preparation.max_sediment_steps"));
   const double ke_sed = v.real("preparation.ke_sediment");
+  const auto t0 = std::chrono::steady_clock::now();
   while (report->sediment_steps < max_sed) {
     sim.run(check);
     throw_if_stopped("preparation (sedimentation)");
@@ -78,6 +88,7 @@ Simulation deposit_bed(const Scenario& s, PreparationReport* report, const Prepa
     const double ke = sim.kinetic_energy_translational() + sim.kinetic_energy_rotational();
     if (ke / energy_unit < ke_sed) break;
   }
+  report->sediment_s += seconds_since(t0);
   return sim;
 }
 
@@ -91,12 +102,14 @@ void tap_deposited_bed(const Scenario& s, Simulation& sim, std::uint64_t taps, P
   tp.period_steps =
       static_cast<std::uint64_t>(std::llround(v.real("preparation.tap_period_s") / sim.config().dt));
   sim.config().contact.mu = v.real("preparation.tap_mu");
+  const auto t0 = std::chrono::steady_clock::now();
   tap_bed(sim, tp, [&](std::uint64_t) {
     throw_if_stopped("preparation (taps)");
     report->taps += 1;
     report->tap_steps += tp.period_steps;
     if (progress) progress("tap", report->tap_steps, sim);
   });
+  report->tap_s += seconds_since(t0);
 }
 
 void trim_bed(const Scenario& s, Simulation& sim) {
@@ -129,6 +142,7 @@ void relax_bed(const Scenario& s, Simulation& sim, PreparationReport* report, co
   const auto max_blocks = static_cast<std::uint64_t>(v.integer("preparation.max_relax_blocks"));
   const double ke_ok = v.real("preparation.ke_settled");
   const double relax_unit = grain_mass(sim) * g * s.grain_diameter;
+  auto t0 = std::chrono::steady_clock::now();
   for (std::uint64_t b = 0; b < max_blocks; ++b) {
     for (std::uint64_t done = 0; done < block;) {
       const std::uint64_t n = std::min<std::uint64_t>(check, block - done);
@@ -146,6 +160,8 @@ void relax_bed(const Scenario& s, Simulation& sim, PreparationReport* report, co
     sim.quench();
   }
 
+  report->relax_s += seconds_since(t0);
+  t0 = std::chrono::steady_clock::now();
   // 4. Final relaxation at the withdrawal time step, without quenching.
   cfg.dt = s.dt;
   cfg.skin = s.skin;
@@ -158,6 +174,7 @@ void relax_bed(const Scenario& s, Simulation& sim, PreparationReport* report, co
     if (progress) progress("final", done, sim);
   }
   report->final_steps = final_steps;
+  report->final_s += seconds_since(t0);
   report->grains_kept = sim.particles().size() - report->rod_spheres;
   report->ke_translational_final = sim.kinetic_energy_translational() / relax_unit;
 }

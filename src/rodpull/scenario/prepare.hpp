@@ -17,6 +17,9 @@ struct PreparationReport {
   std::uint64_t sediment_steps = 0, relax_blocks = 0, relax_steps = 0, final_steps = 0;
   std::uint64_t taps = 0, tap_steps = 0;  ///< taps done and their steps (preparation.taps)
   double ke_translational_final = 0.0;  ///< KE_trans / (M g Dg) at the end
+  /// Wall time of each phase [s] (preparation.json): sedimentation, taps, relaxation blocks,
+  /// final steps at the withdrawal's time step.
+  double sediment_s = 0.0, tap_s = 0.0, relax_s = 0.0, final_s = 0.0;
   bool settled = false;                 ///< the relaxation criterion was met
 };
 
