@@ -116,12 +116,16 @@ def slope_with_error(x, y, yerr):
     x, y, yerr = x[ok], y[ok], yerr[ok]
     if len(x) < 3:
         return math.nan, math.nan
-    w = np.where(np.isfinite(yerr) & (yerr > 0), 1.0 / np.maximum(yerr, 1e-300) ** 2, 1.0)
+    have = np.isfinite(yerr) & (yerr > 0)
+    weighted = bool(np.all(have))
+    # With errors for every point: weights 1/err^2, the error scaled up by the fit's scatter when
+    # that is larger; without: an unweighted fit whose error comes from its scatter alone.
+    w = 1.0 / np.maximum(yerr, 1e-300) ** 2 if weighted else np.ones_like(y)
     A = np.vstack([np.ones_like(x), x]).T
     cov = np.linalg.inv(A.T @ (A * w[:, None]))
     beta = cov @ (A.T @ (w * y))
     chi2 = float(np.sum(w * (y - A @ beta) ** 2)) / max(len(x) - 2, 1)
-    return float(beta[1]), float(math.sqrt(cov[1, 1] * max(chi2, 1.0)))
+    return float(beta[1]), float(math.sqrt(cov[1, 1] * (max(chi2, 1.0) if weighted else chi2)))
 
 
 def reference(pieces):
