@@ -209,7 +209,8 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, co
   const measure::StressOptions stress = fields->setup().stress;
   auto write_sample = [&](const Simulation& measured) {
     const scenario::Sample x = w.sample();
-    ts.write(timeseries_row(x, force_unit, fields->rod(measured).n_jam, fields->n_jam_by_split(measured)));
+    const auto [n_jam, by_split] = fields->n_jam_all(measured);
+    ts.write(timeseries_row(x, force_unit, n_jam, by_split));
     return x;
   };
   if (from == nullptr) {

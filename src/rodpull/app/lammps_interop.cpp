@@ -18,6 +18,7 @@
 #include "rodpull/app/experiment.hpp"
 #include "rodpull/core/error.hpp"
 #include "rodpull/core/version.hpp"
+#include "rodpull/io/dump.hpp"
 #include "rodpull/io/files.hpp"
 #include "rodpull/io/lammps_contacts.hpp"
 #include "rodpull/io/lammps_data.hpp"
@@ -575,20 +576,7 @@ void import_lammps(const std::string& dir_in, const std::string& out, bool force
   {
     io::AppendFile o(path, true);
     frames = for_each_lammps_frame(run, [&](const io::ParticleFrame& f) {
-      const ParticleStore& p = f.particles;
-      const auto pressure = io::frame_pressure(f);
-      double zmax = 0.0;
-      for (const Vec3& x : p.x) zmax = std::max(zmax, x.z);
-      o.write(fmt::format("ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS ff ff ff\n", f.step,
-                          p.size()));
-      o.write(fmt::format("{:.9e} {:.9e}\n{:.9e} {:.9e}\n{:.9e} {:.9e}\n", -s.container_radius, s.container_radius,
-                          -s.container_radius, s.container_radius, 0.0, zmax + 1e-3));
-      o.write("ITEM: ATOMS id type radius x y z vx vy vz fx fy fz pressure\n");
-      for (std::size_t i = 0; i < p.size(); ++i)
-        o.write(fmt::format("{} {} {:.9e} {:.12e} {:.12e} {:.12e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e}\n",
-                            p.id[i] + 1, p.species[i] == Species::rod ? 2 : 1, p.radius[i], p.x[i].x, p.x[i].y,
-                            p.x[i].z, p.v[i].x, p.v[i].y, p.v[i].z, p.force[i].x, p.force[i].y, p.force[i].z,
-                            pressure[i]));
+      io::write_dump_frame(o, f.step, f.particles, io::frame_pressure(f), s.container_radius);
     });
     o.close();
   }

@@ -1,7 +1,5 @@
 #include "rodpull/io/fields_h5.hpp"
 
-#include <unistd.h>
-
 #include <cstring>
 #include <filesystem>
 #include <vector>

@@ -19,13 +19,14 @@
 
 namespace rodpull::io {
 
-void fail_write(const std::string& tmp, const std::string& path, const std::string& reason) {
+namespace {
+
+/// Remove a failed temporary and throw RunError "cannot write PATH: REASON".
+[[noreturn]] void fail_write(const std::string& tmp, const std::string& path, const std::string& reason) {
   std::error_code ec;
   std::filesystem::remove(tmp, ec);
   throw RunError(fmt::format("cannot write {}: {}", path, reason));
 }
-
-namespace {
 
 /// fsync of a file or directory by path; the errno text on failure, empty on success.
 std::string sync_path(const std::string& p, bool directory) {
@@ -37,8 +38,8 @@ std::string sync_path(const std::string& p, bool directory) {
   return rc == 0 ? std::string() : std::strerror(err);
 }
 
-}  // namespace
-
+/// The last steps of an atomic write: fsync `tmp`, rename it to `path`, fsync the directory; on
+/// error remove `tmp` and throw RunError.
 void commit_file(const std::string& tmp, const std::string& path) {
   if (const std::string e = sync_path(tmp, false); !e.empty()) fail_write(tmp, path, e);
   if (::rename(tmp.c_str(), path.c_str()) != 0) fail_write(tmp, path, std::strerror(errno));
@@ -47,8 +48,6 @@ void commit_file(const std::string& tmp, const std::string& path) {
   if (const std::string e = sync_path(dir.empty() ? "." : dir.string(), true); !e.empty())
     throw RunError(fmt::format("cannot write {}: {} (syncing its directory)", path, e));
 }
-
-namespace {
 
 /// Write all of [data, data + size) to fd; the bytes written go in *done; the reason on failure,
 /// empty on success.

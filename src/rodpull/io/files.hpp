@@ -10,12 +10,6 @@ namespace rodpull::io {
 /// as it was, and RunError gives the system's reason ("No space left on device").
 void write_file_atomic(const std::string& path, const std::string& content);
 
-/// The last steps of such a write for a temporary written elsewhere (an HDF5 file): fsync `tmp`,
-/// rename it to `path`, fsync the directory; on error remove `tmp` and throw RunError.
-void commit_file(const std::string& tmp, const std::string& path);
-
-/// Remove a failed temporary and throw RunError "cannot write PATH: REASON".
-[[noreturn]] void fail_write(const std::string& tmp, const std::string& path, const std::string& reason);
 
 /// Create the output directory `dir`. If it exists: without `force`, InputError (exit 1); with
 /// `force`, the old directory is renamed to `dir.replaced-<UTC time>` — never deleted — and the

@@ -2,9 +2,7 @@
 /// \file Scalar HDF5 attributes, shared by the state files (bed.h5, checkpoints) and fields.h5.
 #include <hdf5.h>
 
-#include <cerrno>
 #include <cstdint>
-#include <cstring>
 #include <string>
 
 #include <fmt/core.h>

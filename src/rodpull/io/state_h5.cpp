@@ -1,7 +1,5 @@
 #include "rodpull/io/state_h5.hpp"
 
-#include <unistd.h>
-
 #include <cstring>
 #include <cmath>
 #include <filesystem>

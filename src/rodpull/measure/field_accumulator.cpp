@@ -55,6 +55,16 @@ NJamBySplit FieldAccumulator::n_jam_by_split(const ParticleStore& p, const Conta
           rod(p, particle_pressure(p, box, c, rod_only(StressSplit::lammps))).n_jam};
 }
 
+std::pair<double, NJamBySplit> FieldAccumulator::n_jam_all(const Simulation& sim) const {
+  const NJamBySplit by = n_jam_by_split(sim);
+  switch (setup_.stress.split) {
+    case StressSplit::contact_point: return {by.contact_point, by};
+    case StressSplit::lammps: return {by.lammps, by};
+    case StressSplit::radical_plane: break;
+  }
+  return {rod(sim).n_jam, by};
+}
+
 void FieldAccumulator::frame(double time_s, const Simulation& sim) {
   frame(time_s, sim.particles(), particle_pressure(sim, setup_.stress));
 }

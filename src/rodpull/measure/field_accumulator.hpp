@@ -6,6 +6,7 @@
 /// steps; `finish` takes the steady window once the run is over.
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "rodpull/engine/simulation.hpp"
@@ -64,6 +65,9 @@ class FieldAccumulator {
   [[nodiscard]] NJamBySplit n_jam_by_split(const Simulation& sim) const;
   [[nodiscard]] NJamBySplit n_jam_by_split(const ParticleStore& p, const Container& box,
                                            const ContactForces& contacts) const;
+  /// N_jam by the scenario's split and by each split (one timeseries row), without a pass done
+  /// twice: the scenario's split is one of the two, unless it is the radical plane.
+  [[nodiscard]] std::pair<double, NJamBySplit> n_jam_all(const Simulation& sim) const;
   /// Add one frame of the pressure map and of the rod profile at withdrawal time t [s].
   void frame(double time_s, const Simulation& sim);
   void frame(double time_s, const ParticleStore& p, std::span<const double> pressure);
