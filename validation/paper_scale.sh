@@ -91,10 +91,15 @@ for piece in "$@"; do
       logged "$log" "$rodpull" resume "$dir/pull" --threads "$threads"
     else
       # The bed's own resolved scenario (with the preparation setting its target search kept).
+      # A longer withdrawal step scales the preparation's step too (preparation.time_step_factor
+      # multiplies it), past its stability limit: the bed is made already, so the factor is
+      # divided by dt_factor to keep the scenario's preparation step the one the bed was made with.
+      prep_factor=$(awk -F= '/^time_step_factor/ {gsub(/ /, "", $2); print $2}' "$bed/scenario.toml")
+      prep_factor=$(awk -v a="${prep_factor:-5}" -v f="$dt_factor" 'BEGIN {x = a / f; printf "%.10g", (x < 1 ? 1 : x)}')
       # shellcheck disable=SC2086
       logged "$log" "$rodpull" pull --bed "$bed/bed.h5" "$bed/scenario.toml" --out "$dir/pull" \
         --threads "$threads" $extra --set "withdrawal.speed_m_s=$speed" --set "withdrawal.travel_m=$travel" \
-        --set "simulation.time_step_s=$dt"
+        --set "simulation.time_step_s=$dt" --set "preparation.time_step_factor=$prep_factor"
     fi
   fi
   cp "$bed/preparation.json" "$out/preparation.json"
