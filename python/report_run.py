@@ -8,29 +8,21 @@ Reads only RUNDIR/timeseries.csv, RUNDIR/result.json and RUNDIR/fields.h5 (docs/
 documents them). Writes fig3_run, fig7a_hydro, fig7b_rjam and pressure_map as PNG and PDF, and
 OUTDIR/index.html. Every number is computed by rodpull; this script only draws.
 """
-import csv
 import html
-import json
 import math
 import pathlib
 import sys
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import rodpull  # noqa: E402
 from report_common import save_figure  # noqa: E402
 
 MM = 1e3  # metres to millimetres for the axes
 MN = 1e3  # newtons to millinewtons
-
-
-def read_timeseries(path):
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
 
 
 def number(result, key):
@@ -45,9 +37,12 @@ def fmt(v, spec=".3g"):
 def main(run, out):
     run, out = pathlib.Path(run), pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    ts = read_timeseries(run / "timeseries.csv")
-    res = json.loads((run / "result.json").read_text())
-    h5 = h5py.File(run / "fields.h5", "r")
+    loaded = rodpull.load_run(run)
+    ts = {c: loaded.timeseries[c].to_numpy() for c in loaded.timeseries.columns}
+    res = loaded.result
+    h5 = loaded.fields
+    if res is None or h5 is None:
+        sys.exit(f"report_run: {run} has no result.json or fields.h5 (a run directory of rodpull run/pull)")
     written = []
 
     def save(fig, name, title):

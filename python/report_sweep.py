@@ -11,9 +11,7 @@ over the buried depths). Writes fig6a_force, fig6b_normal_force,
 fig6c_mu_jam and fig7c_jam_radius as PNG and PDF, and OUT_DIR/index.html. A quantity the runs
 did not record is listed as missing on the index page rather than drawn.
 """
-import csv
 import html
-import json
 import pathlib
 import sys
 
@@ -22,13 +20,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import rodpull  # noqa: E402
 from report_common import save_figure  # noqa: E402
-
-
-def read_summary(path):
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    return [r for r in rows if r.get("status") == "finished"]
 
 
 def number(r, key):
@@ -77,12 +70,12 @@ def points(rows, axes, ykey, yerr_key=None, scale=1.0):
 
 def main(sweep_dir, out_dir):
     sweep_dir, out = pathlib.Path(sweep_dir), pathlib.Path(out_dir)
-    rows = read_summary(sweep_dir / "summary.csv")
+    sweep = rodpull.load_sweep(sweep_dir)
+    rows = sweep.finished.to_dict("records")
     if not rows:
         sys.exit("report_sweep: no finished run in %s/summary.csv" % sweep_dir)
-    with open(sweep_dir / "summary.csv", newline="") as f:
-        header = next(csv.reader(f))
-    axes = [a["key"] for a in json.loads((sweep_dir / "sweep.json").read_text())["axes"]]
+    header = list(sweep.summary.columns)
+    axes = sweep.axes
     ratios = sorted({round(number(r, "grain_diameter_m") / number(r, "rod_diameter_m"), 4) for r in rows})
     colours = dict(zip(ratios, plt.cm.viridis(np.linspace(0.0, 0.85, max(len(ratios), 1)))))
     x_label = r"packing fraction $\phi$ (core region)" if all(packing(r) == number(r, "phi_core") for r in rows) \

@@ -126,3 +126,11 @@ add_test(NAME faults.full_disk
 set_tests_properties(faults.full_disk PROPERTIES LABELS faults TIMEOUT 600
                      ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive"
                      PASS_REGULAR_EXPRESSION "full disk: ok")
+
+# The Python package (python/rodpull, docs/python.md) against the program under test: pytest on
+# Debian's interpreter, ~15 s. No cache directory is written into the source tree.
+add_test(NAME python.package
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests
+                 --basetemp=${CMAKE_CURRENT_BINARY_DIR}/python_tests)
+set_tests_properties(python.package PROPERTIES LABELS python TIMEOUT 300
+                     ENVIRONMENT "RODPULL=$<TARGET_FILE:rodpull>;OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive")

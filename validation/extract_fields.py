@@ -16,8 +16,10 @@ import csv
 import pathlib
 import sys
 
-import h5py
 import numpy as np
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "python"))
+import rodpull  # noqa: E402
 
 
 def write(path, header, rows):
@@ -32,35 +34,37 @@ def write(path, header, rows):
 def main(run, out):
     run, out = pathlib.Path(run), pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    with h5py.File(run / "fields.h5", "r") as h:
-        depth, radius = h["depth_m"][()], h["radius_m"][()]
-        cols = {k: h[k][()] for k in ("P_static_Pa", "P_steady_Pa", "R_jam", "R_jam_static", "R_jam_excess",
-                                      "P_static_count", "P_steady_count")}
-        hydro, hydro_n = h["P_hydro_Pa"][()], h["P_hydro_count"][()]
-        rows = []
-        for i, z in enumerate(depth):
-            for j, r in enumerate(radius):
-                rows.append([float(z), float(r), float(hydro[i])] +
-                            [float(cols[k][i, j]) for k in ("P_static_Pa", "P_steady_Pa", "R_jam", "R_jam_static",
-                                                            "R_jam_excess")] +
-                            [int(hydro_n[i]), int(cols["P_static_count"][i, j]), int(cols["P_steady_count"][i, j])])
-        write(out / "rjam.csv", ["depth_m", "radius_m", "P_hydro_Pa", "P_static_Pa", "P_steady_Pa", "R_jam",
-                                 "R_jam_static", "R_jam_excess", "hydro_count", "static_count", "steady_count"], rows)
-        names = [("jam", "jam_crossing"), ("static", "jam_static_crossing"), ("excess", "jam_excess_crossing")]
-        rows = []
-        for i, z in enumerate(depth):
-            row = [float(z)]
-            for _, ds in names:
-                row += [float(h[ds + "_m"][i]), int(h[ds + "_status"][i])]
-            rows.append(row)
-        header = ["depth_m"]
-        for n, _ in names:
-            header += [f"{n}_crossing_m", f"{n}_status"]
-        write(out / "crossings.csv", header, rows)
-        e = h["rod_depth_edges_m"][()]
-        write(out / "rod.csv", ["depth_lo_m", "depth_hi_m", "rod_P_static_Pa", "rod_P_steady_Pa"],
-              [[float(a), float(b), float(s), float(t)]
-               for (a, b), s, t in zip(e, h["rod_P_static_Pa"][()], h["rod_P_steady_Pa"][()])])
+    h = rodpull.load_run(run).fields
+    if h is None:
+        sys.exit(f"extract_fields: {run} has no fields.h5")
+    depth, radius = h["depth_m"][()], h["radius_m"][()]
+    cols = {k: h[k][()] for k in ("P_static_Pa", "P_steady_Pa", "R_jam", "R_jam_static", "R_jam_excess",
+                                  "P_static_count", "P_steady_count")}
+    hydro, hydro_n = h["P_hydro_Pa"][()], h["P_hydro_count"][()]
+    rows = []
+    for i, z in enumerate(depth):
+        for j, r in enumerate(radius):
+            rows.append([float(z), float(r), float(hydro[i])] +
+                        [float(cols[k][i, j]) for k in ("P_static_Pa", "P_steady_Pa", "R_jam", "R_jam_static",
+                                                        "R_jam_excess")] +
+                        [int(hydro_n[i]), int(cols["P_static_count"][i, j]), int(cols["P_steady_count"][i, j])])
+    write(out / "rjam.csv", ["depth_m", "radius_m", "P_hydro_Pa", "P_static_Pa", "P_steady_Pa", "R_jam",
+                             "R_jam_static", "R_jam_excess", "hydro_count", "static_count", "steady_count"], rows)
+    names = [("jam", "jam_crossing"), ("static", "jam_static_crossing"), ("excess", "jam_excess_crossing")]
+    rows = []
+    for i, z in enumerate(depth):
+        row = [float(z)]
+        for _, ds in names:
+            row += [float(h[ds + "_m"][i]), int(h[ds + "_status"][i])]
+        rows.append(row)
+    header = ["depth_m"]
+    for n, _ in names:
+        header += [f"{n}_crossing_m", f"{n}_status"]
+    write(out / "crossings.csv", header, rows)
+    e = h["rod_depth_edges_m"][()]
+    write(out / "rod.csv", ["depth_lo_m", "depth_hi_m", "rod_P_static_Pa", "rod_P_steady_Pa"],
+          [[float(a), float(b), float(s), float(t)]
+           for (a, b), s, t in zip(e, h["rod_P_static_Pa"][()], h["rod_P_steady_Pa"][()])])
     with open(run / "timeseries.csv") as f:
         lines = f.readlines()
     step = max(1, (len(lines) - 1) // 2000)

@@ -25,6 +25,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "python"))
+import rodpull  # noqa: E402
+
 MM, MN = 1e3, 1e3
 # The paper's Fig. 7a/7b point (Dg/D = 1.422, phi = 0.621) and its crossing r' ~ 11 d.
 PAPER_PHI, PAPER_CROSSING_M = 0.621, 11e-3
@@ -36,17 +39,15 @@ def num(d, k):
 
 
 def read_csv(path):
-    with open(path) as f:
-        rows = list(csv.DictReader(f))
-    return {k: np.array([float(r[k]) if r[k] not in ("", None) else np.nan for r in rows]) for k in rows[0]} \
-        if rows else {}
+    table = rodpull.read_table(path)
+    return {k: table[k].to_numpy(dtype=float) for k in table.columns} if len(table) else {}
 
 
 def load(results):
     pieces = []
     for d in sorted(p for p in results.iterdir() if (p / "result.json").exists()):
-        res = json.loads((d / "result.json").read_text())
-        prep = json.loads((d / "preparation.json").read_text()) if (d / "preparation.json").exists() else {}
+        piece = rodpull.load_run(d)
+        res, prep = piece.result, piece.preparation or {}
         run = json.loads((d / "pull_run.json").read_text()) if (d / "pull_run.json").exists() else {}
         prun = json.loads((d / "prepare_run.json").read_text()) if (d / "prepare_run.json").exists() else {}
         ts = read_csv(d / "timeseries.csv")
@@ -214,7 +215,6 @@ def hydro_fit(rj, buried):
 def fig7(ref, pieces, out):
     d = ref["dir"]
     rj = read_csv(d / "rjam.csv")
-    cr = read_csv(d / "crossings.csv")
     res = ref["res"]
     buried = num(res, "measured_depth_m")
     h = hydro_fit(rj, buried)
@@ -389,8 +389,6 @@ def claims(pieces, ref, h, out):
                      f"first falls to 0, within 11 +- 2 d | R_jam: {raw_cross * MM:.3g} d; pull-induced excess: "
                      f"{exc_cross * MM:.3g} d | {verdict(abs(raw_cross - PAPER_CROSSING_M) <= 2e-3)} (excess: "
                      f"{verdict(abs(exc_cross - PAPER_CROSSING_M) <= 2e-3)}) |")
-        near = num(r, "R_jam_next_to_rod")
-        near_x = num(r, "R_jam_excess_next_to_rod")
         cross = num(r, "jam_radius_axis_m")
         spread = num(r, "jam_radius_spread_m")
         st = r.get("jam_radius_status")
