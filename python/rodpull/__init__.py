@@ -12,7 +12,7 @@ The formats are documented in docs/outputs.md; this package only reads them (eve
 computed by the C++ engine). Pure Python on Debian's numpy, h5py and pandas.
 """
 from .cli import RodpullError, find_binary, run, sweep
-from .dumps import DumpFrame, read_dump
+from .dumps import DumpFrame, LocalFrame, read_dump, read_local_dump
 from .fields import Fields
 from .run import Run, load_run
 from .state import State, read_state
@@ -20,7 +20,7 @@ from .sweep import Sweep, load_sweep
 from .tables import read_table, unit_of
 
 __all__ = [
-    "DumpFrame", "Fields", "RodpullError", "Run", "State", "Sweep", "find_binary", "load_run", "load_sweep",
-    "read_dump", "read_state", "read_table", "run", "sweep", "unit_of",
+    "DumpFrame", "Fields", "LocalFrame", "RodpullError", "Run", "State", "Sweep", "find_binary", "load_run", "load_sweep",
+    "read_dump", "read_local_dump", "read_state", "read_table", "run", "sweep", "unit_of",
 ]
 __version__ = "0.1.0"

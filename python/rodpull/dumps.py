@@ -51,3 +51,39 @@ def read_dump(path):
                 atoms[c] = atoms[c].astype(np.int64)
         frames.append(DumpFrame(step, box, atoms, header[len("ITEM: BOX BOUNDS"):].strip()))
     return frames
+
+
+@dataclass
+class LocalFrame:
+    timestep: int
+    box: np.ndarray
+    entries: pd.DataFrame  # columns as the ITEM: ENTRIES line names them
+
+
+def read_local_dump(path):
+    """Every frame of a LAMMPS `dump local` file (dumps/contacts/step-N.dump: the contact
+    network, one row per touching pair) as a list of LocalFrame."""
+    with open(path) as f:
+        lines = f.read().splitlines()
+    frames, i = [], 0
+    while i < len(lines):
+        if not lines[i].strip():
+            i += 1
+            continue
+        if lines[i] != "ITEM: TIMESTEP" or i + 9 > len(lines) or lines[i + 2] != "ITEM: NUMBER OF ENTRIES" \
+                or not lines[i + 8].startswith("ITEM: ENTRIES"):
+            raise ValueError(f"{path}:{i + 1}: not a LAMMPS dump local frame")
+        step, n = int(lines[i + 1]), int(lines[i + 3])
+        box = np.array([[float(v) for v in lines[i + 5 + k].split()[:2]] for k in range(3)])
+        columns = lines[i + 8].split()[2:]
+        i += 9
+        if i + n > len(lines):
+            raise ValueError(f"{path}: frame at step {step} declares {n} entries, the file holds {len(lines) - i}")
+        data = np.loadtxt(lines[i:i + n], ndmin=2) if n else np.empty((0, len(columns)))
+        i += n
+        entries = pd.DataFrame(data, columns=columns)
+        for c in ("id1", "id2"):
+            if c in entries:
+                entries[c] = entries[c].astype(np.int64)
+        frames.append(LocalFrame(step, box, entries))
+    return frames

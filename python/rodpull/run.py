@@ -9,7 +9,7 @@ import pathlib
 import tomllib
 from functools import cached_property
 
-from .dumps import read_dump
+from .dumps import read_dump, read_local_dump
 from .fields import Fields
 from .state import State
 from .tables import read_table
@@ -85,6 +85,17 @@ class Run:
     def dumps(self):
         """{file stem: [DumpFrame, ...]} of every text dump in dumps/."""
         return {p.stem: read_dump(p) for p in self.dump_files}
+
+    @cached_property
+    def contacts(self):
+        """{step: DataFrame} of the contact network of each frame (dumps/contacts/step-N.dump):
+        id1, id2, the force on id1 from id2 and its normal and tangential parts [N], overlap [m]."""
+        d = self.path / "dumps" / "contacts"
+        out = {}
+        for p in sorted(d.glob("step-*.dump")) if d.is_dir() else []:
+            for frame in read_local_dump(p):
+                out[frame.timestep] = frame.entries
+        return out
 
     @property
     def name(self):

@@ -253,11 +253,11 @@ TEST(Experiment, ShortenedDefaultRunsEndToEndWithFiniteResults) {
     std::ifstream dump(out / "dumps/withdrawal.dump");
     std::string line;
     while (std::getline(dump, line) && line.rfind("ITEM: ATOMS", 0) != 0) {}
-    EXPECT_EQ(line, "ITEM: ATOMS id type radius x y z vx vy vz fx fy fz pressure");
+    EXPECT_EQ(line, "ITEM: ATOMS id type radius x y z vx vy vz fx fy fz pressure omegax omegay omegaz tqx tqy tqz");
     std::size_t positive = 0, rows = 0;
     while (std::getline(dump, line) && line.rfind("ITEM", 0) != 0) {
       std::istringstream in(line);
-      std::array<double, 13> c{};
+      std::array<double, 19> c{};
       for (double& v : c) in >> v;
       positive += c[12] > 0 ? 1 : 0;
       ++rows;

@@ -1,6 +1,7 @@
 // Resume: a withdrawal killed with SIGKILL and resumed from its last periodic checkpoint ends
 // with the same timeseries, final state and results, byte for byte, as the same withdrawal
 // run without interruption.
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -114,7 +115,23 @@ TEST(Resume, KilledWithdrawalResumesToTheSameBytes) {
   ASSERT_EQ(resumed.rc, 0) << resumed.output;
   EXPECT_NE(resumed.output.find(fmt::format("withdrawal step {} of 18000", ckpt_step)), std::string::npos)
       << resumed.output;
-  for (const char* f : {"timeseries.csv", "final.h5", "result.json", "dumps/withdrawal.dump", "bed.h5"}) {
+  std::vector<std::string> files = {"timeseries.csv", "final.h5",        "result.json",
+                                     "fields.vtk",     "dumps/withdrawal.dump", "dumps/withdrawal.xdmf", "bed.h5"};
+  // The per-frame files (XDMF + HDF5, contact network): the same set, the same bytes; the
+  // frames after the checkpoint were removed and written again.
+  std::size_t frame_files = 0;
+  for (const char* sub : {"dumps/frames", "dumps/contacts"}) {
+    std::vector<std::string> in_whole, in_killed;
+    for (const auto& e : fs::directory_iterator(whole / sub)) in_whole.push_back(e.path().filename().string());
+    for (const auto& e : fs::directory_iterator(killed / sub)) in_killed.push_back(e.path().filename().string());
+    std::sort(in_whole.begin(), in_whole.end());
+    std::sort(in_killed.begin(), in_killed.end());
+    EXPECT_EQ(in_whole, in_killed) << sub;
+    for (const auto& name : in_whole) files.push_back(std::string(sub) + "/" + name);
+    frame_files += in_whole.size();
+  }
+  EXPECT_EQ(frame_files, 3u * 5u);  // the bed, steps 5000, 10000, 15000, the last: .h5, .xdmf, contacts
+  for (const auto& f : files) {
     const std::string a = read_bytes(whole / f), b = read_bytes(killed / f);
     EXPECT_FALSE(a.empty()) << f;
     EXPECT_TRUE(a == b) << f << " differs between the uninterrupted and the resumed run";

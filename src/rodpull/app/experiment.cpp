@@ -27,8 +27,9 @@
 #include "rodpull/core/error.hpp"
 #include "rodpull/core/stop.hpp"
 #include "rodpull/core/version.hpp"
-#include "rodpull/io/dump.hpp"
 #include "rodpull/io/fields_h5.hpp"
+#include "rodpull/io/fields_vtk.hpp"
+#include "rodpull/io/frames.hpp"
 #include "rodpull/io/files.hpp"
 #include "rodpull/io/state_h5.hpp"
 #include "rodpull/measure/field_accumulator.hpp"
@@ -198,7 +199,7 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, co
                                                  : scenario::WithdrawalProgress{sim.step_count(), 0});
   const std::uint64_t done_at_start = w.progress().done;
   const auto every = static_cast<std::uint64_t>(s.values.integer("output.sample_every"));
-  const auto dump_every = static_cast<std::uint64_t>(s.values.integer("output.dump_every"));
+  const std::uint64_t dump_every = scenario::dump_interval(s);
   const auto ckpt_every = static_cast<std::uint64_t>(s.values.integer("output.checkpoint_every"));
   const auto field_every = static_cast<std::uint64_t>(s.values.integer("measure.field_every"));
   std::string last_ckpt = from != nullptr ? ckpt_path : "none";
@@ -206,7 +207,9 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, co
   // forces evaluated (a state read from a file carries only per-particle totals).
   auto bed = std::make_unique<Simulation>(from != nullptr ? saved_bed_with_forces(s, dir) : with_contact_forces(sim));
   auto fields = field_accumulator(s, *bed, from != nullptr ? field_state_path(dir, from->done) : fs::path());
-  const measure::StressOptions stress = fields->setup().stress;
+  io::FrameOutput frames(dir / "dumps", s.container_radius, fields->setup().stress, w.progress().start_step);
+  if (from != nullptr) frames.keep_until(sim.step_count());
+  else frames.remove_all();
   auto write_sample = [&](const Simulation& measured) {
     const scenario::Sample x = w.sample();
     const auto [n_jam, by_split] = fields->n_jam_all(measured);
@@ -214,7 +217,7 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, co
     return x;
   };
   if (from == nullptr) {
-    io::append_dump_frame(dump_path, *bed, s.container_radius, stress);
+    frames.write(*bed);
     write_sample(*bed);
   }
   bed.reset();
@@ -240,7 +243,7 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, co
                       fmt::format("t {:.4g} s, dz {:.3e} m, F {:.4e} N", x.time, x.displacement, x.force));
     }
     if (mapped(done)) fields->frame(static_cast<double>(done) * sim.config().dt, sim);
-    if (dumped(done)) io::append_dump_frame(dump_path, sim, s.container_radius, stress);
+    if (dumped(done)) frames.write(sim);
     // A signal during a step that skipped the pairs' forces stops after the next one, which
     // stores them for the checkpoint.
     const bool stop = g_signal != 0 && sim.pair_results_current();
@@ -264,8 +267,7 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, co
   PullOutcome out;
   out.wall_s = seconds_since(t0);
   out.steps = w.progress().done - done_at_start;
-  if (dump_every == 0 || w.progress().done % dump_every != 0)
-    io::append_dump_frame(dump_path, sim, s.container_radius, stress);
+  if (dump_every == 0 || w.progress().done % dump_every != 0) frames.write(sim);
   ts.close();
   io::write_field_state(final_field_state_path(dir).string(), *fields);
   out.fields = std::move(fields);
@@ -384,6 +386,7 @@ json jamming_results(const Scenario& s, const fs::path& dir, const analysis::For
               {"steady_verdict_basis", drift.basis}};
   const measure::FieldSummary fs_ = fields.finish(st.steady_start_s, st.steady_end_s, h_end);
   io::write_fields((dir / "fields.h5").string(), fields, fs_, st.steady_start_s, st.steady_end_s);
+  io::write_fields_vtk((dir / "fields.vtk").string(), fields, fs_);
   const double origin = fields.setup().grid.radial_origin, D = s.rod.effective_diameter(), Dg = s.grain_diameter;
   const std::size_t nr = fields.setup().grid.radial.count;
   out.update(jam_keys("jam", fs_.jam, origin, D, Dg));

@@ -224,7 +224,7 @@ std::string withdrawal(const scenario::Scenario& s, double rod_zone_radius) {
        "grain kinetic energy [J], sum of grain-rod normal forces [N] and their number\" " + title2 + "\n";
   d += "fix reclast all ave/time 1 1 ${steps} " + cols + " file " + lammps_files::record_last +
        " format \" %.17g\" title1 \"# the last step\" " + title2 + "\n";
-  d += "variable dumpnext equal " + next_dump(static_cast<std::uint64_t>(v.integer("output.dump_every"))) + "\n";
+  d += "variable dumpnext equal " + next_dump(scenario::dump_interval(s)) + "\n";
   d += "dump traj all custom 1 " + std::string(lammps_files::dump) +
        " id type radius x y z vx vy vz f_fall[1] f_fall[2] f_fall[3] c_stress[1] c_stress[2] c_stress[3] "
        "c_stress[4] c_stress[5] c_stress[6]\n";

@@ -151,7 +151,10 @@ std::vector<KeySpec> build_table() {
            "of its first third (or the fitted line changes across it) by more than this fraction of <F>",
            true),
       integer("output.sample_every", 100, 1, 1e12, "steps between timeseries rows"),
-      integer("output.dump_every", 0, 0, 1e12, "steps between particle dumps (0: first and last frame only)"),
+      integer("output.dump_every", 0, 0, 1e12, "steps between particle dumps (0: output.dump_frames decides)"),
+      integer("output.dump_frames", 20, 0, 1e6,
+              "where output.dump_every is 0: particle frames over the withdrawal, evenly spaced, besides the first "
+              "(0: the first and the last frame only)"),
       integer("output.checkpoint_every", 20000, 0, 1e12, "steps between checkpoints (0: only on signals)"),
       real("output.steady_window_fraction", 0.2, 0, 1, "",
            "the F_end window of the steady-force rule, as a fraction of the withdrawal duration", true),

@@ -193,6 +193,13 @@ Scenario resolve(const Values& v, const std::string& source) {
   return s;
 }
 
+std::uint64_t dump_interval(const Scenario& s) {
+  const auto every = static_cast<std::uint64_t>(s.values.integer("output.dump_every"));
+  const auto frames = static_cast<std::uint64_t>(s.values.integer("output.dump_frames"));
+  if (every > 0 || frames == 0) return every;
+  return std::max<std::uint64_t>(1, s.withdrawal_steps / frames);
+}
+
 SimulationConfig withdrawal_config(const Scenario& s) {
   SimulationConfig c;
   c.contact = s.contact;

@@ -36,6 +36,11 @@ Scenario resolve(const Values& v, const std::string& source);
 /// Engine configuration of the withdrawal phase.
 SimulationConfig withdrawal_config(const Scenario& s);
 
+/// Steps between particle frames of the withdrawal: output.dump_every, or where it is 0 the
+/// withdrawal's steps divided into output.dump_frames intervals (at least 1); 0 means only the
+/// first and the last frame. rodpull and its exported LAMMPS deck dump on the same steps.
+std::uint64_t dump_interval(const Scenario& s);
+
 /// Hertz contact time of a head-on collision at speed v (physics.md T2) [s].
 double hertz_contact_time(double k_n, double r_eff, double m_eff, double v);
 

@@ -1,0 +1,241 @@
+#include "rodpull/io/frames.hpp"
+
+#include <hdf5.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <fmt/core.h>
+
+#include "rodpull/io/dump.hpp"
+#include "rodpull/io/files.hpp"
+#include "rodpull/io/h5_attributes.hpp"
+
+namespace fs = std::filesystem;
+
+namespace rodpull::io {
+namespace {
+
+constexpr const char* kFrames = "frames";
+constexpr const char* kContacts = "contacts";
+constexpr const char* kCollection = "withdrawal.xdmf";
+
+/// step-000000095000: zero-padded, so that a file listing sorts by step (Ovito's and ParaView's
+/// file-sequence patterns too).
+std::string stem(std::uint64_t step) { return fmt::format("step-{:012d}", step); }
+
+/// The step of a file named by stem(), or -1.
+long long step_of(const fs::path& p) {
+  const std::string s = p.stem().string();
+  if (s.size() != 17 || s.rfind("step-", 0) != 0) return -1;
+  return std::stoll(s.substr(5));
+}
+
+template <class T>
+hid_t h5type();
+template <>
+hid_t h5type<double>() { return H5T_NATIVE_DOUBLE; }
+template <>
+hid_t h5type<std::uint32_t>() { return H5T_NATIVE_UINT32; }
+template <>
+hid_t h5type<std::uint8_t>() { return H5T_NATIVE_UINT8; }
+
+template <class T>
+void dataset(hid_t file, const char* name, const T* data, hsize_t rows, hsize_t cols, const char* unit,
+             const char* description) {
+  const hsize_t dims[2] = {rows, cols};
+  const hid_t space = H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr);
+  const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+  H5Pset_obj_track_times(dcpl, 0);  // the same frame gives the same bytes (a resume rewrites it)
+  const hid_t ds = H5Dcreate2(file, name, h5type<T>(), space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  H5Pclose(dcpl);
+  if (rows > 0) H5Dwrite(ds, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
+  h5::write_string_attr(ds, "unit", unit);
+  h5::write_string_attr(ds, "description", description);
+  H5Dclose(ds);
+  H5Sclose(space);
+}
+
+void vectors(hid_t file, const char* name, const std::vector<Vec3>& v, const char* unit, const char* description) {
+  static_assert(sizeof(Vec3) == 3 * sizeof(double));
+  dataset(file, name, reinterpret_cast<const double*>(v.data()), v.size(), 3, unit, description);
+}
+
+/// The XDMF <Grid> of one frame, its data in `h5` (a path relative to the XDMF file).
+std::string grid_xml(const std::string& h5, std::size_t n, const std::string& time_xml, const std::string& indent) {
+  const auto item = [&](const char* ds, const std::string& dims, const char* type, int precision) {
+    return fmt::format("{0}    <DataItem Dimensions=\"{1}\" NumberType=\"{2}\" Precision=\"{3}\" Format=\"HDF\">{4}:/{5}"
+                       "</DataItem>\n",
+                       indent, dims, type, precision, h5, ds);
+  };
+  const std::string n1 = std::to_string(n), n3 = n1 + " 3", n9 = n1 + " 9";
+  std::string x = fmt::format("{}<Grid Name=\"particles\" GridType=\"Uniform\">\n", indent) + time_xml;
+  x += fmt::format("{}  <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\">\n", indent, n);
+  x += item("vertex", n1 + " 1", "UInt", 4) + indent + "  </Topology>\n";
+  x += indent + "  <Geometry GeometryType=\"XYZ\">\n" + item("position", n3, "Float", 8) + indent + "  </Geometry>\n";
+  struct Attr {
+    const char *name, *kind, *type;
+    int precision;
+    const std::string* dims;
+  };
+  const Attr attrs[] = {{"id", "Scalar", "UInt", 4, &n1},
+                        {"type", "Scalar", "UInt", 1, &n1},
+                        {"radius", "Scalar", "Float", 8, &n1},
+                        {"mass", "Scalar", "Float", 8, &n1},
+                        {"velocity", "Vector", "Float", 8, &n3},
+                        {"angular_velocity", "Vector", "Float", 8, &n3},
+                        {"force", "Vector", "Float", 8, &n3},
+                        {"torque", "Vector", "Float", 8, &n3},
+                        {"stress", "Tensor", "Float", 8, &n9},
+                        {"pressure", "Scalar", "Float", 8, &n1}};
+  for (const Attr& a : attrs)
+    x += fmt::format("{}  <Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\">\n", indent, a.name, a.kind) +
+         item(a.name, *a.dims, a.type, a.precision) + indent + "  </Attribute>\n";
+  return x + indent + "</Grid>\n";
+}
+
+/// The particle count of a frame file (one written by an earlier process of a resumed run).
+std::size_t particle_count(const fs::path& path) {
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) throw RunError(fmt::format("cannot open the frame {}", path.string()));
+  const hid_t ds = H5Dopen2(f, "id", H5P_DEFAULT);
+  hsize_t dims[1] = {0};
+  bool ok = ds >= 0;
+  if (ok) {
+    const hid_t space = H5Dget_space(ds);
+    ok = H5Sget_simple_extent_ndims(space) == 1 && H5Sget_simple_extent_dims(space, dims, nullptr) == 1;
+    H5Sclose(space);
+    H5Dclose(ds);
+  }
+  H5Fclose(f);
+  if (!ok) throw RunError(fmt::format("the frame {} has no 'id' dataset", path.string()));
+  return static_cast<std::size_t>(dims[0]);
+}
+
+constexpr const char* kXdmfHead = "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n  <Domain>\n";
+constexpr const char* kXdmfTail = "  </Domain>\n</Xdmf>\n";
+
+/// One LAMMPS `dump local` frame of the touching pairs: the force on id1 from id2 [N], its
+/// normal part along the line of centres and its tangential rest, and the overlap [m].
+std::string contact_frame(const Simulation& sim, double container_radius) {
+  const ParticleStore& p = sim.particles();
+  const PairList& pl = sim.neighbors().pairs();
+  std::string rows;
+  std::size_t n = 0;
+  double zmax = 0.0;
+  for (const Vec3& x : p.x) zmax = std::max(zmax, x.z);
+  for (std::size_t k = 0; k < pl.size(); ++k) {
+    const std::uint32_t i = pl.first[k], j = pl.second[k];
+    if (p.kinematic[i] && p.kinematic[j]) continue;  // the rigid rod's own spheres
+    const Vec3 d = p.x[i] - p.x[j];
+    const double r = norm(d), overlap = p.radius[i] + p.radius[j] - r;
+    if (overlap <= 0.0 || r == 0.0) continue;  // listed within the skin, not touching
+    const Vec3 nrm = (1.0 / r) * d, f = pl.force[k];
+    const Vec3 fn = dot(f, nrm) * nrm, ft = f - fn;
+    rows += fmt::format("{} {} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e}\n", p.id[i] + 1,
+                        p.id[j] + 1, f.x, f.y, f.z, fn.x, fn.y, fn.z, ft.x, ft.y, ft.z, overlap);
+    ++n;
+  }
+  std::string head = fmt::format("ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ENTRIES\n{}\nITEM: BOX BOUNDS ff ff ff\n",
+                                 sim.step_count(), n);
+  head += fmt::format("{:.9e} {:.9e}\n{:.9e} {:.9e}\n{:.9e} {:.9e}\n", -container_radius, container_radius,
+                      -container_radius, container_radius, 0.0, zmax + 1e-3);
+  return head + "ITEM: ENTRIES id1 id2 fx fy fz fnx fny fnz ftx fty ftz overlap\n" + rows;
+}
+
+}  // namespace
+
+FrameOutput::FrameOutput(fs::path dumps_dir, double container_radius, measure::StressOptions stress,
+                         std::uint64_t origin_step)
+    : dir_(std::move(dumps_dir)), container_radius_(container_radius), origin_step_(origin_step), stress_(stress) {}
+
+void FrameOutput::remove_all() {
+  fs::remove_all(dir_ / kFrames);
+  fs::remove_all(dir_ / kContacts);
+  fs::remove(dir_ / kCollection);
+}
+
+void FrameOutput::keep_until(std::uint64_t step) {
+  for (const char* sub : {kFrames, kContacts}) {
+    if (!fs::is_directory(dir_ / sub)) continue;
+    std::vector<fs::path> later;
+    for (const auto& e : fs::directory_iterator(dir_ / sub))
+      if (const long long s = step_of(e.path()); s < 0 || static_cast<std::uint64_t>(s) > step) later.push_back(e.path());
+    for (const fs::path& p : later) fs::remove(p);
+  }
+}
+
+void FrameOutput::write(const Simulation& sim) {
+  const ParticleStore& p = sim.particles();
+  const std::size_t n = p.size();
+  const std::vector<measure::Tensor3> sigma = measure::particle_stress(sim, stress_);
+  std::vector<double> pressure(n), stress(9 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    pressure[i] = sigma[i].pressure();
+    std::copy(sigma[i].c.begin(), sigma[i].c.end(), stress.begin() + static_cast<std::ptrdiff_t>(9 * i));
+  }
+  {
+    AppendFile text((dir_ / "withdrawal.dump").string(), false);
+    write_dump_frame(text, sim.step_count(), p, pressure, container_radius_, DumpRotation::with);
+    text.close();
+  }
+  fs::create_directories(dir_ / kContacts);
+  fs::create_directories(dir_ / kFrames);
+  const std::string name = stem(sim.step_count());
+  write_file_atomic((dir_ / kContacts / (name + ".dump")).string(), contact_frame(sim, container_radius_));
+
+  std::vector<std::uint32_t> id(n), vertex(n);
+  std::vector<std::uint8_t> type(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    id[i] = p.id[i] + 1;  // as in the text dump (LAMMPS ids start at 1)
+    vertex[i] = static_cast<std::uint32_t>(i);
+    type[i] = p.species[i] == Species::rod ? 2 : 1;
+  }
+  const hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
+  H5Pset_obj_track_times(fcpl, 0);
+  h5::MemoryFile file((dir_ / kFrames / (name + ".h5")).string(), fcpl);
+  H5Pclose(fcpl);
+  const hid_t f = file.id();
+  h5::write_attr<std::uint64_t>(f, "step", sim.step_count());
+  h5::write_attr<double>(f, "time_s", static_cast<double>(sim.step_count() - origin_step_) * sim.config().dt);
+  h5::write_string_attr(f, "stress_split", measure::split_name(stress_.split));
+  dataset(f, "vertex", vertex.data(), n, 1, "1", "index of each particle (the XDMF Polyvertex topology)");
+  dataset(f, "id", id.data(), n, 1, "1", "particle id, as in the text dump (from 1)");
+  dataset(f, "type", type.data(), n, 1, "1", "1 grain, 2 rod sphere");
+  dataset(f, "radius", p.radius.data(), n, 1, "m", "sphere radius");
+  dataset(f, "mass", p.mass.data(), n, 1, "kg", "mass (the rod's spheres: as the scenario's rod.mass_rule)");
+  vectors(f, "position", p.x, "m", "centre");
+  vectors(f, "velocity", p.v, "m/s", "velocity");
+  vectors(f, "angular_velocity", p.omega, "rad/s", "angular velocity");
+  vectors(f, "force", p.force, "N", "total force at the last evaluation (contacts, walls, gravity)");
+  vectors(f, "torque", p.torque, "N m", "total torque at the last evaluation");
+  dataset(f, "stress", stress.data(), n, 9, "Pa",
+          "sigma_i of Eq. (3), (1/V_i) sum_j f_ij (x) r_ij, row-major xx xy xz yx ...; tension positive");
+  dataset(f, "pressure", pressure.data(), n, 1, "Pa", "P_i = -tr(sigma_i)/3, positive in compression");
+  write_file_atomic((dir_ / kFrames / (name + ".h5")).string(), file.image());
+  write_file_atomic((dir_ / kFrames / (name + ".xdmf")).string(),
+                    std::string(kXdmfHead) + grid_xml(name + ".h5", n, "", "    ") + kXdmfTail);
+  write_collection(sim.config().dt);
+}
+
+void FrameOutput::write_collection(double dt) const {
+  std::vector<std::pair<std::uint64_t, fs::path>> frames;
+  for (const auto& e : fs::directory_iterator(dir_ / kFrames))
+    if (e.path().extension() == ".h5")
+      if (const long long s = step_of(e.path()); s >= 0) frames.emplace_back(static_cast<std::uint64_t>(s), e.path());
+  std::sort(frames.begin(), frames.end());
+  std::string x = std::string(kXdmfHead) +
+                  "    <Grid Name=\"withdrawal\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const auto& [step, path] : frames) {
+    const std::size_t n = particle_count(path);
+    const std::string time = fmt::format("        <Time Value=\"{:.17g}\"/>\n", static_cast<double>(step - origin_step_) * dt);
+    x += grid_xml(std::string(kFrames) + "/" + path.filename().string(), n, time, "      ");
+  }
+  x += "    </Grid>\n" + std::string(kXdmfTail);
+  write_file_atomic((dir_ / kCollection).string(), x);
+}
+
+}  // namespace rodpull::io
