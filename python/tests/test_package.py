@@ -141,3 +141,46 @@ def test_docs_example_runs(tiny_run, tmp_path):
                        capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     assert (tmp_path / "f.png").stat().st_size > 10000
+
+
+STAMP = re.compile(r"^\[(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ)\] (.*)$")
+
+
+def test_run_log_has_banner_phases_and_summary(tiny_run):
+    lines = (tiny_run.path / "rodpull.log").read_text().splitlines()
+    parsed = [STAMP.match(line) for line in lines]
+    assert all(parsed), [line for line, m in zip(lines, parsed) if not m]
+    stamps = [m.group(1) for m in parsed]
+    assert stamps == sorted(stamps)
+    banner = parsed[0].group(2)
+    info = tiny_run.info
+    assert banner.startswith(f"rodpull {info['version']} (commit {info['git_commit']}")
+    assert " run --out " in banner and "--threads 1" in banner and "| threads 1 |" in banner and "| host " in banner
+    text = [m.group(2) for m in parsed]
+    prep = next(t for t in text if t.startswith("preparation: "))
+    done = next(t for t in text if t.startswith("run finished in "))
+    assert any(t.startswith("withdrawal: step ") for t in text)  # progress lines
+    assert any(t.startswith("jamming: ") for t in text)
+    # The phases' shares: each "name T s (P %)", the percentages adding up to 100 (rounded).
+    for line, total_key in ((prep, None), (done, None)):
+        shares = [float(p) for p in re.findall(r"\(([\d.]+) %\)", line)]
+        assert len(shares) >= 2 and abs(sum(shares) - 100) <= len(shares), line
+    # The preparation's total is preparation.json's wall time.
+    assert float(re.match(r"preparation: ([\d.]+) s", prep).group(1)) == pytest.approx(
+        tiny_run.preparation["wall_s"], abs=0.06)
+
+
+def test_quiet_keeps_the_summary_and_the_whole_log(tmp_path):
+    from conftest import TINY
+    args = [rodpull.find_binary(), "run", "--quiet", "--out", str(tmp_path / "q"), "--threads", "1"]
+    for k, v in TINY.items():
+        args += ["--set", f"{k}={v}"]
+    p = subprocess.run(args, capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    out = [STAMP.match(line).group(2) for line in p.stdout.splitlines()]
+    assert [o.split(":")[0] for o in out] == ["withdrawal", "jamming"], out
+    log = (tmp_path / "q" / "rodpull.log").read_text()
+    assert "preparation: " in log and "run finished in " in log
+    both = subprocess.run([rodpull.find_binary(), "run", "-q", "-v", "--out", str(tmp_path / "b")],
+                          capture_output=True, text=True)
+    assert both.returncode == 1 and "--quiet" in both.stderr and not (tmp_path / "b").exists()

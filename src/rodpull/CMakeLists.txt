@@ -4,6 +4,7 @@ set(RODPULL_INCLUDE_ROOT ${PROJECT_SOURCE_DIR}/src)
 
 add_library(rodpull_core
   core/particles.cpp
+  core/log.cpp
   ${RODPULL_VERSION_OUT})
 add_dependencies(rodpull_core rodpull_git_version)
 target_include_directories(rodpull_core PUBLIC ${RODPULL_INCLUDE_ROOT})

@@ -172,8 +172,21 @@ TEST(Cli, ThreeCommandsOnTheExampleRecordsAndReport) {
                            "fig4b_mu.png", "fig4b_mu.pdf", "fig8a_n.png", "fig8a_n.pdf", "fig8b_collapse.png",
                            "fig8b_collapse.pdf", "index.html"})
     EXPECT_TRUE(fs::exists(d / "report" / name)) << name;
-  expect_refusal("report " + table, {"exists", "--force"});
-  EXPECT_EQ(run("report " + table + " --force").rc, 0);
+  // Drawn again: the report's own directory is replaced (derived output), the figures redrawn.
+  std::ofstream(d / "report" / "fit.json") << "stale\n";
+  ASSERT_EQ(run("report " + table).rc, 0);
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(d / "report" / "fit.json"))["points"].get<int>(), 12);
+  EXPECT_TRUE(fs::exists(d / "report" / "index.html"));
+  // A directory that is not a report is never replaced without --force (then kept aside).
+  fs::create_directories(d / "mine");
+  std::ofstream(d / "mine" / "notes.txt") << "mine\n";
+  expect_refusal("report " + table + " --out " + (d / "mine").string(), {"exists", "--force"});
+  EXPECT_TRUE(fs::exists(d / "mine" / "notes.txt"));
+  EXPECT_EQ(run("report " + table + " --out " + (d / "mine").string() + " --force").rc, 0);
+  bool kept = false;
+  for (const auto& e : fs::directory_iterator(d))
+    kept = kept || (e.path().filename().string().rfind("mine.replaced-", 0) == 0 && fs::exists(e.path() / "notes.txt"));
+  EXPECT_TRUE(kept);
 }
 
 }  // namespace

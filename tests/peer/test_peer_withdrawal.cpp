@@ -258,7 +258,7 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
   EXPECT_EQ(jl["n_grains"], jr["n_grains"]);
   EXPECT_DOUBLE_EQ(jl["phi_global"].get<double>(), jr["phi_global"].get<double>());
 
-  // The dumps, file by file (both in rodpull's layout: first and last frame): same steps, ids and
+  // The dumps, frame by frame (both in rodpull's layout): same steps, ids and
   // types; positions to 1e-8 d; forces (rod spheres included: LAMMPS's come from store/force
   // before fix freeze) to 1e-5 of the frame's largest force (the dumps print 7 digits).
   std::vector<io::ParticleFrame> dl, dr;
@@ -266,10 +266,11 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
                           [&](const io::ParticleFrame& f) { dl.push_back(f); });
   io::for_each_dump_frame(dir / "rodpull_run" / "dumps" / "withdrawal.dump", {"fx", ""},
                           [&](const io::ParticleFrame& f) { dr.push_back(f); });
-  ASSERT_EQ(dl.size(), 2u);
-  ASSERT_EQ(dr.size(), 2u);
+  // output.dump_frames (20) spaces the frames of both: the bed, then every 1,000 of the 20,000 steps.
+  ASSERT_EQ(dr.size(), 21u);
+  ASSERT_EQ(dl.size(), dr.size());
   double max_dx = 0.0, max_dfi = 0.0;
-  for (std::size_t k = 0; k < 2; ++k) {
+  for (std::size_t k = 0; k < dr.size(); ++k) {
     EXPECT_EQ(dl[k].step, dr[k].step);
     std::map<ParticleId, std::size_t> at;
     for (std::size_t i = 0; i < dr[k].particles.size(); ++i) at[dr[k].particles.id[i]] = i;

@@ -270,7 +270,11 @@ TEST(Experiment, ShortenedDefaultRunsEndToEndWithFiniteResults) {
   for (const char* f : {"fig3_run", "fig7a_hydro", "fig7b_rjam", "pressure_map"})
     for (const char* ext : {".png", ".pdf"}) EXPECT_TRUE(fs::exists(out / "report" / (std::string(f) + ext))) << f << ext;
   EXPECT_TRUE(fs::exists(out / "report/index.html"));
-  EXPECT_NE(run_cli("report " + out.string()).rc, 0) << "an existing report is not overwritten without --force";
+  // Drawn again, the run's report replaces its own figures (derived output; the results stay).
+  const auto before = fs::last_write_time(out / "result.json");
+  EXPECT_EQ(run_cli("report " + out.string()).rc, 0) << "a run's own report is drawn again";
+  EXPECT_TRUE(fs::exists(out / "report/index.html"));
+  EXPECT_EQ(fs::last_write_time(out / "result.json"), before);
   // A withdrawal from the saved bed measures the same static reference: bed.h5 holds no pair
   // forces, so they are evaluated before the fields start.
   const fs::path pulled = fs::temp_directory_path() / "rodpull_e2e_pull";

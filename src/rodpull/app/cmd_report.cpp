@@ -11,7 +11,10 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <functional>
 #include <vector>
+
+#include <unistd.h>
 
 #include <fmt/core.h>
 
@@ -143,6 +146,51 @@ void run_python(const std::string& cmd) {
   if (rc != 0) throw RunError(fmt::format("report: '{}' failed (status {})", cmd, rc));
 }
 
+/// Marks a directory as a report's: derived figures and tables, which the next `rodpull report`
+/// of the same input replaces (results and checkpoints are never replaced).
+constexpr const char* kReportMarker = ".rodpull-report";
+
+/// A report directory drawn before the marker existed: index.html and nothing but figures and
+/// tables.
+bool is_unmarked_report(const fs::path& out) {
+  if (!fs::exists(out / "index.html")) return false;
+  for (const auto& e : fs::directory_iterator(out)) {
+    const std::string ext = e.path().extension().string();
+    if (!e.is_regular_file() || (ext != ".png" && ext != ".pdf" && ext != ".html" && ext != ".csv" && ext != ".json"))
+      return false;
+  }
+  return true;
+}
+
+/// Draw into `out` with `draw`: a new directory is created; a report's own directory is drawn
+/// again beside it and then takes its place (a failed drawing leaves the old figures); anything
+/// else is refused unless --force, which keeps it as OUT.replaced-<time>.
+void into_report_dir(const fs::path& out, bool force, const std::function<void(const fs::path&)>& draw) {
+  const bool ours = fs::is_directory(out) && (fs::exists(out / kReportMarker) || is_unmarked_report(out));
+  if (!ours) {
+    io::create_output_dir(out.string(), force);
+    io::write_file_atomic((out / kReportMarker).string(), "figures and tables drawn by rodpull report; the next "
+                                                          "rodpull report of the same input replaces them\n");
+    draw(out);
+    return;
+  }
+  const fs::path fresh = out.string() + fmt::format(".drawing-{}", ::getpid());
+  fs::remove_all(fresh);
+  fs::create_directories(fresh);
+  io::write_file_atomic((fresh / kReportMarker).string(), "figures and tables drawn by rodpull report; the next "
+                                                          "rodpull report of the same input replaces them\n");
+  try {
+    draw(fresh);
+  } catch (...) {
+    fs::remove_all(fresh);
+    throw;
+  }
+  const fs::path old = out.string() + fmt::format(".old-{}", ::getpid());
+  fs::rename(out, old);
+  fs::rename(fresh, out);
+  fs::remove_all(old);
+}
+
 /// A run directory written by `rodpull run` or `pull` (docs/outputs.md).
 bool is_run_directory(const fs::path& p) {
   return fs::is_directory(p) && fs::exists(p / "result.json") && fs::exists(p / "timeseries.csv");
@@ -154,9 +202,10 @@ void run_run_report(const fs::path& dir, const ReportOptions& o) {
   if (!fs::exists(dir / "fields.h5"))
     throw InputError(fmt::format("{}: no fields.h5 in this run directory (written by rodpull run and pull)",
                                  dir.string()));
-  const std::string cmd = python_command("report_run.py", {dir.string(), out.string()});
-  io::create_output_dir(out.string(), o.force);
-  run_python(cmd);
+  python_command("report_run.py", {});  // the script exists: before anything is written
+  into_report_dir(out, o.force, [&](const fs::path& to) {
+    run_python(python_command("report_run.py", {dir.string(), to.string()}));
+  });
   fmt::print("report: run {} -> {}\n", dir.string(), (out / "index.html").string());
 }
 
@@ -167,9 +216,10 @@ void run_sweep_report(const fs::path& dir, const ReportOptions& o) {
   const sweep::Plan plan = sweep::from_json(nlohmann::json::parse(in));
   const sweep::Collected c = sweep::collect(plan, dir.string());
   if (c.finished == 0) throw InputError(fmt::format("report: sweep {} has no finished run yet", dir.string()));
-  const std::string cmd = python_command("report_sweep.py", {dir.string(), out.string()});
-  io::create_output_dir(out.string(), o.force);
-  run_python(cmd);
+  python_command("report_sweep.py", {});
+  into_report_dir(out, o.force, [&](const fs::path& to) {
+    run_python(python_command("report_sweep.py", {dir.string(), to.string()}));
+  });
   fmt::print("report: sweep of {} runs ({} finished) -> {}\n", plan.runs.size(), c.finished, (out / "index.html").string());
 }
 
@@ -179,16 +229,14 @@ void run_report(const ReportOptions& o) {
   if (o.fit.inputs.size() == 1 && is_run_directory(o.fit.inputs.front()))
     return run_run_report(o.fit.inputs.front(), o);
   const fs::path out = o.out.empty() ? default_out(o.fit.inputs) : fs::path(o.out);
-  if (fs::exists(out) && !o.force)
-    throw InputError(fmt::format("--out: '{}' exists; pass --force to keep it as {}.replaced-<time>", out.string(),
-                                 out.string()));
   const FittedTable t = fit_inputs(o.fit);  // refuses bad input before anything is written
-  io::create_output_dir(out.string(), o.force);
-  write_file(out / "analysis.csv", analysis_csv(t, o.fit));
-  write_file(out / "curves.csv", curves_csv(t, o.fit));
-  write_file(out / "fit.json", fit_json(t.fit, o.fit.initial_depth).dump(2) + "\n");
-
-  run_python(python_command("report_experiment.py", {out.string()}));
+  python_command("report_experiment.py", {});
+  into_report_dir(out, o.force, [&](const fs::path& to) {
+    write_file(to / "analysis.csv", analysis_csv(t, o.fit));
+    write_file(to / "curves.csv", curves_csv(t, o.fit));
+    write_file(to / "fit.json", fit_json(t.fit, o.fit.initial_depth).dump(2) + "\n");
+    run_python(python_command("report_experiment.py", {to.string()}));
+  });
   fmt::print("report: {} rows, fit {} (alpha {:.3g}, n0 {:.3g}, phi_c {:.4g}, beta {:.3g}) -> {}\n",
              t.rows.size(), t.fit.method, t.fit.law.alpha, t.fit.law.n0, t.fit.law.phi_c, t.fit.law.beta,
              (out / "index.html").string());

@@ -6,6 +6,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -25,6 +26,7 @@
 #include "rodpull/analysis/stationarity.hpp"
 #include "rodpull/analysis/steady.hpp"
 #include "rodpull/core/error.hpp"
+#include "rodpull/core/log.hpp"
 #include "rodpull/core/stop.hpp"
 #include "rodpull/core/version.hpp"
 #include "rodpull/io/fields_h5.hpp"
@@ -54,30 +56,35 @@ extern "C" void on_signal(int sig) {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-/// Progress on stderr: a live line on a terminal, a periodic line otherwise.
+/// Progress of a phase in steps, with its rate and the time left (log::progress: a live line on
+/// a terminal, a periodic line in the log).
 class Progress {
  public:
-  Progress() : tty_(::isatty(STDERR_FILENO) != 0), t0_(Clock::now()), last_(t0_) {}
+  Progress() : t0_(Clock::now()) {}
   void report(const std::string& phase, std::uint64_t done, std::uint64_t total, const std::string& detail) {
-    const auto now = Clock::now();
-    const double since = std::chrono::duration<double>(now - last_).count();
-    if (since < (tty_ ? 0.5 : 30.0) && done < total) return;
-    last_ = now;
     const double el = seconds_since(t0_);
     const double rate = el > 0 ? static_cast<double>(done) / el : 0.0;
     const double eta = rate > 0 && total > done ? static_cast<double>(total - done) / rate : 0.0;
-    const std::string line = fmt::format("{}: step {}/{} {} | {:.0f} steps/s, ETA {:.0f} s", phase, done, total,
-                                         detail, rate, eta);
-    if (tty_) fmt::print(stderr, "\r{:<110}{}", line, done >= total ? "\n" : "");
-    else fmt::print(stderr, "{}\n", line);
+    log::progress(fmt::format("{}: step {}/{} {} | {:.0f} steps/s, ETA {:.0f} s", phase, done, total, detail, rate, eta),
+                  done >= total);
   }
-  void restart() { t0_ = last_ = Clock::now(); }
+  void restart() { t0_ = Clock::now(); }
 
  private:
-  bool tty_;
-  Clock::time_point t0_, last_;
+  Clock::time_point t0_;
 };
 
+/// ": name 12.3 s (45 %), ..." of the phases (name, seconds) that took time, in their order, as
+/// shares of `total`; empty when none did.
+std::string phase_shares(const std::vector<std::pair<std::string, double>>& phases, double total) {
+  std::string out;
+  for (const auto& [name, t] : phases) {
+    if (!(t > 0.0)) continue;
+    out += fmt::format("{}{} {:.1f} s ({:.0f} %)", out.empty() ? ": " : ", ", name, t,
+                       total > 0 ? 100.0 * t / total : 0.0);
+  }
+  return out;
+}
 
 json provenance(const Scenario& s) {
   return {{"version", version()},
@@ -452,6 +459,7 @@ fs::path start_run_dir(const Scenario& s, const RunOptions& o, const steps::RunS
   io::create_output_dir(o.out, o.force);
   io::lock_run_dir(o.out);
   const fs::path dir(o.out);
+  log::attach((dir / "rodpull.log").string(), omp_get_max_threads());
   io::write_file_atomic((dir / "scenario.toml").string(), steps::resolved_toml(s));
   steps::write_run_started(s, dir, start);
   return dir;
@@ -478,15 +486,23 @@ void finish(const Scenario& s, const Simulation& final_sim, const fs::path& dir,
               {"neighbor_rebuilds", final_sim.neighbors().rebuild_count()}, {"peak_rss_bytes", io::peak_rss_bytes()},
               {"resumes", resumes}});
   write_json(dir / "run.json", run);
-  fmt::print("withdrawal: {} steps in {:.1f} s ({:.3g} particle-steps/s); <F> = {:.4e} N, mu_hydro = {:.3f}, "
-             "phi_global = {:.4f}; wrote {}\n",
+  log::summary(fmt::format("withdrawal: {} steps in {:.1f} s ({:.3g} particle-steps/s); <F> = {:.4e} N, mu_hydro = {:.3f}, "
+             "phi_global = {:.4f}; wrote {}",
              po.steps, po.wall_s, ps, res["force_mean_N"].get<double>(), res["mu_hydro"].get<double>(),
-             res["phi_global"].get<double>(), dir.string());
+             res["phi_global"].get<double>(), dir.string()));
   const auto num = [](const json& j) { return j.is_number() ? j.get<double>() : std::nan(""); };
-  fmt::print("jamming: N_jam = {:.4e} N, N_direct = {:.4e} N, mu_jam = {:.3f}, mu_direct = {:.3f}, jammed radius = "
-             "{:.3g} m ({} depths), steady window {}\n",
+  log::summary(fmt::format("jamming: N_jam = {:.4e} N, N_direct = {:.4e} N, mu_jam = {:.3f}, mu_direct = {:.3f}, jammed radius = "
+             "{:.3g} m ({} depths), steady window {}",
              num(res["N_jam_N"]), num(res["N_direct_N"]), num(res["mu_jam"]), num(res["mu_direct"]),
-             num(res["jam_radius_m"]), res["jam_depths_found"].get<std::size_t>(), res["steady_verdict"].get<std::string>());
+             num(res["jam_radius_m"]), res["jam_depths_found"].get<std::size_t>(), res["steady_verdict"].get<std::string>()));
+  // This process's own time: a resumed run counts from its resume (its preparation was earlier).
+  const double total = log::elapsed_s();
+  const double prep = std::min(start.prep_wall_s, total);
+  log::info(fmt::format("{} finished in {:.1f} s{}", start.command, total,
+                        phase_shares({{"preparation", prep},
+                                      {"withdrawal", po.wall_s},
+                                      {"setup, measurements and outputs", std::max(0.0, total - prep - po.wall_s)}},
+                                     total)));
 }
 
 }  // namespace
@@ -560,6 +576,16 @@ json prepare_into(const Scenario& given, const fs::path& dir, Simulation* out_si
               {"calibration_beds", calibration.is_object() ? calibration.value("calibration_wall_s", 0.0) : 0.0},
               {"bed_attempts", calibration.is_object() ? calibration.value("bed_attempts_wall_s", 0.0) : 0.0}}}};
   if (!calibration.is_null()) j["calibration"] = calibration;
+  const json& pw = j["phase_wall_s"];
+  log::info(fmt::format("preparation: {:.1f} s{}; {} grains kept of {}, phi_global {:.4f}, phi_core {:.4f}", wall,
+                        phase_shares({{"calibration beds", pw["calibration_beds"].get<double>()},
+                                      {"beds of the target search", pw["bed_attempts"].get<double>()},
+                                      {"sedimentation", rep.sediment_s},
+                                      {"taps", rep.tap_s},
+                                      {"relaxation", rep.relax_s},
+                                      {"final steps", rep.final_s}},
+                                     wall),
+                        rep.grains_kept, rep.grains_created, pf.phi_global, pf.phi_core));
   // preparation.json before bed.h5: a directory with bed.h5 has a complete preparation.
   if (targeted) j["target_reached"] = reached;
   write_json(dir / "preparation.json", j);
@@ -639,8 +665,9 @@ void run_prepare(const Scenario& given, const RunOptions& o, const std::string& 
               {"particles", sim.particles().size()}, {"neighbor_rebuilds", sim.neighbors().rebuild_count()},
               {"peak_rss_bytes", io::peak_rss_bytes()}});
   write_json(dir / "run.json", run);
-  fmt::print("prepared {} grains: phi_global {:.4f}, phi_core {:.4f}; wrote {}\n", prep["grains_kept"].get<std::size_t>(),
-             prep["phi_global"].get<double>(), prep["phi_core"].get<double>(), (dir / "bed.h5").string());
+  log::summary(fmt::format("prepared {} grains: phi_global {:.4f}, phi_core {:.4f}; wrote {}",
+                           prep["grains_kept"].get<std::size_t>(), prep["phi_global"].get<double>(),
+                           prep["phi_core"].get<double>(), (dir / "bed.h5").string()));
 }
 
 void run_experiment(const Scenario& given, const RunOptions& o) {

@@ -17,6 +17,7 @@
 
 #include "rodpull/app/experiment.hpp"
 #include "rodpull/core/error.hpp"
+#include "rodpull/core/log.hpp"
 #include "rodpull/core/version.hpp"
 #include "rodpull/io/dump.hpp"
 #include "rodpull/io/files.hpp"
@@ -556,6 +557,7 @@ void import_lammps(const std::string& dir_in, const std::string& out, bool force
   const std::string started = io::utc_now();
   io::create_output_dir(out, force);
   io::lock_run_dir(out);
+  log::attach((fs::path(out) / "rodpull.log").string(), 1);
   const fs::path rd(out);
   io::write_file_atomic((rd / "scenario.toml").string(), scenario::render(s.values, true));
   const double force_unit = s.density * s.gravity * 1e-9;  // rho g d^3 with d = 1 mm, as `run`
@@ -607,10 +609,10 @@ void import_lammps(const std::string& dir_in, const std::string& out, bool force
              {"contact_forces", fields.check},
              {"not_carried", run.manifest.value("not_carried", json::array())}};
   io::write_file_atomic((rd / "run.json").string(), rj.dump(2) + "\n");
-  fmt::print("imported the LAMMPS run {} ({} steps, {} frames): <F> = {:.4e} N, mu_hydro = {:.3f}, phi_global = "
-             "{:.4f}; wrote {}\n",
-             run.dir, run.steps, frames, res["force_mean_N"].get<double>(), res["mu_hydro"].get<double>(),
-             res["phi_global"].get<double>(), out);
+  log::summary(fmt::format("imported the LAMMPS run {} ({} steps, {} frames): <F> = {:.4e} N, mu_hydro = {:.3f}, "
+                           "phi_global = {:.4f}; wrote {}",
+                           run.dir, run.steps, frames, res["force_mean_N"].get<double>(), res["mu_hydro"].get<double>(),
+                           res["phi_global"].get<double>(), out));
 }
 
 }  // namespace rodpull::app

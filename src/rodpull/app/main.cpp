@@ -7,6 +7,7 @@
 
 #include "rodpull/app/commands.hpp"
 #include "rodpull/core/error.hpp"
+#include "rodpull/core/log.hpp"
 #include "rodpull/core/version.hpp"
 
 int main(int argc, char** argv) {
@@ -15,6 +16,19 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version",
                        fmt::format("rodpull {} (commit {}, {})", rodpull::version(),
                                    rodpull::git_commit(), rodpull::compiler()));
+  // Global, before or after the subcommand (fallthrough): how much goes to stdout. The run's
+  // rodpull.log always gets every line.
+  bool quiet = false, verbose = false;
+  app.add_flag("--quiet,-q", quiet, "Only warnings, errors and the final summary on the terminal");
+  app.add_flag("--verbose,-v", verbose, "Detail lines, and progress every 5 s instead of 30 s");
+  app.fallthrough();
+  app.parse_complete_callback([&] {
+    if (quiet && verbose) throw CLI::ValidationError("--quiet, --verbose", "give one of them, not both");
+    rodpull::log::set_verbosity(quiet     ? rodpull::log::Verbosity::quiet
+                                : verbose ? rodpull::log::Verbosity::verbose
+                                          : rodpull::log::Verbosity::normal);
+  });
+  rodpull::log::set_command_line(argc, argv);
   rodpull::app::register_experiment(app);
   rodpull::app::register_demo(app);
   rodpull::app::register_steady(app);

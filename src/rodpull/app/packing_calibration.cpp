@@ -11,6 +11,7 @@
 #include <fmt/core.h>
 
 #include "rodpull/core/error.hpp"
+#include "rodpull/core/log.hpp"
 #include "rodpull/io/files.hpp"
 #include "rodpull/measure/packing.hpp"
 #include "rodpull/scenario/packing_control.hpp"
@@ -89,7 +90,7 @@ void save_points(const std::string& path, const std::string& identity, const cha
     fs::create_directories(fs::path(path).parent_path());
     io::write_file_atomic(path, cache.dump(1) + "\n");
   } catch (const std::exception& e) {
-    fmt::print(stderr, "rodpull: warning: calibration cache not saved ({})\n", e.what());
+    log::warning(fmt::format("calibration cache not saved ({})", e.what()));
   }
 }
 
@@ -123,7 +124,7 @@ class TapSeries {
     scenario::trim_bed(c_, finished);
     scenario::relax_bed(c_, finished, &r);
     const double phi = phi_core_of(c_, finished);
-    fmt::print(stderr, "calibration bed: mu_prep {}, {} taps -> phi_core {:.4f}\n", scenario::kMuPrepMin, taps, phi);
+    log::info(fmt::format("calibration bed: mu_prep {}, {} taps -> phi_core {:.4f}", scenario::kMuPrepMin, taps, phi));
     return phi;
   }
 
@@ -152,7 +153,7 @@ CalibratedScenario calibrate_friction(const scenario::Scenario& s, double target
     const scenario::Scenario c = scenario::calibration_scenario(s, mu);
     scenario::PreparationReport rep;
     const double phi = phi_core_of(c, scenario::prepare_bed(c, &rep));
-    fmt::print(stderr, "calibration bed: mu_prep {:.5f} -> phi_core {:.4f}\n", mu, phi);
+    log::info(fmt::format("calibration bed: mu_prep {:.5f} -> phi_core {:.4f}", mu, phi));
     return phi;
   };
   const scenario::MuPrepSearch r = scenario::find_mu_prep(target, kTolerance, known, phi_of, 14);
@@ -174,8 +175,8 @@ CalibratedScenario calibrate_friction(const scenario::Scenario& s, double target
                          {}};
   for (const auto& p : known) out.friction_curve.emplace_back(p.mu_prep, p.phi_core);
   for (const auto& p : r.evaluated) out.friction_curve.emplace_back(p.mu_prep, p.phi_core);
-  fmt::print(stderr, "target phi_core {}: mu_prep {:.5g} (calibration bed phi_core {:.4f}; {} new beds, {} cached)\n",
-             target, r.mu_prep, r.phi_core, r.evaluated.size(), known.size());
+  log::info(fmt::format("target phi_core {}: mu_prep {:.5g} (calibration bed phi_core {:.4f}; {} new beds, {} cached)",
+                        target, r.mu_prep, r.phi_core, r.evaluated.size(), known.size()));
   return out;
 }
 
@@ -208,9 +209,9 @@ CalibratedScenario calibrate_taps(const scenario::Scenario& s, double target, co
                                             r.evaluated.size(), known.size(), path),
                          {}};
   out.record["taps"] = r.taps;
-  fmt::print(stderr,
-             "target phi_core {}: {} taps after mu_prep {} (calibration bed phi_core {:.4f}; {} new beds, {} cached)\n",
-             target, r.taps, scenario::kMuPrepMin, r.phi_core, r.evaluated.size(), known.size());
+  log::info(fmt::format(
+      "target phi_core {}: {} taps after mu_prep {} (calibration bed phi_core {:.4f}; {} new beds, {} cached)", target,
+      r.taps, scenario::kMuPrepMin, r.phi_core, r.evaluated.size(), known.size()));
   return out;
 }
 
@@ -232,7 +233,7 @@ CalibratedScenario calibrate_packing(const scenario::Scenario& s) {
   const std::string path = calibration_cache_path();
   bool ok = true;
   const json cache = load_cache(path, &ok);
-  if (!ok) fmt::print(stderr, "rodpull: warning: {} is not a calibration cache; calibrating without it\n", path);
+  if (!ok) log::warning(fmt::format("{} is not a calibration cache; calibrating without it", path));
   const auto t0 = std::chrono::steady_clock::now();
   CalibratedScenario out = scenario::knob_for_target(target) == scenario::PackingKnob::taps
                                ? calibrate_taps(s, target, path, cache)
@@ -275,8 +276,8 @@ TargetBed prepare_bed_at_target(const CalibratedScenario& cal, const scenario::P
     // Cached at once: a search interrupted later (each bed of the paper's size takes minutes)
     // starts again from every bed it had.
     save_points(path, identity, "bed", s0, {json{a.mu_prep, a.phi_core, static_cast<double>(a.taps)}});
-    fmt::print(stderr, "bed: mu_prep {:.5g}, {} taps -> phi_core {:.4f} (target {}; {:.0f} s)\n", a.mu_prep, a.taps,
-               a.phi_core, target, a.wall_s);
+    log::info(fmt::format("bed: mu_prep {:.5g}, {} taps -> phi_core {:.4f} (target {}; {:.0f} s)", a.mu_prep, a.taps,
+                          a.phi_core, target, a.wall_s));
     if (!best || std::fabs(a.phi_core - target) < std::fabs(best->phi_core - target))
       best.emplace(TargetBed{s, std::move(sim), rep, nlohmann::json(), false, a.phi_core});
     best->reached = std::fabs(best->phi_core - target) <= kBedTolerance;

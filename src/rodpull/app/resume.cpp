@@ -5,9 +5,11 @@
 
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
+#include <omp.h>
 
 #include "rodpull/app/experiment_steps.hpp"
 #include "rodpull/core/error.hpp"
+#include "rodpull/core/log.hpp"
 #include "rodpull/io/files.hpp"
 
 namespace rodpull::app {
@@ -101,8 +103,9 @@ void resume_run(const std::string& dir_name, const RunOptions& o) {
                         "the prepared bed (the withdrawal had not reached a checkpoint)",
                         "the start (the preparation has no checkpoints and had not finished)"};
   const std::uint64_t at = from == From::checkpoint ? ckpt.withdrawal->done : 0;
-  fmt::print(stderr, "resume {}: from {}{}\n", dir_name, what[static_cast<int>(from)],
-             from == From::checkpoint ? fmt::format(", withdrawal step {} of {}", at, s.withdrawal_steps) : "");
+  log::attach((dir / "rodpull.log").string(), omp_get_max_threads());
+  log::info(fmt::format("resume {}: from {}{}", dir_name, what[static_cast<int>(from)],
+                        from == From::checkpoint ? fmt::format(", withdrawal step {} of {}", at, s.withdrawal_steps) : ""));
   if (!run.contains("resumes")) run["resumes"] = json::array();
   run["resumes"].push_back({{"at", io::utc_now()}, {"from", what[static_cast<int>(from)]}, {"withdrawal_step", at}});
   io::write_file_atomic((dir / "run.json").string(), run.dump(2) + "\n");
