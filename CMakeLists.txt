@@ -38,6 +38,20 @@ include(cmake/GitVersion.cmake)
 
 add_subdirectory(src/rodpull)
 
+# The Python side (the package rodpull and the report scripts) lives in share/rodpull/python
+# beside the program, in the build tree (a link to python/) as in an install, and the program
+# finds it relative to itself: an installed tree can be moved anywhere (docs/cluster.md).
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/share/rodpull)
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/python ${CMAKE_BINARY_DIR}/share/rodpull/python SYMBOLIC)
+include(GNUInstallDirs)
+install(TARGETS rodpull RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY python/ DESTINATION ${CMAKE_INSTALL_DATADIR}/rodpull/python
+        FILES_MATCHING PATTERN "*.py" PATTERN "tests" EXCLUDE PATTERN "__pycache__" EXCLUDE)
+install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/rodpull/examples)
+install(DIRECTORY validation/ DESTINATION ${CMAKE_INSTALL_DATADIR}/rodpull/validation
+        PATTERN "results" EXCLUDE PATTERN "__pycache__" EXCLUDE)
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
 if(RODPULL_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -134,3 +134,10 @@ add_test(NAME python.package
                  --basetemp=${CMAKE_CURRENT_BINARY_DIR}/python_tests)
 set_tests_properties(python.package PROPERTIES LABELS python TIMEOUT 300
                      ENVIRONMENT "RODPULL=$<TARGET_FILE:rodpull>;OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive")
+
+# cmake --install, moved, used from elsewhere (docs/cluster.md): ~10 s.
+add_test(NAME install.relocatable
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/relocatable.sh ${CMAKE_BINARY_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/install_relocatable)
+set_tests_properties(install.relocatable PROPERTIES LABELS install TIMEOUT 300
+                     ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive" PASS_REGULAR_EXPRESSION "install: ok")

@@ -13,10 +13,12 @@ class RodpullError(RuntimeError):
 
 
 def find_binary(rodpull=None):
-    """The rodpull executable: the argument, else $RODPULL, else `rodpull` on PATH, else the
-    build/rodpull of the source tree this package sits in."""
-    candidates = [rodpull, os.environ.get("RODPULL"), shutil.which("rodpull"),
-                  pathlib.Path(__file__).resolve().parents[2] / "build" / "rodpull"]
+    """The rodpull executable: the argument, else $RODPULL, else `rodpull` on PATH, else the one
+    this package was installed with (PREFIX/bin/rodpull beside PREFIX/share/rodpull/python), else
+    the build/rodpull of the source tree this package sits in."""
+    up = pathlib.Path(__file__).resolve().parents
+    installed = up[4] / "bin" / "rodpull" if len(up) > 4 else None
+    candidates = [rodpull, os.environ.get("RODPULL"), shutil.which("rodpull"), installed, up[2] / "build" / "rodpull"]
     for c in candidates:
         if c and pathlib.Path(c).is_file() and os.access(c, os.X_OK):
             return str(c)

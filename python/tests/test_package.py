@@ -3,6 +3,7 @@ and the physics the files must satisfy), not against its own earlier output."""
 import csv
 import json
 import math
+import os
 import re
 import subprocess
 import sys
@@ -172,13 +173,16 @@ def test_run_log_has_banner_phases_and_summary(tiny_run):
 
 def test_quiet_keeps_the_summary_and_the_whole_log(tmp_path):
     from conftest import TINY
-    args = [rodpull.find_binary(), "run", "--quiet", "--out", str(tmp_path / "q"), "--threads", "1"]
+    # --threads 0: all cores, as simulation.threads = 0 (OpenMP's default: OMP_NUM_THREADS if set).
+    args = [rodpull.find_binary(), "run", "--quiet", "--out", str(tmp_path / "q"), "--threads", "0"]
     for k, v in TINY.items():
         args += ["--set", f"{k}={v}"]
     p = subprocess.run(args, capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     out = [STAMP.match(line).group(2) for line in p.stdout.splitlines()]
     assert [o.split(":")[0] for o in out] == ["withdrawal", "jamming"], out
+    threads = json.loads((tmp_path / "q" / "run.json").read_text())["threads"]
+    assert threads == int(os.environ.get("OMP_NUM_THREADS", os.cpu_count())), threads
     log = (tmp_path / "q" / "rodpull.log").read_text()
     assert "preparation: " in log and "run finished in " in log
     both = subprocess.run([rodpull.find_binary(), "run", "-q", "-v", "--out", str(tmp_path / "b")],

@@ -71,7 +71,5 @@ add_executable(rodpull
   app/cmd_lammps.cpp)
 target_link_libraries(rodpull PRIVATE rodpull_sweep rodpull_scenario rodpull_measure rodpull_io rodpull_analysis
                       CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
-# report runs python/report_experiment.py from the source tree (RODPULL_PYTHON_DIR overrides).
-target_compile_definitions(rodpull PRIVATE RODPULL_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python")
 set_target_properties(rodpull PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 

@@ -68,6 +68,11 @@ const BadCase kCases[] = {
     {"set_nan", nullptr, "--set grains.diameter_m=nan", "grains.diameter_m", "not a number"},
     {"bed_beyond_memory", "[container]\ndiameter_m = 10.0\nfill_height_m = 100.0\n", "", "container.diameter_m",
      "simulation.allow_exceeding_memory"},
+    // Issue 28, item 5: millimetres typed for metres; a key of the same table suggested first.
+    {"millimetres_out_of_range", "[grains]\ndiameter_m = 1.6\n", "", "grains.diameter_m",
+     "1.6 mm is 0.0016 m"},
+    {"key_without_its_unit", nullptr, "--set withdrawal.speed=1e-3", "unknown key 'withdrawal.speed'",
+     "did you mean 'withdrawal.speed_m_s'"},
 };
 
 class BadScenario : public ::testing::TestWithParam<BadCase> {};
@@ -100,10 +105,52 @@ TEST(BadScenario, MissingFileAndBed) {
   Outcome o = run_cli("run /nonexistent/s.toml --out " + out.string());
   EXPECT_EQ(o.rc, 1);
   EXPECT_NE(o.output.find("/nonexistent/s.toml"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("No such file or directory"), std::string::npos) << "the system's reason: " << o.output;
   o = run_cli("pull --bed /nonexistent/bed.h5 --out " + out.string());
   EXPECT_EQ(o.rc, 1);
   EXPECT_NE(o.output.find("/nonexistent/bed.h5"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("No such file or directory"), std::string::npos) << o.output;
   EXPECT_FALSE(fs::exists(out));
+}
+
+// Issue 28, item 5: input checked as a careful colleague would.
+TEST(BadScenario, MillimetresInRangeGetAWarningThatNamesTheIntent) {
+  // rod.depth_m = 15 is allowed (up to 100 m) but is the default's 15 mm typed in millimetres.
+  const Outcome o = run_cli("check --set rod.depth_m=15 --set container.fill_height_m=40");
+  EXPECT_NE(o.output.find("rodpull: warning: --set: key 'rod.depth_m' = 15 m"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("15 mm is 0.015 m"), std::string::npos) << o.output;
+  // A metre-sized value that is no millimetre typo gets no warning.
+  const Outcome fine = run_cli("check --set container.diameter_m=0.03");
+  EXPECT_EQ(fine.rc, 0) << fine.output;
+  EXPECT_EQ(fine.output.find("warning"), std::string::npos) << fine.output;
+}
+
+TEST(BadScenario, LawPredictChecksItsLengthsLikeTheScenarioKeys) {
+  // The issue's example: millimetres typed for metres (it answered 1.3e8 N with exit 0).
+  const Outcome o = run_cli("law predict --phi 0.6 --grain-diameter 0.4 --rod-diameter 1.2 --depth 45");
+  EXPECT_EQ(o.rc, 1) << o.output;
+  EXPECT_NE(o.output.find("rodpull: error: --rod-diameter = 1.2 m: out of range"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("1.2 mm is 0.0012 m"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("rodpull: warning: --grain-diameter = 0.4 m"), std::string::npos) << o.output;
+  const Outcome d = run_cli("law predict --phi 0.6 --grain-diameter 1.6e-3 --rod-diameter 1.125e-3 --depth 0.035 "
+                            "--density -5");
+  EXPECT_EQ(d.rc, 1) << d.output;
+  EXPECT_NE(d.output.find("rodpull: error: --density: -5 out of range; allowed: (0, 100000] kg/m^3"), std::string::npos)
+      << d.output;
+}
+
+TEST(BadScenario, CommandLineErrorsCarryThePrefixAndSuggestTheSubcommand) {
+  Outcome o = run_cli("rnu --out x");
+  EXPECT_EQ(o.rc, 1) << o.output;
+  EXPECT_NE(o.output.find("rodpull: error: "), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("did you mean 'run'?"), std::string::npos) << o.output;
+  o = run_cli("run --threads -3 --out x");
+  EXPECT_EQ(o.rc, 1) << o.output;
+  EXPECT_EQ(o.output.rfind("rodpull: error: ", 0), 0u) << o.output;
+  o = run_cli("--quiet --verbose check");
+  EXPECT_EQ(o.rc, 1) << o.output;
+  EXPECT_NE(o.output.find("rodpull: error: "), std::string::npos) << o.output;
+  EXPECT_FALSE(fs::exists("x"));
 }
 
 TEST(BadScenario, ADirectoryIsNoScenarioFile) {

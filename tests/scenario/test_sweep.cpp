@@ -217,6 +217,43 @@ TEST(Sweep, SlurmScriptIsValidShellAndNamesEachRunOnce) {
   EXPECT_NE(calls.find("prepare scenarios/bed-01.toml --out beds/bed-01"), std::string::npos) << calls;
   EXPECT_NE(calls.find("pull scenarios/run-002.toml --bed beds/bed-01/bed.h5 --out runs/run-002"), std::string::npos)
       << calls;
+  // Requeued (or the array submitted again) before the run finished: the task resumes it.
+  ASSERT_FALSE(fs::exists(out / "runs" / "run-002" / "result.json"));
+  ASSERT_EQ(std::system(("cd " + root.string() + " && SLURM_ARRAY_TASK_ID=2 RODPULL=" + fake.string() + " bash " +
+                         script.string()).c_str()), 0);
+  const std::string again = slurp(root / "calls.txt").substr(calls.size());
+  EXPECT_EQ(again, "resume runs/run-002 --threads 1\n") << again;
+  // The time limit's signal: the run gets SIGTERM (to checkpoint), the task requeues itself.
+  EXPECT_NE(text.find("#SBATCH --time=1-00:00:00"), std::string::npos);
+  EXPECT_NE(text.find("#SBATCH --signal=B:TERM@300"), std::string::npos);
+  EXPECT_NE(text.find("#SBATCH --requeue"), std::string::npos);
+  const fs::path slow = root / "slow_rodpull", bin = root / "bin";
+  fs::create_directories(bin);
+  write(slow, "#!/bin/bash\necho started >> " + (root / "slow.txt").string() + "\ntrap 'echo term >> " +
+                  (root / "slow.txt").string() + "; exit 2' TERM\nsleep 60 & wait\n");
+  write(bin / "scontrol", "#!/bin/sh\necho \"$@\" >> " + (root / "scontrol.txt").string() + "\n");
+  fs::permissions(slow, fs::perms::owner_all);
+  fs::permissions(bin / "scontrol", fs::perms::owner_all);
+  const std::string task = "cd " + root.string() + " && PATH=" + bin.string() + ":$PATH SLURM_JOB_ID=77 " +
+                           "SLURM_ARRAY_JOB_ID=76 SLURM_ARRAY_TASK_ID=0 RODPULL=" + slow.string() + " exec bash " +
+                           script.string();
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::execl("/bin/sh", "sh", "-c", task.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  for (int k = 0; k < 1000 && slurp(root / "slow.txt").empty(); ++k) ::usleep(10000);
+  ASSERT_FALSE(slurp(root / "slow.txt").empty()) << "the task did not start its run";
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 143) << status;
+  EXPECT_EQ(slurp(root / "slow.txt"), "started\nterm\n");
+  EXPECT_EQ(slurp(root / "scontrol.txt"), "requeue 76_0\n");
+  EXPECT_NE(run_cli("sweep " + (root / "tiny.toml").string() + " --out " + (root / "o2").string() +
+                    " --emit slurm --time 3h").rc,
+            0);
   fs::remove_all(root);
 }
 

@@ -1,5 +1,7 @@
 #include "rodpull/analysis/csv.hpp"
 
+#include <cerrno>
+#include <cstring>
 #include <charconv>
 #include <fstream>
 
@@ -57,7 +59,7 @@ std::string csv_escape(const std::string& cell) {
 
 CsvTable read_csv(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw InputError(fmt::format("{}: cannot open the file for reading", path));
+  if (!in) throw InputError(fmt::format("{}: cannot open the file for reading: {}", path, std::strerror(errno)));
   CsvTable t;
   t.path = path;
   std::string line;

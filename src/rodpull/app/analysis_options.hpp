@@ -4,6 +4,7 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
 #include "rodpull/analysis/fit.hpp"
@@ -12,10 +13,28 @@
 namespace rodpull::app {
 
 /// --density, --gravity [SI].
+/// A check with the scenario keys' message: the value and the allowed range with its unit.
+inline CLI::Validator in_range(double lo, double hi, const std::string& unit, bool lo_open = true) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        double v = 0.0;
+        try {
+          v = std::stod(text);
+        } catch (...) {
+          return "'" + text + "' is not a number";
+        }
+        const bool ok = (lo_open ? v > lo : v >= lo) && v <= hi;
+        return ok ? std::string() : fmt::format("{} out of range; allowed: {}{:g}, {:g}] {}", text, lo_open ? "(" : "[",
+                                                lo, hi, unit);
+      },
+      "");
+}
+
 inline void add_material_flags(CLI::App* cmd, analysis::Material& m) {
+  // The ranges of material.density_kg_m3 and material.gravity_m_s2.
   cmd->add_option("--density", m.density_kg_m3, "Grain material density rho [kg/m^3] (default 2500)")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--gravity", m.gravity_m_s2, "Gravity g [m/s^2] (default 9.8)")->check(CLI::PositiveNumber);
+      ->check(in_range(0, 1e5, "kg/m^3"));
+  cmd->add_option("--gravity", m.gravity_m_s2, "Gravity g [m/s^2] (default 9.8)")->check(in_range(0, 100, "m/s^2"));
 }
 
 /// --mu-star, and with `all` also --n0, --phi-c, --alpha, --beta (Eqs. 7-8).

@@ -17,7 +17,7 @@ struct ExperimentArgs {
   std::string out;
   std::string bed;
   std::vector<std::string> sets;
-  int threads = 0;
+  int threads = -1;  ///< not given: simulation.threads
   bool force = false;
   bool markdown = false;
 };
@@ -27,7 +27,8 @@ void add_common(CLI::App* cmd, ExperimentArgs& a, bool needs_out) {
   cmd->add_option("--set", a.sets, "Override a scenario key, e.g. --set simulation.seed=7 (repeatable)");
   if (needs_out) {
     cmd->add_option("--out", a.out, "Run directory to create")->required();
-    cmd->add_option("--threads", a.threads, "OpenMP threads (overrides simulation.threads)")->check(CLI::Range(1, 1024));
+    cmd->add_option("--threads", a.threads, "OpenMP threads, 0 = all cores (overrides simulation.threads)")
+        ->check(CLI::Range(0, 1024));
     cmd->add_flag("--force", a.force, "If --out exists, keep it as OUT.replaced-<time> and write a new one");
   }
 }
@@ -55,7 +56,8 @@ void register_experiment(CLI::App& app) {
 
   auto* resume = app.add_subcommand("resume", "Continue an interrupted run or pull from its last checkpoint");
   resume->add_option("dir", a->out, "Run directory of the interrupted run")->required();
-  resume->add_option("--threads", a->threads, "OpenMP threads (results do not depend on it)")->check(CLI::Range(1, 1024));
+  resume->add_option("--threads", a->threads, "OpenMP threads, 0 = all cores (results do not depend on it)")
+      ->check(CLI::Range(0, 1024));
   resume->callback([a] { resume_run(a->out, options(*a)); });
 
   auto* check = app.add_subcommand("check", "Validate a scenario and print it resolved (every default filled in)");

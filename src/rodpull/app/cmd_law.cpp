@@ -12,6 +12,8 @@
 #include "rodpull/app/commands.hpp"
 #include "rodpull/app/law_fit_inputs.hpp"
 #include "rodpull/core/error.hpp"
+#include "rodpull/core/log.hpp"
+#include "rodpull/scenario/keys.hpp"
 
 namespace rodpull::app {
 namespace {
@@ -25,10 +27,21 @@ struct PredictOptions {
   bool json = false;
 };
 
+/// A length argument against its allowed range (InputError naming flag, value and range) and
+/// its typical size (a warning when it looks like millimetres), as the scenario keys are checked.
+void check_length(double v, const char* flag, double max_m, double typical_m) {
+  const std::string hint = scenario::millimetre_hint(v, typical_m);
+  if (!(v > 0.0) || !(v <= max_m))
+    throw InputError(fmt::format("{} = {} m: out of range{}; allowed: (0, {}] m", flag, v, hint, max_m));
+  if (!hint.empty()) log::warning(fmt::format("{} = {} m{}", flag, v, hint));
+}
+
 void run_predict(const PredictOptions& o) {
-  require_positive(o.grain_diameter_m, "--grain-diameter");
-  require_positive(o.rod_diameter_m, "--rod-diameter");
-  require_positive(o.depth_m, "--depth");
+  // The ranges of the scenario's keys grains.diameter_m and rod.depth_m; the rod's diameter as
+  // rod.ring_diameter_m. Typical sizes: the paper's (Dg 1.6 mm, D 1.125 mm, h 35 mm).
+  check_length(o.grain_diameter_m, "--grain-diameter", 1.0, 1.6e-3);
+  check_length(o.rod_diameter_m, "--rod-diameter", 1.0, 1.125e-3);
+  check_length(o.depth_m, "--depth", 100.0, 35e-3);
   if (!(o.phi < o.law.phi_c))
     throw InputError(fmt::format("--phi = {} is out of range: Eq. (7) needs phi < phi_c = {}", o.phi, o.law.phi_c));
   const double n = law_jam_radius(o.phi, o.grain_diameter_m, o.rod_diameter_m, o.law);

@@ -24,15 +24,13 @@
 #include "rodpull/app/commands.hpp"
 #include "rodpull/app/law_fit_inputs.hpp"
 #include "rodpull/core/error.hpp"
+#include "rodpull/core/log.hpp"
 #include "rodpull/io/files.hpp"
 #include "rodpull/sweep/plan.hpp"
 #include "rodpull/sweep/summary.hpp"
 
 #include <nlohmann/json.hpp>
 
-#ifndef RODPULL_PYTHON_DIR
-#define RODPULL_PYTHON_DIR "python"
-#endif
 
 namespace rodpull::app {
 namespace {
@@ -129,13 +127,26 @@ std::string shell_quote(const std::string& s) {
   return q + "'";
 }
 
-/// The plotting interpreter and the directory of the scripts (overridable for tests).
+/// The directory of the report scripts: $RODPULL_PYTHON_DIR, else share/rodpull/python beside
+/// the program (the build tree: build/share/..., a link to python/) or above it (an install:
+/// PREFIX/bin/rodpull and PREFIX/share/rodpull/python), so that an installed tree can move.
+fs::path python_dir() {
+  if (const char* dir_env = std::getenv("RODPULL_PYTHON_DIR")) return dir_env;
+  const fs::path exe = fs::read_symlink("/proc/self/exe").parent_path();
+  for (const fs::path& d : {exe / "share/rodpull/python", exe.parent_path() / "share/rodpull/python"})
+    if (fs::exists(d / "report_run.py")) return d;
+  throw RunError(fmt::format("report: no plotting scripts in {0}/share/rodpull/python or {1}/share/rodpull/python "
+                             "(set RODPULL_PYTHON_DIR to the python/ directory of rodpull's sources)",
+                             exe.string(), exe.parent_path().string()));
+}
+
+/// The plotting interpreter and the script (the interpreter overridable for tests).
 std::string python_command(const std::string& script_name, const std::vector<std::string>& args) {
   const char* py_env = std::getenv("RODPULL_PYTHON");
-  const char* dir_env = std::getenv("RODPULL_PYTHON_DIR");
   const std::string python = py_env ? py_env : "/usr/bin/python3";  // Debian's, with matplotlib
-  const fs::path script = fs::path(dir_env ? dir_env : RODPULL_PYTHON_DIR) / script_name;
+  const fs::path script = python_dir() / script_name;
   if (!fs::exists(script)) throw RunError(fmt::format("report: plotting script '{}' not found", script.string()));
+  log::detail(fmt::format("report: {} {}", python, script.string()));
   std::string cmd = shell_quote(python) + " " + shell_quote(script.string());
   for (const auto& a : args) cmd += " " + shell_quote(a);
   return cmd;

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <regex>
 #include <string>
 #include <thread>
 
@@ -23,6 +24,7 @@ namespace {
 
 struct SweepArgs {
   std::string file, out, collect, emit;
+  sweep::SlurmLimits slurm;
   int jobs = 0, threads = 0;
   bool force = false;
 };
@@ -82,6 +84,10 @@ void run(const SweepArgs& a) {
   if (a.out.empty()) throw InputError("--out DIR is required");
   if (!a.emit.empty() && a.emit != "slurm")
     throw InputError(fmt::format("--emit '{}': allowed: slurm", a.emit));
+  // Slurm's own time formats: minutes, M:S, H:M:S, D-H, D-H:M, D-H:M:S.
+  if (!std::regex_match(a.slurm.time, std::regex(R"(^(\d+-)?\d+(:\d{1,2}){0,2}$)")))
+    throw InputError(fmt::format("--time '{}': allowed: a Slurm time limit (minutes, H:MM:SS, D-HH, D-HH:MM:SS)",
+                                 a.slurm.time));
   const sweep::Plan plan = sweep::read_plan(a.file);  // every run validated before anything is written
   const int threads = a.threads > 0 ? a.threads : plan.threads_per_run;
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -92,7 +98,7 @@ void run(const SweepArgs& a) {
     sweep::write_scenarios(plan, a.out);
     for (const char* sub : {"runs", "beds", "logs"}) fs::create_directories(fs::path(a.out) / sub);
     const std::string script = (fs::path(a.out) / "sweep.slurm").string();
-    io::write_file_atomic(script, sweep::slurm_script(plan, a.out, threads, self));
+    io::write_file_atomic(script, sweep::slurm_script(plan, a.out, threads, self, a.slurm));
     fs::permissions(script, fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
     fmt::print("sweep: {} runs ({} shared beds) -> {}; submit with: sbatch {}\n", plan.runs.size(), plan.beds.size(),
                script, script);
@@ -116,6 +122,12 @@ void register_sweep(CLI::App& app) {
   cmd->add_option("--threads", a->threads, "OpenMP threads per run (default: sweep.threads_per_run, 1)")
       ->check(CLI::Range(1, 1024));
   cmd->add_option("--emit", a->emit, "Write a job script instead of running: slurm");
+  cmd->add_option("--time", a->slurm.time, "With --emit slurm: each task's time limit (sbatch --time), e.g. 2-00:00:00")
+      ->capture_default_str();
+  cmd->add_option("--signal-before", a->slurm.signal_before_s,
+                  "With --emit slurm: seconds before the limit that the task is told to checkpoint and requeue")
+      ->check(CLI::Range(30, 86400))
+      ->capture_default_str();
   cmd->add_option("--collect", a->collect, "Only aggregate DIR's finished runs into DIR/summary.csv");
   cmd->add_flag("--force", a->force, "If --out holds something else, keep it as OUT.replaced-<time>");
   cmd->callback([a] { run(*a); });

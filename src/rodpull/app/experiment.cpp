@@ -515,7 +515,8 @@ void install_signal_handlers() {
 namespace steps {
 
 void set_threads(const Scenario& s, const RunOptions& o) {
-  const int t = o.threads > 0 ? o.threads : static_cast<int>(s.values.integer("simulation.threads"));
+  // 0 (from --threads or the key): all cores, i.e. OpenMP's own default (OMP_NUM_THREADS if set).
+  const int t = o.threads >= 0 ? o.threads : static_cast<int>(s.values.integer("simulation.threads"));
   if (t > 0) omp_set_num_threads(t);
 }
 

@@ -19,7 +19,7 @@ scenario::Scenario load_scenario(const std::string& file, const std::vector<std:
 struct RunOptions {
   std::string out;
   bool force = false;
-  int threads = 0;  ///< overrides simulation.threads when > 0
+  int threads = -1;  ///< overrides simulation.threads when >= 0 (0: all cores, as the key)
 };
 
 /// `run`: prepare the bed, then withdraw; everything into opts.out.

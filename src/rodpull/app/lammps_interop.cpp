@@ -1,5 +1,7 @@
 #include "rodpull/app/lammps_interop.hpp"
 
+#include <cerrno>
+#include <cstring>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -54,7 +56,7 @@ void to_rodpull_ids(ParticleStore& p) {
 
 /// A LAMMPS data file checked against the scenario: the bed LAMMPS and rodpull both start from.
 LammpsData read_data_bed(const Scenario& s, const std::string& path) {
-  if (!fs::exists(path)) throw InputError("bed file " + path + " does not exist");
+  if (!fs::exists(path)) throw InputError("bed file " + path + ": " + std::strerror(ENOENT));
   LammpsData data = read_lammps_data(path);
   const ParticleStore& p = data.particles;
   io::validate_particles(p, path);
@@ -94,7 +96,7 @@ LammpsData read_data_bed(const Scenario& s, const std::string& path) {
 
 json read_json(const fs::path& path) {
   std::ifstream in(path);
-  if (!in) throw InputError("cannot read " + path.string());
+  if (!in) throw InputError("cannot read " + path.string() + ": " + std::strerror(errno));
   try {
     return json::parse(in);
   } catch (const json::exception& e) {
@@ -195,7 +197,7 @@ void export_lammps(const ExportRequest& rq) {
     if (!bed.empty()) throw InputError("give either a bed (BED.h5) or a scenario with --bed, not both");
     bed = rq.input;
   } else if (!rq.input.empty() && !fs::exists(rq.input)) {
-    throw InputError("input " + rq.input + " does not exist (expected SCENARIO.toml or BED.h5)");
+    throw InputError("input " + rq.input + ": " + std::strerror(ENOENT) + " (expected SCENARIO.toml or BED.h5)");
   }
   json not_carried = json::array();
   ParticleStore particles;

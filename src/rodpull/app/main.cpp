@@ -9,6 +9,7 @@
 #include "rodpull/core/error.hpp"
 #include "rodpull/core/log.hpp"
 #include "rodpull/core/version.hpp"
+#include "rodpull/scenario/keys.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"rodpull: DEM workbench for the friction of a rod withdrawn from a granular layer"};
@@ -44,9 +45,24 @@ int main(int argc, char** argv) {
       return 0;
     }
   } catch (const CLI::ParseError& e) {
-    // CLI11 uses exit code 0 for --help/--version and >0 for usage errors; map the latter to 1.
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 1;
+    // CLI11 uses exit code 0 for --help/--version; usage errors get rodpull's prefix, exit 1.
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::string hint;
+    if (argc > 1 && argv[1][0] != '-') {
+      const std::string given = argv[1];
+      std::string best;
+      std::size_t best_d = 4;  // at most 3 edits: a typo, not another word
+      bool known = false;
+      for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+        known = known || sub->get_name() == given;
+        if (const std::size_t d = rodpull::scenario::edit_distance(given, sub->get_name()); d < best_d)
+          best_d = d, best = sub->get_name();
+      }
+      if (!known) hint = best.empty() ? fmt::format(" ('{}' is not a subcommand)", given)
+                                      : fmt::format(" ('{}' is not a subcommand; did you mean '{}'?)", given, best);
+    }
+    fmt::print(stderr, "rodpull: error: {}{}\nRun with --help for more information.\n", e.what(), hint);
+    return 1;
   } catch (const rodpull::InputError& e) {
     fmt::print(stderr, "rodpull: error: {}\n", e.what());
     return 1;

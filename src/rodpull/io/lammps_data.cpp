@@ -1,5 +1,7 @@
 #include "rodpull/io/lammps_data.hpp"
 
+#include <cerrno>
+#include <cstring>
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -30,7 +32,7 @@ std::vector<std::string> split(const std::string& s) {
 class DataParser {
  public:
   explicit DataParser(const std::filesystem::path& file) : file_(file), in_(file) {
-    if (!in_) throw InputError("cannot open LAMMPS data file " + file.string());
+    if (!in_) throw InputError("cannot open LAMMPS data file " + file.string() + ": " + std::strerror(errno));
   }
 
   [[noreturn]] void fail(const std::string& what) const {

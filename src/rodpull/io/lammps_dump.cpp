@@ -1,6 +1,8 @@
 #include "rodpull/io/lammps_dump.hpp"
 
 #include <cerrno>
+#include <cstring>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -54,7 +56,7 @@ Layout layout_of(const std::vector<std::string>& names, const DumpColumns& c) {
 void for_each_dump_frame(const std::filesystem::path& file, const DumpColumns& columns,
                          const std::function<void(const ParticleFrame&)>& on_frame) {
   std::ifstream in(file);
-  if (!in) throw InputError("cannot open LAMMPS dump " + file.string());
+  if (!in) throw InputError("cannot open LAMMPS dump " + file.string() + ": " + std::strerror(errno));
   std::string line;
   long long line_no = 0;
   auto fail = [&](const std::string& what) {
@@ -136,7 +138,7 @@ void for_each_dump_frame(const std::filesystem::path& file, const DumpColumns& c
 }
 
 LocalDumpReader::LocalDumpReader(const std::filesystem::path& file) : file_(file), in_(file) {
-  if (!in_) throw InputError("cannot open LAMMPS local dump " + file.string());
+  if (!in_) throw InputError("cannot open LAMMPS local dump " + file.string() + ": " + std::strerror(errno));
 }
 
 bool LocalDumpReader::next(LocalFrame& frame) {

@@ -1,5 +1,7 @@
 #include "rodpull/io/lammps_log.hpp"
 
+#include <cerrno>
+#include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -10,7 +12,7 @@ namespace rodpull::io {
 
 LammpsLog read_lammps_log(const std::filesystem::path& file) {
   std::ifstream in(file);
-  if (!in) throw InputError("cannot open LAMMPS log " + file.string());
+  if (!in) throw InputError("cannot open LAMMPS log " + file.string() + ": " + std::strerror(errno));
   LammpsLog log;
   std::string line;
   bool first = true;

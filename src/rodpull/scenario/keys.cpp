@@ -1,10 +1,13 @@
 #include "rodpull/scenario/keys.hpp"
 
+#include <cerrno>
+#include <cstring>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <set>
 #include <sstream>
 
 #include <fmt/core.h>
@@ -13,6 +16,7 @@
 #include "rodpull/scenario/toml_text.hpp"
 
 #include "rodpull/core/error.hpp"
+#include "rodpull/core/log.hpp"
 
 namespace rodpull::scenario {
 namespace {
@@ -161,18 +165,6 @@ std::vector<KeySpec> build_table() {
   };
 }
 
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j)
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
-    std::swap(prev, cur);
-  }
-  return prev[b.size()];
-}
-
 std::string format_number(double x) { return fmt::format("{:.10g}", x); }
 
 std::string value_text(const Value& v) {
@@ -208,7 +200,8 @@ void check_value(const KeySpec& k, const Value& v, const std::string& origin) {
       const double x = std::holds_alternative<double>(v) ? std::get<double>(v)
                                                          : static_cast<double>(std::get<long long>(v));
       if (!std::isfinite(x)) fail("not a finite number");
-      if (x < k.min || (k.min_open && x == k.min) || x > k.max) fail("out of range");
+      if (x < k.min || (k.min_open && x == k.min) || x > k.max)
+        fail("out of range" + (k.unit == "m" ? millimetre_hint(x, k.def_number) : std::string()));
       break;
     }
     case KeyType::text: {
@@ -232,6 +225,25 @@ const char* type_name(KeyType t) {
 
 }  // namespace
 
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string millimetre_hint(double value_m, double typical_m) {
+  if (!(value_m > 0.0) || !(typical_m > 0.0)) return "";
+  const double as_mm = value_m * 1e-3;
+  if (value_m < 100.0 * typical_m || as_mm < typical_m / 30.0 || as_mm > 30.0 * typical_m) return "";
+  return fmt::format(" (lengths are in metres: {:.6g} mm is {:.6g} m)", value_m, as_mm);
+}
+
 std::string render_value(const Value& v) { return value_text(v); }
 
 const std::vector<KeySpec>& key_table() {
@@ -248,11 +260,17 @@ const KeySpec* find_key(const std::string& path) {
 std::string nearest_key(const std::string& path) {
   std::string best;
   std::size_t best_d = std::numeric_limits<std::size_t>::max();
+  const std::size_t dot = path.find('.');
+  const std::string given_section = dot == std::string::npos ? "" : path.substr(0, dot);
+  const std::string given_bare = path.substr(dot == std::string::npos ? 0 : dot + 1);
   for (const KeySpec& k : key_table()) {
-    // Compare whole paths and bare key names, so a key in the wrong section is found too.
+    // A key of the same table first: `withdrawal.speed` is `withdrawal.speed_m_s` (its unit
+    // left off: a prefix), not `simulation.seed`; a key in the wrong section is still found by
+    // its bare name, at a cost.
+    const std::string section = k.path.substr(0, k.path.find('.'));
     const std::string bare = k.path.substr(k.path.find('.') + 1);
-    const std::string given_bare = path.substr(path.find('.') == std::string::npos ? 0 : path.find('.') + 1);
-    const std::size_t dist = std::min(edit_distance(path, k.path), edit_distance(given_bare, bare) + 2);
+    std::size_t dist = section == given_section ? edit_distance(given_bare, bare) : edit_distance(given_bare, bare) + 3;
+    if (!given_bare.empty() && bare.rfind(given_bare, 0) == 0) dist = section == given_section ? 0 : 2;
     if (dist < best_d) {
       best_d = dist;
       best = k.path;
@@ -323,6 +341,15 @@ void Values::set(const std::string& path, const Value& v, const std::string& ori
       break;
   }
   check_value(*k, typed, origin);
+  if (k->type == KeyType::real && k->unit == "m") {
+    // In range but a thousand times the typical size: most likely millimetres. Once per key
+    // and value (a scenario is read more than once, e.g. again from a bed's scenario.toml).
+    const double x = std::get<double>(typed);
+    static std::set<std::pair<std::string, double>> warned;
+    if (const std::string hint = millimetre_hint(x, k->def_number); !hint.empty() && warned.emplace(path, x).second)
+      log::warning(fmt::format("{}: key '{}' = {} m, {} times the default {} m{}", origin, path, value_text(typed),
+                               format_number(x / k->def_number), format_number(k->def_number), hint));
+  }
   values_[path] = typed;
   set_[path] = true;
 }
@@ -402,7 +429,7 @@ Values parse_file(const std::string& path, const std::vector<std::string>& overr
   if (std::filesystem::is_directory(path, ec))
     throw InputError(fmt::format("{}: a directory, not a scenario file (SCENARIO.toml)", path));
   std::ifstream in(path);
-  if (!in) throw InputError(fmt::format("{}: cannot read the scenario file", path));
+  if (!in) throw InputError(fmt::format("{}: cannot read the scenario file: {}", path, std::strerror(errno)));
   std::stringstream ss;
   ss << in.rdbuf();
   return parse(ss.str(), path, overrides);

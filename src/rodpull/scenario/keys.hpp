@@ -31,6 +31,13 @@ const KeySpec* find_key(const std::string& path);
 /// The closest key path by edit distance (for "did you mean").
 std::string nearest_key(const std::string& path);
 
+/// Levenshtein distance (key and subcommand suggestions).
+std::size_t edit_distance(const std::string& a, const std::string& b);
+
+/// For a length [m] far above its typical size that would be typical in millimetres (1.6 typed
+/// for a 1.6 mm grain): " (lengths are in metres: 1.6 mm is 0.0016 m)"; otherwise "".
+std::string millimetre_hint(double value_m, double typical_m);
+
 using Value = std::variant<double, long long, bool, std::string>;
 
 /// A resolved scenario: every key of the table with its value (defaults filled in).

@@ -1,5 +1,7 @@
 #include "rodpull/sweep/plan.hpp"
 
+#include <cerrno>
+#include <cstring>
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -25,7 +27,7 @@ namespace {
 
 std::string read_text(const std::string& path, const std::string& what) {
   std::ifstream in(path);
-  if (!in) throw InputError(fmt::format("{}: cannot read the {}", path, what));
+  if (!in) throw InputError(fmt::format("{}: cannot read the {}: {}", path, what, std::strerror(errno)));
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();

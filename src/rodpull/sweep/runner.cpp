@@ -255,16 +255,23 @@ RunnerResult run_plan(const Plan& plan, const RunnerOptions& o) {
   return result;
 }
 
-std::string slurm_script(const Plan& plan, const std::string& dir_in, int threads, const std::string& rodpull) {
+std::string slurm_script(const Plan& plan, const std::string& dir_in, int threads, const std::string& rodpull,
+                         const SlurmLimits& limits) {
   const std::string dir = fs::absolute(dir_in).lexically_normal().string();
   std::string s;
   s += "#!/bin/bash\n";
   s += fmt::format("# rodpull sweep of {} as a Slurm job array: one task per run directory.\n", plan.sweep_file);
   s += "# Submit: sbatch sweep.slurm   Collect: rodpull sweep --collect " + dir + "\n";
   s += "# Tasks that share a prepared bed prepare it once, under flock(1); a finished run is skipped.\n";
+  s += fmt::format("# {} s before the time limit Slurm sends SIGTERM: the run writes a checkpoint and stops, and the\n"
+                   "# task requeues itself; the requeued task (or the array submitted again) resumes the run.\n",
+                   limits.signal_before_s);
   s += "#SBATCH --job-name=rodpull-sweep\n";
   s += fmt::format("#SBATCH --array=0-{}\n", plan.runs.size() - 1);
   s += fmt::format("#SBATCH --cpus-per-task={}\n", threads);
+  s += fmt::format("#SBATCH --time={}\n", limits.time);
+  s += fmt::format("#SBATCH --signal=B:TERM@{}\n", limits.signal_before_s);
+  s += "#SBATCH --requeue\n#SBATCH --open-mode=append\n";
   s += fmt::format("#SBATCH --output={}/logs/slurm-%A_%a.out\n", dir);
   s += "set -euo pipefail\n";
   s += fmt::format("RODPULL=\"${{RODPULL:-{}}}\"\n", rodpull);
@@ -272,6 +279,18 @@ std::string slurm_script(const Plan& plan, const std::string& dir_in, int thread
   s += fmt::format("export OMP_NUM_THREADS={}\n", threads);
   s += "mkdir -p runs beds logs\n";
   s += "aside() { if [ -e \"$1\" ]; then mv \"$1\" \"$1.interrupted-$(date -u +%Y-%m-%dT%H-%M-%SZ)\"; fi; }\n";
+  // The signal reaches this shell (B:); rodpull runs as its child so that the shell can pass
+  // the signal on, wait for the checkpoint and requeue the task.
+  s += "child=\n";
+  s += "on_term() {\n";
+  s += "  if [ -n \"$child\" ]; then kill -TERM \"$child\" 2>/dev/null || true; wait \"$child\" || true; fi\n";
+  s += "  if [ -n \"${SLURM_JOB_ID:-}\" ] && command -v scontrol >/dev/null 2>&1; then\n";
+  s += "    scontrol requeue \"${SLURM_ARRAY_JOB_ID:-$SLURM_JOB_ID}_${SLURM_ARRAY_TASK_ID}\" || true\n";
+  s += "  fi\n";
+  s += "  exit 143\n";
+  s += "}\n";
+  s += "trap on_term TERM\n";
+  s += "run_child() { \"$@\" & child=$!; local rc=0; wait \"$child\" || rc=$?; child=; return \"$rc\"; }\n";
   s += "case \"${SLURM_ARRAY_TASK_ID:?run this script with sbatch}\" in\n";
   for (std::size_t i = 0; i < plan.runs.size(); ++i)
     s += fmt::format("  {}) run={}; bed={} ;;\n", i, plan.runs[i].name,
@@ -279,18 +298,27 @@ std::string slurm_script(const Plan& plan, const std::string& dir_in, int thread
   s += "  *) echo \"no run for task $SLURM_ARRAY_TASK_ID\" >&2; exit 1 ;;\n";
   s += "esac\n";
   s += "if [ -f \"runs/$run/result.json\" ] && [ -f \"runs/$run/run.json\" ]; then exit 0; fi\n";
+  s += "# Begun before (it has its run.json): continue it.\n";
+  s += "if [ -f \"runs/$run/run.json\" ]; then\n";
+  s += fmt::format("  run_child \"$RODPULL\" resume \"runs/$run\" --threads {}\n", threads);
+  s += "  exit 0\n";
+  s += "fi\n";
   s += "aside \"runs/$run\"\n";
   s += "if [ -z \"$bed\" ]; then\n";
-  s += fmt::format("  exec \"$RODPULL\" run \"scenarios/$run.toml\" --out \"runs/$run\" --threads {}\n", threads);
+  s += fmt::format("  run_child \"$RODPULL\" run \"scenarios/$run.toml\" --out \"runs/$run\" --threads {}\n", threads);
+  s += "  exit 0\n";
   s += "fi\n";
-  s += "(\n";
-  s += "  flock 9\n";
-  s += "  if ! { [ -f \"beds/$bed/bed.h5\" ] && [ -f \"beds/$bed/run.json\" ]; }; then\n";
-  s += "    aside \"beds/$bed\"\n";
-  s += fmt::format("    \"$RODPULL\" prepare \"scenarios/$bed.toml\" --out \"beds/$bed\" --threads {}\n", threads);
-  s += "  fi\n";
-  s += ") 9>\"beds/$bed.lock\"\n";
-  s += fmt::format("exec \"$RODPULL\" pull \"scenarios/$run.toml\" --bed \"beds/$bed/bed.h5\" --out \"runs/$run\" --threads {}\n",
+  // The lock in this shell, not a subshell: a signal during the preparation reaches its rodpull
+  // too (an interrupted preparation keeps nothing; the requeued task prepares the bed again).
+  s += "exec 9>\"beds/$bed.lock\"\n";
+  s += "flock 9\n";
+  s += "if ! { [ -f \"beds/$bed/bed.h5\" ] && [ -f \"beds/$bed/run.json\" ]; }; then\n";
+  s += "  aside \"beds/$bed\"\n";
+  s += fmt::format("  run_child \"$RODPULL\" prepare \"scenarios/$bed.toml\" --out \"beds/$bed\" --threads {}\n", threads);
+  s += "fi\n";
+  s += "flock -u 9\n";
+  s += fmt::format("run_child \"$RODPULL\" pull \"scenarios/$run.toml\" --bed \"beds/$bed/bed.h5\" --out \"runs/$run\" "
+                   "--threads {}\n",
                    threads);
   return s;
 }

@@ -38,8 +38,18 @@ bool bed_finished(const std::string& dir, const std::string& bed);
 /// are left alone).
 void write_scenarios(const Plan& plan, const std::string& dir);
 
+/// What a Slurm array task is given: its time limit (sbatch --time) and how long before it
+/// Slurm sends SIGTERM, so that the run checkpoints (rodpull writes one on a signal) and the
+/// task requeues itself to continue.
+struct SlurmLimits {
+  std::string time = "1-00:00:00";
+  int signal_before_s = 300;
+};
+
 /// A Slurm job-array script: one array task per run; tasks sharing a bed prepare it once
-/// under a file lock.
-std::string slurm_script(const Plan& plan, const std::string& dir, int threads, const std::string& rodpull);
+/// under a file lock. A task that finds its run begun (requeued after the time limit, or the
+/// array submitted again) resumes it from its last checkpoint instead of starting over.
+std::string slurm_script(const Plan& plan, const std::string& dir, int threads, const std::string& rodpull,
+                         const SlurmLimits& limits = {});
 
 }  // namespace rodpull::sweep
