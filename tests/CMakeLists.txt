@@ -141,3 +141,10 @@ add_test(NAME install.relocatable
                  ${CMAKE_CURRENT_BINARY_DIR}/install_relocatable)
 set_tests_properties(install.relocatable PROPERTIES LABELS install TIMEOUT 300
                      ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive" PASS_REGULAR_EXPRESSION "install: ok")
+
+# A bed of the previous state format (2, flat) still withdraws to its run's very bytes (~5 s).
+add_test(NAME compat.state_format2
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/compat/format2.sh ${PROJECT_SOURCE_DIR} $<TARGET_FILE:rodpull>
+                 ${CMAKE_CURRENT_BINARY_DIR}/compat_format2)
+set_tests_properties(compat.state_format2 PROPERTIES LABELS compat TIMEOUT 300
+                     ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive" PASS_REGULAR_EXPRESSION "format 2: ok")

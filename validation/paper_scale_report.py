@@ -69,6 +69,7 @@ def load(results):
                 _, m, e, c = depth_averaged(rj, key, num(res, "measured_depth_m"))
                 profiles[key] = (float(m[0]), float(e[0]), c)
         pieces.append({"piece": d.name, "dir": d, "res": res, "prep": prep, "ratio": round(ratio, 3),
+                       "scenario": piece.scenario or {}, "steps": num(run, "steps"), "ts": ts,
                        "phi": num(res, "phi_core"), "F": num(res, "force_mean_N"), "F_err": err,
                        "target": num(cal, "target_phi_core"),
                        "prep_wall_s": num(prun, "wall_s") + num(cal, "calibration_wall_s") if cal else num(prun, "wall_s"),
@@ -99,6 +100,11 @@ def write_summary(pieces, out):
             pr = [v for key in ("R_jam", "R_jam_excess") for v in p["profiles"].get(key, (math.nan,) * 3)]
             w.writerow([p["piece"], p["ratio"], p["target"], p["F_err"], p["prep_wall_s"], p["pull_wall_s"],
                         p["particles"]] + pr + [p["res"].get(k) for k in SUMMARY_KEYS])
+
+
+def is_study(p):
+    """A packing of the study (r<ratio>_phi<target>_s<replica>), not a shortcut or travel point."""
+    return not p["piece"].startswith(("short_", "travel_"))
 
 
 def by_ratio(pieces):
@@ -338,14 +344,16 @@ def claims(pieces, ref, h, out):
                  "; ".join(f"{p['piece']}: {p['res'].get('steady_verdict')} ({p['res'].get('steady_verdict_basis')}, "
                            f"change {100 * num(p['res'], 'steady_relative_change'):.0f} %)" for p in pieces) +
                  f" | {verdict(len(steady) == len(pieces))} |")
-    g142 = by_ratio(pieces).get(min(by_ratio(pieces), key=lambda r: abs(r - 1.422)), []) if pieces else []
-    phi = [p["phi"] for p in g142]
-    s, e = slope_with_error(phi, [p["F"] for p in g142], [p["F_err"] for p in g142])
-    sj, ej = slope_with_error(phi, [num(p["res"], "N_jam_contact_point_N") for p in g142], [math.nan] * len(g142))
-    lines.append(f"| 1 | <F> and N_jam rise with phi (Dg/D 1.422) | slopes d<F>/dphi and dN_jam/dphi > 2 standard errors "
-                 f"over >= 3 packings | d<F>/dphi = {s:.3g} +- {e:.3g} N; dN_jam/dphi = {sj:.3g} +- {ej:.3g} N "
-                 f"({len(g142)} packings, phi {min(phi, default=math.nan):.4f}-{max(phi, default=math.nan):.4f}) | "
-                 f"{verdict(s > 2 * e and sj > 2 * ej, not math.isfinite(s))} |")
+    groups = by_ratio(pieces)
+    g142 = groups.get(min(groups, key=lambda r: abs(r - 1.422)), []) if pieces else []
+    for ratio, g in sorted(groups.items()):
+        phi = [p["phi"] for p in g]
+        s, e = slope_with_error(phi, [p["F"] for p in g], [p["F_err"] for p in g])
+        sj, ej = slope_with_error(phi, [num(p["res"], "N_jam_lammps_N") for p in g], [math.nan] * len(g))
+        lines.append(f"| 1 | <F> and N_jam rise with phi (Dg/D {ratio:g}) | slopes d<F>/dphi and dN_jam/dphi (LAMMPS "
+                     f"split) > 2 standard errors over >= 3 packings | d<F>/dphi = {s:.3g} +- {e:.3g} N; dN_jam/dphi = "
+                     f"{sj:.3g} +- {ej:.3g} N ({len(g)} packings, phi {min(phi, default=math.nan):.4f}-"
+                     f"{max(phi, default=math.nan):.4f}) | {verdict(s > 2 * e and sj > 2 * ej, not math.isfinite(s))} |")
     dense = max(g142, key=lambda p: p["phi"]) if g142 else None
     # The lever arm of the paper: the one whose mu_jam lies closer to mu_c = 0.2 (its Fig. 6c).
     mu_cp = np.nanmean([num(p["res"], "mu_jam_contact_point") for p in g142]) if g142 else math.nan
@@ -424,18 +432,71 @@ def claims(pieces, ref, h, out):
     return lines
 
 
+def shortcuts(pieces, ref, out):
+    """shortcuts.md: each cheaper setting against the reference piece (same bed), with the rule
+    that makes it safe: <F> within the combined standard error of the two records (block means)
+    and the depth-averaged excess crossing within 1 d (d = 1 mm)."""
+    lines = ["| piece | setting | inertial number | <F> [mN] | d<F>/<F> | rms dF(dz) / <F> | N_jam (LAMMPS split) [mN] | "
+             "excess crossing [d] | withdrawal wall time [s] | fewer steps | safe |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    if ref is None:
+        (out / "shortcuts.md").write_text("no reference piece\n")
+        return lines
+
+    def record_difference(p):
+        """rms of F(dz) - F_ref(dz) over the travel both records cover, over <F>_ref."""
+        a, b = p["ts"], ref["ts"]
+        if not a or not b:
+            return math.nan
+        top = min(a["rod_displacement_m"].max(), b["rod_displacement_m"].max())
+        x = b["rod_displacement_m"][b["rod_displacement_m"] <= top]
+        fa = np.interp(x, a["rod_displacement_m"], a["force_N"])
+        fb = np.interp(x, b["rod_displacement_m"], b["force_N"])
+        return float(np.sqrt(np.mean((fa - fb) ** 2)) / ref["F"])
+
+    def row(p, setting):
+        dF = (p["F"] - ref["F"]) / ref["F"]
+        err = math.hypot(p["F_err"], ref["F_err"]) if math.isfinite(p["F_err"]) else math.nan
+        c, c0 = p["profiles"].get("R_jam_excess", (0, 0, math.nan))[2], ref["profiles"].get("R_jam_excess", (0, 0, math.nan))[2]
+        same_f = abs(p["F"] - ref["F"]) <= 2 * err if math.isfinite(err) else False
+        same_c = abs(c - c0) <= 1e-3 if math.isfinite(c) and math.isfinite(c0) else False
+        cheaper = ref["steps"] / p["steps"] if p["steps"] > 0 else math.nan
+        return (f"| {p['piece']} | {setting} | {num(p['res'], 'inertial_number'):.2g} | {p['F'] * MN:.4g} | "
+                f"{100 * dF:+.2g} % (2 sigma {200 * err / ref['F']:.2g} %) | {100 * record_difference(p):.2g} % | "
+                f"{num(p['res'], 'N_jam_lammps_N') * MN:.4g} | {c * MM:.3g} | {p['pull_wall_s']:.0f} | {cheaper:.2g}x | "
+                f"{'yes' if same_f and same_c else 'no'} |")
+
+    lines.append(row(ref, "reference: 10x the paper's speed, dt, 51 d container, 0.6 d"))
+    for p in sorted((q for q in pieces if not is_study(q)), key=lambda q: q["piece"]):
+        w = p["scenario"].get("withdrawal", {})
+        sim = p["scenario"].get("simulation", {})
+        setting = (f"{w.get('speed_m_s', math.nan) / 9.899494937e-05:.3g}x the paper's speed, "
+                   f"{w.get('travel_m', math.nan) * MM:.2g} d")
+        if sim.get("time_step_s", 0) > 1.5 * 1.0101525445522107e-06:
+            setting += f", {sim['time_step_s'] / 1.0101525445522107e-06:.3g} dt"
+        cd = p["scenario"].get("container", {}).get("diameter_m", 0.051)
+        if abs(cd - 0.051) > 1e-9:
+            setting += f", container {cd * MM:.3g} d"
+        lines.append(row(p, setting))
+    (out / "shortcuts.md").write_text("\n".join(lines) + "\n")
+    return lines
+
+
 def main(results, out):
     results, out = pathlib.Path(results), pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     pieces = load(results)
     if not pieces:
         sys.exit(f"paper_scale_report: no finished piece in {results}")
+    study = [p for p in pieces if is_study(p)]
     write_summary(pieces, out)
     fig_force_records(pieces, out)
-    fig6(pieces, out)
-    ref = reference(pieces)
-    h = fig7(ref, pieces, out)
-    for line in claims(pieces, ref, h, out):
+    fig6(study, out)
+    ref = reference(study)
+    h = fig7(ref, study, out)
+    for line in claims(study, ref, h, out):
+        print(line)
+    for line in shortcuts(pieces, ref, out):
         print(line)
 
 

@@ -4,7 +4,8 @@
 kinematic (1 for the rod's prescribed spheres), position x y z, velocity vx vy vz, angular
 velocity wx wy wz, force fx fy fz and torque tx ty tz, in SI. What the engine needs to continue
 bit-identically (pair list, tangential history, positions at the last neighbour build) is in
-`State.internals`, read only when asked for.
+`State.internals` (by dataset name), read only when asked for. Format 3 files keep them in the
+groups /rod and /engine; older files have every dataset at the root (both are read).
 """
 import h5py
 import numpy as np
@@ -28,22 +29,30 @@ class State:
         self.path = str(path)
         with h5py.File(path, "r") as h:
             self.attrs = {k: _text(v) for k, v in h.attrs.items()}
-            n = len(h["id"])
+            # Format 3: /particles, /rod, /engine; formats 1-2: every dataset at the root.
+            part = h["particles"] if "particles" in h else h
+            n = len(part["id"])
             columns, units = {}, {}
             for name in _SCALARS:
-                if name in h:
-                    columns[name] = h[name][()]
-                    units[name] = _text(h[name].attrs.get("unit", "1")) or "1"
+                if name in part:
+                    columns[name] = part[name][()]
+                    units[name] = _text(part[name].attrs.get("unit", "1")) or "1"
             for name, cols in _VECTORS.items():
-                if name in h:
-                    data = h[name][()]
+                if name in part:
+                    data = part[name][()]
                     if data.shape != (n, 3):
                         raise ValueError(f"{path}: dataset '{name}' has shape {data.shape}, expected ({n}, 3)")
                     for k, c in enumerate(cols):
                         columns[c] = data[:, k]
-                        units[c] = _text(h[name].attrs.get("unit", ""))
-            self._internal_names = [k for k, v in h.items()
-                                    if isinstance(v, h5py.Dataset) and k not in _SCALARS and k not in _VECTORS]
+                        units[c] = _text(part[name].attrs.get("unit", ""))
+            flat, user = part is h, set(_SCALARS) | set(_VECTORS)
+            self._internal_names = []
+
+            def internal(name, obj):
+                if isinstance(obj, h5py.Dataset) and not (name in user if flat else name.startswith("particles/")):
+                    self._internal_names.append(name)
+
+            h.visititems(internal)
         self.particles = pd.DataFrame(columns)
         self.particles.attrs["units"] = units
         self._internals = None
@@ -72,7 +81,7 @@ class State:
         """The engine's own datasets (pair list, contact history, neighbour build positions)."""
         if self._internals is None:
             with h5py.File(self.path, "r") as h:
-                self._internals = {k: np.asarray(h[k][()]) for k in self._internal_names}
+                self._internals = {k.split("/")[-1]: np.asarray(h[k][()]) for k in self._internal_names}
         return self._internals
 
     def __len__(self):

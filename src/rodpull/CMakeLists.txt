@@ -48,7 +48,8 @@ target_link_libraries(rodpull_scenario PUBLIC rodpull_engine fmt::fmt PRIVATE to
 
 add_library(rodpull_io io/lammps_data.cpp io/lammps_deck.cpp io/lammps_experiment.cpp io/lammps_dump.cpp io/lammps_contacts.cpp
   io/lammps_log.cpp io/files.cpp io/state_h5.cpp io/dump.cpp io/frames.cpp io/fields_h5.cpp io/fields_vtk.cpp)
-target_link_libraries(rodpull_io PUBLIC rodpull_engine rodpull_measure rodpull_scenario fmt::fmt PRIVATE HDF5::HDF5)
+target_link_libraries(rodpull_io PUBLIC rodpull_engine rodpull_measure rodpull_scenario fmt::fmt PRIVATE HDF5::HDF5
+                      ${HDF5_HL_LIBRARIES})
 
 # Sweeps: many runs as child processes of the CLI (they share nothing but files).
 add_library(rodpull_sweep sweep/plan.cpp sweep/runner.cpp sweep/summary.cpp)

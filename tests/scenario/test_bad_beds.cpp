@@ -38,13 +38,16 @@ fs::path small_bed() {
   return dir / "bed.h5";
 }
 
-/// Open a copy of the bed for writing, change it, close it.
+/// Open a copy of the bed for writing, change its particles (the group /particles), close it.
 fs::path corrupted(const std::string& name, const std::function<void(hid_t)>& change) {
   const fs::path p = rodpull::test::scratch_path("rodpull_bad_bed_" + name + ".h5");
   fs::copy_file(small_bed(), p, fs::copy_options::overwrite_existing);
   const hid_t f = H5Fopen(p.string().c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
   EXPECT_GE(f, 0);
-  change(f);
+  const hid_t g = H5Gopen2(f, "particles", H5P_DEFAULT);
+  EXPECT_GE(g, 0);
+  change(g);
+  H5Gclose(g);
   H5Fclose(f);
   return p;
 }
@@ -176,9 +179,9 @@ TEST(BadBed, DatasetsOfTheWrongLengthOrKindAreRefused) {
   expect_refused(corrupted("short_radius", [](hid_t f) { replace(f, "radius", particles(f) - 1, 1); }), "",
                  {"'radius'", "rows"});
   expect_refused(corrupted("string_positions", [](hid_t f) { replace(f, "position", particles(f), 3, true); }), "",
-                 {"'position'", "numbers"});
+                 {"'particles/position'", "numbers"});
   expect_refused(corrupted("flat_positions", [](hid_t f) { replace(f, "position", 3 * particles(f), 1); }), "",
-                 {"'position'", "column"});
+                 {"'particles/position'", "column"});
 }
 
 TEST(BadBed, GrainsOutsideTheContainerAndAnotherScenarioAreRefused) {

@@ -1,11 +1,13 @@
 #include "rodpull/io/fields_h5.hpp"
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <vector>
 
 #include <fmt/core.h>
 #include <hdf5.h>
+#include <hdf5_hl.h>
 
 #include "rodpull/core/error.hpp"
 #include "rodpull/io/files.hpp"
@@ -14,7 +16,9 @@
 namespace rodpull::io {
 namespace {
 
-constexpr int kFieldsFormatVersion = 1;
+// 2: counts and status codes as integers, depth_m and radius_m attached as dimension scales.
+constexpr int kFieldsFormatVersion = 2;
+constexpr int kFieldStateVersion = 1;  ///< checkpoints/fields_state-*.h5
 
 void string_attr(hid_t obj, const char* name, const std::string& s) { h5::write_string_attr(obj, name, s); }
 void number_attr(hid_t obj, const char* name, double v) { h5::write_attr(obj, name, v); }
@@ -33,6 +37,37 @@ void dataset(hid_t file, const char* name, const std::vector<double>& data, std:
   string_attr(ds, "description", what);
   H5Dclose(ds);
   H5Sclose(space);
+}
+
+/// Counts and status codes as integers (the accumulators hold them as doubles).
+void integer_dataset(hid_t file, const char* name, const std::vector<double>& data, std::vector<hsize_t> dims,
+                     hid_t type, const std::string& what) {
+  hsize_t total = 1;
+  for (hsize_t d : dims) total *= d;
+  if (total != data.size())
+    throw RunError(fmt::format("fields.h5: dataset '{}' has {} values for {} cells", name, data.size(), total));
+  std::vector<long long> v(data.size());
+  for (std::size_t k = 0; k < v.size(); ++k) v[k] = std::llround(data[k]);
+  const hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
+  const hid_t ds = H5Dcreate2(file, name, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (total > 0) H5Dwrite(ds, H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  string_attr(ds, "unit", "1");
+  string_attr(ds, "description", what);
+  H5Dclose(ds);
+  H5Sclose(space);
+}
+
+/// Make `scale` a dimension scale and attach it to dimension `dim` of each dataset in `to`
+/// (readers such as xarray and HDFView then know each axis's coordinates).
+void attach_scale(hid_t file, const char* scale, const char* label, std::initializer_list<std::pair<const char*, int>> to) {
+  const hid_t s = H5Dopen2(file, scale, H5P_DEFAULT);
+  H5DSset_scale(s, label);
+  for (const auto& [name, dim] : to) {
+    const hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
+    H5DSattach_scale(d, s, static_cast<unsigned>(dim));
+    H5Dclose(d);
+  }
+  H5Dclose(s);
 }
 
 std::vector<double> centres(const measure::Windows& w) {
@@ -121,7 +156,7 @@ void write_field_state(const std::string& path, const measure::FieldAccumulator&
   const hid_t f = file.id();
   write_blocks(f, "map", acc.map_blocks());
   write_blocks(f, "rod", acc.rod_blocks());
-  number_attr(f, "field_state_version", kFieldsFormatVersion);
+  number_attr(f, "field_state_version", kFieldStateVersion);
   write_file_atomic(path, file.image());
 }
 
@@ -153,12 +188,13 @@ void write_fields(const std::string& path, const measure::FieldAccumulator& acc,
   dataset(f, "radius_m", centres(g.radial), {nr}, "m", "centre r' of each radial window (origin: attribute radial_origin)");
   dataset(f, "radius_edges_m", edges(g.radial), {nr, 2}, "m", "[lo, hi] of each radial window (windows overlap)");
   dataset(f, "P_hydro_Pa", s.hydro_mean, {nz}, "Pa", "<P_hydro(z)>: mean P_i of the grains of the static bed");
-  dataset(f, "P_hydro_count", s.hydro_count, {nz}, "1", "grains in each depth window of the static bed");
+  integer_dataset(f, "P_hydro_count", s.hydro_count, {nz}, H5T_STD_I64LE, "grains in each depth window of the static bed");
   dataset(f, "P_static_Pa", s.static_map_mean, {nz, nr}, "Pa", "P(r', z) of the static bed, [depth][radius]");
-  dataset(f, "P_static_count", s.static_map_count, {nz, nr}, "1", "grains in each window of the static bed");
+  integer_dataset(f, "P_static_count", s.static_map_count, {nz, nr}, H5T_STD_I64LE,
+                  "grains in each window of the static bed");
   dataset(f, "P_steady_Pa", s.steady_map_mean, {nz, nr}, "Pa",
           "<P(r', z)>: mean P_i of the grains over the frames of the steady window, [depth][radius]");
-  dataset(f, "P_steady_count", s.steady_map_count, {nz, nr}, "1", "grain-frames in each window");
+  integer_dataset(f, "P_steady_count", s.steady_map_count, {nz, nr}, H5T_STD_I64LE, "grain-frames in each window");
   dataset(f, "R_jam", s.r_jam, {nz, nr}, "1", "Eq. (4): <P(r', z)>/<P_hydro(z)> - 1, [depth][radius]");
   dataset(f, "jam_crossing_m", s.jam.crossing, {nz}, "m", "r' where R_jam first crosses zero at each depth (NaN: none)");
   auto statuses = [](const measure::JamRadius& j) {
@@ -167,7 +203,7 @@ void write_fields(const std::string& path, const measure::FieldAccumulator& acc,
     return v;
   };
   const char* status_text = "0 crossing found, 1 no excess at the rod, 2 excess beyond the last window, 3 depth not used";
-  dataset(f, "jam_crossing_status", statuses(s.jam), {nz}, "1", status_text);
+  integer_dataset(f, "jam_crossing_status", statuses(s.jam), {nz}, H5T_STD_U8LE, status_text);
   dataset(f, "jam_censored_at_m", s.jam.censored_at, {nz}, "m",
           "for a depth whose excess reaches past the last window (status 2): r' of that window, a lower bound");
   dataset(f, "R_jam_static", s.r_jam_static, {nz, nr}, "1",
@@ -175,9 +211,9 @@ void write_fields(const std::string& path, const measure::FieldAccumulator& acc,
   dataset(f, "R_jam_excess", s.r_jam_excess, {nz, nr}, "1",
           "pull-induced excess R_jam - R_jam_static = (<P> - P_static)/<P_hydro>, [depth][radius]");
   dataset(f, "jam_static_crossing_m", s.jam_static.crossing, {nz}, "m", "r' where R_jam_static first crosses zero");
-  dataset(f, "jam_static_crossing_status", statuses(s.jam_static), {nz}, "1", status_text);
+  integer_dataset(f, "jam_static_crossing_status", statuses(s.jam_static), {nz}, H5T_STD_U8LE, status_text);
   dataset(f, "jam_excess_crossing_m", s.jam_excess.crossing, {nz}, "m", "r' where R_jam_excess first crosses zero");
-  dataset(f, "jam_excess_crossing_status", statuses(s.jam_excess), {nz}, "1", status_text);
+  integer_dataset(f, "jam_excess_crossing_status", statuses(s.jam_excess), {nz}, H5T_STD_U8LE, status_text);
 
   std::vector<double> rod_edges(2 * nb);
   for (std::size_t k = 0; k < nb; ++k) {
@@ -203,9 +239,18 @@ void write_fields(const std::string& path, const measure::FieldAccumulator& acc,
   }
   dataset(f, "block_time_start_s", t0, {nt}, "s", "withdrawal time of the first frame of each block");
   dataset(f, "block_time_end_s", t1, {nt}, "s", "withdrawal time of the last frame of each block");
-  dataset(f, "block_frames", nf, {nt}, "1", "frames averaged in each block");
+  integer_dataset(f, "block_frames", nf, {nt}, H5T_STD_I64LE, "frames averaged in each block");
   dataset(f, "block_P_Pa", pm, {nt, nz, nr}, "Pa", "mean P_i of the grains per block, [block][depth][radius]");
 
+  attach_scale(f, "depth_m", "depth below the free surface [m]",
+               {{"depth_edges_m", 0}, {"P_hydro_Pa", 0}, {"P_hydro_count", 0}, {"P_static_Pa", 0}, {"P_static_count", 0},
+                {"P_steady_Pa", 0}, {"P_steady_count", 0}, {"R_jam", 0}, {"R_jam_static", 0}, {"R_jam_excess", 0},
+                {"jam_crossing_m", 0}, {"jam_crossing_status", 0}, {"jam_censored_at_m", 0},
+                {"jam_static_crossing_m", 0}, {"jam_static_crossing_status", 0}, {"jam_excess_crossing_m", 0},
+                {"jam_excess_crossing_status", 0}, {"block_P_Pa", 1}});
+  attach_scale(f, "radius_m", "r' [m]",
+               {{"radius_edges_m", 0}, {"P_static_Pa", 1}, {"P_static_count", 1}, {"P_steady_Pa", 1},
+                {"P_steady_count", 1}, {"R_jam", 1}, {"R_jam_static", 1}, {"R_jam_excess", 1}, {"block_P_Pa", 2}});
   number_attr(f, "format_version", kFieldsFormatVersion);
   number_attr(f, "surface_z_m", g.surface_z);
   number_attr(f, "radial_origin_m", g.radial_origin);

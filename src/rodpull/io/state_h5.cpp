@@ -18,7 +18,10 @@ namespace {
 
 // 1: history keyed by ids only; 2: also the exact pair list, positions at its build, and the
 // withdrawal's output lengths and accumulators (checkpoints that resume bit for bit).
-constexpr int kFormatVersion = 2;
+// 3: the particles (/particles), the rod's prescribed motion (/rod) and the engine's internals
+// (/engine) in their own groups, every dataset with a unit and a description. 1 and 2 (one flat
+// group) are still read.
+constexpr int kFormatVersion = 3;
 
 template <class T>
 hid_t h5type();
@@ -32,7 +35,8 @@ template <>
 hid_t h5type<std::uint64_t>() { return H5T_NATIVE_UINT64; }
 
 template <class T>
-void write_ds(hid_t file, const char* name, const T* data, hsize_t rows, hsize_t cols, const char* unit) {
+void write_ds(hid_t file, const char* name, const T* data, hsize_t rows, hsize_t cols, const char* unit,
+              const char* description) {
   const hsize_t dims[2] = {rows, cols};
   const hid_t space = H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr);
   // No modification times in the file: the same state always gives the same bytes.
@@ -41,23 +45,24 @@ void write_ds(hid_t file, const char* name, const T* data, hsize_t rows, hsize_t
   const hid_t ds = H5Dcreate2(file, name, h5type<T>(), space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
   H5Pclose(dcpl);
   if (rows > 0) H5Dwrite(ds, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
-  if (unit != nullptr) {
-    const hid_t str = H5Tcopy(H5T_C_S1);
-    H5Tset_size(str, std::strlen(unit) + 1);
-    const hid_t as = H5Screate(H5S_SCALAR);
-    const hid_t at = H5Acreate2(ds, "unit", str, as, H5P_DEFAULT, H5P_DEFAULT);
-    H5Awrite(at, str, unit);
-    H5Aclose(at);
-    H5Sclose(as);
-    H5Tclose(str);
-  }
+  h5::write_string_attr(ds, "unit", unit != nullptr ? unit : "1");
+  h5::write_string_attr(ds, "description", description);
   H5Dclose(ds);
   H5Sclose(space);
 }
 
-void write_vec3(hid_t file, const char* name, const std::vector<Vec3>& v, const char* unit) {
+void write_vec3(hid_t file, const char* name, const std::vector<Vec3>& v, const char* unit, const char* description) {
   static_assert(sizeof(Vec3) == 3 * sizeof(double));
-  write_ds(file, name, reinterpret_cast<const double*>(v.data()), v.size(), 3, unit);
+  write_ds(file, name, reinterpret_cast<const double*>(v.data()), v.size(), 3, unit, description);
+}
+
+hid_t create_group(hid_t file, const char* name, const char* description) {
+  const hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
+  H5Pset_obj_track_times(gcpl, 0);
+  const hid_t g = H5Gcreate2(file, name, H5P_DEFAULT, gcpl, H5P_DEFAULT);
+  H5Pclose(gcpl);
+  h5::write_string_attr(g, "description", description);
+  return g;
 }
 
 template <class T>
@@ -137,19 +142,32 @@ void write_state(const std::string& path, const Simulation& sim, const std::stri
     species[i] = static_cast<std::uint8_t>(p.species[i]);
     kin[i] = p.kinematic[i];
   }
-  write_ds(f, "id", p.id.data(), n, 1, nullptr);
-  write_ds(f, "species", species.data(), n, 1, "0 grain, 1 rod");
-  write_ds(f, "kinematic", kin.data(), n, 1, nullptr);
-  write_ds(f, "radius", p.radius.data(), n, 1, "m");
-  write_ds(f, "mass", p.mass.data(), n, 1, "kg");
-  write_vec3(f, "position", p.x, "m");
-  write_vec3(f, "velocity", p.v, "m/s");
-  write_vec3(f, "angular_velocity", p.omega, "rad/s");
-  write_vec3(f, "force", p.force, "N");
-  write_vec3(f, "torque", p.torque, "N m");
-  write_vec3(f, "reference_position", sim.kinematic_reference(), "m");
-  write_vec3(f, "wall_shear_side", sim.wall_shear_side(), "m");
-  write_vec3(f, "wall_shear_floor", sim.wall_shear_floor(), "m");
+  // What a user reads: the particles, in one group.
+  const hid_t gp = create_group(f, "particles", "the particles: grains (species 0) and the rod's spheres (species 1)");
+  write_ds(gp, "id", p.id.data(), n, 1, "1", "particle id (unique; the text dumps print id + 1)");
+  write_ds(gp, "species", species.data(), n, 1, "1", "0 grain, 1 rod sphere");
+  write_ds(gp, "kinematic", kin.data(), n, 1, "1", "1: position prescribed (the rod), never integrated");
+  write_ds(gp, "radius", p.radius.data(), n, 1, "m", "sphere radius");
+  write_ds(gp, "mass", p.mass.data(), n, 1, "kg", "mass (the rod's spheres: as rod.mass_rule)");
+  write_vec3(gp, "position", p.x, "m", "centre");
+  write_vec3(gp, "velocity", p.v, "m/s", "velocity");
+  write_vec3(gp, "angular_velocity", p.omega, "rad/s", "angular velocity");
+  write_vec3(gp, "force", p.force, "N", "total force at the last evaluation (contacts, walls, gravity)");
+  write_vec3(gp, "torque", p.torque, "N m", "total torque at the last evaluation");
+  H5Gclose(gp);
+  const KinematicMotion& m = sim.kinematic_motion();
+  const hid_t gr = create_group(f, "rod", "the rod's prescribed motion: x = reference_position + offset(step)");
+  write_vec3(gr, "reference_position", sim.kinematic_reference(), "m",
+             "position of each kinematic particle at offset 0 (zeros for the grains), same rows as /particles");
+  write_vec3(gr, "kinematic_motion", {m.base, m.velocity, sim.kinematic_force()}, "m, m/s, N",
+             "rows: offset at origin_step [m], velocity [m/s], total contact force on the rod [N]");
+  write_u64_attr(gr, "origin_step", m.origin_step);
+  H5Gclose(gr);
+  // What the engine needs to continue with the same bits.
+  const hid_t ge = create_group(f, "engine", "engine internals for an exact continuation: contact history, pair "
+                                            "list, neighbour-build positions, wall history");
+  write_vec3(ge, "wall_shear_side", sim.wall_shear_side(), "m", "tangential history with the side wall, per particle");
+  write_vec3(ge, "wall_shear_floor", sim.wall_shear_floor(), "m", "tangential history with the floor, per particle");
   const auto hist = sim.neighbors().save_history(p);
   std::vector<std::uint64_t> keys(hist.size());
   std::vector<Vec3> shear(hist.size());
@@ -157,40 +175,35 @@ void write_state(const std::string& path, const Simulation& sim, const std::stri
     keys[k] = hist[k].key;
     shear[k] = hist[k].shear;
   }
-  write_ds(f, "pair_key", keys.data(), keys.size(), 1, "(lower id << 32) | higher id");
-  write_vec3(f, "pair_shear", shear, "m");
+  write_ds(ge, "pair_key", keys.data(), keys.size(), 1, "1", "(lower id << 32) | higher id of each contact");
+  write_vec3(ge, "pair_shear", shear, "m", "tangential history of each contact, oriented from the lower id");
   // The list itself, in its order: a resumed run sums the forces in the same order and
   // rebuilds on the same steps (from the positions at the last build).
   const PairList& pl = sim.neighbors().pairs();
-  write_ds(f, "list_first", pl.first.data(), pl.size(), 1, "particle index (this file's order)");
-  write_ds(f, "list_second", pl.second.data(), pl.size(), 1, "particle index (this file's order)");
-  write_vec3(f, "list_shear", pl.shear, "m");
-  write_vec3(f, "list_force", pl.force, "N");
-  write_vec3(f, "list_n_cross_ft", pl.n_cross_ft, "N");
-  write_vec3(f, "position_at_build", sim.neighbors().positions_at_build(), "m");
+  write_ds(ge, "list_first", pl.first.data(), pl.size(), 1, "1", "first particle of each listed pair (row of /particles)");
+  write_ds(ge, "list_second", pl.second.data(), pl.size(), 1, "1", "second particle of each listed pair (row)");
+  write_vec3(ge, "list_shear", pl.shear, "m", "tangential history of each listed pair, oriented as the force on first");
+  write_vec3(ge, "list_force", pl.force, "N", "force on first of each listed pair, last evaluation");
+  write_vec3(ge, "list_n_cross_ft", pl.n_cross_ft, "N", "n x F_t of each listed pair, last evaluation");
+  write_vec3(ge, "position_at_build", sim.neighbors().positions_at_build(), "m", "positions at the last list build");
   // The skin the list was built with decides the next rebuild (it takes a changed
   // configuration's skin only then).
-  write_double_attr(f, "list_skin_m", sim.neighbors().skin());
-  const KinematicMotion& m = sim.kinematic_motion();
-  write_vec3(f, "kinematic_motion", {m.base, m.velocity, sim.kinematic_force()}, "m, m/s, N");
-  write_u64_attr(f, "format_version", kFormatVersion);
-  write_u64_attr(f, "step", sim.step_count());
-  write_u64_attr(f, "kinematic_origin_step", m.origin_step);
-  write_u64_attr(f, "neighbor_rebuilds", sim.neighbors().rebuild_count());
-  write_u64_attr(f, "in_withdrawal", withdrawal != nullptr ? 1 : 0);
+  write_double_attr(ge, "list_skin_m", sim.neighbors().skin());
+  write_u64_attr(ge, "neighbor_rebuilds", sim.neighbors().rebuild_count());
   if (withdrawal != nullptr) {
-    write_u64_attr(f, "withdrawal_start", withdrawal->start_step);
-    write_u64_attr(f, "withdrawal_done", withdrawal->done);
-    write_u64_attr(f, "timeseries_bytes", withdrawal->timeseries_bytes);
-    write_u64_attr(f, "dump_bytes", withdrawal->dump_bytes);
-    const hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
-    H5Pset_obj_track_times(gcpl, 0);
-    const hid_t g = H5Gcreate2(f, "accumulators", H5P_DEFAULT, gcpl, H5P_DEFAULT);
-    H5Pclose(gcpl);
+    write_u64_attr(ge, "withdrawal_start", withdrawal->start_step);
+    write_u64_attr(ge, "withdrawal_done", withdrawal->done);
+    write_u64_attr(ge, "timeseries_bytes", withdrawal->timeseries_bytes);
+    write_u64_attr(ge, "dump_bytes", withdrawal->dump_bytes);
+    const hid_t g = create_group(ge, "accumulators", "running sums of the withdrawal's measurements at this checkpoint");
     for (const auto& [name, values] : withdrawal->accumulators)
-      write_ds(g, name.c_str(), values.data(), values.size(), 1, nullptr);
+      write_ds(g, name.c_str(), values.data(), values.size(), 1, "1", "running sum");
     H5Gclose(g);
   }
+  H5Gclose(ge);
+  write_u64_attr(f, "format_version", kFormatVersion);
+  write_u64_attr(f, "step", sim.step_count());
+  write_u64_attr(f, "in_withdrawal", withdrawal != nullptr ? 1 : 0);
   write_string_attr(f, "scenario", scenario_toml);
   write_file_atomic(path, file.image());
 }
@@ -229,12 +242,19 @@ SavedState read_state(const std::string& path) {
   if (format < 1 || format > kFormatVersion)
     throw InputError(fmt::format("{}: unsupported state format {} (this build reads 1 to {})", path, format,
                                  kFormatVersion));
-  const auto id = read_ds<std::uint32_t>(f, "id", 1, path);
-  const auto species = read_ds<std::uint8_t>(f, "species", 1, path);
-  const auto kin = read_ds<std::uint8_t>(f, "kinematic", 1, path);
-  const auto radius = read_ds<double>(f, "radius", 1, path);
-  const auto mass = read_ds<double>(f, "mass", 1, path);
-  const auto x = read_vec3(f, "position", path);
+  // Format 3 keeps the particles, the rod's motion and the engine's internals in groups; 1 and
+  // 2 have every dataset at the root.
+  const bool grouped = format >= 3;
+  const std::string P = grouped ? "particles/" : "", R = grouped ? "rod/" : "", E = grouped ? "engine/" : "";
+  const hid_t rod = grouped ? H5Gopen2(f, "rod", H5P_DEFAULT) : f;
+  const hid_t eng = grouped ? H5Gopen2(f, "engine", H5P_DEFAULT) : f;
+  if (rod < 0 || eng < 0) throw InputError(fmt::format("{}: not a rodpull state (group 'rod' or 'engine' missing)", path));
+  const auto id = read_ds<std::uint32_t>(f, (P + "id").c_str(), 1, path);
+  const auto species = read_ds<std::uint8_t>(f, (P + "species").c_str(), 1, path);
+  const auto kin = read_ds<std::uint8_t>(f, (P + "kinematic").c_str(), 1, path);
+  const auto radius = read_ds<double>(f, (P + "radius").c_str(), 1, path);
+  const auto mass = read_ds<double>(f, (P + "mass").c_str(), 1, path);
+  const auto x = read_vec3(f, (P + "position").c_str(), path);
   auto same_length = [&](std::size_t n, const char* name) {
     if (n != id.size())
       throw InputError(fmt::format("{}: dataset '{}' has {} rows for {} particles (dataset 'id'); allowed: {}", path,
@@ -248,13 +268,13 @@ SavedState read_state(const std::string& path) {
   ParticleStore& p = s.particles;
   for (std::size_t i = 0; i < id.size(); ++i)
     p.add_with_mass(id[i], static_cast<Species>(species[i]), radius[i], mass[i], x[i], kin[i] != 0);
-  p.v = read_vec3(f, "velocity", path);
-  p.omega = read_vec3(f, "angular_velocity", path);
-  p.force = read_vec3(f, "force", path);
-  p.torque = read_vec3(f, "torque", path);
-  s.x_ref = read_vec3(f, "reference_position", path);
-  s.shear_side = read_vec3(f, "wall_shear_side", path);
-  s.shear_floor = read_vec3(f, "wall_shear_floor", path);
+  p.v = read_vec3(f, (P + "velocity").c_str(), path);
+  p.omega = read_vec3(f, (P + "angular_velocity").c_str(), path);
+  p.force = read_vec3(f, (P + "force").c_str(), path);
+  p.torque = read_vec3(f, (P + "torque").c_str(), path);
+  s.x_ref = read_vec3(f, (R + "reference_position").c_str(), path);
+  s.shear_side = read_vec3(f, (E + "wall_shear_side").c_str(), path);
+  s.shear_floor = read_vec3(f, (E + "wall_shear_floor").c_str(), path);
   same_length(p.v.size(), "velocity");
   same_length(p.omega.size(), "angular_velocity");
   same_length(p.force.size(), "force");
@@ -263,34 +283,35 @@ SavedState read_state(const std::string& path) {
   same_length(s.shear_side.size(), "wall_shear_side");
   same_length(s.shear_floor.size(), "wall_shear_floor");
   validate_particles(p, path);
-  const auto keys = read_ds<std::uint64_t>(f, "pair_key", 1, path);
-  const auto shear = read_vec3(f, "pair_shear", path);
+  const auto keys = read_ds<std::uint64_t>(f, (E + "pair_key").c_str(), 1, path);
+  const auto shear = read_vec3(f, (E + "pair_shear").c_str(), path);
   for (std::size_t k = 0; k < keys.size(); ++k) s.history.push_back({keys[k], shear[k]});
-  const auto motion = read_vec3(f, "kinematic_motion", path);
+  const auto motion = read_vec3(f, (R + "kinematic_motion").c_str(), path);
   s.motion.base = motion.at(0);
   s.motion.velocity = motion.at(1);
   s.kinematic_force = motion.at(2);
-  s.motion.origin_step = read_u64_attr(f, "kinematic_origin_step", path);
+  s.motion.origin_step = grouped ? read_u64_attr(rod, "origin_step", path)
+                                 : read_u64_attr(f, "kinematic_origin_step", path);
   s.step = read_u64_attr(f, "step", path);
-  s.rebuilds = read_u64_attr(f, "neighbor_rebuilds", path);
+  s.rebuilds = read_u64_attr(eng, "neighbor_rebuilds", path);
   if (format >= 2) {
-    s.pairs.first = read_ds<std::uint32_t>(f, "list_first", 1, path);
-    s.pairs.second = read_ds<std::uint32_t>(f, "list_second", 1, path);
-    s.pairs.shear = read_vec3(f, "list_shear", path);
-    s.pairs.force = read_vec3(f, "list_force", path);
-    s.pairs.n_cross_ft = read_vec3(f, "list_n_cross_ft", path);
-    s.x_at_build = read_vec3(f, "position_at_build", path);
-    s.list_skin = read_double_attr(f, "list_skin_m", path);
+    s.pairs.first = read_ds<std::uint32_t>(f, (E + "list_first").c_str(), 1, path);
+    s.pairs.second = read_ds<std::uint32_t>(f, (E + "list_second").c_str(), 1, path);
+    s.pairs.shear = read_vec3(f, (E + "list_shear").c_str(), path);
+    s.pairs.force = read_vec3(f, (E + "list_force").c_str(), path);
+    s.pairs.n_cross_ft = read_vec3(f, (E + "list_n_cross_ft").c_str(), path);
+    s.x_at_build = read_vec3(f, (E + "position_at_build").c_str(), path);
+    s.list_skin = read_double_attr(eng, "list_skin_m", path);
     s.exact_pairs = true;
   }
   if (read_u64_attr(f, "in_withdrawal", path) != 0) {
     WithdrawalCheckpoint w;
-    w.start_step = read_u64_attr(f, "withdrawal_start", path);
-    w.done = read_u64_attr(f, "withdrawal_done", path);
+    w.start_step = read_u64_attr(eng, "withdrawal_start", path);
+    w.done = read_u64_attr(eng, "withdrawal_done", path);
     if (format >= 2) {
-      w.timeseries_bytes = read_u64_attr(f, "timeseries_bytes", path);
-      w.dump_bytes = read_u64_attr(f, "dump_bytes", path);
-      const hid_t g = H5Gopen2(f, "accumulators", H5P_DEFAULT);
+      w.timeseries_bytes = read_u64_attr(eng, "timeseries_bytes", path);
+      w.dump_bytes = read_u64_attr(eng, "dump_bytes", path);
+      const hid_t g = H5Gopen2(eng, "accumulators", H5P_DEFAULT);
       if (g < 0) throw InputError(fmt::format("{}: not a rodpull state (group 'accumulators' missing)", path));
       H5G_info_t info{};
       H5Gget_info(g, &info);
@@ -304,6 +325,10 @@ SavedState read_state(const std::string& path) {
       H5Gclose(g);
     }
     s.withdrawal = std::move(w);
+  }
+  if (grouped) {
+    H5Gclose(rod);
+    H5Gclose(eng);
   }
   s.scenario_toml = read_string_attr(f, "scenario");
   H5Fclose(f);
