@@ -148,3 +148,13 @@ add_test(NAME compat.state_format2
                  ${CMAKE_CURRENT_BINARY_DIR}/compat_format2)
 set_tests_properties(compat.state_format2 PROPERTIES LABELS compat TIMEOUT 300
                      ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive" PASS_REGULAR_EXPRESSION "format 2: ok")
+
+# A pull killed at its atomic writes (LD_PRELOAD shim: SIGKILL just before or after the N-th
+# rename) resumes to the uninterrupted pull's bytes (tests/faults/kill_at_rename.sh, ~2 min).
+add_library(rodpull_kill_shim MODULE faults/kill_shim.c)
+target_link_libraries(rodpull_kill_shim PRIVATE ${CMAKE_DL_LIBS})
+add_test(NAME faults.kill_at_rename
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/faults/kill_at_rename.sh $<TARGET_FILE:rodpull>
+                 $<TARGET_FILE:rodpull_kill_shim> ${CMAKE_CURRENT_BINARY_DIR}/faults_kill_at_rename)
+set_tests_properties(faults.kill_at_rename PROPERTIES LABELS faults TIMEOUT 900
+                     ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive" PASS_REGULAR_EXPRESSION "kill at rename: ok")

@@ -478,6 +478,7 @@ void finish(const Scenario& s, const Simulation& final_sim, const fs::path& dir,
   if (fs::exists(dir / "run.json")) {
     const json old = json::parse(std::ifstream(dir / "run.json"), nullptr, false);
     if (old.is_object() && old.contains("resumes")) resumes = old["resumes"];
+    if (old.is_object() && old.contains("bed_source")) run["bed_source"] = old["bed_source"];
   }
   run.update({{"command", start.command}, {"status", "complete"}, {"started", start.started},
               {"finished", io::utc_now()}, {"wall_s", start.prep_wall_s + po.wall_s}, {"withdrawal_wall_s", po.wall_s},
@@ -525,6 +526,7 @@ std::string resolved_toml(const Scenario& s) { return scenario::render(s.values,
 void write_run_started(const Scenario& s, const fs::path& dir, const RunStart& start) {
   json run = provenance(s);
   run.update({{"command", start.command}, {"status", "running"}, {"started", start.started}});
+  if (!start.bed_source.empty()) run["bed_source"] = start.bed_source;
   write_json(dir / "run.json", run);
 }
 
@@ -691,7 +693,7 @@ void run_experiment(const Scenario& given, const RunOptions& o) {
 void run_pull(const Scenario& s, const std::string& bed, const RunOptions& o) {
   install_signal_handlers();
   Simulation sim = load_bed(s, bed);  // bed.h5 or a LAMMPS data file; read before creating anything
-  const steps::RunStart start{"pull", io::utc_now(), 0.0};
+  const steps::RunStart start{"pull", io::utc_now(), 0.0, fs::absolute(bed).lexically_normal().string()};
   const fs::path dir = start_run_dir(s, o, start);
   steps::pull_into(s, sim, dir, start, nullptr);
 }

@@ -17,6 +17,9 @@ struct RunStart {
   std::string command;  ///< "run" or "pull"
   std::string started;  ///< UTC time of the first start
   double prep_wall_s = 0.0;
+  /// `pull`: the bed it withdraws from (absolute), so that a pull interrupted before it wrote
+  /// its own bed.h5 can be resumed from there.
+  std::string bed_source;
 };
 
 /// OpenMP threads from the options, else simulation.threads.

@@ -8,6 +8,7 @@
 #include <omp.h>
 
 #include "rodpull/app/experiment_steps.hpp"
+#include "rodpull/app/lammps_interop.hpp"
 #include "rodpull/core/error.hpp"
 #include "rodpull/core/log.hpp"
 #include "rodpull/io/files.hpp"
@@ -46,7 +47,7 @@ void resume_run(const std::string& dir_name, const RunOptions& o) {
     io::lock_run_dir(dir_name);
     // Temporaries of a writer killed mid-write (its pid in the name): never renamed into place,
     // so never part of the run; the lock says no writer is left.
-    for (const fs::path& d : {dir, dir / "checkpoints", dir / "dumps"}) {
+    for (const fs::path& d : {dir, dir / "checkpoints", dir / "dumps", dir / "dumps/frames", dir / "dumps/contacts"}) {
       std::error_code ec;
       if (!fs::is_directory(d, ec)) continue;
       for (const auto& e : fs::directory_iterator(d, ec))
@@ -55,9 +56,11 @@ void resume_run(const std::string& dir_name, const RunOptions& o) {
   }
   if (!fs::exists(dir / "scenario.toml") || !fs::exists(dir / "run.json"))
     throw InputError(fmt::format("'{}': not a run directory (scenario.toml or run.json missing)", dir_name));
-  if (fs::exists(dir / "result.json"))
-    throw InputError(fmt::format("'{}': the run is complete (result.json exists); nothing to resume", dir_name));
   json run = json::parse(std::ifstream(dir / "run.json"), nullptr, false);
+  // Complete when run.json says so; a result.json beside a run.json still "running" is a run
+  // stopped between its last two writes: it is finished again (the same result.json).
+  if (fs::exists(dir / "result.json") && (!run.is_object() || run.value("status", "") != "running"))
+    throw InputError(fmt::format("'{}': the run is complete (result.json exists); nothing to resume", dir_name));
   if (!run.is_object() || !run.contains("command") || !run.contains("started"))
     throw InputError(fmt::format("'{}': run.json does not say how the run started (written by an older rodpull?)",
                                  (dir / "run.json").string()));
@@ -74,7 +77,7 @@ void resume_run(const std::string& dir_name, const RunOptions& o) {
   }
 
   // Decide where to continue before touching anything.
-  enum class From { finished, checkpoint, bed, preparation } from;
+  enum class From { finished, checkpoint, bed, preparation, source_bed } from;
   io::SavedState ckpt;
   const fs::path ckpt_path = dir / "checkpoints" / "latest.h5";
   if (fs::exists(dir / "timeseries.csv")) {
@@ -93,15 +96,18 @@ void resume_run(const std::string& dir_name, const RunOptions& o) {
     from = From::bed;
   } else if (command == "run") {
     from = From::preparation;
+  } else if (run.contains("bed_source") && fs::exists(run["bed_source"].get<std::string>())) {
+    from = From::source_bed;  // a pull killed before it wrote its own bed.h5
   } else {
-    throw InputError(fmt::format("'{}': the withdrawal had not started and the bed is not here; run `rodpull pull` "
-                                 "again",
-                                 dir_name));
+    throw InputError(fmt::format("'{}': the withdrawal had not started and its bed is neither here nor at {}; run "
+                                 "`rodpull pull --force` again",
+                                 dir_name, run.value("bed_source", std::string("(not recorded)"))));
   }
 
   const char* what[] = {"the complete withdrawal (writing the results)", "the last checkpoint",
                         "the prepared bed (the withdrawal had not reached a checkpoint)",
-                        "the start (the preparation has no checkpoints and had not finished)"};
+                        "the start (the preparation has no checkpoints and had not finished)",
+                        "the pull's bed (the pull had not written its own copy yet)"};
   const std::uint64_t at = from == From::checkpoint ? ckpt.withdrawal->done : 0;
   log::attach((dir / "rodpull.log").string(), omp_get_max_threads());
   log::info(fmt::format("resume {}: from {}{}", dir_name, what[static_cast<int>(from)],
@@ -120,6 +126,12 @@ void resume_run(const std::string& dir_name, const RunOptions& o) {
     }
     case From::bed: {
       Simulation sim = io::restore(io::read_state((dir / "bed.h5").string()), scenario::withdrawal_config(s));
+      steps::pull_into(s, sim, dir, start, nullptr);
+      break;
+    }
+    case From::source_bed: {
+      start.bed_source = run["bed_source"].get<std::string>();
+      Simulation sim = load_bed(s, start.bed_source);
       steps::pull_into(s, sim, dir, start, nullptr);
       break;
     }

@@ -131,6 +131,14 @@ void Simulation::restore_contacts_exact(PairList pairs, std::vector<Vec3> x_at_b
   pair_results_stale_ = false;
 }
 
+void Simulation::restore_wall_forces(std::vector<Vec3> side, std::vector<Vec3> floor) {
+  require_settled("restore_wall_forces");
+  if (side.size() != p_.size() || floor.size() != p_.size())
+    throw std::invalid_argument("restore_wall_forces: one force per particle expected");
+  wall_force_side_ = std::move(side);
+  wall_force_floor_ = std::move(floor);
+}
+
 void Simulation::reorder(const std::vector<std::uint32_t>& perm) {
   require_settled("reorder");
   const auto saved = nl_.save_history(p_);

@@ -193,6 +193,10 @@ class Simulation {
   /// same bits, rebuilding on the same steps, as if it had never been interrupted.
   void restore_contacts_exact(PairList pairs, std::vector<Vec3> x_at_build, double list_skin,
                               const Vec3& kinematic_force, std::uint64_t rebuilds);
+  /// The walls' forces of the last evaluation, as a state file saved them with the pairs'
+  /// results (after restore_contacts_exact): the stresses of the restored state then include
+  /// the wall contacts, as those of the run that saved it did.
+  void restore_wall_forces(std::vector<Vec3> side, std::vector<Vec3> floor);
   /// Rebuild the pair list now (history carried by ids).
   void force_rebuild() {
     require_settled("force_rebuild");

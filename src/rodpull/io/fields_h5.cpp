@@ -23,6 +23,23 @@ constexpr int kFieldStateVersion = 1;  ///< checkpoints/fields_state-*.h5
 void string_attr(hid_t obj, const char* name, const std::string& s) { h5::write_string_attr(obj, name, s); }
 void number_attr(hid_t obj, const char* name, double v) { h5::write_attr(obj, name, v); }
 
+/// Creation properties without modification times: the same fields give the same bytes (a
+/// resumed run's fields.h5 is byte-identical to an uninterrupted one's).
+hid_t untimed() {
+  static const hid_t p = [] {
+    const hid_t d = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_obj_track_times(d, 0);
+    return d;
+  }();
+  return p;
+}
+
+hid_t untimed_file() {
+  const hid_t f = H5Pcreate(H5P_FILE_CREATE);
+  H5Pset_obj_track_times(f, 0);
+  return f;
+}
+
 /// A double dataset of the given shape (1 to 3 dimensions) with unit and description.
 void dataset(hid_t file, const char* name, const std::vector<double>& data, std::vector<hsize_t> dims,
              const char* unit, const std::string& what) {
@@ -31,7 +48,7 @@ void dataset(hid_t file, const char* name, const std::vector<double>& data, std:
   if (total != data.size())
     throw RunError(fmt::format("fields.h5: dataset '{}' has {} values for {} cells", name, data.size(), total));
   const hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
-  const hid_t ds = H5Dcreate2(file, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t ds = H5Dcreate2(file, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, untimed(), H5P_DEFAULT);
   if (total > 0) H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data());
   string_attr(ds, "unit", unit);
   string_attr(ds, "description", what);
@@ -49,7 +66,7 @@ void integer_dataset(hid_t file, const char* name, const std::vector<double>& da
   std::vector<long long> v(data.size());
   for (std::size_t k = 0; k < v.size(); ++k) v[k] = std::llround(data[k]);
   const hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
-  const hid_t ds = H5Dcreate2(file, name, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t ds = H5Dcreate2(file, name, type, space, H5P_DEFAULT, untimed(), H5P_DEFAULT);
   if (total > 0) H5Dwrite(ds, H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
   string_attr(ds, "unit", "1");
   string_attr(ds, "description", what);
@@ -102,7 +119,10 @@ double read_number_attr(hid_t obj, const char* name, const std::string& path) {
 }
 
 void write_blocks(hid_t file, const char* group, const measure::BlockAverage& avg) {
-  const hid_t g = H5Gcreate2(file, group, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
+  H5Pset_obj_track_times(gcpl, 0);
+  const hid_t g = H5Gcreate2(file, group, H5P_DEFAULT, gcpl, H5P_DEFAULT);
+  H5Pclose(gcpl);
   const auto& blocks = avg.blocks();
   const hsize_t nb = blocks.size(), size = avg.size();
   std::vector<double> t0, t1, nf, sum, count;
@@ -152,7 +172,9 @@ void read_blocks(hid_t file, const char* group, measure::BlockAverage& avg, cons
 }  // namespace
 
 void write_field_state(const std::string& path, const measure::FieldAccumulator& acc) {
-  h5::MemoryFile file(path);
+  const hid_t fcpl = untimed_file();
+  h5::MemoryFile file(path, fcpl);
+  H5Pclose(fcpl);
   const hid_t f = file.id();
   write_blocks(f, "map", acc.map_blocks());
   write_blocks(f, "rod", acc.rod_blocks());
@@ -177,7 +199,9 @@ void read_field_state(const std::string& path, measure::FieldAccumulator& acc) {
 
 void write_fields(const std::string& path, const measure::FieldAccumulator& acc, const measure::FieldSummary& s,
                   double steady_start_s, double steady_end_s) {
-  h5::MemoryFile file(path);
+  const hid_t fcpl = untimed_file();
+  h5::MemoryFile file(path, fcpl);
+  H5Pclose(fcpl);
   const hid_t f = file.id();
   const measure::FieldSetup& setup = acc.setup();
   const auto& g = setup.grid;

@@ -168,6 +168,8 @@ void write_state(const std::string& path, const Simulation& sim, const std::stri
                                             "list, neighbour-build positions, wall history");
   write_vec3(ge, "wall_shear_side", sim.wall_shear_side(), "m", "tangential history with the side wall, per particle");
   write_vec3(ge, "wall_shear_floor", sim.wall_shear_floor(), "m", "tangential history with the floor, per particle");
+  write_vec3(ge, "wall_force_side", sim.wall_force_side(), "N", "force of the side wall, last evaluation, per particle");
+  write_vec3(ge, "wall_force_floor", sim.wall_force_floor(), "N", "force of the floor, last evaluation, per particle");
   const auto hist = sim.neighbors().save_history(p);
   std::vector<std::uint64_t> keys(hist.size());
   std::vector<Vec3> shear(hist.size());
@@ -302,6 +304,12 @@ SavedState read_state(const std::string& path) {
     s.pairs.n_cross_ft = read_vec3(f, (E + "list_n_cross_ft").c_str(), path);
     s.x_at_build = read_vec3(f, (E + "position_at_build").c_str(), path);
     s.list_skin = read_double_attr(eng, "list_skin_m", path);
+    if (grouped) {
+      s.wall_force_side = read_vec3(f, (E + "wall_force_side").c_str(), path);
+      s.wall_force_floor = read_vec3(f, (E + "wall_force_floor").c_str(), path);
+      same_length(s.wall_force_side.size(), "wall_force_side");
+      same_length(s.wall_force_floor.size(), "wall_force_floor");
+    }
     s.exact_pairs = true;
   }
   if (read_u64_attr(f, "in_withdrawal", path) != 0) {
@@ -346,6 +354,7 @@ Simulation restore(SavedState s, const SimulationConfig& config) {
     try {
       sim.restore_contacts_exact(std::move(s.pairs), std::move(s.x_at_build), s.list_skin, s.kinematic_force,
                                  s.rebuilds);
+      if (!s.wall_force_side.empty()) sim.restore_wall_forces(std::move(s.wall_force_side), std::move(s.wall_force_floor));
     } catch (const std::invalid_argument& e) {
       throw InputError(fmt::format("saved state: inconsistent pair list ({})", e.what()));
     }

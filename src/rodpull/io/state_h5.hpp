@@ -32,6 +32,8 @@ struct SavedState {
   PairList pairs;
   std::vector<Vec3> x_at_build;
   double list_skin = 0.0;  ///< skin the list was built with [m]
+  /// The walls' forces of the last evaluation (format 3; empty in older files).
+  std::vector<Vec3> wall_force_side, wall_force_floor;
   bool exact_pairs = false;
   KinematicMotion motion;
   Vec3 kinematic_force;
