@@ -8,6 +8,10 @@
 
 #include <cmath>
 #include <filesystem>
+#include <cctype>
+#include <sstream>
+#include <iterator>
+#include <fstream>
 #include <functional>
 #include <limits>
 #include <string>
@@ -191,6 +195,71 @@ TEST(BadBed, GrainsOutsideTheContainerAndAnotherScenarioAreRefused) {
   expect_refused(small_bed(), " --set rod.depth_m=0.005", {"rod.depth_m", "0.008"});
   expect_refused(small_bed(), " --set container.diameter_m=0.014", {"container.diameter_m", "0.012"});
   expect_refused(small_bed(), " --set grains.diameter_m=0.0018", {"grains.diameter_m", "0.0016"});
+}
+
+// Non-finite values in every kind of state file (issue 27): a withdrawal checkpoint that resume
+// would continue from, and a LAMMPS data file given as the bed.
+TEST(BadBed, NonFiniteCheckpointAndDataFileAreRefused) {
+  const fs::path run = rodpull::test::scratch_path("rodpull_bad_ckpt_run");
+  fs::remove_all(run);
+  auto o = run_cli("pull --bed " + small_bed().string() + " --out " + run.string() + kSmall +
+                   " --set withdrawal.travel_m=4e-6 --set output.checkpoint_every=2000");
+  ASSERT_EQ(o.rc, 0) << o.output;
+  // As a run interrupted after its checkpoint: no final outputs, run.json still running.
+  fs::rename(run / "timeseries.csv", run / "timeseries.csv.partial");
+  for (const char* f : {"result.json", "final.h5"}) fs::remove(run / f);
+  {
+    std::ifstream in(run / "run.json");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto at = text.find("\"complete\"");
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at, 10, "\"running\"");
+    std::ofstream(run / "run.json", std::ios::trunc) << text;
+  }
+  const fs::path ckpt = run / "checkpoints" / "latest.h5";
+  {
+    const hid_t f = H5Fopen(ckpt.string().c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    const hid_t g = H5Gopen2(f, "particles", H5P_DEFAULT);
+    edit_doubles(g, "velocity", 3 * a_grain(g), std::numeric_limits<double>::infinity());
+    H5Gclose(g);
+    H5Fclose(f);
+  }
+  o = run_cli("resume " + run.string() + " --threads 1");
+  EXPECT_EQ(o.rc, 1) << o.output;
+  EXPECT_NE(o.output.find("velocity"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("finite"), std::string::npos) << o.output;
+  fs::remove_all(run);
+
+  // The shared small bed as a data file, its first atom's x NaN.
+  const fs::path data = rodpull::test::scratch_path("rodpull_bad_nan.data");
+  {
+    std::ifstream in(std::string(RODPULL_SHARED_DIR) + "/peer/lammps/small_settled.data");
+    std::ofstream outf(data);
+    std::string line;
+    bool atoms = false, done = false;
+    while (std::getline(in, line)) {
+      if (line.rfind("Atoms", 0) == 0) atoms = true;
+      if (atoms && !done && !line.empty() && std::isdigit(static_cast<unsigned char>(line[0]))) {
+        std::istringstream w(line);
+        std::vector<std::string> c;
+        for (std::string x; w >> x;) c.push_back(x);
+        c.at(4) = "nan";  // id type diameter density x ...
+        line.clear();
+        for (const auto& x : c) line += (line.empty() ? "" : " ") + x;
+        done = true;
+      }
+      outf << line << "\n";
+    }
+    ASSERT_TRUE(done);
+  }
+  const fs::path out = rodpull::test::scratch_path("rodpull_bad_nan_out");
+  fs::remove_all(out);
+  o = run_cli("pull --bed " + data.string() + " --out " + out.string());
+  EXPECT_EQ(o.rc, 1) << o.output;
+  EXPECT_NE(o.output.find(data.string()), std::string::npos) << o.output;
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove(data);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -127,6 +128,22 @@ TEST(LammpsCli, ImportRefusesWhatIsNotAFinishedExport) {
   EXPECT_EQ(o.rc, 1) << o.output;
   EXPECT_NE(o.output.find("did not finish"), std::string::npos) << o.output;
   EXPECT_NE(o.output.find("Lost atoms"), std::string::npos) << o.output;
+  EXPECT_FALSE(fs::exists(out));
+  // Issue 27: the scenario beside the run edited after the export is refused, naming the key
+  // (it used to be read, interpreting the LAMMPS run with other parameters).
+  std::string text;
+  {
+    std::ifstream in(src / "scenario.toml");
+    text.assign((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  }
+  const std::size_t at = text.find("density_kg_m3 = 2500");
+  ASSERT_NE(at, std::string::npos) << text;
+  text.replace(at, std::string("density_kg_m3 = 2500").size(), "density_kg_m3 = 2600");
+  std::ofstream(src / "scenario.toml", std::ios::trunc) << text;
+  o = run_cli("import-lammps " + src.string() + " --out " + out.string());
+  EXPECT_EQ(o.rc, 1) << o.output;
+  EXPECT_NE(o.output.find("differs from the scenario the deck was exported with"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("key 'material.density_kg_m3' = 2600, exported as 2500"), std::string::npos) << o.output;
   EXPECT_FALSE(fs::exists(out));
   fs::remove_all(src);
 }

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <memory>
@@ -251,7 +252,8 @@ void export_lammps(const ExportRequest& rq) {
   write_lammps_data(dir / data_name, particles, box,
                         fmt::format("rodpull export-lammps of {}", bed.empty() ? s.source : bed), kLammpsIdShift);
   io::write_file_atomic((dir / files::deck).string(), deck);
-  io::write_file_atomic((dir / "scenario.toml").string(), scenario::render(s.values, true));
+  const std::string scenario_text = scenario::render(s.values, true);
+  io::write_file_atomic((dir / "scenario.toml").string(), scenario_text);
   std::size_t grains = 0;
   for (std::size_t i = 0; i < particles.size(); ++i) grains += particles.kinematic[i] ? 0 : 1;
   const json manifest = {
@@ -259,6 +261,9 @@ void export_lammps(const ExportRequest& rq) {
       {"exported", io::utc_now()},
       {"variant", variant},
       {"scenario", s.source},
+      // The scenario the deck was made from: import-lammps interprets the run with it, so an
+      // edited scenario.toml beside the run is refused rather than read.
+      {"scenario_toml", scenario_text},
       {"bed", bed},
       {"data_file", data_name},
       {"deck", files::deck},
@@ -319,6 +324,29 @@ LammpsImport read_lammps_import(const std::string& dir_in) {
   LammpsImport run;
   run.dir = dir_in;
   run.manifest = read_json(dir / files::manifest);
+  if (run.manifest.contains("scenario_toml")) {
+    std::ifstream in(dir / "scenario.toml");
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (text != run.manifest["scenario_toml"].get<std::string>()) {
+      // Name the first key that changed, so the user sees what was edited.
+      std::string changed = "its text";
+      try {
+        const scenario::Values now = scenario::parse(text, "scenario.toml");
+        const scenario::Values then = scenario::parse(run.manifest["scenario_toml"].get<std::string>(), "manifest");
+        for (const auto& [key, value] : then.all())
+          if (scenario::render_value(now.all().at(key)) != scenario::render_value(value)) {
+            changed = fmt::format("key '{}' = {}, exported as {}", key, scenario::render_value(now.all().at(key)),
+                                  scenario::render_value(value));
+            break;
+          }
+      } catch (const std::exception&) {
+      }
+      throw InputError(fmt::format("{}: differs from the scenario the deck was exported with ({}); the LAMMPS run "
+                                   "was made with that one: restore scenario.toml (its text is the manifest's "
+                                   "scenario_toml) or export again",
+                                   (dir / "scenario.toml").string(), changed));
+    }
+  }
   run.scenario = scenario::resolve(scenario::parse_file((dir / "scenario.toml").string()),
                                    (dir / "scenario.toml").string());
   const Scenario& s = run.scenario;
