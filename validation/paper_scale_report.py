@@ -69,7 +69,8 @@ def load(results):
                 _, m, e, c = depth_averaged(rj, key, num(res, "measured_depth_m"))
                 profiles[key] = (float(m[0]), float(e[0]), c)
         pieces.append({"piece": d.name, "dir": d, "res": res, "prep": prep, "ratio": round(ratio, 3),
-                       "scenario": piece.scenario or {}, "steps": num(run, "steps"), "ts": ts,
+                       "scenario": piece.scenario or {}, "steps": num(run, "steps"), "ts": ts, "run": run,
+                       "prep_run": prun,
                        "phi": num(res, "phi_core"), "F": num(res, "force_mean_N"), "F_err": err,
                        "target": num(cal, "target_phi_core"),
                        "prep_wall_s": num(prun, "wall_s") + num(cal, "calibration_wall_s") if cal else num(prun, "wall_s"),
@@ -432,6 +433,25 @@ def claims(pieces, ref, h, out):
     return lines
 
 
+def pieces_table(pieces, out):
+    """pieces.md: every finished piece with its cost, from the committed copies (docs/validation.md)."""
+    lines = ["| piece | Dg/D | phi_core (target) | grains | preparation | withdrawal | <F> [mN] | steady window | "
+             "engine (pull) |", "|---|---|---|---|---|---|---|---|---|"]
+    for p in sorted(pieces, key=lambda q: (not is_study(q), q["ratio"], q["target"], q["piece"])):
+        cal = p["prep"].get("calibration", {})
+        beds = len(cal.get("bed_attempts", [])) or 1
+        prep = f"{beds} bed{'s' if beds > 1 else ''}, {p['prep_wall_s'] / 60:.1f} min" if is_study(p) else "shared"
+        run = p["run"]
+        pull = (f"{num(run, 'steps'):.3g} steps, {num(run, 'withdrawal_wall_s') / 60:.1f} min, "
+                f"{num(run, 'particle_steps_per_s'):.3g} p-steps/s")
+        r = p["res"]
+        lines.append(f"| {p['piece']} | {p['ratio']:g} | {p['phi']:.4f} ({p['target']:g}) | "
+                     f"{int(num(r, 'n_grains')):,} | {prep} | {pull} | {p['F'] * MN:.3g} +- {p['F_err'] * MN:.2g} | "
+                     f"{r.get('steady_verdict')} ({100 * num(r, 'steady_relative_change'):.0f} %) | "
+                     f"{run.get('git_commit', '?')} |")
+    (out / "pieces.md").write_text("\n".join(lines) + "\n")
+
+
 def shortcuts(pieces, ref, out):
     """shortcuts.md: each cheaper setting against the reference piece (same bed), with the rule
     that makes it safe: <F> within the combined standard error of the two records (block means)
@@ -490,6 +510,7 @@ def main(results, out):
         sys.exit(f"paper_scale_report: no finished piece in {results}")
     study = [p for p in pieces if is_study(p)]
     write_summary(pieces, out)
+    pieces_table(pieces, out)
     fig_force_records(pieces, out)
     fig6(study, out)
     ref = reference(study)
