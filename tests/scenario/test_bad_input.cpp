@@ -85,7 +85,8 @@ TEST_P(BadScenario, RejectedWithKeyValueRangeAndNothingWritten) {
   std::string args = "run";
   if (c.toml != nullptr) {
     std::ofstream(dir / "s.toml") << c.toml;
-    args += " " + (dir / "s.toml").string();
+    args += ' ';
+    args += (dir / "s.toml").string();
   }
   args += " --out " + (dir / "out").string() + " " + c.extra;
   const Outcome o = run_cli(args);

@@ -208,11 +208,12 @@ TEST(Experiment, ShortenedDefaultRunsEndToEndWithFiniteResults) {
   EXPECT_EQ(jam_status == "few_depths", result["jam_depths_found"].get<int>() > 0 &&
                                             result["jam_depths_found"].get<int>() < 3 &&
                                             result["jam_depths_beyond"].get<int>() == 0);
-  if (jam_status == "measured")
+  if (jam_status == "measured") {
     EXPECT_NEAR(result["n_jam"].get<double>(),
                 (result["jam_radius_m"].get<double>() - 0.5 * result["rod_diameter_m"].get<double>()) /
                     result["grain_diameter_m"].get<double>(),
                 1e-12);
+  }
   // mu_jam by each lever arm, from the N_jam columns of the timeseries.
   for (const char* k : {"mu_jam_contact_point", "mu_jam_lammps", "N_jam_contact_point_N", "N_jam_lammps_N"})
     ASSERT_TRUE(result[k].is_number()) << k;

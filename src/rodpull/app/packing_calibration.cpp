@@ -229,7 +229,7 @@ std::string calibration_cache_path() {
 
 CalibratedScenario calibrate_packing(const scenario::Scenario& s) {
   const double target = s.values.real("preparation.target_phi_core");
-  if (target == 0.0) return {s, json()};
+  if (target == 0.0) return {s, json(), {}};
   const std::string path = calibration_cache_path();
   bool ok = true;
   const json cache = load_cache(path, &ok);

@@ -39,6 +39,17 @@ std::string utc_stamp() {
   return buf;
 }
 
+/// "[time] " + text + newline, built by appending (GCC 12 warns falsely, -Wrestrict, on a
+/// literal + std::string).
+std::string stamped(const std::string& text) {
+  std::string s = "[";
+  s += utc_stamp();
+  s += "] ";
+  s += text;
+  s += '\n';
+  return s;
+}
+
 /// A live progress line ends before any other line is printed.
 void end_live(State& s) {
   if (s.live_open) {
@@ -59,11 +70,11 @@ void to_file(State& s, const std::string& stamped) {
 void emit(const std::string& line, bool to_stdout) {
   State& s = state();
   const std::lock_guard<std::mutex> lock(s.mutex);
-  const std::string stamped = "[" + utc_stamp() + "] " + line + "\n";
-  to_file(s, stamped);
+  const std::string text = stamped(line);
+  to_file(s, text);
   if (to_stdout) {
     end_live(s);
-    std::fputs(stamped.c_str(), stdout);
+    std::fputs(text.c_str(), stdout);
     std::fflush(stdout);
   }
 }
@@ -98,7 +109,7 @@ void attach(const std::string& path, int threads) {
                              s.command + " | threads " + std::to_string(threads) + " | host " + host + " | started " +
                              utc_stamp();
   const std::lock_guard<std::mutex> lock(s.mutex);
-  std::fputs(("[" + utc_stamp() + "] " + banner + "\n").c_str(), s.file);
+  std::fputs(stamped(banner).c_str(), s.file);
   std::fputs(s.pending.c_str(), s.file);
   s.pending.clear();
   std::fflush(s.file);
@@ -118,7 +129,7 @@ void detail(const std::string& line) { emit(line, state().verbosity == Verbosity
 void warning(const std::string& line) {
   State& s = state();
   const std::lock_guard<std::mutex> lock(s.mutex);
-  to_file(s, "[" + utc_stamp() + "] warning: " + line + "\n");
+  to_file(s, stamped("warning: " + line));
   end_live(s);
   std::fprintf(stderr, "rodpull: warning: %s\n", line.c_str());
 }

@@ -283,10 +283,9 @@ std::string allowed_range(const KeySpec& k) {
   switch (k.type) {
     case KeyType::real:
     case KeyType::integer: {
-      const std::string lo = (k.min_open ? "(" : "[") + format_number(k.min);
-      const std::string hi = format_number(k.max) + "]";
-      return fmt::format("{}{}, {}{}", k.type == KeyType::integer ? "integer " : "", lo, hi,
-                         k.unit.empty() ? "" : " " + k.unit);
+      // One format call: GCC 12 warns (-Wrestrict, a false positive) on "(" + std::string.
+      return fmt::format("{}{}{}, {}]{}{}", k.type == KeyType::integer ? "integer " : "", k.min_open ? "(" : "[",
+                         format_number(k.min), format_number(k.max), k.unit.empty() ? "" : " ", k.unit);
     }
     case KeyType::boolean: return "true or false";
     case KeyType::text: {

@@ -68,15 +68,22 @@ Collected collect(const Plan& plan, const std::string& dir) {
     }
   }
   std::string out = "run,status";
-  for (const Axis& a : plan.axes) out += "," + csv_field(a.key);
-  for (const std::string& k : keys) out += "," + csv_field(k);
+  // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "," + std::string.
+  for (const Axis& a : plan.axes) (out += ',') += csv_field(a.key);
+  for (const std::string& k : keys) (out += ',') += csv_field(k);
   out += "\n";
   for (std::size_t i = 0; i < plan.runs.size(); ++i) {
-    out += plan.runs[i].name + "," + status[i];
-    for (const Axis& a : plan.axes) out += "," + csv_field(plan.runs[i].axis_values.at(a.key));
+    out += plan.runs[i].name;
+    out += ',';
+    out += status[i];
+    for (const Axis& a : plan.axes) {
+      out += ',';
+      out += csv_field(plan.runs[i].axis_values.at(a.key));
+    }
     for (const std::string& k : keys) {
       auto it = results[i].find(k);
-      out += "," + (it == results[i].end() ? std::string() : csv_field(it->second));
+      out += ',';
+      if (it != results[i].end()) out += csv_field(it->second);
     }
     out += "\n";
   }
