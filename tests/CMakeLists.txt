@@ -158,3 +158,9 @@ add_test(NAME faults.kill_at_rename
                  $<TARGET_FILE:rodpull_kill_shim> ${CMAKE_CURRENT_BINARY_DIR}/faults_kill_at_rename)
 set_tests_properties(faults.kill_at_rename PROPERTIES LABELS faults TIMEOUT 900
                      ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive" PASS_REGULAR_EXPRESSION "kill at rename: ok")
+
+# Every example scenario is valid as shipped (examples/*.toml but the sweep files).
+add_test(NAME examples.scenarios_valid
+         COMMAND sh -c "for f in ${PROJECT_SOURCE_DIR}/examples/*.toml; do case $f in *sweep-*) continue;; esac; \
+$<TARGET_FILE:rodpull> check \"$f\" >/dev/null || exit 1; echo \"valid: $f\"; done; echo examples ok")
+set_tests_properties(examples.scenarios_valid PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION "examples ok")

@@ -70,7 +70,7 @@ void resume_run(const std::string& dir_name, const RunOptions& o) {
                                  command));
   const scenario::Scenario s = load_scenario((dir / "scenario.toml").string(), {});
   steps::set_threads(s, o);
-  steps::RunStart start{command, run["started"].get<std::string>(), 0.0};
+  steps::RunStart start{command, run["started"].get<std::string>(), 0.0, run.value("bed_source", std::string())};
   if (fs::exists(dir / "preparation.json")) {
     const json prep = json::parse(std::ifstream(dir / "preparation.json"), nullptr, false);
     if (prep.is_object() && prep.contains("wall_s")) start.prep_wall_s = prep["wall_s"].get<double>();

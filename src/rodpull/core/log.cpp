@@ -30,14 +30,7 @@ State& state() {
   return s;
 }
 
-std::string utc_stamp() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
+std::string utc_stamp() { return utc_time(); }
 
 /// "[time] " + text + newline, built by appending (GCC 12 warns falsely, -Wrestrict, on a
 /// literal + std::string).
@@ -151,6 +144,15 @@ void progress(const std::string& line, bool last) {
   if (!due) return;
   s.last_line = now;
   emit(line, !s.tty && s.verbosity != Verbosity::quiet);
+}
+
+std::string utc_time() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
 }
 
 double elapsed_s() { return std::chrono::duration<double>(Clock::now() - state().t0).count(); }

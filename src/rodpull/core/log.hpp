@@ -37,6 +37,9 @@ void warning(const std::string& line);
 /// --verbose). `last` ends the phase: its line is always written.
 void progress(const std::string& line, bool last);
 
+/// ISO-8601 UTC time of now, to the second ("2026-12-24T01:50:12Z").
+[[nodiscard]] std::string utc_time();
+
 /// Seconds since the process started logging (the first call into this module).
 [[nodiscard]] double elapsed_s();
 

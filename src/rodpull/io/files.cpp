@@ -16,6 +16,7 @@
 #include <fmt/core.h>
 
 #include "rodpull/core/error.hpp"
+#include "rodpull/core/log.hpp"
 
 namespace rodpull::io {
 
@@ -114,14 +115,7 @@ void AppendFile::close() {
   if (rc != 0) throw RunError(fmt::format("cannot write {}: {}", path_, std::strerror(errno)));
 }
 
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
+std::string utc_now() { return log::utc_time(); }
 
 namespace {
 

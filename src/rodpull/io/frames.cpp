@@ -34,36 +34,6 @@ long long step_of(const fs::path& p) {
   return std::stoll(s.substr(5));
 }
 
-template <class T>
-hid_t h5type();
-template <>
-hid_t h5type<double>() { return H5T_NATIVE_DOUBLE; }
-template <>
-hid_t h5type<std::uint32_t>() { return H5T_NATIVE_UINT32; }
-template <>
-hid_t h5type<std::uint8_t>() { return H5T_NATIVE_UINT8; }
-
-template <class T>
-void dataset(hid_t file, const char* name, const T* data, hsize_t rows, hsize_t cols, const char* unit,
-             const char* description) {
-  const hsize_t dims[2] = {rows, cols};
-  const hid_t space = H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr);
-  const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
-  H5Pset_obj_track_times(dcpl, 0);  // the same frame gives the same bytes (a resume rewrites it)
-  const hid_t ds = H5Dcreate2(file, name, h5type<T>(), space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
-  H5Pclose(dcpl);
-  if (rows > 0) H5Dwrite(ds, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
-  h5::write_string_attr(ds, "unit", unit);
-  h5::write_string_attr(ds, "description", description);
-  H5Dclose(ds);
-  H5Sclose(space);
-}
-
-void vectors(hid_t file, const char* name, const std::vector<Vec3>& v, const char* unit, const char* description) {
-  static_assert(sizeof(Vec3) == 3 * sizeof(double));
-  dataset(file, name, reinterpret_cast<const double*>(v.data()), v.size(), 3, unit, description);
-}
-
 /// The XDMF <Grid> of one frame, its data in `h5` (a path relative to the XDMF file).
 std::string grid_xml(const std::string& h5, std::size_t n, const std::string& time_xml, const std::string& indent) {
   const auto item = [&](const char* ds, const std::string& dims, const char* type, int precision) {
@@ -202,19 +172,19 @@ void FrameOutput::write(const Simulation& sim) {
   h5::write_attr<std::uint64_t>(f, "step", sim.step_count());
   h5::write_attr<double>(f, "time_s", static_cast<double>(sim.step_count() - origin_step_) * sim.config().dt);
   h5::write_string_attr(f, "stress_split", measure::split_name(stress_.split));
-  dataset(f, "vertex", vertex.data(), n, 1, "1", "index of each particle (the XDMF Polyvertex topology)");
-  dataset(f, "id", id.data(), n, 1, "1", "particle id, as in the text dump (from 1)");
-  dataset(f, "type", type.data(), n, 1, "1", "1 grain, 2 rod sphere");
-  dataset(f, "radius", p.radius.data(), n, 1, "m", "sphere radius");
-  dataset(f, "mass", p.mass.data(), n, 1, "kg", "mass (the rod's spheres: as the scenario's rod.mass_rule)");
-  vectors(f, "position", p.x, "m", "centre");
-  vectors(f, "velocity", p.v, "m/s", "velocity");
-  vectors(f, "angular_velocity", p.omega, "rad/s", "angular velocity");
-  vectors(f, "force", p.force, "N", "total force at the last evaluation (contacts, walls, gravity)");
-  vectors(f, "torque", p.torque, "N m", "total torque at the last evaluation");
-  dataset(f, "stress", stress.data(), n, 9, "Pa",
+  h5::write_dataset(f, "vertex", vertex.data(), n, 1, "1", "index of each particle (the XDMF Polyvertex topology)");
+  h5::write_dataset(f, "id", id.data(), n, 1, "1", "particle id, as in the text dump (from 1)");
+  h5::write_dataset(f, "type", type.data(), n, 1, "1", "1 grain, 2 rod sphere");
+  h5::write_dataset(f, "radius", p.radius.data(), n, 1, "m", "sphere radius");
+  h5::write_dataset(f, "mass", p.mass.data(), n, 1, "kg", "mass (the rod's spheres: as the scenario's rod.mass_rule)");
+  h5::write_vectors(f, "position", p.x, "m", "centre");
+  h5::write_vectors(f, "velocity", p.v, "m/s", "velocity");
+  h5::write_vectors(f, "angular_velocity", p.omega, "rad/s", "angular velocity");
+  h5::write_vectors(f, "force", p.force, "N", "total force at the last evaluation (contacts, walls, gravity)");
+  h5::write_vectors(f, "torque", p.torque, "N m", "total torque at the last evaluation");
+  h5::write_dataset(f, "stress", stress.data(), n, 9, "Pa",
           "sigma_i of Eq. (3), (1/V_i) sum_j f_ij (x) r_ij, row-major xx xy xz yx ...; tension positive");
-  dataset(f, "pressure", pressure.data(), n, 1, "Pa", "P_i = -tr(sigma_i)/3, positive in compression");
+  h5::write_dataset(f, "pressure", pressure.data(), n, 1, "Pa", "P_i = -tr(sigma_i)/3, positive in compression");
   write_file_atomic((dir_ / kFrames / (name + ".h5")).string(), file.image());
   write_file_atomic((dir_ / kFrames / (name + ".xdmf")).string(),
                     std::string(kXdmfHead) + grid_xml(name + ".h5", n, "", "    ") + kXdmfTail);

@@ -1,9 +1,11 @@
 #pragma once
-/// \file Scalar HDF5 attributes, shared by the state files (bed.h5, checkpoints) and fields.h5.
+/// \file HDF5 pieces shared by the state files (bed.h5, checkpoints), the frames and fields.h5:
+/// the in-memory file, scalar attributes, and datasets with their unit and description.
 #include <hdf5.h>
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <fmt/core.h>
 
@@ -58,6 +60,10 @@ template <>
 inline hid_t native_type<double>() { return H5T_NATIVE_DOUBLE; }
 template <>
 inline hid_t native_type<std::uint64_t>() { return H5T_NATIVE_UINT64; }
+template <>
+inline hid_t native_type<std::uint32_t>() { return H5T_NATIVE_UINT32; }
+template <>
+inline hid_t native_type<std::uint8_t>() { return H5T_NATIVE_UINT8; }
 
 template <class T>
 void write_attr(hid_t obj, const char* name, T v) {
@@ -88,6 +94,32 @@ inline void write_string_attr(hid_t obj, const char* name, const std::string& s)
   H5Aclose(at);
   H5Sclose(as);
   H5Tclose(str);
+}
+
+/// A dataset of `rows` x `cols` values (one-dimensional when cols is 1) with `unit` and
+/// `description` attributes and no modification time, so that the same data always gives the
+/// same bytes (a resumed run rewrites files an uninterrupted one wrote).
+template <class T>
+void write_dataset(hid_t loc, const char* name, const T* data, hsize_t rows, hsize_t cols, const char* unit,
+                   const char* description) {
+  const hsize_t dims[2] = {rows, cols};
+  const hid_t space = H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr);
+  const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+  H5Pset_obj_track_times(dcpl, 0);
+  const hid_t ds = H5Dcreate2(loc, name, native_type<T>(), space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  H5Pclose(dcpl);
+  if (rows > 0) H5Dwrite(ds, native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
+  write_string_attr(ds, "unit", unit != nullptr ? unit : "1");
+  write_string_attr(ds, "description", description);
+  H5Dclose(ds);
+  H5Sclose(space);
+}
+
+/// n x 3 doubles of 3-vectors (Vec3 is three packed doubles), as write_dataset.
+template <class V>
+void write_vectors(hid_t loc, const char* name, const std::vector<V>& v, const char* unit, const char* description) {
+  static_assert(sizeof(V) == 3 * sizeof(double));
+  write_dataset(loc, name, reinterpret_cast<const double*>(v.data()), v.size(), 3, unit, description);
 }
 
 }  // namespace rodpull::io::h5

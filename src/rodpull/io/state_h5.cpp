@@ -23,39 +23,6 @@ namespace {
 // group) are still read.
 constexpr int kFormatVersion = 3;
 
-template <class T>
-hid_t h5type();
-template <>
-hid_t h5type<double>() { return H5T_NATIVE_DOUBLE; }
-template <>
-hid_t h5type<std::uint32_t>() { return H5T_NATIVE_UINT32; }
-template <>
-hid_t h5type<std::uint8_t>() { return H5T_NATIVE_UINT8; }
-template <>
-hid_t h5type<std::uint64_t>() { return H5T_NATIVE_UINT64; }
-
-template <class T>
-void write_ds(hid_t file, const char* name, const T* data, hsize_t rows, hsize_t cols, const char* unit,
-              const char* description) {
-  const hsize_t dims[2] = {rows, cols};
-  const hid_t space = H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr);
-  // No modification times in the file: the same state always gives the same bytes.
-  const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
-  H5Pset_obj_track_times(dcpl, 0);
-  const hid_t ds = H5Dcreate2(file, name, h5type<T>(), space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
-  H5Pclose(dcpl);
-  if (rows > 0) H5Dwrite(ds, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
-  h5::write_string_attr(ds, "unit", unit != nullptr ? unit : "1");
-  h5::write_string_attr(ds, "description", description);
-  H5Dclose(ds);
-  H5Sclose(space);
-}
-
-void write_vec3(hid_t file, const char* name, const std::vector<Vec3>& v, const char* unit, const char* description) {
-  static_assert(sizeof(Vec3) == 3 * sizeof(double));
-  write_ds(file, name, reinterpret_cast<const double*>(v.data()), v.size(), 3, unit, description);
-}
-
 hid_t create_group(hid_t file, const char* name, const char* description) {
   const hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
   H5Pset_obj_track_times(gcpl, 0);
@@ -82,7 +49,7 @@ std::vector<T> read_ds(hid_t file, const char* name, hsize_t cols, const std::st
   const bool shaped = (rank == 1 && cols == 1) || (rank == 2 && dims[1] == cols);
   std::vector<T> out(shaped ? dims[0] * cols : 0);
   herr_t status = 0;
-  if (numeric && shaped && dims[0] > 0) status = H5Dread(ds, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data());
+  if (numeric && shaped && dims[0] > 0) status = H5Dread(ds, h5::native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data());
   H5Sclose(space);
   H5Dclose(ds);
   if (!numeric)
@@ -144,32 +111,32 @@ void write_state(const std::string& path, const Simulation& sim, const std::stri
   }
   // What a user reads: the particles, in one group.
   const hid_t gp = create_group(f, "particles", "the particles: grains (species 0) and the rod's spheres (species 1)");
-  write_ds(gp, "id", p.id.data(), n, 1, "1", "particle id (unique; the text dumps print id + 1)");
-  write_ds(gp, "species", species.data(), n, 1, "1", "0 grain, 1 rod sphere");
-  write_ds(gp, "kinematic", kin.data(), n, 1, "1", "1: position prescribed (the rod), never integrated");
-  write_ds(gp, "radius", p.radius.data(), n, 1, "m", "sphere radius");
-  write_ds(gp, "mass", p.mass.data(), n, 1, "kg", "mass (the rod's spheres: as rod.mass_rule)");
-  write_vec3(gp, "position", p.x, "m", "centre");
-  write_vec3(gp, "velocity", p.v, "m/s", "velocity");
-  write_vec3(gp, "angular_velocity", p.omega, "rad/s", "angular velocity");
-  write_vec3(gp, "force", p.force, "N", "total force at the last evaluation (contacts, walls, gravity)");
-  write_vec3(gp, "torque", p.torque, "N m", "total torque at the last evaluation");
+  h5::write_dataset(gp, "id", p.id.data(), n, 1, "1", "particle id (unique; the text dumps print id + 1)");
+  h5::write_dataset(gp, "species", species.data(), n, 1, "1", "0 grain, 1 rod sphere");
+  h5::write_dataset(gp, "kinematic", kin.data(), n, 1, "1", "1: position prescribed (the rod), never integrated");
+  h5::write_dataset(gp, "radius", p.radius.data(), n, 1, "m", "sphere radius");
+  h5::write_dataset(gp, "mass", p.mass.data(), n, 1, "kg", "mass (the rod's spheres: as rod.mass_rule)");
+  h5::write_vectors(gp, "position", p.x, "m", "centre");
+  h5::write_vectors(gp, "velocity", p.v, "m/s", "velocity");
+  h5::write_vectors(gp, "angular_velocity", p.omega, "rad/s", "angular velocity");
+  h5::write_vectors(gp, "force", p.force, "N", "total force at the last evaluation (contacts, walls, gravity)");
+  h5::write_vectors(gp, "torque", p.torque, "N m", "total torque at the last evaluation");
   H5Gclose(gp);
   const KinematicMotion& m = sim.kinematic_motion();
   const hid_t gr = create_group(f, "rod", "the rod's prescribed motion: x = reference_position + offset(step)");
-  write_vec3(gr, "reference_position", sim.kinematic_reference(), "m",
+  h5::write_vectors(gr, "reference_position", sim.kinematic_reference(), "m",
              "position of each kinematic particle at offset 0 (zeros for the grains), same rows as /particles");
-  write_vec3(gr, "kinematic_motion", {m.base, m.velocity, sim.kinematic_force()}, "m, m/s, N",
+  h5::write_vectors(gr, "kinematic_motion", std::vector<Vec3>{m.base, m.velocity, sim.kinematic_force()}, "m, m/s, N",
              "rows: offset at origin_step [m], velocity [m/s], total contact force on the rod [N]");
   write_u64_attr(gr, "origin_step", m.origin_step);
   H5Gclose(gr);
   // What the engine needs to continue with the same bits.
   const hid_t ge = create_group(f, "engine", "engine internals for an exact continuation: contact history, pair "
                                             "list, neighbour-build positions, wall history");
-  write_vec3(ge, "wall_shear_side", sim.wall_shear_side(), "m", "tangential history with the side wall, per particle");
-  write_vec3(ge, "wall_shear_floor", sim.wall_shear_floor(), "m", "tangential history with the floor, per particle");
-  write_vec3(ge, "wall_force_side", sim.wall_force_side(), "N", "force of the side wall, last evaluation, per particle");
-  write_vec3(ge, "wall_force_floor", sim.wall_force_floor(), "N", "force of the floor, last evaluation, per particle");
+  h5::write_vectors(ge, "wall_shear_side", sim.wall_shear_side(), "m", "tangential history with the side wall, per particle");
+  h5::write_vectors(ge, "wall_shear_floor", sim.wall_shear_floor(), "m", "tangential history with the floor, per particle");
+  h5::write_vectors(ge, "wall_force_side", sim.wall_force_side(), "N", "force of the side wall, last evaluation, per particle");
+  h5::write_vectors(ge, "wall_force_floor", sim.wall_force_floor(), "N", "force of the floor, last evaluation, per particle");
   const auto hist = sim.neighbors().save_history(p);
   std::vector<std::uint64_t> keys(hist.size());
   std::vector<Vec3> shear(hist.size());
@@ -177,17 +144,17 @@ void write_state(const std::string& path, const Simulation& sim, const std::stri
     keys[k] = hist[k].key;
     shear[k] = hist[k].shear;
   }
-  write_ds(ge, "pair_key", keys.data(), keys.size(), 1, "1", "(lower id << 32) | higher id of each contact");
-  write_vec3(ge, "pair_shear", shear, "m", "tangential history of each contact, oriented from the lower id");
+  h5::write_dataset(ge, "pair_key", keys.data(), keys.size(), 1, "1", "(lower id << 32) | higher id of each contact");
+  h5::write_vectors(ge, "pair_shear", shear, "m", "tangential history of each contact, oriented from the lower id");
   // The list itself, in its order: a resumed run sums the forces in the same order and
   // rebuilds on the same steps (from the positions at the last build).
   const PairList& pl = sim.neighbors().pairs();
-  write_ds(ge, "list_first", pl.first.data(), pl.size(), 1, "1", "first particle of each listed pair (row of /particles)");
-  write_ds(ge, "list_second", pl.second.data(), pl.size(), 1, "1", "second particle of each listed pair (row)");
-  write_vec3(ge, "list_shear", pl.shear, "m", "tangential history of each listed pair, oriented as the force on first");
-  write_vec3(ge, "list_force", pl.force, "N", "force on first of each listed pair, last evaluation");
-  write_vec3(ge, "list_n_cross_ft", pl.n_cross_ft, "N", "n x F_t of each listed pair, last evaluation");
-  write_vec3(ge, "position_at_build", sim.neighbors().positions_at_build(), "m", "positions at the last list build");
+  h5::write_dataset(ge, "list_first", pl.first.data(), pl.size(), 1, "1", "first particle of each listed pair (row of /particles)");
+  h5::write_dataset(ge, "list_second", pl.second.data(), pl.size(), 1, "1", "second particle of each listed pair (row)");
+  h5::write_vectors(ge, "list_shear", pl.shear, "m", "tangential history of each listed pair, oriented as the force on first");
+  h5::write_vectors(ge, "list_force", pl.force, "N", "force on first of each listed pair, last evaluation");
+  h5::write_vectors(ge, "list_n_cross_ft", pl.n_cross_ft, "N", "n x F_t of each listed pair, last evaluation");
+  h5::write_vectors(ge, "position_at_build", sim.neighbors().positions_at_build(), "m", "positions at the last list build");
   // The skin the list was built with decides the next rebuild (it takes a changed
   // configuration's skin only then).
   write_double_attr(ge, "list_skin_m", sim.neighbors().skin());
@@ -199,7 +166,7 @@ void write_state(const std::string& path, const Simulation& sim, const std::stri
     write_u64_attr(ge, "dump_bytes", withdrawal->dump_bytes);
     const hid_t g = create_group(ge, "accumulators", "running sums of the withdrawal's measurements at this checkpoint");
     for (const auto& [name, values] : withdrawal->accumulators)
-      write_ds(g, name.c_str(), values.data(), values.size(), 1, "1", "running sum");
+      h5::write_dataset(g, name.c_str(), values.data(), values.size(), 1, "1", "running sum");
     H5Gclose(g);
   }
   H5Gclose(ge);
