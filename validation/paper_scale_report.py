@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Figures and the claim-by-claim comparison of the paper-scale study.
 
-    paper_scale_report.py [RESULTS_DIR] [OUT_DIR]
+    paper_scale_report.py [RESULTS_DIR] [OUT_DIR] [--docs=docs/validation.md]
 
 RESULTS_DIR (default validation/results/paper_scale) holds one folder per finished piece of
 validation/paper_scale.sh (result.json, preparation.json, rjam.csv, crossings.csv, ...). Writes to
@@ -10,7 +10,9 @@ OUT_DIR (default RESULTS_DIR):
 - fig6_force_njam_mu.png: <F>, N_jam (both lever arms) with N_hydro, and mu_jam against phi_core;
 - fig7a_hydro.png, fig7b_rjam.png, fig7c_radius.png, pressure_map.png (the reference piece);
 - claims.md: each of the paper's DEM claims, reproduced or not, with the numbers and the rule
-  that decided it (the rules are in this file, stated beside each claim).
+  that decided it (the rules are in this file, stated beside each claim);
+- pieces.md: every piece and its cost; shortcuts.md: each shortcut against the reference.
+With --docs=FILE the three tables also replace their marked blocks in FILE.
 Derived files: they are replaced on every call (the results they come from never are).
 """
 import csv
@@ -368,15 +370,17 @@ def claims(pieces, ref, h, out):
                      f"lever arm whose mu_jam is closer to mu_c (here: {arm}) | phi {dense['phi']:.4f}: N_jam/N_hydro "
                      f"= {r_cp:.3g} (Eq. 3 contact point), {r_l:.3g} (LAMMPS split) | "
                      f"{verdict((r_l if lammps_arm else r_cp) > 2)} |")
-    for key, name in (("mu_jam_contact_point", "Eq. 3 contact point"), ("mu_jam_lammps", "LAMMPS half split"),
-                      ("mu_direct", "F / sum F_n")):
-        mus = np.array([num(p["res"], key) for p in g142])
-        mus = mus[np.isfinite(mus)]
-        if len(mus):
-            rel = mus.std(ddof=1) / mus.mean() if len(mus) > 1 else math.nan
-            lines.append(f"| 3 | mu_jam nearly constant, close to mu_c = 0.2 ({name}) | spread < 25 % of the mean "
-                         f"and mean in [0.1, 0.3] | mean {mus.mean():.3f}, spread {100 * rel:.2g} % "
-                         f"({len(mus)} packings) | {verdict(rel < 0.25 and 0.1 <= mus.mean() <= 0.3, len(mus) < 2)} |")
+    for ratio, g in sorted(groups.items()):
+        for key, name in (("mu_jam_contact_point", "Eq. 3 contact point"), ("mu_jam_lammps", "LAMMPS half split"),
+                          ("mu_direct", "F / sum F_n")):
+            mus = np.array([num(p["res"], key) for p in g])
+            mus = mus[np.isfinite(mus)]
+            if len(mus):
+                rel = mus.std(ddof=1) / mus.mean() if len(mus) > 1 else math.nan
+                lines.append(f"| 3 | mu_jam nearly constant, close to mu_c = 0.2 ({name}, Dg/D {ratio:g}) | spread "
+                             f"< 25 % of the mean and mean in [0.1, 0.3] | mean {mus.mean():.3f}, spread "
+                             f"{100 * rel:.2g} % ({len(mus)} packings) | "
+                             f"{verdict(rel < 0.25 and 0.1 <= mus.mean() <= 0.3, len(mus) < 2)} |")
     if h and "slope" in h:
         ratio = h.get("deep_slope", math.nan) / h["slope"]
         lines.append(f"| 4 | P_hydro(z) linear to 35 d, Janssen saturation deeper | R^2 > 0.99 of the linear fit to the "
@@ -425,9 +429,12 @@ def claims(pieces, ref, h, out):
                                                                                "zone beyond the last window"))
                         for phi, m, e, c in sorted(zone))
         sizes = [(phi, c if math.isfinite(c) else (0.0 if m < 0 else math.inf)) for phi, m, e, c in sorted(zone)]
-        rising = len(sizes) >= 2 and all(b[1] > a[1] for a, b in zip(sizes, sizes[1:]))
+        # No zone (size 0) at several loose packings is no contradiction: the size must never fall
+        # with phi and must be larger at the densest packing than at the loosest.
+        rising = len(sizes) >= 2 and all(b[1] >= a[1] for a, b in zip(sizes, sizes[1:])) and sizes[-1][1] > sizes[0][1]
         lines.append(f"| 6b | the zone grows with phi (pull-induced excess) | the depth-averaged excess profile's zero "
-                     f"crossing (0 where the excess is negative next to the rod) rises with phi, >= 3 packings | {txt} | "
+                     f"crossing (0 where the excess is negative next to the rod) never falls with phi and is larger at "
+                     f"the densest than at the loosest packing, >= 3 packings | {txt} | "
                      f"{verdict(rising, len(sizes) < 3)} |")
     (out / "claims.md").write_text("\n".join(lines) + "\n")
     return lines
@@ -521,7 +528,27 @@ def main(results, out):
         print(line)
 
 
+def update_docs(doc, out):
+    """Put pieces.md, claims.md and shortcuts.md between their markers in `doc`
+    (<!-- begin NAME --> ... <!-- end NAME -->), so that docs/validation.md shows the tables the
+    committed results give."""
+    doc = pathlib.Path(doc)
+    text = doc.read_text()
+    for name in ("pieces.md", "claims.md", "shortcuts.md"):
+        begin, end = f"<!-- begin {name} -->", f"<!-- end {name} -->"
+        if begin not in text or end not in text:
+            sys.exit(f"paper_scale_report: {doc} has no {begin} ... {end} block")
+        head, rest = text.split(begin, 1)
+        _, tail = rest.split(end, 1)
+        text = head + begin + "\n" + (out / name).read_text() + end + tail
+    doc.write_text(text)
+
+
 if __name__ == "__main__":
-    args = sys.argv[1:]
+    args = [a for a in sys.argv[1:] if not a.startswith("--docs=")]
+    docs = [a.split("=", 1)[1] for a in sys.argv[1:] if a.startswith("--docs=")]
     res_dir = args[0] if args else "validation/results/paper_scale"
-    main(res_dir, args[1] if len(args) > 1 else res_dir)
+    out_dir = args[1] if len(args) > 1 else res_dir
+    main(res_dir, out_dir)
+    for d in docs:
+        update_docs(d, pathlib.Path(out_dir))
