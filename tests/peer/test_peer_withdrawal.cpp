@@ -362,6 +362,15 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
   EXPECT_EQ(old.rc, 1) << old.output;
   EXPECT_NE(old.output.find("rod_pairs.dump"), std::string::npos) << old.output;
   EXPECT_FALSE(fs::exists(dir / "broken_run"));
+  // A valid but short LAMMPS run (`-var steps 200`: 3 samples) is refused before anything is
+  // written (issue 27: it wrote scenario.toml and timeseries.csv, then failed on the steady rule).
+  fs::remove_all(broken);
+  fs::copy(dir / "lammps", broken, fs::copy_options::recursive);
+  ASSERT_EQ(peer::run_lammps(broken, "in.rodpull", "-var steps 200"), 0) << "see " << (broken / "log.lammps");
+  const auto short_run = test::run_cli("import-lammps " + broken.string() + " --out " + (dir / "broken_run").string());
+  EXPECT_EQ(short_run.rc, 1) << short_run.output;
+  EXPECT_NE(short_run.output.find("3 sample(s)"), std::string::npos) << short_run.output;
+  EXPECT_FALSE(fs::exists(dir / "broken_run"));
   fs::remove_all(broken);
 }
 

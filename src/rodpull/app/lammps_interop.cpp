@@ -584,6 +584,17 @@ void import_lammps(const std::string& dir_in, const std::string& out, bool force
     io::validate_particles(f.particles, fmt::format("{} (step {})", dump_source, f.step));
   });
   const io::LammpsRun& pull = run.log.runs.back();  // the withdrawal is the deck's last run
+  // The steady-force rule needs at least 2 samples in its last window, as for a scenario (a run
+  // shortened with `-var steps 200` has 3): refused before anything is written.
+  {
+    const double fraction = s.values.real("output.steady_window_fraction");
+    const auto needed = static_cast<std::size_t>(std::ceil(1.0 / std::max(fraction, 1e-12)) + 1.0);
+    if (run.samples.size() < needed)
+      throw InputError(fmt::format("{}: the LAMMPS run recorded {} sample(s) of the rod force ({} steps of the "
+                                   "withdrawal); allowed: at least {} (output.steady_window_fraction = {:.6g} needs "
+                                   "2 in its window): run the deck longer",
+                                   run.dir, run.samples.size(), run.steps, needed, fraction));
+  }
   const std::string started = io::utc_now();
   io::create_output_dir(out, force);
   io::lock_run_dir(out);
