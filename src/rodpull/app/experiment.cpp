@@ -658,7 +658,7 @@ void run_prepare(const Scenario& given, const RunOptions& o, const std::string& 
   const Scenario& s = cal.scenario;
   std::unique_ptr<Simulation> deposited;
   if (!bed.empty()) deposited = std::make_unique<Simulation>(load_deposited_bed(s, bed));  // before writing
-  const steps::RunStart start{"prepare", io::utc_now(), 0.0};
+  const steps::RunStart start{"prepare", io::utc_now(), 0.0, {}};
   const fs::path dir = start_run_dir(s, o, start);
   Simulation sim(SimulationConfig{}, ParticleStore{});
   const json prep = steps::prepare_into(s, dir, &sim, &cal, deposited.get());
@@ -681,7 +681,7 @@ void run_experiment(const Scenario& given, const RunOptions& o) {
   if (!o.force && fs::exists(o.out)) io::create_output_dir(o.out, false);
   const CalibratedScenario cal = calibrate_packing(given);  // may reject the target: before any output
   const Scenario& s = cal.scenario;
-  steps::RunStart start{"run", io::utc_now(), 0.0};
+  steps::RunStart start{"run", io::utc_now(), 0.0, {}};
   const fs::path dir = start_run_dir(s, o, start);
   Simulation sim(SimulationConfig{}, ParticleStore{});
   Scenario kept = s;
