@@ -67,24 +67,6 @@ std::string grid_xml(const std::string& h5, std::size_t n, const std::string& ti
   return x + indent + "</Grid>\n";
 }
 
-/// The particle count of a frame file (one written by an earlier process of a resumed run).
-std::size_t particle_count(const fs::path& path) {
-  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) throw RunError(fmt::format("cannot open the frame {}", path.string()));
-  const hid_t ds = H5Dopen2(f, "id", H5P_DEFAULT);
-  hsize_t dims[1] = {0};
-  bool ok = ds >= 0;
-  if (ok) {
-    const hid_t space = H5Dget_space(ds);
-    ok = H5Sget_simple_extent_ndims(space) == 1 && H5Sget_simple_extent_dims(space, dims, nullptr) == 1;
-    H5Sclose(space);
-    H5Dclose(ds);
-  }
-  H5Fclose(f);
-  if (!ok) throw RunError(fmt::format("the frame {} has no 'id' dataset", path.string()));
-  return static_cast<std::size_t>(dims[0]);
-}
-
 constexpr const char* kXdmfHead = "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n  <Domain>\n";
 constexpr const char* kXdmfTail = "  </Domain>\n</Xdmf>\n";
 
@@ -188,10 +170,10 @@ void FrameOutput::write(const Simulation& sim) {
   write_file_atomic((dir_ / kFrames / (name + ".h5")).string(), file.image());
   write_file_atomic((dir_ / kFrames / (name + ".xdmf")).string(),
                     std::string(kXdmfHead) + grid_xml(name + ".h5", n, "", "    ") + kXdmfTail);
-  write_collection(sim.config().dt);
+  write_collection(sim.config().dt, n);
 }
 
-void FrameOutput::write_collection(double dt) const {
+void FrameOutput::write_collection(double dt, std::size_t particles) const {
   std::vector<std::pair<std::uint64_t, fs::path>> frames;
   for (const auto& e : fs::directory_iterator(dir_ / kFrames))
     if (e.path().extension() == ".h5")
@@ -200,9 +182,8 @@ void FrameOutput::write_collection(double dt) const {
   std::string x = std::string(kXdmfHead) +
                   "    <Grid Name=\"withdrawal\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (const auto& [step, path] : frames) {
-    const std::size_t n = particle_count(path);
     const std::string time = fmt::format("        <Time Value=\"{:.17g}\"/>\n", static_cast<double>(step - origin_step_) * dt);
-    x += grid_xml(std::string(kFrames) + "/" + path.filename().string(), n, time, "      ");
+    x += grid_xml(std::string(kFrames) + "/" + path.filename().string(), particles, time, "      ");
   }
   x += "    </Grid>\n" + std::string(kXdmfTail);
   write_file_atomic((dir_ / kCollection).string(), x);

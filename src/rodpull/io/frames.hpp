@@ -32,7 +32,9 @@ class FrameOutput {
   void write(const Simulation& sim);
 
  private:
-  void write_collection(double dt) const;
+  /// withdrawal.xdmf listing every frame file on disk (frames of an earlier process of a resumed
+  /// run included); a withdrawal neither adds nor removes particles, so all have `particles`.
+  void write_collection(double dt, std::size_t particles) const;
   std::filesystem::path dir_;
   double container_radius_;
   std::uint64_t origin_step_;
