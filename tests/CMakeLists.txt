@@ -37,7 +37,7 @@ target_compile_definitions(rodpull_test_support INTERFACE
 function(rodpull_test_tier name label)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE rodpull_engine rodpull_test_support GTest::gtest_main)
-  # The packing calibration cache (app/packing_calibration.hpp) of tests stays in the build tree.
+  # The packing calibration cache (run/packing_calibration.hpp) of tests stays in the build tree.
   gtest_discover_tests(${name} PROPERTIES LABELS ${label}
                        ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive;RODPULL_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/cache"
                        DISCOVERY_TIMEOUT 60)
@@ -164,3 +164,7 @@ add_test(NAME examples.scenarios_valid
          COMMAND sh -c "for f in ${PROJECT_SOURCE_DIR}/examples/*.toml; do case $f in *sweep-*) continue;; esac; \
 $<TARGET_FILE:rodpull> check \"$f\" >/dev/null || exit 1; echo \"valid: $f\"; done; echo examples ok")
 set_tests_properties(examples.scenarios_valid PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION "examples ok")
+
+# The run library (src/rodpull/run): the pipeline driven in-process, without the CLI.
+rodpull_test_tier(test_run run run/test_columns.cpp run/test_rod_load.cpp)
+target_link_libraries(test_run PRIVATE rodpull_run)

@@ -1,5 +1,5 @@
 # One library per layer; the link graph enforces the dependency direction of docs/ARCHITECTURE.md:
-# core <- contact, neighbor, geometry <- engine <- (measure, scenario) <- (analysis, io) <- app
+# core <- contact, neighbor, geometry <- engine <- measure <- scenario <- (analysis, io) <- run <- app
 set(RODPULL_INCLUDE_ROOT ${PROJECT_SOURCE_DIR}/src)
 
 add_library(rodpull_core
@@ -27,7 +27,7 @@ set_source_files_properties(engine/pair_forces.cpp PROPERTIES COMPILE_OPTIONS
 # The AVX-512 bodies of the per-particle passes must round as their scalar bodies.
 set_source_files_properties(engine/particle_passes.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 
-# Experiment analysis and the constitutive law (paper §3.1, §4; spec physics.md §3). It needs
+# Experiment analysis and the constitutive law (paper §3.1, §4; docs/physics.md §3). It needs
 # only core: experimentalists use it without the engine.
 add_library(rodpull_analysis
   analysis/csv.cpp
@@ -44,7 +44,7 @@ target_link_libraries(rodpull_measure PUBLIC rodpull_engine GSL::gsl PRIVATE fmt
 
 add_library(rodpull_scenario scenario/keys.cpp scenario/scenario.cpp scenario/prepare.cpp scenario/withdraw.cpp
   scenario/packing_control.cpp scenario/tapping.cpp)
-target_link_libraries(rodpull_scenario PUBLIC rodpull_engine fmt::fmt PRIVATE tomlplusplus::tomlplusplus)
+target_link_libraries(rodpull_scenario PUBLIC rodpull_measure fmt::fmt PRIVATE tomlplusplus::tomlplusplus)
 
 add_library(rodpull_io io/lammps_data.cpp io/lammps_deck.cpp io/lammps_experiment.cpp io/lammps_dump.cpp io/lammps_contacts.cpp
   io/lammps_log.cpp io/files.cpp io/state_h5.cpp io/dump.cpp io/frames.cpp io/fields_h5.cpp io/fields_vtk.cpp)
@@ -56,21 +56,25 @@ add_library(rodpull_sweep sweep/plan.cpp sweep/runner.cpp sweep/summary.cpp)
 target_link_libraries(rodpull_sweep PUBLIC rodpull_scenario rodpull_io nlohmann_json::nlohmann_json
                       PRIVATE fmt::fmt tomlplusplus::tomlplusplus)
 
+# The run pipeline: run directories, preparation at a target, the withdrawal loop with its
+# checkpoints and resume, results, and the LAMMPS export and import. A library, so that tests
+# drive it without a subprocess; app/ keeps only the commands.
+add_library(rodpull_run run/run_dir.cpp run/columns.cpp run/preparation.cpp run/withdrawal_run.cpp run/results.cpp
+  run/experiment.cpp run/resume.cpp run/packing_calibration.cpp run/lammps_export.cpp run/lammps_import.cpp)
+target_link_libraries(rodpull_run PUBLIC rodpull_scenario rodpull_measure rodpull_io rodpull_analysis
+                      nlohmann_json::nlohmann_json fmt::fmt)
+
 add_executable(rodpull
   app/main.cpp
   app/cmd_sweep.cpp
-  app/experiment.cpp
-  app/resume.cpp
-  app/packing_calibration.cpp
   app/cmd_experiment.cpp
   app/cmd_demo.cpp
   app/cmd_steady.cpp
   app/cmd_law.cpp
   app/cmd_report.cpp
   app/law_fit_inputs.cpp
-  app/lammps_interop.cpp
   app/cmd_lammps.cpp)
-target_link_libraries(rodpull PRIVATE rodpull_sweep rodpull_scenario rodpull_measure rodpull_io rodpull_analysis
+target_link_libraries(rodpull PRIVATE rodpull_run rodpull_sweep rodpull_scenario rodpull_measure rodpull_io rodpull_analysis
                       CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 set_target_properties(rodpull PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 

@@ -1,4 +1,4 @@
-// Eqs. (5)-(8) of the solidified-cylinder model (spec physics.md §3, decision D6).
+// Eqs. (5)-(8) of the solidified-cylinder model (docs/physics.md §3, decision D6).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -206,7 +206,7 @@ TEST(StaticBed, RodAtRestVirialIdentityAndNJam) {
   const double D = s.rod.effective_diameter();
   const measure::RodBins bins{s.fill_height, 1e-3, 8};
   const measure::RodProfile rp = measure::rod_profile(p, pressure, bins, D);
-  const double n_direct = rod_normal_load(sim);
+  const double n_direct = measure::rod_load(sim).normal_N;
   const auto pf = measure::packing_fractions(p, s.container_radius, D, s.grain_diameter);
   const double n_hydro = std::numbers::pi * s.density * pf.phi_global * s.gravity * s.depth * s.depth * D / 2;
   // Geometry of Eq. (3) on the rod (physics.md §2.3): a rod sphere of radius a with lever ~a carries

@@ -182,7 +182,7 @@ TEST(PackingControl, CalibrationBedIsTheScenarioWhenItIsSmall) {
 }
 
 
-// The feedback on the bed itself (app/packing_calibration.hpp): a bed that is denser than its
+// The feedback on the bed itself (run/packing_calibration.hpp): a bed that is denser than its
 // calibration bed by a constant 0.017 and falls more steeply with the friction. Newton steps
 // from the calibration curve's slope, then the secant of the bed's own points, reach each
 // target within 0.0025 in at most 4 beds from the calibration's setting.

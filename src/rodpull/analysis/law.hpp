@@ -1,6 +1,6 @@
 #pragma once
 /// \file The solidified-cylinder model and the constitutive law of Furuta et al. (2019),
-/// paper Eqs. (5)-(8) in the forms of spec physics.md §3 (decision D6: a jammed shell of
+/// paper Eqs. (5)-(8) in the forms of docs/physics.md §3 (decision D6: a jammed shell of
 /// thickness n·Dg around the rod over the buried depth h). SI units throughout.
 
 namespace rodpull::analysis {

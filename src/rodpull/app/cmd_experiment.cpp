@@ -6,10 +6,12 @@
 #include <fmt/core.h>
 
 #include "rodpull/app/commands.hpp"
-#include "rodpull/app/experiment.hpp"
+#include "rodpull/run/columns.hpp"
+#include "rodpull/run/experiment.hpp"
 #include "rodpull/scenario/keys.hpp"
 
 namespace rodpull::app {
+using namespace rodpull::run;  // the pipeline these commands start
 namespace {
 
 struct ExperimentArgs {
@@ -67,6 +69,9 @@ void register_experiment(CLI::App& app) {
     fmt::print("{}", scenario::render(s.values, false));
     fmt::print(stderr, "{}: valid; the withdrawal takes {} steps\n", s.source, s.withdrawal_steps);
   });
+
+  auto* cols = app.add_subcommand("columns", "Print the columns of timeseries.csv (name, unit, meaning) as a Markdown table");
+  cols->callback([] { fmt::print("{}", timeseries_columns_markdown()); });
 
   auto* sc = app.add_subcommand("scenario", "Print the embedded default scenario as TOML, with comments");
   sc->add_flag("--markdown", a->markdown, "Print the key reference as a Markdown table instead");

@@ -3,9 +3,10 @@
 #include <string>
 
 #include "rodpull/app/commands.hpp"
-#include "rodpull/app/lammps_interop.hpp"
+#include "rodpull/run/lammps_interop.hpp"
 
 namespace rodpull::app {
+using namespace rodpull::run;  // the pipeline these commands start
 
 void register_lammps(CLI::App& app) {
   auto rq = std::make_shared<ExportRequest>();

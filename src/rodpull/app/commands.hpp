@@ -6,7 +6,7 @@ namespace rodpull::app {
 
 /// Adds `demo`: a settling bed around the rod (engine demonstration).
 void register_demo(CLI::App& app);
-/// Adds `run`, `prepare`, `pull`, `resume`, `check` and `scenario`.
+/// Adds `run`, `prepare`, `pull`, `resume`, `check`, `columns` and `scenario`.
 void register_experiment(CLI::App& app);
 
 /// Adds `steady`: the paper's steady-force rule and yield point on force records.

@@ -94,7 +94,7 @@ Scenario tap_calibration_scenario(const Scenario& s, std::uint64_t taps);
 std::string calibration_identity(const Scenario& s, PackingKnob knob = PackingKnob::friction);
 
 /// The same for the scenario's own bed (not its calibration bed), whatever its mu_prep and taps:
-/// the key of the beds prepare_bed_at_target (app/packing_calibration.hpp) made of it, each
+/// the key of the beds prepare_bed_at_target (run/packing_calibration.hpp) made of it, each
 /// cached as (mu_prep, taps, phi_core).
 std::string bed_identity(const Scenario& s);
 

@@ -6,25 +6,6 @@ namespace rodpull::scenario {
 
 double withdrawal_force(const Simulation& sim) { return -sim.kinematic_force().z; }
 
-double rod_normal_load(const Simulation& sim, std::size_t* contacts) {
-  sim.require_pair_results("rod_normal_load");
-  const auto& p = sim.particles();
-  const auto& pl = sim.neighbors().pairs();
-  double load = 0.0;
-  std::size_t n = 0;
-  for (std::size_t k = 0; k < pl.size(); ++k) {
-    const auto i = pl.first[k], j = pl.second[k];
-    if (p.kinematic[i] == p.kinematic[j]) continue;
-    const Vec3& f = pl.force[k];
-    if (f.x == 0.0 && f.y == 0.0 && f.z == 0.0) continue;
-    const Vec3 del = p.x[i] - p.x[j];
-    load += std::fabs(dot(f, del)) / norm(del);
-    ++n;
-  }
-  if (contacts) *contacts = n;
-  return load;
-}
-
 Withdrawal::Withdrawal(const Scenario& s, Simulation& sim, WithdrawalProgress progress)
     : scenario_(s), sim_(sim), prog_(progress) {}
 
@@ -37,7 +18,7 @@ Sample Withdrawal::sample() const {
   out.force = withdrawal_force(sim_);
   out.force_x = sim_.kinematic_force().x;
   out.force_y = sim_.kinematic_force().y;
-  out.normal_force = rod_normal_load(sim_, &out.rod_contacts);
+  out.rod = measure::rod_load(sim_);
   out.kinetic_energy = sim_.kinetic_energy_translational() + sim_.kinetic_energy_rotational();
   if (scenario_.force_control) {
     const double t_pull = static_cast<double>(prog_.done > scenario_.rest_steps ? prog_.done - scenario_.rest_steps : 0) *

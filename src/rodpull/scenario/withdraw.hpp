@@ -6,6 +6,7 @@
 #include <functional>
 
 #include "rodpull/engine/simulation.hpp"
+#include "rodpull/measure/rod_load.hpp"
 #include "rodpull/scenario/scenario.hpp"
 
 namespace rodpull::scenario {
@@ -17,17 +18,14 @@ struct Sample {
   double displacement = 0.0;    ///< rod displacement delta z [m]
   double depth = 0.0;           ///< buried depth h = h0 - delta z [m]
   double force = 0.0;           ///< withdrawal force: -F_z of the grains on the rod [N]
-  double normal_force = 0.0;    ///< sum of |F_n| over grain-rod contacts [N]
   double kinetic_energy = 0.0;  ///< grains, translational + rotational [J]
   double commanded_force = 0.0; ///< force mode: R t [N]; speed mode: 0
   double force_x = 0.0, force_y = 0.0;  ///< lateral force of the grains on the rod [N]
-  std::size_t rod_contacts = 0;
+  measure::RodLoad rod;         ///< the grain-rod contacts: their number, normal load, ...
 };
 
 /// Withdrawal force on the kinematic particles: minus the z force of the grains [N].
 double withdrawal_force(const Simulation& sim);
-/// Sum of |normal force| over grain-rod contacts, and their number.
-double rod_normal_load(const Simulation& sim, std::size_t* contacts = nullptr);
 
 /// Progress of the withdrawal; everything needed to continue it after a checkpoint.
 struct WithdrawalProgress {

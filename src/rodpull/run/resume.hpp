@@ -15,10 +15,10 @@
 #include <filesystem>
 #include <string>
 
-#include "rodpull/app/experiment.hpp"
+#include "rodpull/run/experiment.hpp"
 #include "rodpull/io/state_h5.hpp"
 
-namespace rodpull::app {
+namespace rodpull::run {
 
 /// The checkpoint record of a withdrawal `done` steps in: progress and the output lengths on
 /// disk now (call after flushing the timeseries).
@@ -30,4 +30,4 @@ io::WithdrawalCheckpoint checkpoint_of(std::uint64_t start_step, std::uint64_t d
 void resume_outputs(const std::filesystem::path& timeseries, const std::filesystem::path& dump,
                     const io::WithdrawalCheckpoint& c);
 
-}  // namespace rodpull::app
+}  // namespace rodpull::run

@@ -15,7 +15,7 @@
 #include "rodpull/scenario/scenario.hpp"
 #include "rodpull/scenario/withdraw.hpp"
 
-namespace rodpull::app {
+namespace rodpull::run {
 
 /// True when `path` starts with the HDF5 signature (a bed.h5 or checkpoint), false otherwise.
 bool is_hdf5_file(const std::string& path);
@@ -78,4 +78,4 @@ std::size_t for_each_lammps_frame(const LammpsImport& run, const std::function<v
 /// when they differ by more than rounding), and run.json's `contact_forces` records the check.
 void import_lammps(const std::string& dir, const std::string& out, bool force);
 
-}  // namespace rodpull::app
+}  // namespace rodpull::run

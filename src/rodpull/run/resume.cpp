@@ -1,5 +1,5 @@
-#include "rodpull/app/resume.hpp"
-#include "rodpull/app/packing_calibration.hpp"
+#include "rodpull/run/resume.hpp"
+#include "rodpull/run/packing_calibration.hpp"
 
 #include <fstream>
 
@@ -7,13 +7,15 @@
 #include <nlohmann/json.hpp>
 #include <omp.h>
 
-#include "rodpull/app/experiment_steps.hpp"
-#include "rodpull/app/lammps_interop.hpp"
+#include "rodpull/run/preparation.hpp"
+#include "rodpull/run/run_dir.hpp"
+#include "rodpull/run/withdrawal_run.hpp"
+#include "rodpull/run/lammps_interop.hpp"
 #include "rodpull/core/error.hpp"
 #include "rodpull/core/log.hpp"
 #include "rodpull/io/files.hpp"
 
-namespace rodpull::app {
+namespace rodpull::run {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -69,8 +71,8 @@ void resume_run(const std::string& dir_name, const RunOptions& o) {
     throw InputError(fmt::format("'{}': a '{}' directory; only run and pull directories can be resumed", dir_name,
                                  command));
   const scenario::Scenario s = load_scenario((dir / "scenario.toml").string(), {});
-  steps::set_threads(s, o);
-  steps::RunStart start{command, run["started"].get<std::string>(), 0.0, run.value("bed_source", std::string())};
+  set_threads(s, o);
+  RunStart start{command, run["started"].get<std::string>(), 0.0, run.value("bed_source", std::string())};
   if (fs::exists(dir / "preparation.json")) {
     const json prep = json::parse(std::ifstream(dir / "preparation.json"), nullptr, false);
     if (prep.is_object() && prep.contains("wall_s")) start.prep_wall_s = prep["wall_s"].get<double>();
@@ -89,7 +91,7 @@ void resume_run(const std::string& dir_name, const RunOptions& o) {
       throw InputError(fmt::format("{}: not a withdrawal checkpoint that resumes exactly (written by an older "
                                    "rodpull?)",
                                    ckpt_path.string()));
-    if (ckpt.scenario_toml != steps::resolved_toml(s))
+    if (ckpt.scenario_toml != resolved_toml(s))
       throw InputError(fmt::format("{}: differs from the scenario of {}; restore the original scenario.toml",
                                    (dir / "scenario.toml").string(), ckpt_path.string()));
   } else if (fs::exists(dir / "bed.h5")) {
@@ -117,22 +119,22 @@ void resume_run(const std::string& dir_name, const RunOptions& o) {
   io::write_file_atomic((dir / "run.json").string(), run.dump(2) + "\n");
 
   switch (from) {
-    case From::finished: steps::finish_into(s, dir, start); break;
+    case From::finished: finish_into(s, dir, start); break;
     case From::checkpoint: {
       const io::WithdrawalCheckpoint c = *ckpt.withdrawal;
       Simulation sim = io::restore(std::move(ckpt), scenario::withdrawal_config(s));
-      steps::pull_into(s, sim, dir, start, &c);
+      pull_into(s, sim, dir, start, &c);
       break;
     }
     case From::bed: {
       Simulation sim = io::restore(io::read_state((dir / "bed.h5").string()), scenario::withdrawal_config(s));
-      steps::pull_into(s, sim, dir, start, nullptr);
+      pull_into(s, sim, dir, start, nullptr);
       break;
     }
     case From::source_bed: {
       start.bed_source = run["bed_source"].get<std::string>();
       Simulation sim = load_bed(s, start.bed_source);
-      steps::pull_into(s, sim, dir, start, nullptr);
+      pull_into(s, sim, dir, start, nullptr);
       break;
     }
     case From::preparation: {
@@ -145,15 +147,15 @@ void resume_run(const std::string& dir_name, const RunOptions& o) {
       json prep;
       if (s.values.real("preparation.target_phi_core") > 0.0) {
         const CalibratedScenario cal = calibrate_packing(s);
-        prep = steps::prepare_into(cal.scenario, dir, &sim, &cal, nullptr, &kept);
+        prep = prepare_into(cal.scenario, dir, &sim, &cal, nullptr, &kept);
       } else {
-        prep = steps::prepare_into(s, dir, &sim);
+        prep = prepare_into(s, dir, &sim);
       }
       start.prep_wall_s = prep["wall_s"].get<double>();
-      steps::pull_into(kept, sim, dir, start, nullptr);
+      pull_into(kept, sim, dir, start, nullptr);
       break;
     }
   }
 }
 
-}  // namespace rodpull::app
+}  // namespace rodpull::run

@@ -1,4 +1,4 @@
-#include "rodpull/app/packing_calibration.hpp"
+#include "rodpull/run/packing_calibration.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -17,7 +17,7 @@
 #include "rodpull/scenario/packing_control.hpp"
 #include "rodpull/scenario/prepare.hpp"
 
-namespace rodpull::app {
+namespace rodpull::run {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -242,9 +242,9 @@ CalibratedScenario calibrate_packing(const scenario::Scenario& s) {
   return out;
 }
 
-}  // namespace rodpull::app
+}  // namespace rodpull::run
 
-namespace rodpull::app {
+namespace rodpull::run {
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -387,4 +387,4 @@ TargetBed prepare_bed_at_target(const CalibratedScenario& cal, const scenario::P
   return out;
 }
 
-}  // namespace rodpull::app
+}  // namespace rodpull::run

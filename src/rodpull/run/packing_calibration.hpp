@@ -24,7 +24,7 @@
 #include "rodpull/scenario/prepare.hpp"
 #include "rodpull/scenario/scenario.hpp"
 
-namespace rodpull::app {
+namespace rodpull::run {
 
 struct CalibratedScenario {
   scenario::Scenario scenario;  ///< with preparation.mu_prep (and .taps) set (unchanged without a target)
@@ -74,4 +74,4 @@ TargetBed prepare_bed_at_target(const CalibratedScenario& cal, const scenario::P
 /// Where the cache lives (see above); empty when no location is known.
 std::string calibration_cache_path();
 
-}  // namespace rodpull::app
+}  // namespace rodpull::run
