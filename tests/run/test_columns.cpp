@@ -38,6 +38,7 @@ TEST(TimeseriesColumns, HeaderAndRowFollowTheDeclaration) {
   x.force = 2.5e-3;
   x.rod.normal_N = 1.25e-2;
   x.rod.contacts = 321;
+  x.rod.sliding = 17;
   x.kinetic_energy = 3e-9;
   x.commanded_force = 0.0;
   x.force_x = -1e-5;
@@ -57,7 +58,8 @@ TEST(TimeseriesColumns, HeaderAndRowFollowTheDeclaration) {
       {"buried_depth_m", 0.0348}, {"force_N", 2.5e-3},       {"normal_force_N", 1.25e-2},
       {"kinetic_energy_J", 3e-9}, {"commanded_force_N", 0.0}, {"force_x_N", -1e-5},
       {"force_y_N", 2e-5},        {"rod_contacts", 321.0},    {"force_rho_g_d3", 2.5e-3 / unit},
-      {"N_jam_N", 4e-3},          {"N_jam_contact_point_N", 5e-3}, {"N_jam_lammps_N", 6e-3}};
+      {"N_jam_N", 4e-3},          {"N_jam_contact_point_N", 5e-3}, {"N_jam_lammps_N", 6e-3},
+      {"rod_sliding_contacts", 17.0}};
   for (const auto& [name, value] : expected) {
     const auto it = std::find(names.begin(), names.end(), name);
     ASSERT_NE(it, names.end()) << name;

@@ -59,5 +59,45 @@ TEST(RodLoad, RefusesStalePairResults) {
   EXPECT_THROW(measure::rod_load(sim), std::logic_error);
 }
 
+// A contact slides when its tangential force reaches mu |F_n|, whatever the direction.
+TEST(RodLoad, CountsTheContactsAtTheCoulombLimitAsSliding) {
+  const double mu = 0.5;
+  const Vec3 del{1e-3, 0.0, 0.0};
+  const Vec3 t = (1.0 / norm(Vec3{0.0, 0.3, -0.7})) * Vec3{0.0, 0.3, -0.7};
+  measure::RodLoad load{mu};
+  load.add(del, Vec3{2e-3, 0.0, 0.0} + (mu * 2e-3) * t);    // at the limit
+  load.add(del, Vec3{-1e-3, 0.0, 0.0} + (0.9 * mu * 1e-3) * t);  // held by its spring
+  load.add(del, Vec3{3e-3, 0.0, 0.0});                          // no tangential force
+  EXPECT_EQ(load.contacts, 3u);
+  EXPECT_EQ(load.sliding, 1u);
+  EXPECT_DOUBLE_EQ(load.normal_N, 6e-3);
+}
+
+// A grain pressed on a rod sphere and moved along it: in the first step its tangential force is
+// nearly all the dashpot's, sqrt(delta R_eff) m gamma_t v_t (the spring has stretched by dt v_t:
+// 4 % of it here), against the cap mu k_n delta sqrt(delta R_eff): it slides from the first step
+// when v_t > mu k_n delta / (m gamma_t) (m_eff = m, the rod is infinitely heavy), and not at half
+// that. (At the setup evaluation the law has no history yet and zeroes a capped force, as LAMMPS.)
+TEST(RodLoad, AGrainDraggedFasterThanTheDashpotLimitSlides) {
+  const double r = 0.125e-3, R = 0.8e-3, delta = 2e-6;
+  const ContactParams law = paper_law();
+  const double v_limit = law.mu * law.k_n * delta / (sphere_mass(R) * law.gamma_t);
+  for (const double factor : {0.5, 2.0}) {
+    SimulationConfig cfg = bare_config();
+    cfg.gravity = {};
+    cfg.skin = 0.2e-3;
+    ParticleStore p;
+    p.add(0, Species::rod, r, paper::density_kg_m3, {0.0, 0.0, 0.0}, true);
+    p.add(1, Species::grain, R, paper::density_kg_m3, {R + r - delta, 0.0, 0.0});
+    p.v[1] = {0.0, 0.0, factor * v_limit};
+    Simulation sim(cfg, p);
+    sim.setup();
+    sim.step();
+    const measure::RodLoad load = measure::rod_load(sim);
+    ASSERT_EQ(load.contacts, 1u);
+    EXPECT_EQ(load.sliding, factor > 1.0 ? 1u : 0u) << "v_t = " << factor << " x the limit " << v_limit << " m/s";
+  }
+}
+
 }  // namespace
 }  // namespace rodpull::test

@@ -20,13 +20,20 @@ struct RodLoad {
   double mu = 0.0;           ///< Coulomb coefficient of the grain-rod contacts
   std::size_t contacts = 0;  ///< grain-rod contacts that carry a force
   double normal_N = 0.0;     ///< sum of |F_n| over them [N]
+  /// Of them, those at the Coulomb limit, |F_t| = mu |F_n|: sliding on the rod rather than
+  /// held by their tangential spring (the law caps |F_t| at mu |F_n| with damping included, so
+  /// a capped contact sits on the limit to rounding).
+  std::size_t sliding = 0;
 
   /// One grain-rod contact: `del` from the second partner's centre to the first's, `f` the
   /// force on the first. A listed pair that does not touch has no force and is not a contact.
   void add(const Vec3& del, const Vec3& f) {
     if (f.x == 0.0 && f.y == 0.0 && f.z == 0.0) return;
-    normal_N += std::fabs(dot(f, del)) / norm(del);
+    const double fn = std::fabs(dot(f, del)) / norm(del);
+    normal_N += fn;
     ++contacts;
+    const Vec3 ft = f - (dot(f, del) / dot(del, del)) * del;
+    if (norm(ft) >= (1.0 - 1e-9) * mu * fn) ++sliding;
   }
 };
 

@@ -45,6 +45,8 @@ const std::array kColumns{
     TimeseriesColumn{"N_jam_lammps_N", "N",
                      "the same with LAMMPS's `compute stress/atom` split: half the centre distance to each partner",
                      Kind::real, [](const Row& r) { return r.by_split.lammps; }},
+    TimeseriesColumn{"rod_sliding_contacts", "–", "grain–rod contacts sliding: \\|F_t\\| at the Coulomb limit μ \\|F_n\\|",
+                     Kind::count, [](const Row& r) { return static_cast<double>(r.sample.rod.sliding); }},
 };
 
 }  // namespace
