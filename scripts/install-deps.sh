@@ -10,7 +10,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-matplotlib python3-numpy python3-h5py python3-pandas python3-pytest python3-meshio
   lammps
-  time
+  time clang-format
 )
 
 missing=()

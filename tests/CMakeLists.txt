@@ -168,3 +168,7 @@ set_tests_properties(examples.scenarios_valid PROPERTIES LABELS cli PASS_REGULAR
 # The run library (src/rodpull/run): the pipeline driven in-process, without the CLI.
 rodpull_test_tier(test_run run run/test_columns.cpp run/test_rod_load.cpp)
 target_link_libraries(test_run PRIVATE rodpull_run)
+
+# The sources keep the repository's .clang-format (scripts/format.sh rewrites them).
+add_test(NAME format.check COMMAND ${PROJECT_SOURCE_DIR}/scripts/format.sh --check)
+set_tests_properties(format.check PROPERTIES LABELS format)

@@ -54,16 +54,26 @@ Options parse(int argc, char** argv) {
     const std::string a = argv[k];
     if (k + 1 >= argc) usage(("missing value after " + a).c_str());
     const char* v = argv[++k];
-    if (a == "--data") o.data = v;
-    else if (a == "--record") o.record = v;
-    else if (a == "--reference") o.reference = v;
-    else if (a == "--container-diameter") o.container_diameter_d = std::atof(v);
-    else if (a == "--skin") o.skin_d = std::atof(v);
-    else if (a == "--steps") o.steps = std::strtoull(v, nullptr, 10);
-    else if (a == "--threads") o.threads = std::atoi(v);
-    else if (a == "--gravity") o.gravity = std::atof(v);
-    else if (a == "--pair-sums-from") o.pair_sums_from = std::strtoull(v, nullptr, 10);
-    else usage(("unknown option " + a).c_str());
+    if (a == "--data")
+      o.data = v;
+    else if (a == "--record")
+      o.record = v;
+    else if (a == "--reference")
+      o.reference = v;
+    else if (a == "--container-diameter")
+      o.container_diameter_d = std::atof(v);
+    else if (a == "--skin")
+      o.skin_d = std::atof(v);
+    else if (a == "--steps")
+      o.steps = std::strtoull(v, nullptr, 10);
+    else if (a == "--threads")
+      o.threads = std::atoi(v);
+    else if (a == "--gravity")
+      o.gravity = std::atof(v);
+    else if (a == "--pair-sums-from")
+      o.pair_sums_from = std::strtoull(v, nullptr, 10);
+    else
+      usage(("unknown option " + a).c_str());
   }
   if (o.data.empty()) usage("--data is required");
   if (o.threads < 1 || o.steps == 0 || !(o.container_diameter_d > 0.0)) usage("bad value");
@@ -124,8 +134,7 @@ int main(int argc, char** argv) try {
   cfg.gravity = {0.0, 0.0, -o.gravity};
   cfg.pair_sums_from = o.pair_sums_from;
   for (std::size_t i = 0; i < data.particles.size(); ++i)
-    if (!data.particles.kinematic[i] &&
-        std::hypot(data.particles.x[i].x, data.particles.x[i].y) > cfg.container.radius)
+    if (!data.particles.kinematic[i] && std::hypot(data.particles.x[i].x, data.particles.x[i].y) > cfg.container.radius)
       throw InputError("grains lie outside the container: pass the right --container-diameter");
   Simulation sim(cfg, std::move(data.particles));
   // As in.pull: setup with the data file's rod velocity (0), then fix move from step 0 on.
@@ -161,12 +170,10 @@ int main(int argc, char** argv) try {
               static_cast<unsigned long long>(o.steps), o.threads);
   std::printf("wall_s %.3f\nparticle_steps_per_s %.4e\nrebuilds %llu\npairs %zu\n", wall,
               static_cast<double>(n) * static_cast<double>(o.steps) / wall,
-              static_cast<unsigned long long>(sim.neighbors().rebuild_count()),
-              sim.neighbors().pairs().size());
+              static_cast<unsigned long long>(sim.neighbors().rebuild_count()), sim.neighbors().pairs().size());
   // Listed pairs in contact at the last step: what a smaller skin could save.
   std::printf("contacts %zu\n", sim.contact_count());
-  std::printf("peak_rss_kib %ld\nFw_end_rhogd3 %.6f\n", peak_rss_kib(),
-              -sim.kinematic_force().z / f0);
+  std::printf("peak_rss_kib %ld\nFw_end_rhogd3 %.6f\n", peak_rss_kib(), -sim.kinematic_force().z / f0);
 
   if (!o.record.empty()) {
     std::ofstream out(o.record);
@@ -174,8 +181,8 @@ int main(int argc, char** argv) try {
         << "# step t_since_pull_start/sqrt(d/g) rod_displacement/d Fw Fx Fy\n";
     char buf[160];
     for (const auto& [s, r] : rec) {
-      std::snprintf(buf, sizeof buf, "%llu %.6g %.6g %.6g %.6g %.6g\n",
-                    static_cast<unsigned long long>(s), r.t_tau, r.dz_d, r.fw, r.fx, r.fy);
+      std::snprintf(buf, sizeof buf, "%llu %.6g %.6g %.6g %.6g %.6g\n", static_cast<unsigned long long>(s), r.t_tau,
+                    r.dz_d, r.fw, r.fx, r.fy);
       out << buf;
     }
   }
@@ -197,8 +204,8 @@ int main(int argc, char** argv) try {
     }
     std::printf("reference %s\nreference_lines_compared %llu\n", o.reference.c_str(),
                 static_cast<unsigned long long>(compared));
-    std::printf("Fw_max_abs_dev_rhogd3 %.3e (step %llu)\nFw_max_rel_dev %.3e\nFxy_max_rel_dev %.3e\n",
-                max_abs, static_cast<unsigned long long>(worst), max_rel, max_rel_xy);
+    std::printf("Fw_max_abs_dev_rhogd3 %.3e (step %llu)\nFw_max_rel_dev %.3e\nFxy_max_rel_dev %.3e\n", max_abs,
+                static_cast<unsigned long long>(worst), max_rel, max_rel_xy);
   }
   return 0;
 } catch (const rodpull::InputError& e) {

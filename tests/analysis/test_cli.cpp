@@ -80,8 +80,9 @@ TEST(Cli, SteadyRefusals) {
   write(d / "back.csv", "time_s,force_N\n0,1\n1,1\n0.5,1\n");
   expect_refusal("steady " + (d / "back.csv").string(), {"does not increase"});
   // A run log whose volume is in the wrong unit (phi = 1.3e5): refused before any record is read.
-  write(d / "runs.csv", "record,mass_kg,volume_m3,grain_diameter_m,rod_diameter_m,depth_m\n"
-                         "records/run01.csv,0.32,1e-9,0.0004,0.0012,0.045\n");
+  write(d / "runs.csv",
+        "record,mass_kg,volume_m3,grain_diameter_m,rod_diameter_m,depth_m\n"
+        "records/run01.csv,0.32,1e-9,0.0004,0.0012,0.045\n");
   expect_refusal("steady --runs " + (d / "runs.csv").string(), {"phi = 1.28e+05", "packing fraction in (0, 1)"});
 }
 
@@ -168,9 +169,9 @@ TEST(Cli, ThreeCommandsOnTheExampleRecordsAndReport) {
   EXPECT_EQ(nlohmann::json::parse(f.out)["points"].get<int>(), 12);
   const Result rep = run("report " + table);
   ASSERT_EQ(rep.rc, 0) << rep.out;
-  for (const char* name : {"analysis.csv", "curves.csv", "fit.json", "fig4a_force.png", "fig4a_force.pdf",
-                           "fig4b_mu.png", "fig4b_mu.pdf", "fig8a_n.png", "fig8a_n.pdf", "fig8b_collapse.png",
-                           "fig8b_collapse.pdf", "index.html"})
+  for (const char* name :
+       {"analysis.csv", "curves.csv", "fit.json", "fig4a_force.png", "fig4a_force.pdf", "fig4b_mu.png", "fig4b_mu.pdf",
+        "fig8a_n.png", "fig8a_n.pdf", "fig8b_collapse.png", "fig8b_collapse.pdf", "index.html"})
     EXPECT_TRUE(fs::exists(d / "report" / name)) << name;
   // Drawn again: the report's own directory is replaced (derived output), the figures redrawn.
   std::ofstream(d / "report" / "fit.json") << "stale\n";

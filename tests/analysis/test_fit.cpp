@@ -138,9 +138,7 @@ TEST(Fit, Refusals) {
   EXPECT_THROW(fit_law(flat, fixed), InputError);
 }
 
-TEST(Fit, CountsSizeRatios) {
-  EXPECT_EQ(count_size_ratios(synthetic_points(1, Truth{}, 0.05)), 4u);
-}
+TEST(Fit, CountsSizeRatios) { EXPECT_EQ(count_size_ratios(synthetic_points(1, Truth{}, 0.05)), 4u); }
 
 }  // namespace
 }  // namespace rodpull::analysis

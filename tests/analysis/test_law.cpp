@@ -31,8 +31,7 @@ TEST(Law, Eq8WrittenOutIndependently) {
   // ⟨F⟩ = μ* π ρ φ g h [(D/2 + nDg)² − (D/2)²]: the shell's mass times μ* g (D6).
   const Material m{2500, 9.8};
   const double phi = 0.58, dg = 0.6e-3, d = 2e-3, h = 0.041, n = 17.0;
-  const double shell_mass = 2500 * phi * std::numbers::pi * h *
-                            (std::pow(d / 2 + n * dg, 2) - std::pow(d / 2, 2));
+  const double shell_mass = 2500 * phi * std::numbers::pi * h * (std::pow(d / 2 + n * dg, 2) - std::pow(d / 2, 2));
   EXPECT_NEAR(shell_force(n, phi, dg, d, h, 0.1, m), 0.1 * shell_mass * 9.8, 1e-15);
 }
 

@@ -98,7 +98,6 @@ TEST(Stationarity, SlowRecordsAreJudgedByTheSizeOfTheDrift) {
   EXPECT_EQ(e.verdict, "stationary");
 }
 
-
 TEST(Stationarity, ARelativeChangeAcrossTheWindowIsNotStationary) {
   // A slow record 6.2 -> 4.9 -> 7.8 (mN): few effective samples, and a t-test of its line could
   // pass, but the last third's mean is 25 % above the first third's.

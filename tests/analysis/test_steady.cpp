@@ -33,8 +33,8 @@ ForceRecord creep_record(std::uint64_t seed, Truth& truth) {
     const double t = 0.1 * k;
     if (t > truth.yield_time_s + 150) break;
     const bool slipping = t >= truth.yield_time_s;
-    const double f = slipping ? truth.plateau_N + (f_yield - truth.plateau_N) * std::exp(-(t - truth.yield_time_s) / tau)
-                              : 1e-3 * t;
+    const double f =
+        slipping ? truth.plateau_N + (f_yield - truth.plateau_N) * std::exp(-(t - truth.yield_time_s) / tau) : 1e-3 * t;
     r.time_s.push_back(t);
     r.force_N.push_back(f + truth.noise_N * gauss(rng));
     r.displacement_m.push_back((slipping ? 8e-6 * (t - truth.yield_time_s) : 0.0) + 2e-9 * gauss(rng));
@@ -78,7 +78,8 @@ TEST(Steady, MatchesPlainRuleAndRecoversPlateau) {
     // The window starts after the yield and the mean sits on the plateau (5 σ/√N, plus the tail
     // of the transient admitted by the 3σ band).
     EXPECT_GT(s.steady_start_s, truth.yield_time_s);
-    EXPECT_NEAR(s.force_mean_N, truth.plateau_N, 5 * truth.noise_N / std::sqrt(double(s.sample_count)) + 0.5 * truth.noise_N);
+    EXPECT_NEAR(s.force_mean_N, truth.plateau_N,
+                5 * truth.noise_N / std::sqrt(double(s.sample_count)) + 0.5 * truth.noise_N);
     EXPECT_NEAR(s.force_std_N, truth.noise_N, 0.25 * truth.noise_N);
     EXPECT_EQ(s.sample_count, r.time_s.size() - s.first_index);
   }

@@ -8,10 +8,10 @@
 
 #include <unistd.h>
 
-#include "rodpull_test/scratch.hpp"
 #include "rodpull/analysis/law.hpp"
 #include "rodpull/analysis/table.hpp"
 #include "rodpull/core/error.hpp"
+#include "rodpull_test/scratch.hpp"
 
 namespace rodpull::analysis {
 namespace {
@@ -33,9 +33,10 @@ void write(const fs::path& p, const std::string& text) {
 
 TEST(Table, PhiFromMassAndVolumeAndDerivedQuantities) {
   const auto path = scratch("mass.csv");
-  write(path, "# comment lines are skipped\n"
-              "run,mass_kg,volume_m3,grain_diameter_m,rod_diameter_m,depth_m,displacement_m,force_N,note\n"
-              "a,0.32,2.2e-4,4e-4,1.2e-3,0.045,0.004,0.1,\"kept, ignored\"\n");
+  write(path,
+        "# comment lines are skipped\n"
+        "run,mass_kg,volume_m3,grain_diameter_m,rod_diameter_m,depth_m,displacement_m,force_N,note\n"
+        "a,0.32,2.2e-4,4e-4,1.2e-3,0.045,0.004,0.1,\"kept, ignored\"\n");
   const auto rows = read_experiment_table(path.string(), 2500);
   ASSERT_EQ(rows.size(), 1u);
   const auto& r = rows[0];
@@ -55,8 +56,9 @@ TEST(Table, PhiFromMassAndVolumeAndDerivedQuantities) {
 
 TEST(Table, DensityColumnAndPhiColumn) {
   const auto path = scratch("phi.csv");
-  write(path, "phi,grain_diameter_m,rod_diameter_m,depth_m,force_N,density_kg_m3,measured_depth_m\n"
-              "0.58,8e-4,8e-4,0.045,0.05,2600,0.042\n");
+  write(path,
+        "phi,grain_diameter_m,rod_diameter_m,depth_m,force_N,density_kg_m3,measured_depth_m\n"
+        "0.58,8e-4,8e-4,0.045,0.05,2600,0.042\n");
   const auto r = read_experiment_table(path.string(), 2500)[0];
   EXPECT_DOUBLE_EQ(r.phi, 0.58);
   EXPECT_DOUBLE_EQ(r.density_kg_m3, 2600);
@@ -92,12 +94,14 @@ std::string refusal(const std::string& text) {
 
 TEST(Table, Refusals) {
   const std::string cols = "phi,grain_diameter_m,rod_diameter_m,depth_m,force_N\n";
-  EXPECT_NE(refusal("phi,grain_diameter_m,rod_diameter_m,depth_m\n0.6,1e-3,1e-3,0.04\n").find("missing column 'force_N'"),
-            std::string::npos);
+  EXPECT_NE(
+      refusal("phi,grain_diameter_m,rod_diameter_m,depth_m\n0.6,1e-3,1e-3,0.04\n").find("missing column 'force_N'"),
+      std::string::npos);
   EXPECT_NE(refusal("grain_diameter_m,rod_diameter_m,depth_m,force_N\n1e-3,1e-3,0.04,0.1\n").find("'phi'"),
             std::string::npos);
   EXPECT_NE(refusal("mass_kg,grain_diameter_m,rod_diameter_m,depth_m,force_N\n0.3,1e-3,1e-3,0.04,0.1\n")
-                .find("missing column 'volume_m3'"), std::string::npos);
+                .find("missing column 'volume_m3'"),
+            std::string::npos);
   const std::string zero = refusal(cols + "0.6,1e-3,1e-3,0.04,0\n");
   EXPECT_NE(zero.find("force_N = 0 is out of range"), std::string::npos) << zero;
   EXPECT_NE(zero.find("bad.csv:2"), std::string::npos) << zero;

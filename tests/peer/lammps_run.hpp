@@ -22,10 +22,9 @@ inline const char* kMissingLammps =
     "(installs Debian's lammps package) and rerun.";
 
 /// Runs `lmp -in deck` in `dir`; returns the exit status (0 on success).
-inline int run_lammps(const std::filesystem::path& dir, const std::string& deck,
-                      const std::string& extra_args = "") {
-  const std::string cmd = "cd '" + dir.string() + "' && lmp -in " + deck +
-                          " -log log.lammps -screen none " + extra_args + " > lmp.out 2>&1";
+inline int run_lammps(const std::filesystem::path& dir, const std::string& deck, const std::string& extra_args = "") {
+  const std::string cmd = "cd '" + dir.string() + "' && lmp -in " + deck + " -log log.lammps -screen none " +
+                          extra_args + " > lmp.out 2>&1";
   return std::system(cmd.c_str());
 }
 
@@ -54,9 +53,8 @@ inline std::map<std::uint64_t, DumpAtom> read_dump(const std::filesystem::path& 
     std::istringstream s(line);
     std::uint64_t id;
     DumpAtom a;
-    if (!(s >> id >> a.type >> a.x.x >> a.x.y >> a.x.z >> a.v.x >> a.v.y >> a.v.z >> a.f.x >>
-          a.f.y >> a.f.z >> a.omega.x >> a.omega.y >> a.omega.z >> a.torque.x >> a.torque.y >>
-          a.torque.z))
+    if (!(s >> id >> a.type >> a.x.x >> a.x.y >> a.x.z >> a.v.x >> a.v.y >> a.v.z >> a.f.x >> a.f.y >> a.f.z >>
+          a.omega.x >> a.omega.y >> a.omega.z >> a.torque.x >> a.torque.y >> a.torque.z))
       throw std::runtime_error("bad dump line in " + file.string() + ": " + line);
     out[id] = a;
   }

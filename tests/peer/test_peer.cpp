@@ -33,12 +33,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr std::uint64_t kPrepSteps = std::uint64_t{3000};   // rodpull only: bring the bed mid-settling
-constexpr std::uint64_t kForceStep = 300;    // forces and torques compared here
-constexpr std::uint64_t kTotalSteps = 2300;  // positions compared here (2,000 steps later)
-constexpr double kRodSpeed = 1.0e-3;  // [m/s], ~10x the pull speed: sliding rod contacts
-constexpr double kD = 1.0e-3;                // length unit d [m]
-constexpr ParticleId kIdShift = 1;           // LAMMPS ids start at 1
+constexpr std::uint64_t kPrepSteps = std::uint64_t{3000};  // rodpull only: bring the bed mid-settling
+constexpr std::uint64_t kForceStep = 300;                  // forces and torques compared here
+constexpr std::uint64_t kTotalSteps = 2300;                // positions compared here (2,000 steps later)
+constexpr double kRodSpeed = 1.0e-3;                       // [m/s], ~10x the pull speed: sliding rod contacts
+constexpr double kD = 1.0e-3;                              // length unit d [m]
+constexpr ParticleId kIdShift = 1;                         // LAMMPS ids start at 1
 
 /// Per-particle state of rodpull, keyed by LAMMPS id, in the dump's layout.
 std::map<std::uint64_t, peer::DumpAtom> snapshot(const Simulation& sim) {
@@ -95,8 +95,8 @@ PeerRun run_both(const std::string& name) {
   const SimulationConfig cfg = prep.config();
   const double rod_travel = kRodSpeed * cfg.dt * static_cast<double>(kTotalSteps);
   write_lammps_data(dir / "state.data", prep.particles(),
-                    enclosing_box(prep.particles(), 5.0 * kD, rod_travel + 5.0 * kD),
-                    "rodpull peer test, mid-settling", kIdShift);
+                    enclosing_box(prep.particles(), 5.0 * kD, rod_travel + 5.0 * kD), "rodpull peer test, mid-settling",
+                    kIdShift);
 
   // 2. LAMMPS from the data file.
   LammpsDeckOptions opt;
@@ -160,8 +160,8 @@ TEST_F(Peer, ForcesAndTorquesAgreeAfter300Steps) {
     max_f = std::max(max_f, ef);
     max_t = std::max(max_t, et);
   }
-  std::printf("peer: %zu grains, %zu contacts, %zu sliding at step %llu\n", grains, r.contacts,
-              r.sliding, static_cast<unsigned long long>(kForceStep));
+  std::printf("peer: %zu grains, %zu contacts, %zu sliding at step %llu\n", grains, r.contacts, r.sliding,
+              static_cast<unsigned long long>(kForceStep));
   std::printf("peer: max relative deviation at step %llu: force %.3e, torque %.3e\n",
               static_cast<unsigned long long>(kForceStep), max_f, max_t);
   EXPECT_GE(grains, 2000u);
@@ -179,8 +179,8 @@ TEST_F(Peer, PositionsAgreeAfter2000MoreSteps) {
     const peer::DumpAtom& e = r.engine_at_end.at(id);
     max_dx = std::max(max_dx, norm(e.x - l.x) / kD);
   }
-  std::printf("peer: max position deviation at step %llu: %.3e d\n",
-              static_cast<unsigned long long>(kTotalSteps), max_dx);
+  std::printf("peer: max position deviation at step %llu: %.3e d\n", static_cast<unsigned long long>(kTotalSteps),
+              max_dx);
   EXPECT_LT(max_dx, 1e-8);
 }
 
@@ -203,8 +203,8 @@ TEST_F(Peer, RodForceAgreesEveryStep) {
     max_rel = std::max(max_rel, rel);
     if (s == kTotalSteps) at_end = rel;
   }
-  std::printf("peer: rod force over %zu steps: max relative deviation %.3e (%.3e at step %llu)\n",
-              compared, max_rel, at_end, static_cast<unsigned long long>(kTotalSteps));
+  std::printf("peer: rod force over %zu steps: max relative deviation %.3e (%.3e at step %llu)\n", compared, max_rel,
+              at_end, static_cast<unsigned long long>(kTotalSteps));
   // Mid-settling, grains hit the rod intermittently: require a rod force on many steps.
   EXPECT_GT(compared, 500u);
   EXPECT_LT(max_rel, 1e-6);

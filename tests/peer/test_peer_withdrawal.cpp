@@ -21,9 +21,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <iterator>
 #include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -31,8 +31,8 @@
 #include <nlohmann/json.hpp>
 
 #include "lammps_run.hpp"
-#include "rodpull/io/lammps_dump.hpp"
 #include "rodpull/analysis/csv.hpp"
+#include "rodpull/io/lammps_dump.hpp"
 #include "rodpull_test/cli.hpp"
 
 namespace rodpull {
@@ -242,12 +242,14 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
   const double el = block_error(l, jl["steady_start_s"].get<double>(), jl["steady_end_s"].get<double>());
   const double er = block_error(r, jr["steady_start_s"].get<double>(), jr["steady_end_s"].get<double>());
   const double combined = std::hypot(el, er);
-  std::printf("peer withdrawal: <F> rodpull %.9e N, LAMMPS %.9e N, |diff| %.3e N (%.3e relative); block errors "
-              "%.3e / %.3e N, combined %.3e N\n",
-              fr, fl, std::fabs(fl - fr), std::fabs(fl - fr) / fr, er, el, combined);
-  std::printf("peer withdrawal: samples %zu, max |dF| %.3e N (%.3e of max |F| %.4e N); normal load: max relative "
-              "deviation %.3e; N_jam: %.3e\n",
-              r.step.size(), max_df, max_df / fmax, fmax, max_dn, max_dj);
+  std::printf(
+      "peer withdrawal: <F> rodpull %.9e N, LAMMPS %.9e N, |diff| %.3e N (%.3e relative); block errors "
+      "%.3e / %.3e N, combined %.3e N\n",
+      fr, fl, std::fabs(fl - fr), std::fabs(fl - fr) / fr, er, el, combined);
+  std::printf(
+      "peer withdrawal: samples %zu, max |dF| %.3e N (%.3e of max |F| %.4e N); normal load: max relative "
+      "deviation %.3e; N_jam: %.3e\n",
+      r.step.size(), max_df, max_df / fmax, fmax, max_dn, max_dj);
   EXPECT_LT(max_dn, kFieldTolerance);
   EXPECT_LT(max_dj, kFieldTolerance);
   ASSERT_TRUE(std::isfinite(combined));
@@ -293,11 +295,12 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
   // The fields (paper §3.3) of the same withdrawal, by rodpull's measurement code in both.
   expect_same_fields(dir / "rodpull_run", dir / "lammps_run", kFieldTolerance);
   const json check = read_json(dir / "lammps_run" / "run.json")["contact_forces"];
-  std::printf("peer fields: import check: %d field frames, %d rod frames, pressure vs LAMMPS stress/atom %.3e, "
-              "end-of-step velocities would change normal forces by up to %.3e of the largest\n",
-              check["field_frames"].get<int>(), check["rod_frames"].get<int>(),
-              check["pressure_vs_stress_atom_max_relative"].get<double>(),
-              check["half_step_effect_max_relative"].get<double>());
+  std::printf(
+      "peer fields: import check: %d field frames, %d rod frames, pressure vs LAMMPS stress/atom %.3e, "
+      "end-of-step velocities would change normal forces by up to %.3e of the largest\n",
+      check["field_frames"].get<int>(), check["rod_frames"].get<int>(),
+      check["pressure_vs_stress_atom_max_relative"].get<double>(),
+      check["half_step_effect_max_relative"].get<double>());
   EXPECT_EQ(check["field_frames"].get<int>(), 21);  // step 0 and every 1,000 steps
   EXPECT_EQ(check["rod_frames"].get<int>(), static_cast<int>(r.step.size()));
   EXPECT_LE(check["pressure_vs_stress_atom_max_relative"].get<double>(), 1e-9);
@@ -378,8 +381,9 @@ TEST_F(PeerWithdrawal, OwnMassRodWithoutFixFreezeGivesTheSameRecord) {
   // rod.mass_rule = own_mass: a plain fix move, the rod force from compute reduce over the rod's
   // stored forces (no fix freeze). Rod contacts are then almost undamped: half the time step.
   const fs::path dir = fresh("own_mass");
-  const std::string sets = " --set rod.mass_rule=own_mass --set preparation.time_step_factor=1 "
-                           "--set simulation.time_step_s=5e-7 --set withdrawal.travel_m=1e-6 --set output.sample_every=20";
+  const std::string sets =
+      " --set rod.mass_rule=own_mass --set preparation.time_step_factor=1 "
+      "--set simulation.time_step_s=5e-7 --set withdrawal.travel_m=1e-6 --set output.sample_every=20";
   withdraw_with_both(dir, sets);
   if (HasFatalFailure()) return;
   const Record l = read_timeseries(dir / "lammps_run" / "timeseries.csv");
@@ -410,7 +414,8 @@ TEST_F(PeerWithdrawal, ScenarioExportPreparesTheBedLikeRodpull) {
   const auto ex = test::run_cli("export-lammps --out " + (dir / "lammps").string() + sets);
   ASSERT_EQ(ex.rc, 0) << ex.output;
   ASSERT_EQ(peer::run_lammps(dir / "lammps", "in.rodpull"), 0) << "see " << (dir / "lammps" / "log.lammps");
-  const auto im = test::run_cli("import-lammps " + (dir / "lammps").string() + " --out " + (dir / "lammps_run").string());
+  const auto im =
+      test::run_cli("import-lammps " + (dir / "lammps").string() + " --out " + (dir / "lammps_run").string());
   ASSERT_EQ(im.rc, 0) << im.output;
   const auto pr = test::run_cli("prepare --out " + (dir / "rodpull_bed").string() + sets + " --threads 1");
   ASSERT_EQ(pr.rc, 0) << pr.output;

@@ -21,8 +21,7 @@ enum class Partner { grain, floor, cylinder, rod_kinematic, rod_own_mass };
 constexpr double kCylinderRadius = 25.5e-3;
 constexpr double kRodSphereRadius = 0.125e-3;
 
-CollisionResult collide(double diameter, Partner partner, double v, double dt,
-                        double gamma_scale = 1.0) {
+CollisionResult collide(double diameter, Partner partner, double v, double dt, double gamma_scale = 1.0) {
   SimulationConfig cfg = bare_config(dt);
   cfg.contact.gamma_n *= gamma_scale;
   cfg.contact.gamma_t *= gamma_scale;
@@ -124,8 +123,10 @@ TEST(Restitution, MatchesIndependentReferenceTable) {
     // the restitution error first order in dt; for the nearly plastic wall impacts (e < 0.1)
     // that is ~2% at the paper's step, so those are tested at a quarter of it.
     double dt = paper::time_step();
-    if (partner == Partner::rod_own_mass) dt *= 0.1;
-    else if (row.e < 0.1) dt *= 0.25;
+    if (partner == Partner::rod_own_mass)
+      dt *= 0.1;
+    else if (row.e < 0.1)
+      dt *= 0.25;
     const CollisionResult c = collide(diameter_of(row.name), partner, row.v, dt);
     SCOPED_TRACE(row.name + " v=" + label(row.v));
     EXPECT_NEAR(c.restitution, row.e, 0.01 * row.e);
@@ -138,8 +139,8 @@ TEST(Restitution, MatchesIndependentReferenceTable) {
     worst_tc = std::max(worst_tc, std::fabs(c.contact_time / row.tc - 1.0));
     worst_dmax = std::max(worst_dmax, std::fabs(c.max_overlap / row.max_overlap - 1.0));
   }
-  measured_bound("T3 " + std::to_string(rows.size()) + " reference rows, worst |e/e_ref - 1| (" +
-                 worst_e_row + ")", worst_e, 0.01);
+  measured_bound("T3 " + std::to_string(rows.size()) + " reference rows, worst |e/e_ref - 1| (" + worst_e_row + ")",
+                 worst_e, 0.01);
   measured_bound("T3 worst |t_c/t_c,ref - 1|", worst_tc, 0.01);
   measured_bound("T3 worst |delta_max/delta_max,ref - 1|", worst_dmax, 0.01);
 }

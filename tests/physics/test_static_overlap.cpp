@@ -16,8 +16,8 @@ TEST(StaticHertz, PairForceAtRestIsKnSqrtReffDelta32) {
   for (double delta : {1e-8, 1e-7, 3e-6, 2e-5}) {
     const double r = ri + rj - delta;
     Vec3 shear{};
-    const ContactForce cf = hertz_history({r, 0.0, 0.0}, r, delta, ri * rj / (ri + rj), {}, {},
-                                          1e-6, shear, p, 1e-6, true);
+    const ContactForce cf =
+        hertz_history({r, 0.0, 0.0}, r, delta, ri * rj / (ri + rj), {}, {}, 1e-6, shear, p, 1e-6, true);
     const double expected = p.k_n * std::sqrt(ri * rj / (ri + rj)) * std::pow(delta, 1.5);
     EXPECT_NEAR(cf.force.x, expected, 1e-12 * expected);
     measured("T1 pair force at delta " + label(delta) + " m", cf.force.x, expected, "N");
@@ -61,12 +61,10 @@ TEST(StaticHertz, SphereAgainstCylinderWall) {
   cfg.gravity = {paper::gravity_m_s2, 0.0, 0.0};  // presses the grain onto the side wall
   ParticleStore p;
   p.add(0, Species::grain, R, paper::density_kg_m3, {Rc - R, 0.0, 0.01});
-  const double delta = settled_overlap(cfg, p, 40000, [&](const Simulation& s) {
-    return s.particles().x[0].x + R - Rc;
-  });
+  const double delta =
+      settled_overlap(cfg, p, 40000, [&](const Simulation& s) { return s.particles().x[0].x + R - Rc; });
   const double r_eff = R * 2.0 * Rc / (2.0 * Rc - R);
-  const double expected =
-      std::pow(sphere_mass(R) * paper::gravity_m_s2 / (paper::k_n() * std::sqrt(r_eff)), 2.0 / 3.0);
+  const double expected = std::pow(sphere_mass(R) * paper::gravity_m_s2 / (paper::k_n() * std::sqrt(r_eff)), 2.0 / 3.0);
   EXPECT_NEAR(delta, expected, 1e-4 * expected);
   measured("T1 sphere on cylinder wall overlap", delta, expected, "m");
   // The concave wall is stiffer than a plane: the overlap is measurably smaller.
@@ -86,8 +84,8 @@ TEST(StaticHertz, GrainRestingOnKinematicSphere) {
       if (s.particles().id[i] == 1) return R + r - s.particles().x[i].z;
     return 0.0;
   });
-  const double expected = std::pow(
-      sphere_mass(R) * paper::gravity_m_s2 / (paper::k_n() * std::sqrt(R * r / (R + r))), 2.0 / 3.0);
+  const double expected =
+      std::pow(sphere_mass(R) * paper::gravity_m_s2 / (paper::k_n() * std::sqrt(R * r / (R + r))), 2.0 / 3.0);
   EXPECT_NEAR(delta, expected, 1e-4 * expected);
   measured("T1 grain on kinematic rod sphere overlap", delta, expected, "m");
 }

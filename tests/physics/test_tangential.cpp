@@ -20,8 +20,7 @@ struct HeldPair {
 // Normal along x; the contact point slides along y at speed u (no spin): v_tr = (0, u, 0).
 ContactForce drive(const HeldPair& h, Vec3& shear, double u, const ContactParams& p, double dt) {
   const Vec3 del{h.r(), 0.0, 0.0};
-  return hertz_history(del, h.r(), h.delta0, h.r_eff(), {0.0, u, 0.0}, {}, h.m_eff(), shear, p, dt,
-                       true);
+  return hertz_history(del, h.r(), h.delta0, h.r_eff(), {0.0, u, 0.0}, {}, h.m_eff(), shear, p, dt, true);
 }
 
 TEST(TangentialSpring, LinearLoadingThenCoulombPlateauThenUnloading) {
@@ -59,8 +58,7 @@ TEST(TangentialSpring, LinearLoadingThenCoulombPlateauThenUnloading) {
   EXPECT_GT(steps_to_cap, 10);
   measured_bound("T4 loading: worst |F_t / (sqrt(delta R)(Kt u t + m gamma_t u)) - 1|", worst_spring, 1e-9);
   measured_bound("T4 plateau: worst |F_t / (mu F_n) - 1|", worst_cap, 1e-9);
-  measured("T4 steps to reach the Coulomb cap", steps_to_cap,
-           std::ceil((s_star / u) / dt), "steps");
+  measured("T4 steps to reach the Coulomb cap", steps_to_cap, std::ceil((s_star / u) / dt), "steps");
 
   // Reversal: the spring unloads along the slope Kt sqrt(delta0 R_eff) from s*.
   const double slope = p.k_t * hz;
@@ -90,8 +88,8 @@ TEST(TangentialSpring, SetupEvaluationLeavesHistoryUntouched) {
   const HeldPair h;
   Vec3 shear{1e-9, 2e-9, 3e-9};
   const Vec3 before = shear;
-  hertz_history({h.r(), 0.0, 0.0}, h.r(), h.delta0, h.r_eff(), {0.0, 1e-3, 0.0}, {}, h.m_eff(),
-                shear, p, paper::time_step(), false);
+  hertz_history({h.r(), 0.0, 0.0}, h.r(), h.delta0, h.r_eff(), {0.0, 1e-3, 0.0}, {}, h.m_eff(), shear, p,
+                paper::time_step(), false);
   EXPECT_EQ(shear.x, before.x);
   EXPECT_EQ(shear.y, before.y);
   EXPECT_EQ(shear.z, before.z);
@@ -128,8 +126,8 @@ TEST(RotatingContact, HistoryStaysTangentAndShrinksByProjection) {
     const double th = Omega * k * dt;
     const Vec3 n{std::cos(th), std::sin(th), 0.0};
     const Vec3 del = r * n;
-    const ContactForce cf = hertz_history(del, r, delta, 0.5 * R, cross(w, del), 2.0 * R * spin,
-                                          0.5 * sphere_mass(R), shear, p, dt, true);
+    const ContactForce cf =
+        hertz_history(del, r, delta, 0.5 * R, cross(w, del), 2.0 * R * spin, 0.5 * sphere_mass(R), shear, p, dt, true);
     expected_mag *= std::cos(Omega * dt);
     ASSERT_NEAR(dot(shear, n), 0.0, 1e-20) << "step " << k;
     ASSERT_NEAR(norm(shear), expected_mag, 1e-9 * expected_mag) << "step " << k;

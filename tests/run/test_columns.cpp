@@ -53,13 +53,22 @@ TEST(TimeseriesColumns, HeaderAndRowFollowTheDeclaration) {
   ASSERT_EQ(names.size(), cols.size());
   ASSERT_EQ(cells.size(), cols.size());
   // Each cell reads back as its sample's value, by name (an independent map of what each means).
-  const std::vector<std::pair<std::string, double>> expected{
-      {"step", 123456789.0},     {"time_s", 0.25},           {"rod_displacement_m", 1.5e-4},
-      {"buried_depth_m", 0.0348}, {"force_N", 2.5e-3},       {"normal_force_N", 1.25e-2},
-      {"kinetic_energy_J", 3e-9}, {"commanded_force_N", 0.0}, {"force_x_N", -1e-5},
-      {"force_y_N", 2e-5},        {"rod_contacts", 321.0},    {"force_rho_g_d3", 2.5e-3 / unit},
-      {"N_jam_N", 4e-3},          {"N_jam_contact_point_N", 5e-3}, {"N_jam_lammps_N", 6e-3},
-      {"rod_sliding_contacts", 17.0}};
+  const std::vector<std::pair<std::string, double>> expected{{"step", 123456789.0},
+                                                             {"time_s", 0.25},
+                                                             {"rod_displacement_m", 1.5e-4},
+                                                             {"buried_depth_m", 0.0348},
+                                                             {"force_N", 2.5e-3},
+                                                             {"normal_force_N", 1.25e-2},
+                                                             {"kinetic_energy_J", 3e-9},
+                                                             {"commanded_force_N", 0.0},
+                                                             {"force_x_N", -1e-5},
+                                                             {"force_y_N", 2e-5},
+                                                             {"rod_contacts", 321.0},
+                                                             {"force_rho_g_d3", 2.5e-3 / unit},
+                                                             {"N_jam_N", 4e-3},
+                                                             {"N_jam_contact_point_N", 5e-3},
+                                                             {"N_jam_lammps_N", 6e-3},
+                                                             {"rod_sliding_contacts", 17.0}};
   for (const auto& [name, value] : expected) {
     const auto it = std::find(names.begin(), names.end(), name);
     ASSERT_NE(it, names.end()) << name;
@@ -79,7 +88,8 @@ TEST(TimeseriesColumns, HeaderAndRowFollowTheDeclaration) {
 TEST(TimeseriesColumns, DocsShowTheGeneratedTable) {
   const std::string docs = read_text(std::string(RODPULL_SOURCE_DIR) + "/docs/outputs.md");
   EXPECT_NE(docs.find(run::timeseries_columns_markdown()), std::string::npos)
-      << "docs/outputs.md must hold `rodpull columns`:\n" << run::timeseries_columns_markdown();
+      << "docs/outputs.md must hold `rodpull columns`:\n"
+      << run::timeseries_columns_markdown();
 }
 
 TEST(ScenarioKeys, DocsShowTheGeneratedTable) {

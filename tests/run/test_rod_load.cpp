@@ -22,7 +22,7 @@ TEST(RodLoad, SumsTheNormalForcesOfGrainRodContactsOnly) {
   cfg.skin = 0.2e-3;
   ParticleStore p;
   p.add(0, Species::rod, r, paper::density_kg_m3, {0.0, 0.0, 0.0}, true);
-  p.add(1, Species::rod, r, paper::density_kg_m3, {0.0, 0.0, 2 * r}, true);  // rod-rod: never a load
+  p.add(1, Species::rod, r, paper::density_kg_m3, {0.0, 0.0, 2 * r}, true);   // rod-rod: never a load
   p.add(2, Species::grain, R, paper::density_kg_m3, {R + r - d1, 0.0, 0.0});  // touches sphere 0
   // touches sphere 1 along a slanted normal, and grain 2 (a grain-grain contact: not the rod's)
   const Vec3 n{-0.6, 0.0, 0.8};
@@ -65,9 +65,9 @@ TEST(RodLoad, CountsTheContactsAtTheCoulombLimitAsSliding) {
   const Vec3 del{1e-3, 0.0, 0.0};
   const Vec3 t = (1.0 / norm(Vec3{0.0, 0.3, -0.7})) * Vec3{0.0, 0.3, -0.7};
   measure::RodLoad load{mu};
-  load.add(del, Vec3{2e-3, 0.0, 0.0} + (mu * 2e-3) * t);    // at the limit
+  load.add(del, Vec3{2e-3, 0.0, 0.0} + (mu * 2e-3) * t);         // at the limit
   load.add(del, Vec3{-1e-3, 0.0, 0.0} + (0.9 * mu * 1e-3) * t);  // held by its spring
-  load.add(del, Vec3{3e-3, 0.0, 0.0});                          // no tangential force
+  load.add(del, Vec3{3e-3, 0.0, 0.0});                           // no tangential force
   EXPECT_EQ(load.contacts, 3u);
   EXPECT_EQ(load.sliding, 1u);
   EXPECT_DOUBLE_EQ(load.normal_N, 6e-3);

@@ -6,14 +6,14 @@
 // these exited 0 (or hung: an infinite velocity sent the neighbour grid into an endless loop).
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
-#include <cctype>
-#include <sstream>
-#include <iterator>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <limits>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -130,8 +130,8 @@ std::size_t a_grain(hid_t f) {
 void expect_refused(const fs::path& bed, const std::string& extra, std::initializer_list<const char*> words) {
   const fs::path out = rodpull::test::scratch_path("rodpull_bad_bed_out");
   fs::remove_all(out);
-  const auto o =
-      run_cli("pull --bed " + bed.string() + " --out " + out.string() + kSmall + " --set withdrawal.travel_m=2e-6" + extra);
+  const auto o = run_cli("pull --bed " + bed.string() + " --out " + out.string() + kSmall +
+                         " --set withdrawal.travel_m=2e-6" + extra);
   EXPECT_EQ(o.rc, 1) << o.output;
   for (const char* w : words) EXPECT_NE(o.output.find(w), std::string::npos) << w << "\n" << o.output;
   EXPECT_NE(o.output.find(bed.string()), std::string::npos) << o.output;
@@ -166,16 +166,17 @@ TEST(BadBed, RadiusMassIdsAndSpeciesAreChecked) {
                  {"mass 0", "> 0"});
   expect_refused(corrupted("duplicate_id", [](hid_t f) { edit_u32(f, "id", a_grain(f), 0); }), "",
                  {"duplicate id", "unique"});
-  expect_refused(corrupted("species", [](hid_t f) {
-                   const hid_t ds = H5Dopen2(f, "species", H5P_DEFAULT);
-                   const hid_t sp = H5Dget_space(ds);
-                   std::vector<unsigned char> v(static_cast<std::size_t>(H5Sget_simple_extent_npoints(sp)));
-                   H5Dread(ds, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-                   v.back() = 7;
-                   H5Dwrite(ds, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-                   H5Sclose(sp);
-                   H5Dclose(ds);
-                 }),
+  expect_refused(corrupted("species",
+                           [](hid_t f) {
+                             const hid_t ds = H5Dopen2(f, "species", H5P_DEFAULT);
+                             const hid_t sp = H5Dget_space(ds);
+                             std::vector<unsigned char> v(static_cast<std::size_t>(H5Sget_simple_extent_npoints(sp)));
+                             H5Dread(ds, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+                             v.back() = 7;
+                             H5Dwrite(ds, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+                             H5Sclose(sp);
+                             H5Dclose(ds);
+                           }),
                  "", {"species 7", "allowed"});
 }
 

@@ -8,8 +8,8 @@
 #include <fstream>
 #include <string>
 
-#include "rodpull_test/scratch.hpp"
 #include "rodpull_test/cli.hpp"
+#include "rodpull_test/scratch.hpp"
 
 namespace {
 
@@ -20,9 +20,9 @@ using Outcome = rodpull::test::CliOutcome;
 
 struct BadCase {
   const char* name;
-  const char* toml;      // scenario file content (nullptr: no file)
-  const char* extra;     // extra CLI arguments
-  const char* expect1;   // substrings the message must contain
+  const char* toml;     // scenario file content (nullptr: no file)
+  const char* extra;    // extra CLI arguments
+  const char* expect1;  // substrings the message must contain
   const char* expect2;
 };
 
@@ -56,10 +56,8 @@ const BadCase kCases[] = {
     {"tap_period_short_for_target", "[preparation]\ntarget_phi_core = 0.62\ntap_period_s = 0.02\n", "",
      "preparation.tap_period_s", "free flight"},
     {"tap_amplitude_zero", "[preparation]\ntap_amplitude = 0.0\n", "", "preparation.tap_amplitude", "(0, 10]"},
-    {"target_too_dense", "[preparation]\ntarget_phi_core = 0.645\n", "", "preparation.target_phi_core",
-     "[0, 0.64]"},
-    {"target_too_loose", "[preparation]\ntarget_phi_core = 0.56\n", "", "preparation.target_phi_core",
-     "[0.575, 0.64]"},
+    {"target_too_dense", "[preparation]\ntarget_phi_core = 0.645\n", "", "preparation.target_phi_core", "[0, 0.64]"},
+    {"target_too_loose", "[preparation]\ntarget_phi_core = 0.56\n", "", "preparation.target_phi_core", "[0.575, 0.64]"},
     // Checked before the run, no longer after it has written its files (issue 27, item 6).
     {"travel_too_short", "[withdrawal]\ntravel_m = 1e-7\n", "", "withdrawal.travel_m", "at least 6 samples"},
     {"duration_too_short", "[withdrawal]\nmode = \"force\"\nduration_s = 1e-5\n", "", "withdrawal.duration_s",
@@ -69,8 +67,7 @@ const BadCase kCases[] = {
     {"bed_beyond_memory", "[container]\ndiameter_m = 10.0\nfill_height_m = 100.0\n", "", "container.diameter_m",
      "simulation.allow_exceeding_memory"},
     // Issue 28, item 5: millimetres typed for metres; a key of the same table suggested first.
-    {"millimetres_out_of_range", "[grains]\ndiameter_m = 1.6\n", "", "grains.diameter_m",
-     "1.6 mm is 0.0016 m"},
+    {"millimetres_out_of_range", "[grains]\ndiameter_m = 1.6\n", "", "grains.diameter_m", "1.6 mm is 0.0016 m"},
     {"key_without_its_unit", nullptr, "--set withdrawal.speed=1e-3", "unknown key 'withdrawal.speed'",
      "did you mean 'withdrawal.speed_m_s'"},
 };
@@ -133,8 +130,9 @@ TEST(BadScenario, LawPredictChecksItsLengthsLikeTheScenarioKeys) {
   EXPECT_NE(o.output.find("rodpull: error: --rod-diameter = 1.2 m: out of range"), std::string::npos) << o.output;
   EXPECT_NE(o.output.find("1.2 mm is 0.0012 m"), std::string::npos) << o.output;
   EXPECT_NE(o.output.find("rodpull: warning: --grain-diameter = 0.4 m"), std::string::npos) << o.output;
-  const Outcome d = run_cli("law predict --phi 0.6 --grain-diameter 1.6e-3 --rod-diameter 1.125e-3 --depth 0.035 "
-                            "--density -5");
+  const Outcome d = run_cli(
+      "law predict --phi 0.6 --grain-diameter 1.6e-3 --rod-diameter 1.125e-3 --depth 0.035 "
+      "--density -5");
   EXPECT_EQ(d.rc, 1) << d.output;
   EXPECT_NE(d.output.find("rodpull: error: --density: -5 out of range; allowed: (0, 100000] kg/m^3"), std::string::npos)
       << d.output;

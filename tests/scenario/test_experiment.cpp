@@ -14,11 +14,11 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
-#include "rodpull_test/scratch.hpp"
 #include "rodpull/io/state_h5.hpp"
-#include "rodpull_test/cli.hpp"
 #include "rodpull/scenario/prepare.hpp"
 #include "rodpull/scenario/withdraw.hpp"
+#include "rodpull_test/cli.hpp"
+#include "rodpull_test/scratch.hpp"
 
 namespace rodpull::scenario {
 namespace {
@@ -27,8 +27,8 @@ namespace fs = std::filesystem;
 
 // A reduced bed: 12 mm container, 20 mm fill, rod 8 mm deep.
 const std::vector<std::string> kSmallBed = {
-    "container.diameter_m=0.012", "container.fill_height_m=0.02", "rod.depth_m=0.008", "rod.above_m=0.004",
-    "preparation.relax_block_steps=5000", "preparation.final_steps=5000"};
+    "container.diameter_m=0.012", "container.fill_height_m=0.02",       "rod.depth_m=0.008",
+    "rod.above_m=0.004",          "preparation.relax_block_steps=5000", "preparation.final_steps=5000"};
 
 Scenario small_scenario(std::vector<std::string> extra = {}) {
   std::vector<std::string> all = kSmallBed;
@@ -171,17 +171,17 @@ TEST(Experiment, ShortenedDefaultRunsEndToEndWithFiniteResults) {
   const Outcome o = run_cli(args);
   ASSERT_EQ(o.rc, 0) << o.output;
   for (const char* f : {"scenario.toml", "run.json", "timeseries.csv", "result.json", "bed.h5", "preparation.json",
-                        "dumps/withdrawal.dump", "checkpoints/latest.h5", "checkpoints/fields_final.h5",
-                        "final.h5"})
+                        "dumps/withdrawal.dump", "checkpoints/latest.h5", "checkpoints/fields_final.h5", "final.h5"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   std::ifstream ts(out / "timeseries.csv");
   std::string header;
   std::getline(ts, header);
-  EXPECT_EQ(header.rfind("step,time_s,rod_displacement_m,buried_depth_m,force_N,normal_force_N,kinetic_energy_J", 0), 0u);
+  EXPECT_EQ(header.rfind("step,time_s,rod_displacement_m,buried_depth_m,force_N,normal_force_N,kinetic_energy_J", 0),
+            0u);
   const auto result = nlohmann::json::parse(std::ifstream(out / "result.json"));
-  for (const char* k : {"n_grains", "grain_diameter_m", "rod_diameter_m", "initial_depth_m", "phi_global", "phi_core",
-                        "pull_speed_m_s", "steady_start_s", "steady_end_s", "force_mean_N", "force_std_N", "N_hydro_N",
-                        "mu_hydro"}) {
+  for (const char* k :
+       {"n_grains", "grain_diameter_m", "rod_diameter_m", "initial_depth_m", "phi_global", "phi_core", "pull_speed_m_s",
+        "steady_start_s", "steady_end_s", "force_mean_N", "force_std_N", "N_hydro_N", "mu_hydro"}) {
     ASSERT_TRUE(result.contains(k)) << k;
     EXPECT_TRUE(std::isfinite(result[k].get<double>())) << k;
   }
@@ -193,8 +193,8 @@ TEST(Experiment, ShortenedDefaultRunsEndToEndWithFiniteResults) {
     ASSERT_TRUE(result.contains(k)) << k;
     EXPECT_GT(result[k].get<double>(), 0.0) << k;
   }
-  EXPECT_NEAR(result["mu_jam"].get<double>(),
-              result["force_mean_N"].get<double>() / result["N_jam_N"].get<double>(), 1e-12);
+  EXPECT_NEAR(result["mu_jam"].get<double>(), result["force_mean_N"].get<double>() / result["N_jam_N"].get<double>(),
+              1e-12);
   for (const char* k : {"jam_radius_m", "n_jam", "jam_radius_spread_m", "jam_radius_found_mean_m",
                         "jam_radius_lower_bound_m", "jam_static_radius_found_mean_m", "jam_excess_radius_m"}) {
     ASSERT_TRUE(result.contains(k)) << k;
@@ -218,7 +218,8 @@ TEST(Experiment, ShortenedDefaultRunsEndToEndWithFiniteResults) {
   for (const char* k : {"mu_jam_contact_point", "mu_jam_lammps", "N_jam_contact_point_N", "N_jam_lammps_N"})
     ASSERT_TRUE(result[k].is_number()) << k;
   EXPECT_NEAR(result["mu_jam_contact_point"].get<double>(), result["mu_jam"].get<double>(),
-              1e-9 * result["mu_jam"].get<double>()) << "the default split is the contact point";
+              1e-9 * result["mu_jam"].get<double>())
+      << "the default split is the contact point";
   EXPECT_GT(result["N_jam_lammps_N"].get<double>(), 2.0 * result["N_jam_contact_point_N"].get<double>())
       << "LAMMPS's half-distance lever of a rod sphere is 3.7-5.3 times the contact point's";
   {
@@ -253,7 +254,8 @@ TEST(Experiment, ShortenedDefaultRunsEndToEndWithFiniteResults) {
     // The pressure column of the dump is the Eq. (3) pressure: positive inside the loaded bed.
     std::ifstream dump(out / "dumps/withdrawal.dump");
     std::string line;
-    while (std::getline(dump, line) && line.rfind("ITEM: ATOMS", 0) != 0) {}
+    while (std::getline(dump, line) && line.rfind("ITEM: ATOMS", 0) != 0) {
+    }
     EXPECT_EQ(line, "ITEM: ATOMS id type radius x y z vx vy vz fx fy fz pressure omegax omegay omegaz tqx tqy tqz");
     std::size_t positive = 0, rows = 0;
     while (std::getline(dump, line) && line.rfind("ITEM", 0) != 0) {
@@ -269,7 +271,8 @@ TEST(Experiment, ShortenedDefaultRunsEndToEndWithFiniteResults) {
   const Outcome rep = run_cli("report " + out.string());
   ASSERT_EQ(rep.rc, 0) << rep.output;
   for (const char* f : {"fig3_run", "fig7a_hydro", "fig7b_rjam", "pressure_map"})
-    for (const char* ext : {".png", ".pdf"}) EXPECT_TRUE(fs::exists(out / "report" / (std::string(f) + ext))) << f << ext;
+    for (const char* ext : {".png", ".pdf"})
+      EXPECT_TRUE(fs::exists(out / "report" / (std::string(f) + ext))) << f << ext;
   EXPECT_TRUE(fs::exists(out / "report/index.html"));
   // Drawn again, the run's report replaces its own figures (derived output; the results stay).
   const auto before = fs::last_write_time(out / "result.json");
@@ -290,8 +293,8 @@ TEST(Experiment, ShortenedDefaultRunsEndToEndWithFiniteResults) {
               1e-9 * result["N_jam_static_N"].get<double>());
   fs::remove_all(pulled);
   const auto run = nlohmann::json::parse(std::ifstream(out / "run.json"));
-  for (const char* k : {"version", "git_commit", "compiler", "threads", "seed", "started", "finished", "wall_s", "steps",
-                        "particles", "particle_steps_per_s", "neighbor_rebuilds", "peak_rss_bytes"})
+  for (const char* k : {"version", "git_commit", "compiler", "threads", "seed", "started", "finished", "wall_s",
+                        "steps", "particles", "particle_steps_per_s", "neighbor_rebuilds", "peak_rss_bytes"})
     EXPECT_TRUE(run.contains(k)) << k;
   // The resolved scenario re-parses to the same values.
   EXPECT_EQ(run_cli("check " + (out / "scenario.toml").string()).rc, 0);

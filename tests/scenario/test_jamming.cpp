@@ -104,14 +104,14 @@ double fit_janssen_kappa(const std::vector<double>& z, const std::vector<double>
 // layering, within 2 Dg of the floor) are left out.
 TEST(StaticBed, ColumnPressureIsHydrostaticAndWallSupportFollowsJanssen) {
   // A column: the rod only 0.5 mm into the bed, so it carries almost nothing.
-  const Scenario s = bed_scenario({"container.diameter_m=0.012", "container.fill_height_m=0.024", "rod.depth_m=0.0005",
-                                   "rod.above_m=0.002", "preparation.relax_block_steps=5000",
-                                   "preparation.final_steps=5000"});
+  const Scenario s =
+      bed_scenario({"container.diameter_m=0.012", "container.fill_height_m=0.024", "rod.depth_m=0.0005",
+                    "rod.above_m=0.002", "preparation.relax_block_steps=5000", "preparation.final_steps=5000"});
   PreparationReport rep;
   const Simulation sim = prepare_bed(s, &rep);
   ASSERT_TRUE(rep.settled);
-  const auto pf = measure::packing_fractions(sim.particles(), s.container_radius, s.rod.effective_diameter(),
-                                             s.grain_diameter);
+  const auto pf =
+      measure::packing_fractions(sim.particles(), s.container_radius, s.rod.effective_diameter(), s.grain_diameter);
   const double rho_g = s.density * s.gravity;
   const DepthStress d = depth_stress(sim, pf.surface_height, 2e-3, 12);
   std::vector<double> z, szz;
@@ -152,9 +152,10 @@ TEST(StaticBed, ColumnPressureIsHydrostaticAndWallSupportFollowsJanssen) {
   RecordProperty("Lambda_fit_m", std::to_string(1.0 / kappa_fit));
   RecordProperty("Lambda_mobilised_m", std::to_string(1.0 / kappa_mob));
   RecordProperty("Lambda_full_m", std::to_string(1.0 / kappa_full));
-  fmt::print("K {:.3f}, <P>/(rho g z) {:.3f} vs (1+2K)/3 {:.3f}; mu mobilised {:.3f} of mu_w {:.2f}; Lambda fit "
-             "{:.3g} m, Rc/(2 mu K) {:.3g} m (mobilised), {:.3g} m (mu_w)\n",
-             K, ratio, (1 + 2 * K) / 3, mu_mob, mu_w, 1 / kappa_fit, 1 / kappa_mob, 1 / kappa_full);
+  fmt::print(
+      "K {:.3f}, <P>/(rho g z) {:.3f} vs (1+2K)/3 {:.3f}; mu mobilised {:.3f} of mu_w {:.2f}; Lambda fit "
+      "{:.3g} m, Rc/(2 mu K) {:.3g} m (mobilised), {:.3g} m (mu_w)\n",
+      K, ratio, (1 + 2 * K) / 3, mu_mob, mu_w, 1 / kappa_fit, 1 / kappa_mob, 1 / kappa_full);
   EXPECT_LT(std::fabs(mu_mob), mu_w * 1.0001) << "Coulomb: at most mu_w";
   // The poured column mobilises almost none of mu_w, and which way the walls hold it depends on
   // the pouring: over seeds 1-5 and the default, the mobilised mu was -0.011 to 0.012 (a sign
@@ -169,9 +170,9 @@ TEST(StaticBed, ColumnPressureIsHydrostaticAndWallSupportFollowsJanssen) {
 // A rod in an unpulled bed (the scenario tier's small bed): the force-virial identity of the
 // static bed (physics.md T8) and N_jam against N_hydro (physics.md §2.3).
 TEST(StaticBed, RodAtRestVirialIdentityAndNJam) {
-  const Scenario s = bed_scenario({"container.diameter_m=0.012", "container.fill_height_m=0.02", "rod.depth_m=0.008",
-                                   "rod.above_m=0.004", "preparation.relax_block_steps=5000",
-                                   "preparation.final_steps=5000"});
+  const Scenario s =
+      bed_scenario({"container.diameter_m=0.012", "container.fill_height_m=0.02", "rod.depth_m=0.008",
+                    "rod.above_m=0.004", "preparation.relax_block_steps=5000", "preparation.final_steps=5000"});
   PreparationReport rep;
   const Simulation sim = prepare_bed(s, &rep);
   ASSERT_TRUE(rep.settled);
@@ -190,8 +191,8 @@ TEST(StaticBed, RodAtRestVirialIdentityAndNJam) {
     inertia += p.x[i].z * p.force[i].z;  // the total force m a: the residual motion
     wall += p.x[i].z * (sim.wall_force_side()[i].z + sim.wall_force_floor()[i].z);
   }
-  for (measure::StressSplit split : {measure::StressSplit::contact_point, measure::StressSplit::radical_plane,
-                                     measure::StressSplit::lammps}) {
+  for (measure::StressSplit split :
+       {measure::StressSplit::contact_point, measure::StressSplit::radical_plane, measure::StressSplit::lammps}) {
     const auto sig = measure::particle_stress(sim, {split, false, false});
     double pair_virial = 0;
     for (std::size_t i = 0; i < p.size(); ++i) pair_virial -= measure::sphere_volume(p.radius[i]) * sig[i](2, 2);
@@ -225,9 +226,10 @@ TEST(StaticBed, RodAtRestVirialIdentityAndNJam) {
   // in this bed): accept 0.41 * [0.5, 5] = [0.2, 2].
   RecordProperty("N_jam_over_N_hydro", std::to_string(rp.n_jam / n_hydro));
   RecordProperty("N_direct_over_N_hydro", std::to_string(n_direct / n_hydro));
-  fmt::print("N_jam {:.4g} N, N_direct {:.4g} N, N_hydro {:.4g} N: N_jam/N_hydro {:.3f}, N_jam/N_direct {:.3f} "
-             "(geometry {:.3f})\n",
-             rp.n_jam, n_direct, n_hydro, rp.n_jam / n_hydro, rp.n_jam / n_direct, geometric);
+  fmt::print(
+      "N_jam {:.4g} N, N_direct {:.4g} N, N_hydro {:.4g} N: N_jam/N_hydro {:.3f}, N_jam/N_direct {:.3f} "
+      "(geometry {:.3f})\n",
+      rp.n_jam, n_direct, n_hydro, rp.n_jam / n_hydro, rp.n_jam / n_direct, geometric);
   EXPECT_GT(rp.n_jam / n_hydro, 0.2);
   EXPECT_LT(rp.n_jam / n_hydro, 2.0);
 }

@@ -74,8 +74,8 @@ TEST(LammpsCli, DataFileBedMustFitTheScenario) {
   const std::string bed = (src / "initial.data").string();
   // A narrower container than the bed's grains.
   fs::path out = fresh("narrow");
-  auto o = run_cli("export-lammps --bed " + bed + " --out " + out.string() + kSmall +
-                   " --set container.diameter_m=0.0095");
+  auto o =
+      run_cli("export-lammps --bed " + bed + " --out " + out.string() + kSmall + " --set container.diameter_m=0.0095");
   EXPECT_EQ(o.rc, 1) << o.output;
   EXPECT_NE(o.output.find("container.diameter_m"), std::string::npos) << o.output;
   EXPECT_FALSE(fs::exists(out));
@@ -123,7 +123,8 @@ TEST(LammpsCli, ImportRefusesWhatIsNotAFinishedExport) {
   EXPECT_EQ(o.rc, 1) << o.output;
   EXPECT_NE(o.output.find("export-lammps"), std::string::npos) << o.output;
   const fs::path src = exported_scenario("import");  // exported, never run
-  std::ofstream(src / "log.lammps") << "LAMMPS (29 Sep 2021 - Update 2)\nERROR: Lost atoms: original 4348 current 4347\n";
+  std::ofstream(src / "log.lammps")
+      << "LAMMPS (29 Sep 2021 - Update 2)\nERROR: Lost atoms: original 4348 current 4347\n";
   o = run_cli("import-lammps " + src.string() + " --out " + out.string());
   EXPECT_EQ(o.rc, 1) << o.output;
   EXPECT_NE(o.output.find("did not finish"), std::string::npos) << o.output;

@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <vector>
 #include <filesystem>
+#include <vector>
 
 #include "rodpull/core/error.hpp"
 #include "rodpull/scenario/packing_control.hpp"
@@ -16,14 +16,15 @@ namespace {
 
 // A smooth decreasing curve like the measured one (0.618 at 0.05, 0.573 at 1), and its inverse.
 double curve(double mu) { return 0.618 - 0.045 * std::log(mu / kMuPrepMin) / std::log(kMuPrepMax / kMuPrepMin); }
-double inverse(double phi) {
-  return kMuPrepMin * std::exp((0.618 - phi) / 0.045 * std::log(kMuPrepMax / kMuPrepMin));
-}
+double inverse(double phi) { return kMuPrepMin * std::exp((0.618 - phi) / 0.045 * std::log(kMuPrepMax / kMuPrepMin)); }
 
 TEST(PackingControl, BisectionFindsTheFrictionOfAnAnalyticCurve) {
   for (double target : {0.58, 0.59, 0.6, 0.61}) {
     int calls = 0;
-    const MuPrepSearch r = find_mu_prep(target, 1e-4, {}, [&](double mu) { ++calls; return curve(mu); });
+    const MuPrepSearch r = find_mu_prep(target, 1e-4, {}, [&](double mu) {
+      ++calls;
+      return curve(mu);
+    });
     ASSERT_TRUE(r.reached) << target;
     EXPECT_NEAR(r.phi_core, target, 1e-4);
     EXPECT_NEAR(std::log(r.mu_prep), std::log(inverse(target)), 0.01) << target;
@@ -49,13 +50,22 @@ TEST(PackingControl, KnownBedsAreNotPreparedAgain) {
   const MuPrepSearch first = find_mu_prep(0.6, 1e-4, {}, curve);
   std::vector<PhiPoint> known = first.evaluated;
   int calls = 0;
-  const MuPrepSearch again = find_mu_prep(0.6, 1e-4, known, [&](double mu) { ++calls; return curve(mu); });
+  const MuPrepSearch again = find_mu_prep(0.6, 1e-4, known, [&](double mu) {
+    ++calls;
+    return curve(mu);
+  });
   EXPECT_EQ(calls, 0);  // the answer is among the known beds
   EXPECT_EQ(again.mu_prep, first.mu_prep);
   // A second target starts from the tightest bracket the known beds give: fewer new beds.
   int fresh = 0, reuse = 0;
-  find_mu_prep(0.605, 1e-4, {}, [&](double mu) { ++fresh; return curve(mu); });
-  find_mu_prep(0.605, 1e-4, known, [&](double mu) { ++reuse; return curve(mu); });
+  find_mu_prep(0.605, 1e-4, {}, [&](double mu) {
+    ++fresh;
+    return curve(mu);
+  });
+  find_mu_prep(0.605, 1e-4, known, [&](double mu) {
+    ++reuse;
+    return curve(mu);
+  });
   EXPECT_LT(reuse, fresh);
 }
 
@@ -159,8 +169,9 @@ TEST(PackingControl, DenseTargetsAreCalibratedWithTapsWhichTheCacheKeyNames) {
 }
 
 TEST(PackingControl, CalibrationBedIsTheScenarioWhenItIsSmall) {
-  const Scenario s = resolve(parse("", "test", {"container.diameter_m=0.012", "container.fill_height_m=0.02",
-                                                 "rod.depth_m=0.008", "preparation.target_phi_core=0.6"}),
+  const Scenario s = resolve(parse("", "test",
+                                   {"container.diameter_m=0.012", "container.fill_height_m=0.02", "rod.depth_m=0.008",
+                                    "preparation.target_phi_core=0.6"}),
                              "test");
   const Scenario c = calibration_scenario(s, 0.3);
   EXPECT_EQ(c.container_radius, s.container_radius);
@@ -170,17 +181,17 @@ TEST(PackingControl, CalibrationBedIsTheScenarioWhenItIsSmall) {
   const Scenario d = calibration_scenario(resolve(Values{}, "default"), 0.3);
   EXPECT_DOUBLE_EQ(2.0 * d.container_radius, 7.5 * d.grain_diameter);
   // The identity ignores what does not shape the bed.
-  const Scenario w = resolve(parse("", "test", {"container.diameter_m=0.012", "container.fill_height_m=0.02",
-                                                 "rod.depth_m=0.008", "withdrawal.speed_m_s=0.002",
-                                                 "preparation.target_phi_core=0.61"}),
+  const Scenario w = resolve(parse("", "test",
+                                   {"container.diameter_m=0.012", "container.fill_height_m=0.02", "rod.depth_m=0.008",
+                                    "withdrawal.speed_m_s=0.002", "preparation.target_phi_core=0.61"}),
                              "test");
   EXPECT_EQ(calibration_identity(s), calibration_identity(w));
-  const Scenario seed = resolve(parse("", "test", {"container.diameter_m=0.012", "container.fill_height_m=0.02",
-                                                    "rod.depth_m=0.008", "simulation.seed=5"}),
-                                "test");
+  const Scenario seed = resolve(
+      parse("", "test",
+            {"container.diameter_m=0.012", "container.fill_height_m=0.02", "rod.depth_m=0.008", "simulation.seed=5"}),
+      "test");
   EXPECT_NE(calibration_identity(s), calibration_identity(seed));
 }
-
 
 // The feedback on the bed itself (run/packing_calibration.hpp): a bed that is denser than its
 // calibration bed by a constant 0.017 and falls more steeply with the friction. Newton steps

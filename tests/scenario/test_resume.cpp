@@ -1,8 +1,8 @@
 // Resume: a withdrawal killed with SIGKILL and resumed from its last periodic checkpoint ends
 // with the same timeseries, final state and results, byte for byte, as the same withdrawal
 // run without interruption.
-#include <algorithm>
 #include <gtest/gtest.h>
+#include <algorithm>
 
 #include <fcntl.h>
 #include <signal.h>
@@ -31,9 +31,9 @@ using test::run_cli;
 // The small bed of test_experiment, a withdrawal of 18000 steps (about 35 neighbour
 // rebuilds, each re-sorting the particles) with a checkpoint every 2000.
 const std::vector<std::string> kArgs = {
-    "container.diameter_m=0.012",       "container.fill_height_m=0.02",  "rod.depth_m=0.008",
-    "rod.above_m=0.004",                "preparation.relax_block_steps=5000", "preparation.final_steps=5000",
-    "withdrawal.travel_m=1.8e-5",       "output.checkpoint_every=2000",  "output.dump_every=5000",
+    "container.diameter_m=0.012", "container.fill_height_m=0.02",       "rod.depth_m=0.008",
+    "rod.above_m=0.004",          "preparation.relax_block_steps=5000", "preparation.final_steps=5000",
+    "withdrawal.travel_m=1.8e-5", "output.checkpoint_every=2000",       "output.dump_every=5000",
     "output.sample_every=100"};
 
 std::string set_args() {
@@ -115,8 +115,9 @@ TEST(Resume, KilledWithdrawalResumesToTheSameBytes) {
   ASSERT_EQ(resumed.rc, 0) << resumed.output;
   EXPECT_NE(resumed.output.find(fmt::format("withdrawal step {} of 18000", ckpt_step)), std::string::npos)
       << resumed.output;
-  std::vector<std::string> files = {"timeseries.csv", "final.h5",        "result.json",
-                                     "fields.vtk",     "dumps/withdrawal.dump", "dumps/withdrawal.xdmf", "bed.h5"};
+  std::vector<std::string> files = {
+      "timeseries.csv",        "final.h5", "result.json", "fields.vtk", "dumps/withdrawal.dump",
+      "dumps/withdrawal.xdmf", "bed.h5"};
   // The per-frame files (XDMF + HDF5, contact network): the same set, the same bytes; the
   // frames after the checkpoint were removed and written again.
   std::size_t frame_files = 0;

@@ -12,8 +12,8 @@
 #include <sstream>
 #include <thread>
 
-#include "rodpull_test/scratch.hpp"
 #include "rodpull_test/cli.hpp"
+#include "rodpull_test/scratch.hpp"
 
 namespace rodpull {
 namespace {
@@ -98,8 +98,8 @@ TEST(Sweep, TinySweepKilledMidwayResumesWithOneRowPerRun) {
       killed = true;
     }
     int st = 0;
-    if (!killed && waitpid(pid, &st, WNOHANG) == pid) FAIL() << "the sweep ended before it could be killed: "
-                                                             << slurp(root / "first.log");
+    if (!killed && waitpid(pid, &st, WNOHANG) == pid)
+      FAIL() << "the sweep ended before it could be killed: " << slurp(root / "first.log");
   }
   ASSERT_TRUE(killed) << "run-000 never finished";
   waitpid(pid, nullptr, 0);
@@ -166,7 +166,8 @@ TEST_P(BadSweepFile, RefusedBeforeAnythingRuns) {
 INSTANTIATE_TEST_SUITE_P(
     Cases, BadSweepFile,
     ::testing::Values(
-        BadSweep{"unknown_axis_key", "[axes]\n\"preparation.mu_prepp\" = [0.1, 0.2]\n", "did you mean 'preparation.mu_prep'"},
+        BadSweep{"unknown_axis_key", "[axes]\n\"preparation.mu_prepp\" = [0.1, 0.2]\n",
+                 "did you mean 'preparation.mu_prep'"},
         BadSweep{"unknown_set_key", "[set]\n\"rod.depht_m\" = 0.01\n[axes]\n\"simulation.seed\" = [1, 2]\n",
                  "did you mean 'rod.depth_m'"},
         BadSweep{"empty_axis", "[axes]\n\"simulation.seed\" = []\n", "axis 'simulation.seed' is empty"},
@@ -209,10 +210,13 @@ TEST(Sweep, SlurmScriptIsValidShellAndNamesEachRunOnce) {
   // records the commands the script would start).
   const fs::path fake = root / "fake_rodpull";
   write(fake, "#!/bin/sh\necho \"$@\" >> " + (root / "calls.txt").string() +
-                  "\nfor a; do case $prev in --out) mkdir -p \"$a\"; touch \"$a/bed.h5\" \"$a/run.json\";; esac; prev=$a; done\n");
+                  "\nfor a; do case $prev in --out) mkdir -p \"$a\"; touch \"$a/bed.h5\" \"$a/run.json\";; esac; "
+                  "prev=$a; done\n");
   fs::permissions(fake, fs::perms::owner_all);
   ASSERT_EQ(std::system(("cd " + root.string() + " && SLURM_ARRAY_TASK_ID=2 RODPULL=" + fake.string() + " bash " +
-                         script.string()).c_str()), 0);
+                         script.string())
+                            .c_str()),
+            0);
   const std::string calls = slurp(root / "calls.txt");
   EXPECT_NE(calls.find("prepare scenarios/bed-01.toml --out beds/bed-01"), std::string::npos) << calls;
   EXPECT_NE(calls.find("pull scenarios/run-002.toml --bed beds/bed-01/bed.h5 --out runs/run-002"), std::string::npos)
@@ -220,7 +224,9 @@ TEST(Sweep, SlurmScriptIsValidShellAndNamesEachRunOnce) {
   // Requeued (or the array submitted again) before the run finished: the task resumes it.
   ASSERT_FALSE(fs::exists(out / "runs" / "run-002" / "result.json"));
   ASSERT_EQ(std::system(("cd " + root.string() + " && SLURM_ARRAY_TASK_ID=2 RODPULL=" + fake.string() + " bash " +
-                         script.string()).c_str()), 0);
+                         script.string())
+                            .c_str()),
+            0);
   const std::string again = slurp(root / "calls.txt").substr(calls.size());
   EXPECT_EQ(again, "resume runs/run-002 --threads 1\n") << again;
   // The time limit's signal: the run gets SIGTERM (to checkpoint), the task requeues itself.
@@ -251,9 +257,10 @@ TEST(Sweep, SlurmScriptIsValidShellAndNamesEachRunOnce) {
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 143) << status;
   EXPECT_EQ(slurp(root / "slow.txt"), "started\nterm\n");
   EXPECT_EQ(slurp(root / "scontrol.txt"), "requeue 76_0\n");
-  EXPECT_NE(run_cli("sweep " + (root / "tiny.toml").string() + " --out " + (root / "o2").string() +
-                    " --emit slurm --time 3h").rc,
-            0);
+  EXPECT_NE(
+      run_cli("sweep " + (root / "tiny.toml").string() + " --out " + (root / "o2").string() + " --emit slurm --time 3h")
+          .rc,
+      0);
   fs::remove_all(root);
 }
 

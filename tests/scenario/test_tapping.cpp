@@ -69,7 +69,7 @@ TEST(Tapping, ABedAtRestFliesFreelyAndRisesByV0SquaredOver2g) {
   }
   ASSERT_LT(sim.kinetic_energy_translational(), 1e-15);
   const double g = 9.8, v0 = std::sqrt(g * 2.0 * r);  // Gamma = 1
-  const double rise = v0 * v0 / (2.0 * g);             // 0.8 mm
+  const double rise = v0 * v0 / (2.0 * g);            // 0.8 mm
   const double z0 = centre_of_mass_z(sim);
   tap(sim, v0);
   double z_max = z0, worst = 0.0;

@@ -14,17 +14,16 @@
 #include <fmt/core.h>
 
 #include "rodpull/core/error.hpp"
-#include "rodpull_test/scratch.hpp"
 #include "rodpull/io/lammps_contacts.hpp"
 #include "rodpull/io/lammps_dump.hpp"
 #include "rodpull/measure/stress.hpp"
 #include "rodpull_test/fixtures.hpp"
+#include "rodpull_test/scratch.hpp"
 
 namespace rodpull::test {
 namespace {
 
 namespace fs = std::filesystem;
-
 
 const char* kBox = "ITEM: BOX BOUNDS ff ff ff\n-1 1\n-1 1\n-1 1\n";
 
@@ -35,7 +34,8 @@ Simulation contact_state() {
   cfg.sort_on_rebuild = false;
   cfg.kinematic_mass = KinematicMass::infinite;
   const double R = 0.8e-3, r = 0.125e-3;
-  const Vec3 n1 = (1.0 / std::sqrt(1.0125)) * Vec3{1.0, 0.1, 0.05}, n2 = (1.0 / std::sqrt(1.0125)) * Vec3{0.1, 0.05, 1.0};
+  const Vec3 n1 = (1.0 / std::sqrt(1.0125)) * Vec3{1.0, 0.1, 0.05},
+             n2 = (1.0 / std::sqrt(1.0125)) * Vec3{0.1, 0.05, 1.0};
   const Vec3 x1 = (1.9 * R - 3e-6) * n1;
   ParticleStore p;
   p.add(0, Species::grain, R, paper::density_kg_m3, {0, 0, 0});
@@ -123,8 +123,10 @@ TEST(LammpsContacts, NormalForcesOfTheForcePassFromAnEndOfStepDump) {
                                  effect = f.max_half_step_effect;
                                });
     EXPECT_EQ(seen, 3u);
-    if (step == 0) EXPECT_EQ(effect, 0.0) << "the setup has no half kick";
-    else EXPECT_GT(effect, 1e-9) << "the kick matters, so undoing it is tested";
+    if (step == 0)
+      EXPECT_EQ(effect, 0.0) << "the setup has no half kick";
+    else
+      EXPECT_GT(effect, 1e-9) << "the kick matters, so undoing it is tested";
   }
 }
 
@@ -134,13 +136,11 @@ TEST(LammpsContacts, PressureOfExplicitForcesIsThePressureOfTheEngine) {
   const fs::path atoms = write_text("rodpull_contacts_atoms2.txt", end_of_step_dump(sim, 40, sim.config().dt));
   const fs::path pairs = write_text("rodpull_contacts_pairs2.txt", pair_dump(sim, 40));
   const auto want = measure::particle_pressure(sim);
-  io::for_each_contact_frame(atoms, pairs, sim.particles(), 1, law_of(sim), false, {},
-                             [&](const io::ContactFrame& f) {
-                               const auto got = measure::particle_pressure(*f.particles, sim.config().container,
-                                                                           f.contacts);
-                               for (std::size_t i = 0; i < got.size(); ++i)
-                                 EXPECT_NEAR(got[i], want[i], 1e-12 * std::fabs(want[i])) << "particle " << i;
-                             });
+  io::for_each_contact_frame(atoms, pairs, sim.particles(), 1, law_of(sim), false, {}, [&](const io::ContactFrame& f) {
+    const auto got = measure::particle_pressure(*f.particles, sim.config().container, f.contacts);
+    for (std::size_t i = 0; i < got.size(); ++i)
+      EXPECT_NEAR(got[i], want[i], 1e-12 * std::fabs(want[i])) << "particle " << i;
+  });
 }
 
 TEST(LammpsContacts, RodPlacedFromTheRecordWhenTheDumpHasOnlyGrains) {
@@ -156,18 +156,21 @@ TEST(LammpsContacts, RodPlacedFromTheRecordWhenTheDumpHasOnlyGrains) {
   bed.x[3].z -= 1e-5;
   const auto want = engine_normals(sim);
   std::size_t rod_pairs = 0;
-  io::for_each_contact_frame(atoms, pairs, bed, 1, law_of(sim), false,
-                             [](std::uint64_t) { return io::RodPlacement{1e-5, 1e-3}; },
-                             [&](const io::ContactFrame& f) {
-                               const ParticleStore& p = *f.particles;
-                               for (const measure::PairForce& c : f.contacts.pairs) {
-                                 if (!p.kinematic[c.first] && !p.kinematic[c.second]) continue;
-                                 const Vec3 del = p.x[c.first] - p.x[c.second];
-                                 const double ref = want.at({p.id[c.first], p.id[c.second]});
-                                 EXPECT_NEAR(dot(c.force, del) / norm(del), ref, 1e-9 * std::fabs(ref));
-                                 ++rod_pairs;
-                               }
-                             });
+  io::for_each_contact_frame(
+      atoms, pairs, bed, 1, law_of(sim), false,
+      [](std::uint64_t) {
+        return io::RodPlacement{1e-5, 1e-3};
+      },
+      [&](const io::ContactFrame& f) {
+        const ParticleStore& p = *f.particles;
+        for (const measure::PairForce& c : f.contacts.pairs) {
+          if (!p.kinematic[c.first] && !p.kinematic[c.second]) continue;
+          const Vec3 del = p.x[c.first] - p.x[c.second];
+          const double ref = want.at({p.id[c.first], p.id[c.second]});
+          EXPECT_NEAR(dot(c.force, del) / norm(del), ref, 1e-9 * std::fabs(ref));
+          ++rod_pairs;
+        }
+      });
   EXPECT_EQ(rod_pairs, 1u);
 }
 
@@ -197,11 +200,11 @@ TEST(LammpsContacts, MalformedDumpsAreInputErrors) {
 }
 
 TEST(LammpsContacts, LocalDumpFramesOneAtATime) {
-  const fs::path f = write_text("rodpull_local_dump.txt",
-                                std::string("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n2\n") + kBox +
-                                    "ITEM: ENTRIES c_a[1] c_a[2] c_b\n1 2 0.5\n3 4 -1.25e-3 \n"
-                                    "ITEM: TIMESTEP\n1000\nITEM: NUMBER OF ENTRIES\n0\n" + kBox +
-                                    "ITEM: ENTRIES c_a[1] c_a[2] c_b\n");
+  const fs::path f =
+      write_text("rodpull_local_dump.txt", std::string("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n2\n") + kBox +
+                                               "ITEM: ENTRIES c_a[1] c_a[2] c_b\n1 2 0.5\n3 4 -1.25e-3 \n"
+                                               "ITEM: TIMESTEP\n1000\nITEM: NUMBER OF ENTRIES\n0\n" +
+                                               kBox + "ITEM: ENTRIES c_a[1] c_a[2] c_b\n");
   io::LocalDumpReader r(f);
   io::LocalFrame fr;
   ASSERT_TRUE(r.next(fr));
@@ -214,8 +217,9 @@ TEST(LammpsContacts, LocalDumpFramesOneAtATime) {
   EXPECT_EQ(fr.step, 1000u);
   EXPECT_EQ(fr.rows(), 0u);
   EXPECT_FALSE(r.next(fr));
-  io::LocalDumpReader bad(write_text("rodpull_local_bad.txt", std::string("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n1\n") +
-                                                                  kBox + "ITEM: ENTRIES c_a c_b\n1\n"));
+  io::LocalDumpReader bad(
+      write_text("rodpull_local_bad.txt",
+                 std::string("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n1\n") + kBox + "ITEM: ENTRIES c_a c_b\n1\n"));
   EXPECT_THROW(bad.next(fr), InputError) << "a row with too few numbers";
 }
 

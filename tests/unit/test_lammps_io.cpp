@@ -4,11 +4,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "rodpull_test/scratch.hpp"
 #include "rodpull/core/error.hpp"
 #include "rodpull/engine/settling_bed.hpp"
 #include "rodpull/io/lammps_data.hpp"
 #include "rodpull/io/lammps_deck.hpp"
+#include "rodpull_test/scratch.hpp"
 
 namespace rodpull {
 namespace {

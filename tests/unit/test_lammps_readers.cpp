@@ -8,12 +8,12 @@
 #include <numbers>
 
 #include "rodpull/core/error.hpp"
-#include "rodpull_test/scratch.hpp"
 #include "rodpull/io/lammps_data.hpp"
 #include "rodpull/io/lammps_dump.hpp"
 #include "rodpull/io/lammps_experiment.hpp"
 #include "rodpull/io/lammps_log.hpp"
 #include "rodpull/scenario/keys.hpp"
+#include "rodpull_test/scratch.hpp"
 
 namespace rodpull {
 namespace {
@@ -114,12 +114,13 @@ TEST(LammpsExperimentDeck, RefusesForceControlledWithdrawal) {
 
 TEST(LammpsExperimentDeck, MassRuleSelectsFixFreeze) {
   const std::string heavy = io::lammps_experiment_deck(scenario_with({}), false, 2e-3);
-  const std::string own = io::lammps_experiment_deck(scenario_with({"rod.mass_rule=own_mass", "preparation.time_step_factor=1"}), false, 2e-3);
+  const std::string own = io::lammps_experiment_deck(
+      scenario_with({"rod.mass_rule=own_mass", "preparation.time_step_factor=1"}), false, 2e-3);
   EXPECT_NE(heavy.find("fix frz rod freeze"), std::string::npos);
   EXPECT_EQ(own.find("freeze"), std::string::npos);
   // Preparation: mu_prep while sedimenting, mu afterwards; drag c = g / v_t per unit mass.
-  const std::string prep =
-      io::lammps_experiment_deck(scenario_with({"preparation.mu_prep=0.05", "preparation.terminal_velocity_m_s=0.05"}), true, 2e-3);
+  const std::string prep = io::lammps_experiment_deck(
+      scenario_with({"preparation.mu_prep=0.05", "preparation.terminal_velocity_m_s=0.05"}), true, 2e-3);
   const auto first = prep.find("pair_style gran/hertz/history");
   const auto second = prep.find("pair_style gran/hertz/history", first + 1);
   ASSERT_NE(second, std::string::npos);
@@ -138,7 +139,7 @@ TEST(LammpsExperimentDeck, TapsAreALoopOfVelocityKicksBetweenSedimentAndTrim) {
   EXPECT_LT(tap, trim);
   EXPECT_NE(d.find("variable itap loop 3\n"), std::string::npos);
   // v0 = 0.5 sqrt(g Dg) with the default grains (1.6 mm, g = 9.8): 0.0626099033699941 m/s.
-  EXPECT_NE(d.find("velocity grains set NULL NULL 0.06260990336999" ), std::string::npos) << d.substr(tap, 300);
+  EXPECT_NE(d.find("velocity grains set NULL NULL 0.06260990336999"), std::string::npos) << d.substr(tap, 300);
   // One period, 0.05 s, at the preparation time step 5 dt.
   const std::string run = "run " + std::to_string(std::llround(0.05 / (5.0 * 1e-4 * std::sqrt(1e-3 / 9.8)))) + "\n";
   EXPECT_NE(d.substr(tap, 300).find(run), std::string::npos) << d.substr(tap, 300);

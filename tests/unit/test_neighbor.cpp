@@ -5,10 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <string>
 #include <map>
 #include <numeric>
 #include <set>
+#include <string>
 #include <utility>
 
 #include "rodpull/core/error.hpp"
@@ -168,13 +168,11 @@ TEST(NeighborList, NonFinitePositionIsAnErrorNotAHang) {
     nl.build(sim.particles(), {});
     FAIL() << "no error";
   } catch (const RunError& e) {
-    EXPECT_NE(std::string(e.what()).find("particle id " + std::to_string(sim.particles().id[17])),
-              std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("particle id " + std::to_string(sim.particles().id[17])), std::string::npos)
         << e.what();
   }
   sim.particles().x[17].y = std::nan("");
   EXPECT_THROW(nl.spatial_order(sim.particles()), RunError);
 }
-
 
 }  // namespace rodpull::test

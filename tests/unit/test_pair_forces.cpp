@@ -66,9 +66,18 @@ void expect_same_as_scalar(bool update, PairPassFn evaluate, bool prefetch = fal
   PackedParticles packed;
   packed.resize(e.x.size());
   for (std::size_t i = 0; i < e.x.size(); ++i) packed.set(i, e.x[i], e.radius[i], e.v[i], e.omega[i], 1.0);
-  const PairPass pass{e.first.data(), e.second.data(), e.m_eff.data(), packed.position_radius.data(),
-                      packed.velocity.data(), packed.spin.data(), shear.data(), force.data(),
-                      ncf.data(), law, dt, prefetch};
+  const PairPass pass{e.first.data(),
+                      e.second.data(),
+                      e.m_eff.data(),
+                      packed.position_radius.data(),
+                      packed.velocity.data(),
+                      packed.spin.data(),
+                      shear.data(),
+                      force.data(),
+                      ncf.data(),
+                      law,
+                      dt,
+                      prefetch};
   // Two calls, split off the 64-pair block size and the 8-pair vector, as threads split the list.
   evaluate(pass, 0, 333, update);
   evaluate(pass, 333, e.first.size(), update);
@@ -83,8 +92,8 @@ void expect_same_as_scalar(bool update, PairPassFn evaluate, bool prefetch = fal
     if (norm2(del) < radsum * radsum) {
       ++touching;
       const Vec3 w = e.radius[i] * e.omega[i] + e.radius[j] * e.omega[j];
-      const ContactForce cf = hertz_history(del, r, radsum - r, e.r_eff[k], e.v[i] - e.v[j], w,
-                                            e.m_eff[k], s, law, dt, update);
+      const ContactForce cf =
+          hertz_history(del, r, radsum - r, e.r_eff[k], e.v[i] - e.v[j], w, e.m_eff[k], s, law, dt, update);
       f = cf.force;
       t = cf.n_cross_ft;
       const double fn = std::fabs(dot(cf.force, del)) / r;
@@ -114,9 +123,7 @@ void expect_same_as_scalar(bool update, PairPassFn evaluate, bool prefetch = fal
 // other CPU runs.
 TEST(PairForces, SteppingPassHasTheBitsOfTheScalarLaw) { expect_same_as_scalar(true, evaluate_pairs); }
 TEST(PairForces, SetupPassHasTheBitsOfTheScalarLaw) { expect_same_as_scalar(false, evaluate_pairs); }
-TEST(PairForces, PortableSteppingPassHasTheBitsOfTheScalarLaw) {
-  expect_same_as_scalar(true, evaluate_pairs_portable);
-}
+TEST(PairForces, PortableSteppingPassHasTheBitsOfTheScalarLaw) { expect_same_as_scalar(true, evaluate_pairs_portable); }
 TEST(PairForces, PortableSetupPassHasTheBitsOfTheScalarLaw) { expect_same_as_scalar(false, evaluate_pairs_portable); }
 // The per-particle sums the pass forms (PairPass::sums) are those of a gather over the stored
 // results (second-partner pairs, then first-partner pairs, each in pair order), bit for bit; a
@@ -154,11 +161,20 @@ void expect_sums_of_the_gather(PairPassFn evaluate) {
   PackedParticles packed;
   packed.resize(n);
   for (std::size_t i = 0; i < n; ++i) packed.set(i, x[i], radius[i], v[i], omega[i], 1.0);
-  const auto run = [&](std::vector<Vec3>& shear, std::vector<Vec3>& force, std::vector<Vec3>& ncf,
-                       PairSums* sums, std::size_t lo, std::size_t hi) {
-    PairPass pass{first.data(), second.data(), m_eff.data(), packed.position_radius.data(),
-                  packed.velocity.data(), packed.spin.data(), shear.data(), force.data(),
-                  ncf.data(), test::paper_law(), paper::time_step(), false};
+  const auto run = [&](std::vector<Vec3>& shear, std::vector<Vec3>& force, std::vector<Vec3>& ncf, PairSums* sums,
+                       std::size_t lo, std::size_t hi) {
+    PairPass pass{first.data(),
+                  second.data(),
+                  m_eff.data(),
+                  packed.position_radius.data(),
+                  packed.velocity.data(),
+                  packed.spin.data(),
+                  shear.data(),
+                  force.data(),
+                  ncf.data(),
+                  test::paper_law(),
+                  paper::time_step(),
+                  false};
     pass.sums = sums;
     pass.sum_lo = lo;
     pass.sum_hi = hi;
@@ -270,8 +286,15 @@ void expect_walls_as_scalar(WallKind wall, bool update) {
   PackedParticles packed;
   packed.resize(x.size());
   for (std::size_t i = 0; i < x.size(); ++i) packed.set(i, x[i], radius[i], v[i], omega[i], mass[i]);
-  const WallPass pass{index.data(), packed.position_radius.data(), packed.velocity.data(),
-                      packed.spin.data(), shear_out.data(), force.data(), ncf.data(), law, dt};
+  const WallPass pass{index.data(),
+                      packed.position_radius.data(),
+                      packed.velocity.data(),
+                      packed.spin.data(),
+                      shear_out.data(),
+                      force.data(),
+                      ncf.data(),
+                      law,
+                      dt};
   evaluate_walls(pass, wall, where, 0, 101, update);
   evaluate_walls(pass, wall, where, 101, index.size(), update);
 

@@ -236,8 +236,8 @@ void expect_finished(FinishFn finish, double drag, bool second_kick, bool ahead 
   FinishPass pass = got.pass(drag, second_kick);
   if (ahead) {
     drift = got.s.pass(true);
-    pass.ahead = {got.s.position_radius.data(), got.s.velocity.data(), got.s.spin.data(), got.s.x_build.data(),
-                  got.s.x_ref.data(), drift.rod_offset, drift.rod_velocity, drift.dt};
+    pass.ahead = {got.s.position_radius.data(), got.s.velocity.data(), got.s.spin.data(),  got.s.x_build.data(),
+                  got.s.x_ref.data(),           drift.rod_offset,      drift.rod_velocity, drift.dt};
   }
   const Moved moved = finish(pass, begin, end);
   Moved want_moved;

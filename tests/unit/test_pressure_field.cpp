@@ -102,9 +102,9 @@ TEST(PressureField, ScanReportsMissingAndUnboundedZones) {
   const double nan = std::nan("");
   // depth 1: excess beyond the last window; depth 2: no excess; depth 3: crossing at 2.25 mm
   // (empty innermost window skipped).
-  const std::vector<double> r = {0.5, 0.4, 0.3, 0.2,  //
+  const std::vector<double> r = {0.5,  0.4, 0.3,  0.2,  //
                                  -0.1, 0.2, -0.3, 0.1,  //
-                                 nan, 0.3, -0.1, -0.2};
+                                 nan,  0.3, -0.1, -0.2};
   const JamRadius j = jam_radius(r, g, 10 * mm);
   EXPECT_EQ(j.status[0], Crossing::beyond);
   EXPECT_EQ(j.status[1], Crossing::no_excess);
@@ -135,8 +135,8 @@ TEST(PressureField, ARadiusAtTwoDepthsIsNoHeadline) {
   g.depth = windows_up_to(4 * mm, 1 * mm, 0.5 * mm);
   g.radial = windows_up_to(4 * mm, 1 * mm, 0.5 * mm);
   // Crossings at 1.5 mm and 2.5 mm at the first two depths, no excess at the others.
-  std::vector<double> r = {0.1, -0.1, -0.2, -0.3,  //
-                           0.2, 0.1, -0.1, -0.2,   //
+  std::vector<double> r = {0.1,  -0.1, -0.2, -0.3,  //
+                           0.2,  0.1,  -0.1, -0.2,  //
                            -0.1, -0.1, -0.1, -0.1,  //
                            -0.1, -0.1, -0.1, -0.1};
   const JamRadius two = jam_radius(r, g, 10 * mm);
@@ -175,8 +175,7 @@ TEST(PressureField, StaticBaselineIsSubtractedFromThePulledRatio) {
   const auto r_jam = jam_ratio(pulled, hydro, nr);
   const auto r_static = jam_ratio(stat, hydro, nr);
   const auto excess = jam_excess(r_jam, r_static);
-  for (std::size_t k = 0; k < nz * nr; ++k)
-    EXPECT_NEAR(excess[k], 0.2 * (1 - g.radial.centre(k % nr) / mm / 2), 1e-12);
+  for (std::size_t k = 0; k < nz * nr; ++k) EXPECT_NEAR(excess[k], 0.2 * (1 - g.radial.centre(k % nr) / mm / 2), 1e-12);
   const JamRadius pulled_j = jam_radius(r_jam, g, 10 * mm);
   const JamRadius static_j = jam_radius(r_static, g, 10 * mm);
   const JamRadius excess_j = jam_radius(excess, g, 10 * mm);
@@ -202,8 +201,8 @@ TEST(PressureField, NJamIntegratesTheRodPressureOverTheBuriedLength) {
   std::vector<double> pressure;
   for (double z = 2.1 * mm; z < 12 * mm; z += 0.25 * mm)
     for (int k = 0; k < 11; ++k) {
-      p.add(id++, Species::rod, 0.125 * mm, 2500, {0.4375 * mm * std::cos(k * 0.57), 0.4375 * mm * std::sin(k * 0.57), z},
-            true);
+      p.add(id++, Species::rod, 0.125 * mm, 2500,
+            {0.4375 * mm * std::cos(k * 0.57), 0.4375 * mm * std::sin(k * 0.57), z}, true);
       pressure.push_back(std::max(0.0, c * (surface - z)));
     }
   RodBins bins{surface, 1 * mm, 9};

@@ -19,7 +19,7 @@ TEST(Rod, PaperGeometry) {
   ASSERT_EQ(c.size(), 1100u);
   for (const Vec3& x : c) EXPECT_NEAR(std::hypot(x.x, x.y), 0.4375e-3, 1e-15);
   EXPECT_NEAR(c[11].z - c[0].z, 0.25e-3, 1e-15);
-  EXPECT_NEAR(c[0].z - 0.125e-3, 25e-3, 1e-15);  // lowest point at bottom_z
+  EXPECT_NEAR(c[0].z - 0.125e-3, 25e-3, 1e-15);      // lowest point at bottom_z
   EXPECT_NEAR(c.back().z + 0.125e-3, 50e-3, 1e-12);  // top at bottom + length
   // Alternate rings are rotated by half a sphere spacing.
   EXPECT_NEAR(std::atan2(c[11].y, c[11].x), M_PI / 11.0, 1e-12);

@@ -66,9 +66,9 @@ TEST(Stress, UnequalSpheresSplitTheVirialAsEachConventionSays) {
     double a1, a2;
   };
   const double radical = (r * r + R1 * R1 - R2 * R2) / (2 * r);
-  for (const Case& c : {Case{StressSplit::contact_point, R1 - delta / 2, R2 - delta / 2},
-                        Case{StressSplit::radical_plane, radical, r - radical},
-                        Case{StressSplit::lammps, r / 2, r / 2}}) {
+  for (const Case& c :
+       {Case{StressSplit::contact_point, R1 - delta / 2, R2 - delta / 2},
+        Case{StressSplit::radical_plane, radical, r - radical}, Case{StressSplit::lammps, r / 2, r / 2}}) {
     const auto s = measure::particle_stress(sim, {c.split, true, false});
     EXPECT_NEAR(s[0](2, 2), -c.a1 * fn / volume(R1), 1e-9 * c.a1 * fn / volume(R1)) << measure::split_name(c.split);
     EXPECT_NEAR(s[1](2, 2), -c.a2 * fn / volume(R2), 1e-9 * c.a2 * fn / volume(R2)) << measure::split_name(c.split);

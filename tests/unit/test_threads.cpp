@@ -121,8 +121,11 @@ TEST(Threads, SkippingThePairsResultsChangesNothing) {
     ASSERT_EQ(a.size(), b.size());
     for (std::size_t i = 0; i < a.size(); ++i) {
       ASSERT_EQ(a.id[i], b.id[i]);
-      for (const auto& [u, w] : {std::pair{a.x[i], b.x[i]}, {a.v[i], b.v[i]}, {a.omega[i], b.omega[i]},
-                                 {a.force[i], b.force[i]}, {a.torque[i], b.torque[i]}}) {
+      for (const auto& [u, w] : {std::pair{a.x[i], b.x[i]},
+                                 {a.v[i], b.v[i]},
+                                 {a.omega[i], b.omega[i]},
+                                 {a.force[i], b.force[i]},
+                                 {a.torque[i], b.torque[i]}}) {
         ASSERT_EQ(u.x, w.x) << threads << " threads, particle " << a.id[i];
         ASSERT_EQ(u.y, w.y) << threads << " threads, particle " << a.id[i];
         ASSERT_EQ(u.z, w.z) << threads << " threads, particle " << a.id[i];

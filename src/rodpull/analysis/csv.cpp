@@ -1,8 +1,8 @@
 #include "rodpull/analysis/csv.hpp"
 
 #include <cerrno>
-#include <cstring>
 #include <charconv>
+#include <cstring>
 #include <fstream>
 
 #include <fmt/core.h>
@@ -74,8 +74,8 @@ CsvTable read_csv(const std::string& path) {
       continue;
     }
     if (cells.size() != t.header.size())
-      throw InputError(fmt::format("{}:{}: {} cells, but the header has {} columns", path, lineno,
-                                   cells.size(), t.header.size()));
+      throw InputError(
+          fmt::format("{}:{}: {} cells, but the header has {} columns", path, lineno, cells.size(), t.header.size()));
     t.rows.push_back(std::move(cells));
     t.line_numbers.push_back(lineno);
   }
@@ -105,8 +105,8 @@ double CsvTable::number(std::size_t row, std::size_t col) const {
   const auto* end = text.data() + text.size();
   const auto [ptr, ec] = std::from_chars(text.data(), end, v);
   if (text.empty() || ec != std::errc() || ptr != end)
-    throw InputError(fmt::format("{}:{}: column '{}' holds '{}', which is not a number", path,
-                                 line_numbers.at(row), header.at(col), text));
+    throw InputError(fmt::format("{}:{}: column '{}' holds '{}', which is not a number", path, line_numbers.at(row),
+                                 header.at(col), text));
   return v;
 }
 

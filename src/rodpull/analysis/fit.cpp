@@ -43,8 +43,7 @@ Solution solve(const Residuals& model, std::size_t n, std::vector<double> x0, co
   gsl_set_error_handler_off();  // report through status codes, never abort the program
   const std::size_t p = x0.size();
   gsl_multifit_nlinear_parameters params = gsl_multifit_nlinear_default_parameters();
-  gsl_multifit_nlinear_workspace* w =
-      gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &params, n, p);
+  gsl_multifit_nlinear_workspace* w = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &params, n, p);
   gsl_multifit_nlinear_fdf fdf{};
   fdf.f = gsl_residuals;
   fdf.df = nullptr;
@@ -55,8 +54,7 @@ Solution solve(const Residuals& model, std::size_t n, std::vector<double> x0, co
   gsl_vector_view xv = gsl_vector_view_array(x0.data(), p);
   int info = 0;
   int status = gsl_multifit_nlinear_init(&xv.vector, &fdf, w);
-  if (status == GSL_SUCCESS)
-    status = gsl_multifit_nlinear_driver(500, 1e-12, 1e-12, 1e-12, nullptr, nullptr, &info, w);
+  if (status == GSL_SUCCESS) status = gsl_multifit_nlinear_driver(500, 1e-12, 1e-12, 1e-12, nullptr, nullptr, &info, w);
   Solution s;
   if (status == GSL_SUCCESS) {
     const gsl_vector* x = gsl_multifit_nlinear_position(w);
@@ -78,19 +76,24 @@ Solution solve(const Residuals& model, std::size_t n, std::vector<double> x0, co
   }
   gsl_multifit_nlinear_free(w);
   if (status != GSL_SUCCESS)
-    throw InputError(fmt::format("law fit: the {} fit did not converge ({}); the data do not "
-                                 "constrain the law", what, gsl_strerror(status)));
+    throw InputError(
+        fmt::format("law fit: the {} fit did not converge ({}); the data do not "
+                    "constrain the law",
+                    what, gsl_strerror(status)));
   if (s.singular)
-    throw InputError(fmt::format("law fit: the data leave the {} fit's parameters unconstrained "
-                                 "(singular covariance)", what));
+    throw InputError(
+        fmt::format("law fit: the data leave the {} fit's parameters unconstrained "
+                    "(singular covariance)",
+                    what));
   return s;
 }
 
 void require_points(std::size_t n, std::size_t p, const char* what) {
   if (n < p + 1)
-    throw InputError(fmt::format("law fit: {} point(s) for the {} fit with {} parameters; need at "
-                                 "least {} (one residual degree of freedom for the standard errors)",
-                                 n, what, p, p + 1));
+    throw InputError(
+        fmt::format("law fit: {} point(s) for the {} fit with {} parameters; need at "
+                    "least {} (one residual degree of freedom for the standard errors)",
+                    n, what, p, p + 1));
 }
 
 /// Eq. (7) with α fixed: y = ln(n (Dg/D)^α) = ln n0 − β ln(φc − φ), φc = φ_max + e^u so that
@@ -103,22 +106,20 @@ struct Stage2 {
   std::size_t dof;
 };
 
-Stage2 fit_divergence(const std::vector<JamPoint>& pts, double alpha, const LawParameters& init,
-                      double phi_max) {
+Stage2 fit_divergence(const std::vector<JamPoint>& pts, double alpha, const LawParameters& init, double phi_max) {
   const Residuals model = [&](const std::vector<double>& x, std::vector<double>& f) {
     const double phi_c = phi_max + std::exp(x[2]);
     for (std::size_t i = 0; i < pts.size(); ++i)
-      f[i] = std::log(pts[i].n) + alpha * std::log(pts[i].size_ratio) -
-             (x[0] - x[1] * std::log(phi_c - pts[i].phi));
+      f[i] = std::log(pts[i].n) + alpha * std::log(pts[i].size_ratio) - (x[0] - x[1] * std::log(phi_c - pts[i].phi));
   };
   const double phi_c0 = std::max(init.phi_c, phi_max + 0.005);
-  const Solution s = solve(model, pts.size(), {std::log(init.n0), init.beta, std::log(phi_c0 - phi_max)},
-                           "Eq. (7)");
+  const Solution s = solve(model, pts.size(), {std::log(init.n0), init.beta, std::log(phi_c0 - phi_max)}, "Eq. (7)");
   const double gap = std::exp(s.x[2]);
   if (gap < 1e-5)
-    throw InputError(fmt::format("law fit: the fit drives phi_c onto the largest phi = {} (phi_c - "
-                                 "phi_max = {:.2g}); the data do not constrain the divergence",
-                                 phi_max, gap));
+    throw InputError(
+        fmt::format("law fit: the fit drives phi_c onto the largest phi = {} (phi_c - "
+                    "phi_max = {:.2g}); the data do not constrain the divergence",
+                    phi_max, gap));
   Stage2 r{};
   r.n0 = std::exp(s.x[0]);
   r.beta = s.x[1];
@@ -149,9 +150,8 @@ AlphaStage fit_alpha(const std::vector<JamPoint>& pts) {
   std::vector<double> phis;
   for (const auto& q : pts) phis.push_back(q.phi);
   std::sort(phis.begin(), phis.end());
-  const auto distinct = static_cast<int>(std::unique(phis.begin(), phis.end(),
-                                                     [](double a, double b) { return std::abs(a - b) < 1e-9; }) -
-                                         phis.begin());
+  const auto distinct = static_cast<int>(
+      std::unique(phis.begin(), phis.end(), [](double a, double b) { return std::abs(a - b) < 1e-9; }) - phis.begin());
   const int degree = std::clamp(distinct - 1, 0, 3);
   double mean = 0, sd = 0;
   for (const auto& q : pts) mean += q.phi;
@@ -182,32 +182,34 @@ std::size_t count_size_ratios(const std::vector<JamPoint>& points) {
   for (const auto& q : points) r.push_back(q.size_ratio);
   std::sort(r.begin(), r.end());
   return static_cast<std::size_t>(
-      std::unique(r.begin(), r.end(), [](double a, double b) { return std::abs(a - b) <= 1e-6 * b; }) -
-      r.begin());
+      std::unique(r.begin(), r.end(), [](double a, double b) { return std::abs(a - b) <= 1e-6 * b; }) - r.begin());
 }
 
 FitResult fit_law(const std::vector<JamPoint>& pts, const FitOptions& opt) {
-  if (opt.joint && opt.alpha)
-    throw InputError("law fit: --joint fits alpha; it cannot be combined with --alpha");
+  if (opt.joint && opt.alpha) throw InputError("law fit: --joint fits alpha; it cannot be combined with --alpha");
   for (const auto& q : pts) {
     if (!(q.n > 0) || !std::isfinite(q.n))
-      throw InputError(fmt::format("{}: n = {} is out of range: the fit needs n > 0 (a positive force)",
-                                   q.source, q.n));
+      throw InputError(
+          fmt::format("{}: n = {} is out of range: the fit needs n > 0 (a positive force)", q.source, q.n));
     if (!(q.size_ratio > 0) || !(q.phi > 0 && q.phi < 1))
       throw InputError(fmt::format("{}: phi = {}, Dg/D = {} are out of range", q.source, q.phi, q.size_ratio));
   }
   const bool alpha_free = !opt.alpha.has_value();
   const std::size_t ratios = count_size_ratios(pts);
   if (alpha_free && ratios < 2)
-    throw InputError(fmt::format("law fit: {} size ratio Dg/D in the data; alpha needs at least 2 "
-                                 "(or fix it with --alpha)", ratios));
+    throw InputError(
+        fmt::format("law fit: {} size ratio Dg/D in the data; alpha needs at least 2 "
+                    "(or fix it with --alpha)",
+                    ratios));
   require_points(pts.size(), opt.joint ? 4 : 3, "Eq. (7)");
   double phi_min = 1, phi_max = 0;
   for (const auto& q : pts) phi_min = std::min(phi_min, q.phi), phi_max = std::max(phi_max, q.phi);
   if (phi_min >= opt.initial.phi_c)
-    throw InputError(fmt::format("law fit: every phi ({} to {}) is at or above the initial phi_c = {}; "
-                                 "Eq. (7) holds only for phi < phi_c (pass --phi-c above the largest "
-                                 "phi to start the fit there)", phi_min, phi_max, opt.initial.phi_c));
+    throw InputError(
+        fmt::format("law fit: every phi ({} to {}) is at or above the initial phi_c = {}; "
+                    "Eq. (7) holds only for phi < phi_c (pass --phi-c above the largest "
+                    "phi to start the fit there)",
+                    phi_min, phi_max, opt.initial.phi_c));
 
   FitResult res;
   res.points = pts.size();
@@ -219,17 +221,18 @@ FitResult fit_law(const std::vector<JamPoint>& pts, const FitOptions& opt) {
     const Residuals model = [&](const std::vector<double>& x, std::vector<double>& f) {
       const double phi_c = phi_max + std::exp(x[3]);
       for (std::size_t i = 0; i < pts.size(); ++i)
-        f[i] = std::log(pts[i].n) - (x[0] - x[1] * std::log(pts[i].size_ratio) -
-                                     x[2] * std::log(phi_c - pts[i].phi));
+        f[i] = std::log(pts[i].n) - (x[0] - x[1] * std::log(pts[i].size_ratio) - x[2] * std::log(phi_c - pts[i].phi));
     };
     const double phi_c0 = std::max(opt.initial.phi_c, phi_max + 0.005);
-    const Solution s = solve(model, pts.size(),
-                             {std::log(opt.initial.n0), opt.initial.alpha, opt.initial.beta,
-                              std::log(phi_c0 - phi_max)}, "joint Eq. (7)");
+    const Solution s = solve(
+        model, pts.size(), {std::log(opt.initial.n0), opt.initial.alpha, opt.initial.beta, std::log(phi_c0 - phi_max)},
+        "joint Eq. (7)");
     const double gap = std::exp(s.x[3]);
     if (gap < 1e-5)
-      throw InputError(fmt::format("law fit: the fit drives phi_c onto the largest phi = {}; the data "
-                                   "do not constrain the divergence", phi_max));
+      throw InputError(
+          fmt::format("law fit: the fit drives phi_c onto the largest phi = {}; the data "
+                      "do not constrain the divergence",
+                      phi_max));
     res.law.n0 = std::exp(s.x[0]);
     res.law.alpha = s.x[1];
     res.law.beta = s.x[2];
@@ -261,8 +264,7 @@ FitResult fit_law(const std::vector<JamPoint>& pts, const FitOptions& opt) {
     const double h = std::max(1e-4, 0.1 * std::sqrt(var_alpha));
     const Stage2 up = fit_divergence(pts, alpha + h, opt.initial, phi_max);
     const Stage2 dn = fit_divergence(pts, alpha - h, opt.initial, phi_max);
-    const double d[3] = {(up.n0 - dn.n0) / (2 * h), (up.phi_c - dn.phi_c) / (2 * h),
-                         (up.beta - dn.beta) / (2 * h)};
+    const double d[3] = {(up.n0 - dn.n0) / (2 * h), (up.phi_c - dn.phi_c) / (2 * h), (up.beta - dn.beta) / (2 * h)};
     for (int k = 0; k < 3; ++k) var[k] += d[k] * d[k] * var_alpha;
   }
   res.law.alpha = alpha;

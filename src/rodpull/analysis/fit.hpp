@@ -31,9 +31,9 @@ struct FitResult {
   std::string method;     ///< "two-stage", "joint" or "alpha-fixed"
   std::size_t points = 0;
   std::size_t size_ratios = 0;
-  std::size_t dof = 0;               ///< residual degrees of freedom of the Eq. (7) fit
-  double rms_log_residual = 0;       ///< sqrt(χ²/dof) of ln n in the Eq. (7) fit
-  int alpha_stage_phi_degree = -1;   ///< degree of the φ polynomial in the α stage (-1: none)
+  std::size_t dof = 0;              ///< residual degrees of freedom of the Eq. (7) fit
+  double rms_log_residual = 0;      ///< sqrt(χ²/dof) of ln n in the Eq. (7) fit
+  int alpha_stage_phi_degree = -1;  ///< degree of the φ polynomial in the α stage (-1: none)
 };
 
 /// Fits Eq. (7) to the points. Standard errors: covariance (JᵀJ)⁻¹ at the optimum scaled by the

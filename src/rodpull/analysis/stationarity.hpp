@@ -9,10 +9,10 @@
 namespace rodpull::analysis {
 
 struct DriftTest {
-  double slope_N_s = 0.0;          ///< b of F = a + b t over the window [N/s]
-  double slope_stderr_N_s = 0.0;   ///< its standard error with n_eff samples [N/s]; NaN if n_eff < 5
-  double drift_N = 0.0;            ///< b times the window's duration: the change across it [N]
-  double relative_drift = 0.0;     ///< |drift_N| / |mean F|
+  double slope_N_s = 0.0;         ///< b of F = a + b t over the window [N/s]
+  double slope_stderr_N_s = 0.0;  ///< its standard error with n_eff samples [N/s]; NaN if n_eff < 5
+  double drift_N = 0.0;           ///< b times the window's duration: the change across it [N]
+  double relative_drift = 0.0;    ///< |drift_N| / |mean F|
   /// |mean F of the last third - mean F of the first third| / |mean F|: a change across the
   /// window that a slowly fluctuating record can hide from the t-test
   double relative_change = 0.0;
@@ -22,8 +22,8 @@ struct DriftTest {
   double effective_samples = 0.0;  ///< n (1 - rho) / (1 + rho)
   std::size_t samples = 0;
   bool stationary = false;
-  std::string verdict;             ///< "stationary", "drifting" or "too short"
-  std::string basis;               ///< "t-test", "magnitude", "relative change" or "none": what decided
+  std::string verdict;  ///< "stationary", "drifting" or "too short"
+  std::string basis;    ///< "t-test", "magnitude", "relative change" or "none": what decided
 };
 
 /// Fewer effective samples than this cannot support a t-test.

@@ -25,8 +25,8 @@ ForceRecord read_force_record(const std::string& path, const RecordColumns& colu
     r.force_N.push_back(t.number(i, cf));
     if (cz >= 0) r.displacement_m.push_back(t.number(i, static_cast<std::size_t>(cz)));
     if (i > 0 && !(r.time_s[i] > r.time_s[i - 1]))
-      throw InputError(fmt::format("{}:{}: column '{}' = {} does not increase (previous {})", path,
-                                   t.line_numbers[i], columns.time, r.time_s[i], r.time_s[i - 1]));
+      throw InputError(fmt::format("{}:{}: column '{}' = {} does not increase (previous {})", path, t.line_numbers[i],
+                                   columns.time, r.time_s[i], r.time_s[i - 1]));
   }
   if (r.time_s.size() < 2)
     throw InputError(fmt::format("{}: {} samples; a record needs at least 2", path, r.time_s.size()));
@@ -55,13 +55,13 @@ SteadyForce steady_force(const ForceRecord& r, double window_s) {
   const double t_last = r.time_s.back();
   const double duration = t_last - r.time_s.front();
   if (!(duration > window_s))
-    throw InputError(fmt::format("{}: --window = {} s is out of range: the record lasts only {} s",
-                                 r.source, window_s, duration));
+    throw InputError(
+        fmt::format("{}: --window = {} s is out of range: the record lasts only {} s", r.source, window_s, duration));
   std::size_t tail = n;
   while (tail > 0 && r.time_s[tail - 1] >= t_last - window_s) --tail;
   if (n - tail < 2)
-    throw InputError(fmt::format("{}: only {} sample(s) in the last --window = {} s; need >= 2",
-                                 r.source, n - tail, window_s));
+    throw InputError(
+        fmt::format("{}: only {} sample(s) in the last --window = {} s; need >= 2", r.source, n - tail, window_s));
   const MeanStd end = mean_std(r.force_N, tail, n);
   const double band = 3.0 * end.std;
   auto inside = [&](double f) {
@@ -71,9 +71,10 @@ SteadyForce steady_force(const ForceRecord& r, double window_s) {
   std::size_t first = n;
   while (first > 0 && inside(r.force_N[first - 1])) --first;
   if (first == n)
-    throw InputError(fmt::format("{}: the last sample F = {} N lies outside F_end ± 3 sigma_end = "
-                                 "{} ± {} N, so the record has no steady window",
-                                 r.source, r.force_N.back(), end.mean, band));
+    throw InputError(
+        fmt::format("{}: the last sample F = {} N lies outside F_end ± 3 sigma_end = "
+                    "{} ± {} N, so the record has no steady window",
+                    r.source, r.force_N.back(), end.mean, band));
   const MeanStd steady = mean_std(r.force_N, first, n);
   return {steady.mean, steady.std, r.time_s[first], t_last, end.mean, end.std, first, n - first};
 }

@@ -29,12 +29,12 @@ ForceRecord read_force_record(const std::string& path, const RecordColumns& colu
 
 /// Result of the steady-force rule.
 struct SteadyForce {
-  double force_mean_N = 0;    ///< ⟨F⟩, mean over the steady window [N]
-  double force_std_N = 0;     ///< standard deviation over the steady window [N]
-  double steady_start_s = 0;  ///< time of the window's first sample [s]
-  double steady_end_s = 0;    ///< time of the last sample [s]
-  double F_end_N = 0;         ///< mean over the last `window` seconds [N]
-  double sigma_end_N = 0;     ///< standard deviation over the last `window` seconds [N]
+  double force_mean_N = 0;       ///< ⟨F⟩, mean over the steady window [N]
+  double force_std_N = 0;        ///< standard deviation over the steady window [N]
+  double steady_start_s = 0;     ///< time of the window's first sample [s]
+  double steady_end_s = 0;       ///< time of the last sample [s]
+  double F_end_N = 0;            ///< mean over the last `window` seconds [N]
+  double sigma_end_N = 0;        ///< standard deviation over the last `window` seconds [N]
   std::size_t first_index = 0;   ///< index of the window's first sample
   std::size_t sample_count = 0;  ///< samples in the steady window
 };
@@ -49,10 +49,10 @@ SteadyForce steady_force(const ForceRecord& record, double window_s = 5.0);
 /// The first slip (paper Fig. 3): under force control F follows the ramp R·t with δz ≈ 0
 /// until the grains yield, after which δz grows.
 struct YieldPoint {
-  double time_s = 0;          ///< onset of the slip [s] (see find_yield)
-  double force_N = 0;         ///< F at that sample [N]
-  double ramp_rate_N_s = 0;   ///< R, least-squares slope of F(t) before the yield [N/s]
-  double travel_m = 0;        ///< total displacement of the record δz(end) − δz(0) [m]
+  double time_s = 0;         ///< onset of the slip [s] (see find_yield)
+  double force_N = 0;        ///< F at that sample [N]
+  double ramp_rate_N_s = 0;  ///< R, least-squares slope of F(t) before the yield [N/s]
+  double travel_m = 0;       ///< total displacement of the record δz(end) − δz(0) [m]
   std::size_t index = 0;
 };
 

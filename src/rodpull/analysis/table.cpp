@@ -25,8 +25,8 @@ void validate_row(const ExperimentRow& r) {
   require(pos(r.grain_diameter_m), r.source, "grain_diameter_m", r.grain_diameter_m, "must be > 0");
   require(pos(r.rod_diameter_m), r.source, "rod_diameter_m", r.rod_diameter_m, "must be > 0");
   require(pos(r.depth_m), r.source, "depth_m", r.depth_m, "must be > 0");
-  require(pos(r.measured_depth_m) && r.measured_depth_m <= r.depth_m, r.source, "measured depth h",
-          r.measured_depth_m, "0 < h <= depth_m (the rod only comes out)");
+  require(pos(r.measured_depth_m) && r.measured_depth_m <= r.depth_m, r.source, "measured depth h", r.measured_depth_m,
+          "0 < h <= depth_m (the rod only comes out)");
   require(pos(r.force_N), r.source, "force_N", r.force_N,
           "must be > 0 (Eq. 6 and the log-space fits need a positive steady force)");
   require(pos(r.density_kg_m3), r.source, "density_kg_m3", r.density_kg_m3, "must be > 0");
@@ -113,8 +113,7 @@ ExperimentRow read_run_directory(const std::string& dir, double default_density)
   return r;
 }
 
-std::vector<ExperimentRow> read_experiment_inputs(const std::vector<std::string>& inputs,
-                                                  double default_density) {
+std::vector<ExperimentRow> read_experiment_inputs(const std::vector<std::string>& inputs, double default_density) {
   std::vector<ExperimentRow> rows;
   for (const auto& in : inputs) {
     if (std::filesystem::is_directory(in)) {
@@ -127,8 +126,7 @@ std::vector<ExperimentRow> read_experiment_inputs(const std::vector<std::string>
   return rows;
 }
 
-std::vector<DerivedRow> derive_rows(const std::vector<ExperimentRow>& rows, double mu_star,
-                                    const Material& material) {
+std::vector<DerivedRow> derive_rows(const std::vector<ExperimentRow>& rows, double mu_star, const Material& material) {
   std::vector<DerivedRow> out;
   for (const auto& r : rows) {
     Material m = material;
@@ -139,10 +137,8 @@ std::vector<DerivedRow> derive_rows(const std::vector<ExperimentRow>& rows, doub
     d.N_hydro_N = hydrostatic_normal_force(r.phi, r.depth_m, r.rod_diameter_m, m);
     d.mu_hydro = r.force_N / d.N_hydro_N;
     d.A_Pa = shell_pressure_scale(r.phi, r.measured_depth_m, mu_star, m);
-    d.n = jam_radius_from_force(r.force_N, r.phi, r.grain_diameter_m, r.rod_diameter_m,
-                                r.measured_depth_m, mu_star, m);
-    d.n_h0 = jam_radius_from_force(r.force_N, r.phi, r.grain_diameter_m, r.rod_diameter_m,
-                                   r.depth_m, mu_star, m);
+    d.n = jam_radius_from_force(r.force_N, r.phi, r.grain_diameter_m, r.rod_diameter_m, r.measured_depth_m, mu_star, m);
+    d.n_h0 = jam_radius_from_force(r.force_N, r.phi, r.grain_diameter_m, r.rod_diameter_m, r.depth_m, mu_star, m);
     out.push_back(d);
   }
   return out;

@@ -10,15 +10,15 @@ namespace rodpull::analysis {
 
 /// One measured (or simulated) withdrawal.
 struct ExperimentRow {
-  std::string source;            ///< "file:line" or the run directory
-  std::string label;             ///< the table's `source` cell ("simulation" for run directories)
-  double phi = 0;                ///< initial global packing fraction [-]
-  double grain_diameter_m = 0;   ///< Dg [m]
-  double rod_diameter_m = 0;     ///< D [m]
-  double depth_m = 0;            ///< initial buried depth h0 [m]
-  double measured_depth_m = 0;   ///< buried depth h when ⟨F⟩ was measured [m] (D7)
-  double force_N = 0;            ///< steady force ⟨F⟩ [N]
-  double density_kg_m3 = 2500;   ///< grain material density ρ [kg/m³]
+  std::string source;           ///< "file:line" or the run directory
+  std::string label;            ///< the table's `source` cell ("simulation" for run directories)
+  double phi = 0;               ///< initial global packing fraction [-]
+  double grain_diameter_m = 0;  ///< Dg [m]
+  double rod_diameter_m = 0;    ///< D [m]
+  double depth_m = 0;           ///< initial buried depth h0 [m]
+  double measured_depth_m = 0;  ///< buried depth h when ⟨F⟩ was measured [m] (D7)
+  double force_N = 0;           ///< steady force ⟨F⟩ [N]
+  double density_kg_m3 = 2500;  ///< grain material density ρ [kg/m³]
 };
 
 /// A row with the quantities of paper §3.1 and §4.1 derived from it.
@@ -44,15 +44,13 @@ std::vector<ExperimentRow> read_experiment_table(const std::string& path, double
 ExperimentRow read_run_directory(const std::string& dir, double default_density_kg_m3);
 
 /// Each input is a table (a file) or a run directory; rows are concatenated in order.
-std::vector<ExperimentRow> read_experiment_inputs(const std::vector<std::string>& inputs,
-                                                  double default_density_kg_m3);
+std::vector<ExperimentRow> read_experiment_inputs(const std::vector<std::string>& inputs, double default_density_kg_m3);
 
 /// Checks a row's ranges; throws InputError naming its source.
 void validate_row(const ExperimentRow& row);
 
 /// N_hydro, μ and n (Eq. 6) for each row, with the gravity of `material` (its density is
 /// overridden by each row's own).
-std::vector<DerivedRow> derive_rows(const std::vector<ExperimentRow>& rows, double mu_star,
-                                    const Material& material);
+std::vector<DerivedRow> derive_rows(const std::vector<ExperimentRow>& rows, double mu_star, const Material& material);
 
 }  // namespace rodpull::analysis

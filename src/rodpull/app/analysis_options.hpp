@@ -3,8 +3,8 @@
 /// parameters with the paper's values as defaults (docs/analysis.md), and JSON helpers.
 #include <string>
 
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "rodpull/analysis/fit.hpp"
@@ -24,8 +24,8 @@ inline CLI::Validator in_range(double lo, double hi, const std::string& unit, bo
           return "'" + text + "' is not a number";
         }
         const bool ok = (lo_open ? v > lo : v >= lo) && v <= hi;
-        return ok ? std::string() : fmt::format("{} out of range; allowed: {}{:g}, {:g}] {}", text, lo_open ? "(" : "[",
-                                                lo, hi, unit);
+        return ok ? std::string()
+                  : fmt::format("{} out of range; allowed: {}{:g}, {:g}] {}", text, lo_open ? "(" : "[", lo, hi, unit);
       },
       "");
 }
@@ -57,8 +57,8 @@ inline nlohmann::json fit_json(const analysis::FitResult& f, bool initial_depth)
   j["phi_c"] = f.law.phi_c;
   j["beta"] = f.law.beta;
   j["mu_star"] = f.law.mu_star;
-  j["stderr"] = {{"alpha", f.stderr_.alpha}, {"n0", f.stderr_.n0}, {"phi_c", f.stderr_.phi_c},
-                 {"beta", f.stderr_.beta}};
+  j["stderr"] = {
+      {"alpha", f.stderr_.alpha}, {"n0", f.stderr_.n0}, {"phi_c", f.stderr_.phi_c}, {"beta", f.stderr_.beta}};
   j["method"] = f.method;
   j["points"] = f.points;
   j["size_ratios"] = f.size_ratios;

@@ -44,16 +44,16 @@ void run_demo(const DemoOptions& o) {
     if (s > 0) sim.step();
     if (s % every == 0 || s == o.steps)
       csv.print("{},{:.9e},{:.9e},{:.9e},{},{:.9e},{}\n", sim.step_count(), sim.time(),
-                sim.kinetic_energy_translational(), sim.kinetic_energy_rotational(),
-                sim.contact_count(), sim.kinematic_force().z, sim.neighbors().rebuild_count());
+                sim.kinetic_energy_translational(), sim.kinetic_energy_rotational(), sim.contact_count(),
+                sim.kinematic_force().z, sim.neighbors().rebuild_count());
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double ps = static_cast<double>(sim.particles().size()) * static_cast<double>(o.steps);
   fmt::print("demo: {} particles ({} grains), {} steps in {:.2f} s on {} threads: {:.3g} particle-steps/s\n",
              sim.particles().size(), o.grains, o.steps, wall, omp_get_max_threads(), ps / wall);
   fmt::print("demo: final kinetic energy {:.3e} J, {} contacts, {} neighbour rebuilds; wrote {}\n",
-             sim.kinetic_energy_translational(), sim.contact_count(),
-             sim.neighbors().rebuild_count(), (fs::path(o.out) / "timeseries.csv").string());
+             sim.kinetic_energy_translational(), sim.contact_count(), sim.neighbors().rebuild_count(),
+             (fs::path(o.out) / "timeseries.csv").string());
 }
 
 }  // namespace
@@ -64,8 +64,7 @@ void register_demo(CLI::App& app) {
   cmd->add_option("--out", opts->out, "Output directory")->required();
   cmd->add_option("--grains", opts->grains, "Number of grains")->check(CLI::Range(1, 10000000));
   cmd->add_option("--steps", opts->steps, "Number of time steps")->check(CLI::Range(0, 2000000000));
-  cmd->add_option("--threads", opts->threads, "OpenMP threads (default: all cores)")
-      ->check(CLI::Range(1, 1024));
+  cmd->add_option("--threads", opts->threads, "OpenMP threads (default: all cores)")->check(CLI::Range(1, 1024));
   cmd->add_flag("--force", opts->force, "Overwrite an existing output directory");
   cmd->callback([opts] { run_demo(*opts); });
 }

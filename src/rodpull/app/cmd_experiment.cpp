@@ -53,7 +53,10 @@ void register_experiment(CLI::App& app) {
 
   auto* pull = app.add_subcommand("pull", "Withdraw the rod from a prepared bed (bed.h5)");
   add_common(pull, *a, true);
-  pull->add_option("--bed", a->bed, "Prepared bed: bed.h5 from prepare or run, or a LAMMPS data file (atom_style sphere, type 1 grains, type 2 rod; no contact history)")->required();
+  pull->add_option("--bed", a->bed,
+                   "Prepared bed: bed.h5 from prepare or run, or a LAMMPS data file (atom_style sphere, type 1 grains, "
+                   "type 2 rod; no contact history)")
+      ->required();
   pull->callback([a] { run_pull(load_scenario(a->scenario_file, a->sets), a->bed, options(*a)); });
 
   auto* resume = app.add_subcommand("resume", "Continue an interrupted run or pull from its last checkpoint");
@@ -70,14 +73,17 @@ void register_experiment(CLI::App& app) {
     fmt::print(stderr, "{}: valid; the withdrawal takes {} steps\n", s.source, s.withdrawal_steps);
   });
 
-  auto* cols = app.add_subcommand("columns", "Print the columns of timeseries.csv (name, unit, meaning) as a Markdown table");
+  auto* cols =
+      app.add_subcommand("columns", "Print the columns of timeseries.csv (name, unit, meaning) as a Markdown table");
   cols->callback([] { fmt::print("{}", timeseries_columns_markdown()); });
 
   auto* sc = app.add_subcommand("scenario", "Print the embedded default scenario as TOML, with comments");
   sc->add_flag("--markdown", a->markdown, "Print the key reference as a Markdown table instead");
   sc->callback([a] {
-    if (a->markdown) fmt::print("{}", scenario::markdown_reference());
-    else fmt::print("{}", scenario::render(scenario::Values{}, true));
+    if (a->markdown)
+      fmt::print("{}", scenario::markdown_reference());
+    else
+      fmt::print("{}", scenario::render(scenario::Values{}, true));
   });
 }
 

@@ -10,9 +10,9 @@ using namespace rodpull::run;  // the pipeline these commands start
 
 void register_lammps(CLI::App& app) {
   auto rq = std::make_shared<ExportRequest>();
-  auto* ex = app.add_subcommand(
-      "export-lammps",
-      "Write a LAMMPS run directory (deck, data file) of a scenario (preparation + withdrawal) or of a bed (withdrawal)");
+  auto* ex = app.add_subcommand("export-lammps",
+                                "Write a LAMMPS run directory (deck, data file) of a scenario (preparation + "
+                                "withdrawal) or of a bed (withdrawal)");
   ex->add_option("input", rq->input,
                  "SCENARIO.toml, or BED.h5 (exported with its own scenario); default: the embedded scenario");
   ex->add_option("--bed", rq->bed, "Bed to withdraw from (bed.h5 or a LAMMPS data file) with the scenario given");
@@ -25,8 +25,8 @@ void register_lammps(CLI::App& app) {
     bool force = false;
   };
   auto ia = std::make_shared<ImportArgs>();
-  auto* im = app.add_subcommand("import-lammps",
-                                "Read a finished LAMMPS run of export-lammps into a rodpull run directory");
+  auto* im =
+      app.add_subcommand("import-lammps", "Read a finished LAMMPS run of export-lammps into a rodpull run directory");
   im->add_option("dir", ia->dir, "Directory written by export-lammps, after LAMMPS ran in it")->required();
   im->add_option("--out", ia->out, "Run directory to create")->required();
   im->add_flag("--force", ia->force, "If --out exists, keep it as OUT.replaced-<time> and write a new one");

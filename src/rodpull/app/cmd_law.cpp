@@ -48,15 +48,15 @@ void run_predict(const PredictOptions& o) {
   const double force = law_force(o.phi, o.grain_diameter_m, o.rod_diameter_m, o.depth_m, o.law, o.material);
   const double A = shell_pressure_scale(o.phi, o.depth_m, o.law.mu_star, o.material);
   if (o.json) {
-    const nlohmann::json j = {{"force_N", force}, {"n", n}, {"jam_radius_m", n * o.grain_diameter_m},
-                              {"A_Pa", A}};
+    const nlohmann::json j = {{"force_N", force}, {"n", n}, {"jam_radius_m", n * o.grain_diameter_m}, {"A_Pa", A}};
     fmt::print("{}\n", j.dump(2));
     return;
   }
-  fmt::print("law predict (Eqs. 7-8): phi = {}, Dg = {} m, D = {} m, h = {} m, Dg/D = {:.4g}\n"
-             "  n = {:.4g} (jammed radius n Dg = {:.4g} m)\n  <F> = {:.6g} N  (A = {:.6g} Pa)\n",
-             o.phi, o.grain_diameter_m, o.rod_diameter_m, o.depth_m,
-             o.grain_diameter_m / o.rod_diameter_m, n, n * o.grain_diameter_m, force, A);
+  fmt::print(
+      "law predict (Eqs. 7-8): phi = {}, Dg = {} m, D = {} m, h = {} m, Dg/D = {:.4g}\n"
+      "  n = {:.4g} (jammed radius n Dg = {:.4g} m)\n  <F> = {:.6g} N  (A = {:.6g} Pa)\n",
+      o.phi, o.grain_diameter_m, o.rod_diameter_m, o.depth_m, o.grain_diameter_m / o.rod_diameter_m, n,
+      n * o.grain_diameter_m, force, A);
 }
 
 void run_fit(const LawFitInputs& o, bool json) {
@@ -66,8 +66,8 @@ void run_fit(const LawFitInputs& o, bool json) {
     return;
   }
   const auto& r = f.fit;
-  fmt::print("law fit: {} points, {} size ratios, method {}, n from Eq. (6) with h = {} depth\n",
-             r.points, r.size_ratios, r.method, o.initial_depth ? "initial" : "measured");
+  fmt::print("law fit: {} points, {} size ratios, method {}, n from Eq. (6) with h = {} depth\n", r.points,
+             r.size_ratios, r.method, o.initial_depth ? "initial" : "measured");
   auto line = [](const char* name, double v, double e, const char* note) {
     fmt::print("  {:<7} = {:.4g} ± {:.2g}{}\n", name, v, e, note);
   };

@@ -8,10 +8,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
-#include <functional>
 #include <vector>
 
 #include <unistd.h>
@@ -30,7 +30,6 @@
 #include "rodpull/sweep/summary.hpp"
 
 #include <nlohmann/json.hpp>
-
 
 namespace rodpull::app {
 namespace {
@@ -59,18 +58,19 @@ double law_or_nan(double phi, double dg, double d, double h, const LawParameters
 
 std::string analysis_csv(const FittedTable& t, const LawFitInputs& in) {
   const auto& law = t.fit.law;
-  std::string s = "source,label,phi,grain_diameter_m,rod_diameter_m,size_ratio,depth_m,measured_depth_m,"
-                  "density_kg_m3,force_N,N_hydro_N,mu_hydro,A_Pa,n,n_h0,n_fit,n_scaled,force_law_N\n";
+  std::string s =
+      "source,label,phi,grain_diameter_m,rod_diameter_m,size_ratio,depth_m,measured_depth_m,"
+      "density_kg_m3,force_N,N_hydro_N,mu_hydro,A_Pa,n,n_h0,n_fit,n_scaled,force_law_N\n";
   for (const auto& d : t.rows) {
     const auto& r = d.row;
     Material m = in.material;
     m.density_kg_m3 = r.density_kg_m3;
     const double n_fit = in.initial_depth ? d.n_h0 : d.n;
     const double h = in.initial_depth ? r.depth_m : r.measured_depth_m;
-    s += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", csv_escape(r.source), csv_escape(r.label),
-                     num(r.phi), num(r.grain_diameter_m), num(r.rod_diameter_m), num(d.size_ratio),
-                     num(r.depth_m), num(r.measured_depth_m), num(r.density_kg_m3), num(r.force_N),
-                     num(d.N_hydro_N), num(d.mu_hydro), num(d.A_Pa), num(d.n), num(d.n_h0), num(n_fit),
+    s += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", csv_escape(r.source),
+                     csv_escape(r.label), num(r.phi), num(r.grain_diameter_m), num(r.rod_diameter_m), num(d.size_ratio),
+                     num(r.depth_m), num(r.measured_depth_m), num(r.density_kg_m3), num(r.force_N), num(d.N_hydro_N),
+                     num(d.mu_hydro), num(d.A_Pa), num(d.n), num(d.n_h0), num(n_fit),
                      num(n_fit * std::pow(d.size_ratio, law.alpha)),
                      num(law_or_nan(r.phi, r.grain_diameter_m, r.rod_diameter_m, h, law, m)));
   }
@@ -87,7 +87,8 @@ std::string curves_csv(const FittedTable& t, const LawFitInputs& in) {
   double phi_min = 1, phi_max = 0;
   for (const auto& d : t.rows) {
     const auto& r = d.row;
-    auto& g = groups.try_emplace({r.grain_diameter_m, r.rod_diameter_m}, Group{r.grain_diameter_m, r.rod_diameter_m}).first->second;
+    auto& g = groups.try_emplace({r.grain_diameter_m, r.rod_diameter_m}, Group{r.grain_diameter_m, r.rod_diameter_m})
+                  .first->second;
     g.h += in.initial_depth ? r.depth_m : r.measured_depth_m;
     g.h0 += r.depth_m;
     g.rho += r.density_kg_m3;
@@ -135,9 +136,10 @@ fs::path python_dir() {
   const fs::path exe = fs::read_symlink("/proc/self/exe").parent_path();
   for (const fs::path& d : {exe / "share/rodpull/python", exe.parent_path() / "share/rodpull/python"})
     if (fs::exists(d / "report_run.py")) return d;
-  throw RunError(fmt::format("report: no plotting scripts in {0}/share/rodpull/python or {1}/share/rodpull/python "
-                             "(set RODPULL_PYTHON_DIR to the python/ directory of rodpull's sources)",
-                             exe.string(), exe.parent_path().string()));
+  throw RunError(
+      fmt::format("report: no plotting scripts in {0}/share/rodpull/python or {1}/share/rodpull/python "
+                  "(set RODPULL_PYTHON_DIR to the python/ directory of rodpull's sources)",
+                  exe.string(), exe.parent_path().string()));
 }
 
 /// The plotting interpreter and the script (the interpreter overridable for tests).
@@ -180,16 +182,18 @@ void into_report_dir(const fs::path& out, bool force, const std::function<void(c
   const bool ours = fs::is_directory(out) && (fs::exists(out / kReportMarker) || is_unmarked_report(out));
   if (!ours) {
     io::create_output_dir(out.string(), force);
-    io::write_file_atomic((out / kReportMarker).string(), "figures and tables drawn by rodpull report; the next "
-                                                          "rodpull report of the same input replaces them\n");
+    io::write_file_atomic((out / kReportMarker).string(),
+                          "figures and tables drawn by rodpull report; the next "
+                          "rodpull report of the same input replaces them\n");
     draw(out);
     return;
   }
   const fs::path fresh = out.string() + fmt::format(".drawing-{}", ::getpid());
   fs::remove_all(fresh);
   fs::create_directories(fresh);
-  io::write_file_atomic((fresh / kReportMarker).string(), "figures and tables drawn by rodpull report; the next "
-                                                          "rodpull report of the same input replaces them\n");
+  io::write_file_atomic((fresh / kReportMarker).string(),
+                        "figures and tables drawn by rodpull report; the next "
+                        "rodpull report of the same input replaces them\n");
   try {
     draw(fresh);
   } catch (...) {
@@ -211,8 +215,8 @@ bool is_run_directory(const fs::path& p) {
 void run_run_report(const fs::path& dir, const ReportOptions& o) {
   const fs::path out = o.out.empty() ? dir / "report" : fs::path(o.out);
   if (!fs::exists(dir / "fields.h5"))
-    throw InputError(fmt::format("{}: no fields.h5 in this run directory (written by rodpull run and pull)",
-                                 dir.string()));
+    throw InputError(
+        fmt::format("{}: no fields.h5 in this run directory (written by rodpull run and pull)", dir.string()));
   python_command("report_run.py", {});  // the script exists: before anything is written
   into_report_dir(out, o.force, [&](const fs::path& to) {
     run_python(python_command("report_run.py", {dir.string(), to.string()}));
@@ -231,7 +235,8 @@ void run_sweep_report(const fs::path& dir, const ReportOptions& o) {
   into_report_dir(out, o.force, [&](const fs::path& to) {
     run_python(python_command("report_sweep.py", {dir.string(), to.string()}));
   });
-  fmt::print("report: sweep of {} runs ({} finished) -> {}\n", plan.runs.size(), c.finished, (out / "index.html").string());
+  fmt::print("report: sweep of {} runs ({} finished) -> {}\n", plan.runs.size(), c.finished,
+             (out / "index.html").string());
 }
 
 void run_report(const ReportOptions& o) {
@@ -248,8 +253,8 @@ void run_report(const ReportOptions& o) {
     write_file(to / "fit.json", fit_json(t.fit, o.fit.initial_depth).dump(2) + "\n");
     run_python(python_command("report_experiment.py", {to.string()}));
   });
-  fmt::print("report: {} rows, fit {} (alpha {:.3g}, n0 {:.3g}, phi_c {:.4g}, beta {:.3g}) -> {}\n",
-             t.rows.size(), t.fit.method, t.fit.law.alpha, t.fit.law.n0, t.fit.law.phi_c, t.fit.law.beta,
+  fmt::print("report: {} rows, fit {} (alpha {:.3g}, n0 {:.3g}, phi_c {:.4g}, beta {:.3g}) -> {}\n", t.rows.size(),
+             t.fit.method, t.fit.law.alpha, t.fit.law.n0, t.fit.law.phi_c, t.fit.law.beta,
              (out / "index.html").string());
 }
 
@@ -257,7 +262,8 @@ void run_report(const ReportOptions& o) {
 
 void register_report(CLI::App& app) {
   auto o = std::make_shared<ReportOptions>();
-  auto* cmd = app.add_subcommand("report", "Figures: Fig. 4a/4b, 8a/8b for an experiment table or several runs; for one "
+  auto* cmd = app.add_subcommand("report",
+                                 "Figures: Fig. 4a/4b, 8a/8b for an experiment table or several runs; for one "
                                  "run directory Fig. 3, 7a/7b and the pressure map; for a sweep Fig. 6a-c, 7c");
   add_fit_flags(cmd, o->fit);
   cmd->add_option("--out", o->out, "Output directory (default: report/ beside the table)");

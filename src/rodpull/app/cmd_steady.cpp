@@ -52,13 +52,19 @@ Analysed analyse(const std::string& path, const SteadyOptions& o) {
 
 nlohmann::json to_json(const std::string& path, const Analysed& a) {
   const SteadyForce& s = a.steady;
-  nlohmann::json j = {{"force_mean_N", s.force_mean_N}, {"force_std_N", s.force_std_N},
-                      {"steady_start_s", s.steady_start_s}, {"steady_end_s", s.steady_end_s},
-                      {"F_end_N", s.F_end_N}, {"sigma_end_N", s.sigma_end_N},
-                      {"record", path}, {"steady_samples", s.sample_count},
-                      {"steady_drift_N_s", a.drift.slope_N_s}, {"steady_drift_relative", a.drift.relative_drift},
+  nlohmann::json j = {{"force_mean_N", s.force_mean_N},
+                      {"force_std_N", s.force_std_N},
+                      {"steady_start_s", s.steady_start_s},
+                      {"steady_end_s", s.steady_end_s},
+                      {"F_end_N", s.F_end_N},
+                      {"sigma_end_N", s.sigma_end_N},
+                      {"record", path},
+                      {"steady_samples", s.sample_count},
+                      {"steady_drift_N_s", a.drift.slope_N_s},
+                      {"steady_drift_relative", a.drift.relative_drift},
                       {"steady_relative_change", a.drift.relative_change},
-                      {"steady_drift_t", a.drift.t_statistic}, {"steady_verdict", a.drift.verdict},
+                      {"steady_drift_t", a.drift.t_statistic},
+                      {"steady_verdict", a.drift.verdict},
                       {"steady_verdict_basis", a.drift.basis}};
   if (!a.record.displacement_m.empty()) j["displacement_mean_m"] = a.displacement_m;
   if (a.yield) {
@@ -71,17 +77,17 @@ nlohmann::json to_json(const std::string& path, const Analysed& a) {
 
 void print_text(const std::string& path, const Analysed& a) {
   const SteadyForce& s = a.steady;
-  fmt::print("{}:\n  <F> = {:.6g} N ± {:.3g} N (std) over t = {:.6g} .. {:.6g} s ({} samples)\n"
-             "  F_end = {:.6g} N, sigma_end = {:.3g} N\n",
-             path, s.force_mean_N, s.force_std_N, s.steady_start_s, s.steady_end_s, s.sample_count,
-             s.F_end_N, s.sigma_end_N);
+  fmt::print(
+      "{}:\n  <F> = {:.6g} N ± {:.3g} N (std) over t = {:.6g} .. {:.6g} s ({} samples)\n"
+      "  F_end = {:.6g} N, sigma_end = {:.3g} N\n",
+      path, s.force_mean_N, s.force_std_N, s.steady_start_s, s.steady_end_s, s.sample_count, s.F_end_N, s.sigma_end_N);
   if (!a.record.displacement_m.empty())
     fmt::print("  mean displacement in the steady window = {:.6g} m\n", a.displacement_m);
   fmt::print("  drift across the window {:.3g} N ({:.2g} of <F>): {} ({})\n", a.drift.drift_N, a.drift.relative_drift,
              a.drift.verdict, a.drift.basis);
   if (a.yield)
-    fmt::print("  yield at t = {:.6g} s, F = {:.6g} N; ramp rate R = {:.4g} N/s\n", a.yield->time_s,
-               a.yield->force_N, a.yield->ramp_rate_N_s);
+    fmt::print("  yield at t = {:.6g} s, F = {:.6g} N; ramp rate R = {:.4g} N/s\n", a.yield->time_s, a.yield->force_N,
+               a.yield->ramp_rate_N_s);
 }
 
 /// --runs: every row of the run log names a record (column `record`, relative to the log);
@@ -89,9 +95,8 @@ void print_text(const std::string& path, const Analysed& a) {
 void complete_run_log(const SteadyOptions& o) {
   const CsvTable log = read_csv(o.runs);
   const std::size_t c_record = log.require_column("record");
-  const std::vector<std::string> added = {"force_N", "force_std_N", "steady_start_s", "steady_end_s",
-                                          "F_end_N", "sigma_end_N", "displacement_m",
-                                          "yield_time_s", "yield_force_N"};
+  const std::vector<std::string> added = {"force_N",     "force_std_N",    "steady_start_s", "steady_end_s", "F_end_N",
+                                          "sigma_end_N", "displacement_m", "yield_time_s",   "yield_force_N"};
   for (const auto& name : added)
     if (log.column(name) >= 0)
       throw InputError(fmt::format("{}: column '{}' already present; steady --runs adds it", o.runs, name));
@@ -113,9 +118,10 @@ void complete_run_log(const SteadyOptions& o) {
       const double rho = c_rho >= 0 ? log.number(i, static_cast<std::size_t>(c_rho)) : 2500.0;
       const double phi = m / (rho * v);
       if (!(std::isfinite(phi) && phi > 0.0 && phi < 1.0))
-        throw InputError(fmt::format("{}: row {}: mass_kg = {} and volume_m3 = {} (density {} kg/m^3) give phi = {:.4g}; "
-                                     "allowed: a packing fraction in (0, 1) (masses in kg, volumes in m^3)",
-                                     o.runs, i + 1, m, v, rho, phi));
+        throw InputError(
+            fmt::format("{}: row {}: mass_kg = {} and volume_m3 = {} (density {} kg/m^3) give phi = {:.4g}; "
+                        "allowed: a packing fraction in (0, 1) (masses in kg, volumes in m^3)",
+                        o.runs, i + 1, m, v, rho, phi));
     }
   for (std::size_t i = 0; i < log.rows.size(); ++i) {
     const std::string rel = log.rows[i][c_record];
@@ -124,9 +130,8 @@ void complete_run_log(const SteadyOptions& o) {
     std::string line;
     for (const auto& cell : log.rows[i]) line += csv_escape(cell) + ",";
     const auto& s = a.steady;
-    line += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},", s.force_mean_N,
-                        s.force_std_N, s.steady_start_s, s.steady_end_s, s.F_end_N, s.sigma_end_N,
-                        a.displacement_m);
+    line += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},", s.force_mean_N, s.force_std_N,
+                        s.steady_start_s, s.steady_end_s, s.F_end_N, s.sigma_end_N, a.displacement_m);
     line += a.yield ? fmt::format("{:.9g},{:.9g}\n", a.yield->time_s, a.yield->force_N) : "nan,nan\n";
     text += line;
   }

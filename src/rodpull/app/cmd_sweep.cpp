@@ -58,9 +58,10 @@ void open_sweep_dir(const sweep::Plan& plan, const SweepArgs& a) {
       return;
     }
     if (!a.force)
-      throw InputError(fmt::format("--out {}: exists and does not hold this sweep ({}); choose another directory "
-                                   "or pass --force to keep it as {}.replaced-<time>",
-                                   a.out, fs::exists(m) ? "its runs differ" : "no sweep.json", a.out));
+      throw InputError(
+          fmt::format("--out {}: exists and does not hold this sweep ({}); choose another directory "
+                      "or pass --force to keep it as {}.replaced-<time>",
+                      a.out, fs::exists(m) ? "its runs differ" : "no sweep.json", a.out));
   }
   io::create_output_dir(a.out, a.force);
   io::write_file_atomic((fs::path(a.out) / "sweep.json").string(), manifest.dump(2) + "\n");
@@ -74,20 +75,18 @@ void print_collected(const std::string& dir, const sweep::Collected& c) {
 
 void run(const SweepArgs& a) {
   if (!a.collect.empty()) {
-    if (!a.file.empty() || !a.out.empty())
-      throw InputError("--collect DIR takes no sweep file and no --out");
+    if (!a.file.empty() || !a.out.empty()) throw InputError("--collect DIR takes no sweep file and no --out");
     const sweep::Plan plan = read_manifest(a.collect);
     print_collected(a.collect, sweep::collect(plan, a.collect));
     return;
   }
   if (a.file.empty()) throw InputError("give a sweep file (or --collect DIR)");
   if (a.out.empty()) throw InputError("--out DIR is required");
-  if (!a.emit.empty() && a.emit != "slurm")
-    throw InputError(fmt::format("--emit '{}': allowed: slurm", a.emit));
+  if (!a.emit.empty() && a.emit != "slurm") throw InputError(fmt::format("--emit '{}': allowed: slurm", a.emit));
   // Slurm's own time formats: minutes, M:S, H:M:S, D-H, D-H:M, D-H:M:S.
   if (!std::regex_match(a.slurm.time, std::regex(R"(^(\d+-)?\d+(:\d{1,2}){0,2}$)")))
-    throw InputError(fmt::format("--time '{}': allowed: a Slurm time limit (minutes, H:MM:SS, D-HH, D-HH:MM:SS)",
-                                 a.slurm.time));
+    throw InputError(
+        fmt::format("--time '{}': allowed: a Slurm time limit (minutes, H:MM:SS, D-HH, D-HH:MM:SS)", a.slurm.time));
   const sweep::Plan plan = sweep::read_plan(a.file);  // every run validated before anything is written
   const int threads = a.threads > 0 ? a.threads : plan.threads_per_run;
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

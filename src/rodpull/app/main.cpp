@@ -2,8 +2,8 @@
 #include <exception>
 #include <string>
 
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
+#include <CLI/CLI.hpp>
 
 #include "rodpull/app/commands.hpp"
 #include "rodpull/core/error.hpp"
@@ -14,9 +14,8 @@
 int main(int argc, char** argv) {
   CLI::App app{"rodpull: DEM workbench for the friction of a rod withdrawn from a granular layer"};
   app.require_subcommand(0, 1);
-  app.set_version_flag("--version",
-                       fmt::format("rodpull {} (commit {}, {})", rodpull::version(),
-                                   rodpull::git_commit(), rodpull::compiler()));
+  app.set_version_flag("--version", fmt::format("rodpull {} (commit {}, {})", rodpull::version(), rodpull::git_commit(),
+                                                rodpull::compiler()));
   // Global, before or after the subcommand (fallthrough): how much goes to stdout. The run's
   // rodpull.log always gets every line.
   bool quiet = false, verbose = false;
@@ -58,8 +57,9 @@ int main(int argc, char** argv) {
         if (const std::size_t d = rodpull::scenario::edit_distance(given, sub->get_name()); d < best_d)
           best_d = d, best = sub->get_name();
       }
-      if (!known) hint = best.empty() ? fmt::format(" ('{}' is not a subcommand)", given)
-                                      : fmt::format(" ('{}' is not a subcommand; did you mean '{}'?)", given, best);
+      if (!known)
+        hint = best.empty() ? fmt::format(" ('{}' is not a subcommand)", given)
+                            : fmt::format(" ('{}' is not a subcommand; did you mean '{}'?)", given, best);
     }
     fmt::print(stderr, "rodpull: error: {}{}\nRun with --help for more information.\n", e.what(), hint);
     return 1;

@@ -37,9 +37,9 @@ struct ContactForce {
 ///   w_sum    R_i omega_i + R_j omega_j (the wall contributes nothing)
 ///   shear    tangential history, updated in place
 ///   update   false at a setup evaluation: history neither accumulated nor projected (LAMMPS)
-inline ContactForce hertz_history(const Vec3& del, double r, double overlap, double r_eff,
-                                  const Vec3& v_rel, const Vec3& w_sum, double m_eff,
-                                  Vec3& shear, const ContactParams& p, double dt, bool update) {
+inline ContactForce hertz_history(const Vec3& del, double r, double overlap, double r_eff, const Vec3& v_rel,
+                                  const Vec3& w_sum, double m_eff, Vec3& shear, const ContactParams& p, double dt,
+                                  bool update) {
   const double rinv = 1.0 / r;
   const double rsqinv = rinv * rinv;
 

@@ -98,9 +98,9 @@ void attach(const std::string& path, int threads) {
   }
   char host[256] = "unknown";
   ::gethostname(host, sizeof host - 1);
-  const std::string banner = std::string("rodpull ") + version() + " (commit " + git_commit() + ", " + compiler() + ") | " +
-                             s.command + " | threads " + std::to_string(threads) + " | host " + host + " | started " +
-                             utc_stamp();
+  const std::string banner = std::string("rodpull ") + version() + " (commit " + git_commit() + ", " + compiler() +
+                             ") | " + s.command + " | threads " + std::to_string(threads) + " | host " + host +
+                             " | started " + utc_stamp();
   const std::lock_guard<std::mutex> lock(s.mutex);
   std::fputs(stamped(banner).c_str(), s.file);
   std::fputs(s.pending.c_str(), s.file);

@@ -5,14 +5,14 @@
 
 namespace rodpull {
 
-std::size_t ParticleStore::add(ParticleId pid, Species s, double radius_m, double density_kg_m3,
-                               const Vec3& position, bool is_kinematic) {
+std::size_t ParticleStore::add(ParticleId pid, Species s, double radius_m, double density_kg_m3, const Vec3& position,
+                               bool is_kinematic) {
   const double m = density_kg_m3 * 4.0 / 3.0 * std::numbers::pi * radius_m * radius_m * radius_m;
   return add_with_mass(pid, s, radius_m, m, position, is_kinematic);
 }
 
-std::size_t ParticleStore::add_with_mass(ParticleId pid, Species s, double radius_m,
-                                         double mass_kg, const Vec3& position, bool is_kinematic) {
+std::size_t ParticleStore::add_with_mass(ParticleId pid, Species s, double radius_m, double mass_kg,
+                                         const Vec3& position, bool is_kinematic) {
   id.push_back(pid);
   species.push_back(s);
   kinematic.push_back(is_kinematic ? 1 : 0);
@@ -49,9 +49,7 @@ void ParticleStore::permute(std::span<const std::uint32_t> perm) {
   apply(torque, perm);
 }
 
-ParticleId ParticleStore::next_id() const {
-  return id.empty() ? 0 : *std::max_element(id.begin(), id.end()) + 1;
-}
+ParticleId ParticleStore::next_id() const { return id.empty() ? 0 : *std::max_element(id.begin(), id.end()) + 1; }
 
 void ParticleStore::reserve(std::size_t n) {
   id.reserve(n);

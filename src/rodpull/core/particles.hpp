@@ -32,12 +32,12 @@ class ParticleStore {
   [[nodiscard]] std::size_t size() const { return id.size(); }
 
   /// Append a sphere of the given density; returns its index. `id` must be unique.
-  std::size_t add(ParticleId pid, Species s, double radius_m, double density_kg_m3,
-                  const Vec3& position, bool is_kinematic = false);
+  std::size_t add(ParticleId pid, Species s, double radius_m, double density_kg_m3, const Vec3& position,
+                  bool is_kinematic = false);
 
   /// Append with an explicit mass (used when reading states written elsewhere).
-  std::size_t add_with_mass(ParticleId pid, Species s, double radius_m, double mass_kg,
-                            const Vec3& position, bool is_kinematic = false);
+  std::size_t add_with_mass(ParticleId pid, Species s, double radius_m, double mass_kg, const Vec3& position,
+                            bool is_kinematic = false);
 
   /// Reorder every array so that new index k holds old index perm[k]; indices not in perm are
   /// dropped.

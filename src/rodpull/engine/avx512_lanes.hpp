@@ -54,15 +54,15 @@ struct Lanes3 {
 /// load3's inverse.
 [[RODPULL_AVX512_TARGET gnu::always_inline]] inline void store3(Vec3* at, const Lanes3& v) {
   double* d = &at->x;
-  _mm512_storeu_pd(d, _mm512_permutex2var_pd(
-                          _mm512_permutex2var_pd(v.x, _mm512_setr_epi64(0, 8, 0, 1, 9, 0, 2, 10), v.y),
-                          _mm512_setr_epi64(0, 1, 8, 3, 4, 9, 6, 7), v.z));
-  _mm512_storeu_pd(d + 8, _mm512_permutex2var_pd(
-                              _mm512_permutex2var_pd(v.x, _mm512_setr_epi64(0, 3, 11, 0, 4, 12, 0, 5), v.y),
-                              _mm512_setr_epi64(10, 1, 2, 11, 4, 5, 12, 7), v.z));
-  _mm512_storeu_pd(d + 16, _mm512_permutex2var_pd(
-                               _mm512_permutex2var_pd(v.x, _mm512_setr_epi64(13, 0, 6, 14, 0, 7, 15, 0), v.y),
-                               _mm512_setr_epi64(0, 13, 2, 3, 14, 5, 6, 15), v.z));
+  _mm512_storeu_pd(d,
+                   _mm512_permutex2var_pd(_mm512_permutex2var_pd(v.x, _mm512_setr_epi64(0, 8, 0, 1, 9, 0, 2, 10), v.y),
+                                          _mm512_setr_epi64(0, 1, 8, 3, 4, 9, 6, 7), v.z));
+  _mm512_storeu_pd(d + 8,
+                   _mm512_permutex2var_pd(_mm512_permutex2var_pd(v.x, _mm512_setr_epi64(0, 3, 11, 0, 4, 12, 0, 5), v.y),
+                                          _mm512_setr_epi64(10, 1, 2, 11, 4, 5, 12, 7), v.z));
+  _mm512_storeu_pd(
+      d + 16, _mm512_permutex2var_pd(_mm512_permutex2var_pd(v.x, _mm512_setr_epi64(13, 0, 6, 14, 0, 7, 15, 0), v.y),
+                                     _mm512_setr_epi64(0, 13, 2, 3, 14, 5, 6, 15), v.z));
 }
 
 #pragma GCC diagnostic pop

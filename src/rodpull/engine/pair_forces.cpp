@@ -66,8 +66,9 @@ struct Block : StagedLaw {
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 /// Eight packed rows, picked by index, transposed into four vectors (one per row member).
-[[RODPULL_AVX512_TARGET gnu::always_inline]] inline void load_transposed(
-    const PackedRow* rows, const std::uint32_t* idx, __m512d& a, __m512d& b, __m512d& c, __m512d& d) {
+[[RODPULL_AVX512_TARGET gnu::always_inline]] inline void load_transposed(const PackedRow* rows,
+                                                                         const std::uint32_t* idx, __m512d& a,
+                                                                         __m512d& b, __m512d& c, __m512d& d) {
   // (A lambda would not inherit this function's target.)
 #define RODPULL_ROW(l) _mm256_load_pd(&rows[idx[l]].a)
   const __m512d t0 = _mm512_insertf64x4(_mm512_zextpd256_pd512(RODPULL_ROW(0)), RODPULL_ROW(4), 1);
@@ -89,8 +90,8 @@ struct Block : StagedLaw {
 
 /// stage_pair for eight pairs at once, with the same operations lane by lane. Not inlined: the
 /// loop that calls it is compiled for every target, and only this function needs AVX-512.
-[[RODPULL_AVX512_TARGET]] void stage_lanes(
-    const PairPass& pp, const std::uint32_t* fi, const std::uint32_t* si, Block& blk, std::size_t b) {
+[[RODPULL_AVX512_TARGET]] void stage_lanes(const PairPass& pp, const std::uint32_t* fi, const std::uint32_t* si,
+                                           Block& blk, std::size_t b) {
   __m512d xi, yi, zi, ri, xj, yj, zj, rj, unused;
   load_transposed(pp.position_radius, fi, xi, yi, zi, ri);
   load_transposed(pp.position_radius, si, xj, yj, zj, rj);
@@ -126,9 +127,9 @@ struct Block : StagedLaw {
   const std::uint32_t* const first = pp.first + k0;
   const std::uint32_t* const second = pp.second + k0;
   // -F in the force's three doubles, n x F_t as it is: the second partner's row.
-  const __m512d flip = _mm512_castsi512_pd(_mm512_setr_epi64(
-      static_cast<long long>(0x8000000000000000ULL), static_cast<long long>(0x8000000000000000ULL),
-      static_cast<long long>(0x8000000000000000ULL), 0, 0, 0, 0, 0));
+  const __m512d flip = _mm512_castsi512_pd(
+      _mm512_setr_epi64(static_cast<long long>(0x8000000000000000ULL), static_cast<long long>(0x8000000000000000ULL),
+                        static_cast<long long>(0x8000000000000000ULL), 0, 0, 0, 0, 0));
   // Picks of the 128-bit lanes of the unpacked pairs (fx fy | fz tx | ty tz | 0 0) for the
   // rows of lanes 2m and 2m+1: u = (t0[m], t2[m]) then row = (u, t4[m]), its last two zero.
   const __m512i pick01[4] = {_mm512_setr_epi64(0, 1, 8, 9, 0, 1, 8, 9), _mm512_setr_epi64(2, 3, 10, 11, 2, 3, 10, 11),
@@ -148,10 +149,10 @@ struct Block : StagedLaw {
     const __m512d even45 = _mm512_unpacklo_pd(ty, tz), odd45 = _mm512_unpackhi_pd(ty, tz);
     __m512d row[kLanes];
     for (std::size_t m = 0; m < kLanes / 2; ++m) {
-      row[2 * m] = _mm512_maskz_permutex2var_pd(
-          0x3F, _mm512_permutex2var_pd(even01, pick01[m], even23), pick2[m], even45);
-      row[2 * m + 1] = _mm512_maskz_permutex2var_pd(
-          0x3F, _mm512_permutex2var_pd(odd01, pick01[m], odd23), pick2[m], odd45);
+      row[2 * m] =
+          _mm512_maskz_permutex2var_pd(0x3F, _mm512_permutex2var_pd(even01, pick01[m], even23), pick2[m], even45);
+      row[2 * m + 1] =
+          _mm512_maskz_permutex2var_pd(0x3F, _mm512_permutex2var_pd(odd01, pick01[m], odd23), pick2[m], odd45);
     }
     const std::size_t lanes = nb - b < kLanes ? nb - b : kLanes;
     for (std::size_t l = 0; l < lanes; ++l) {
@@ -442,8 +443,7 @@ template <bool Update, bool Avx512, bool Prefetch>
 
 /// The instance of pair_loop for a pass: a setup pass never prefetches (it runs once).
 template <bool Avx512>
-[[gnu::always_inline]] inline void pair_loop_for(const PairPass& pp, std::size_t begin, std::size_t end,
-                                                 bool update) {
+[[gnu::always_inline]] inline void pair_loop_for(const PairPass& pp, std::size_t begin, std::size_t end, bool update) {
   if (update && pp.prefetch)
     pair_loop<true, Avx512, true>(pp, begin, end);
   else if (update)
@@ -453,14 +453,13 @@ template <bool Avx512>
 }
 
 #if defined(__x86_64__)
-[[RODPULL_AVX512_TARGET]]
-void pairs_avx512(const PairPass& pp, std::size_t begin, std::size_t end, bool update) {
+[[RODPULL_AVX512_TARGET]] void pairs_avx512(const PairPass& pp, std::size_t begin, std::size_t end, bool update) {
   pair_loop_for<true>(pp, begin, end, update);
 }
 #endif
 
-[[gnu::target_clones("arch=x86-64-v3", "default")]]
-void pairs_portable(const PairPass& pp, std::size_t begin, std::size_t end, bool update) {
+[[gnu::target_clones("arch=x86-64-v3", "default")]] void pairs_portable(const PairPass& pp, std::size_t begin,
+                                                                        std::size_t end, bool update) {
   pair_loop_for<false>(pp, begin, end, update);
 }
 
@@ -544,8 +543,9 @@ template <bool Update, WallKind Wall>
   }
 }
 
-[[gnu::target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")]]
-void walls_any(const WallPass& wp, WallKind wall, double where, std::size_t begin, std::size_t end, bool update) {
+[[gnu::target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")]] void walls_any(const WallPass& wp, WallKind wall,
+                                                                                     double where, std::size_t begin,
+                                                                                     std::size_t end, bool update) {
   if (wall == WallKind::cylinder) {
     if (update)
       wall_loop<true, WallKind::cylinder>(wp, where, begin, end);

@@ -98,7 +98,7 @@ struct PairPass {
 /// Inputs and outputs of the wall pass: the candidates of one wall (the grains that can touch it
 /// before the next rebuild), each named by its particle index.
 struct WallPass {
-  const std::uint32_t* index = nullptr;  ///< candidate particles
+  const std::uint32_t* index = nullptr;        ///< candidate particles
   const PackedRow* position_radius = nullptr;  ///< PackedParticles' rows, indexed by particle
   const PackedRow* velocity = nullptr;
   const PackedRow* spin = nullptr;
@@ -120,8 +120,7 @@ enum class WallKind { cylinder, floor };
 /// cylinder_contact() or floor_contact(): a grain off the wall gets zero force and history.
 /// Why a second body: a wall contact in the scalar law cost as much as ten pairs in the pair
 /// pass, an eighth of the full bed's step for its ~5,000 grains at the side wall.
-void evaluate_walls(const WallPass& pass, WallKind wall, double where, std::size_t begin, std::size_t end,
-                    bool update);
+void evaluate_walls(const WallPass& pass, WallKind wall, double where, std::size_t begin, std::size_t end, bool update);
 
 /// Evaluate pairs [begin, end). `update` false: a setup evaluation (history neither
 /// accumulated nor projected), as hertz_history. Pairs not touching get zero force and history.

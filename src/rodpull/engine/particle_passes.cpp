@@ -54,8 +54,7 @@ Moved drift_apart_scalar(const DriftPass& p, std::size_t begin, std::size_t end)
 
 /// The first of a wall's candidates at or after particle i.
 std::size_t first_candidate(const WallResults& wall, std::size_t i) {
-  return static_cast<std::size_t>(std::lower_bound(wall.candidates, wall.candidates + wall.count, i) -
-                                  wall.candidates);
+  return static_cast<std::size_t>(std::lower_bound(wall.candidates, wall.candidates + wall.count, i) - wall.candidates);
 }
 
 /// One particle of the finishing pass, from the sums the pair pass formed.
@@ -262,7 +261,7 @@ struct WallLanes {
 };
 
 [[RODPULL_AVX512_TARGET gnu::always_inline]] inline bool wall_lanes(const WallResults& wall, std::size_t first,
-                                                                     std::size_t& slot, WallLanes& out) {
+                                                                    std::size_t& slot, WallLanes& out) {
   if (slot >= wall.count || wall.candidates[slot] >= first + 8) return false;
   out.mask = 0;
   for (double* a : {out.fx, out.fy, out.fz, out.tx, out.ty, out.tz}) _mm512_store_pd(a, _mm512_setzero_pd());
@@ -281,7 +280,7 @@ struct WallLanes {
 
 /// f += cf and torque -= R ncf on a wall's candidate lanes (add_wall_result).
 [[RODPULL_AVX512_TARGET gnu::always_inline]] inline void add_wall_lanes(const WallLanes& w, __mmask8 grain, __m512d r,
-                                                                         Lanes3& f, Lanes3& torque) {
+                                                                        Lanes3& f, Lanes3& torque) {
   const __mmask8 m = w.mask & grain;
   f.x = _mm512_mask_add_pd(f.x, m, f.x, _mm512_load_pd(w.fx));
   f.y = _mm512_mask_add_pd(f.y, m, f.y, _mm512_load_pd(w.fy));
@@ -392,8 +391,12 @@ template <bool Ahead>
       if (rod != 0) {
         // Only the rod spheres' F and T are kept (for the rod's total).
         alignas(64) double lanes[6][kLanes];
-        for (const auto& [at, from] : {std::pair{lanes[0], f.x}, {lanes[1], f.y}, {lanes[2], f.z},
-                                       {lanes[3], torque.x}, {lanes[4], torque.y}, {lanes[5], torque.z}})
+        for (const auto& [at, from] : {std::pair{lanes[0], f.x},
+                                       {lanes[1], f.y},
+                                       {lanes[2], f.z},
+                                       {lanes[3], torque.x},
+                                       {lanes[4], torque.y},
+                                       {lanes[5], torque.z}})
           _mm512_store_pd(at, from);
         for (std::size_t l = 0; l < kLanes; ++l) {
           if (((rod >> l) & 1u) == 0) continue;

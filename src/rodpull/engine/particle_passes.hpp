@@ -34,8 +34,8 @@ struct ParticleArrays {
 
 /// Inputs and outputs of the kick-drift pass (which only reads force and torque).
 struct DriftPass : ParticleArrays {
-  const Vec3* x_ref = nullptr;    ///< a rod sphere's position at zero rod offset
-  const Vec3* x_build = nullptr;  ///< positions at the list's build; null: no displacement check
+  const Vec3* x_ref = nullptr;           ///< a rod sphere's position at zero rod offset
+  const Vec3* x_build = nullptr;         ///< positions at the list's build; null: no displacement check
   PackedRow* position_radius = nullptr;  ///< PackedParticles' rows, written from the new state
   PackedRow* velocity = nullptr;
   PackedRow* spin = nullptr;

@@ -240,8 +240,8 @@ void Simulation::rebalance_threads() {
   std::vector<double> speed(nt);
   double sum = 0.0;
   for (std::size_t t = 0; t < nt; ++t) {
-    const double work = static_cast<double>(derived_.work_prefix[derived_.ranges[t + 1]] -
-                                            derived_.work_prefix[derived_.ranges[t]]);
+    const double work =
+        static_cast<double>(derived_.work_prefix[derived_.ranges[t + 1]] - derived_.work_prefix[derived_.ranges[t]]);
     if (!(thread_busy_[t] > 0.0) || !(work > 0.0)) return;
     speed[t] = work / thread_busy_[t];
     sum += speed[t];
@@ -277,16 +277,16 @@ void Simulation::plan_thread_ranges() {
   for (std::size_t t = 1; t < nt; ++t) {
     cumulative += measured ? thread_share_[t - 1] : 1.0 / static_cast<double>(nt);
     const auto target = static_cast<std::uint64_t>(cumulative * static_cast<double>(total));
-    derived_.ranges[t] = static_cast<std::size_t>(
-        std::lower_bound(derived_.work_prefix.begin(), derived_.work_prefix.end(), target) -
-        derived_.work_prefix.begin());
+    derived_.ranges[t] =
+        static_cast<std::size_t>(std::lower_bound(derived_.work_prefix.begin(), derived_.work_prefix.end(), target) -
+                                 derived_.work_prefix.begin());
     derived_.ranges[t] = std::clamp(derived_.ranges[t], derived_.ranges[t - 1], n);
   }
 }
 
 ParticleArrays Simulation::particle_arrays() {
-  return {p_.kinematic.data(), kick_.v.data(), kick_.omega.data(), p_.radius.data(), p_.mass.data(),
-          p_.force.data(),     p_.torque.data(), p_.x.data(),      p_.v.data(),      p_.omega.data()};
+  return {p_.kinematic.data(), kick_.v.data(),   kick_.omega.data(), p_.radius.data(), p_.mass.data(),
+          p_.force.data(),     p_.torque.data(), p_.x.data(),        p_.v.data(),      p_.omega.data()};
 }
 
 DriftPass Simulation::drift_pass(const Drift& drift) {
@@ -325,8 +325,7 @@ double Simulation::place_rod_after_carry() {
   }
   const Drift now{kinematic_offset(), motion_.velocity};
   // Compared bit for bit, so that the placement made then is the one made now.
-  if (std::memcmp(&now, &carried_rod_, sizeof now) == 0)
-    return std::max(moved.grains, moved.rod);
+  if (std::memcmp(&now, &carried_rod_, sizeof now) == 0) return std::max(moved.grains, moved.rod);
   // The rod's motion changed since (a force-controlled pull): placed anew, as drift_one does.
   const std::vector<Vec3>& x_build = nl_.positions_at_build();
   const bool check = x_build.size() == p_.size();
@@ -391,20 +390,35 @@ bool Simulation::compute_forces(bool update_history, bool second_kick, const Dri
   const bool sums_in_pass = n >= cfg_.pair_sums_from;
   // Zero between passes: the per-particle pass zeroes the sums it reads.
   if (sums_in_pass && pair_sums_.size() != n) pair_sums_.assign(n, PairSums{});
-  const PairPass pass{pl.first.data(), pl.second.data(), derived_.m_eff.data(), packed_.position_radius.data(),
-                      packed_.velocity.data(), packed_.spin.data(), pl.shear.data(), pl.force.data(),
-                      pl.n_cross_ft.data(), cfg_.contact, dt, n >= kPrefetchFrom};
+  const PairPass pass{pl.first.data(),
+                      pl.second.data(),
+                      derived_.m_eff.data(),
+                      packed_.position_radius.data(),
+                      packed_.velocity.data(),
+                      packed_.spin.data(),
+                      pl.shear.data(),
+                      pl.force.data(),
+                      pl.n_cross_ft.data(),
+                      cfg_.contact,
+                      dt,
+                      n >= kPrefetchFrom};
   const Container& box = cfg_.container;
   const Vec3 g = cfg_.gravity;
   const double drag = cfg_.drag;
   // The wall contacts of a step, for the grains that can touch a wall (derive_from_list).
   const auto wall_pass = [&](std::vector<Vec3>& shear, std::vector<Vec3>& force,
                              const std::vector<std::uint32_t>& candidates, std::vector<Vec3>& ncf) {
-    return WallPass{candidates.data(), packed_.position_radius.data(), packed_.velocity.data(),
-                    packed_.spin.data(), shear.data(), force.data(), ncf.data(), box.wall, dt};
+    return WallPass{candidates.data(),
+                    packed_.position_radius.data(),
+                    packed_.velocity.data(),
+                    packed_.spin.data(),
+                    shear.data(),
+                    force.data(),
+                    ncf.data(),
+                    box.wall,
+                    dt};
   };
-  const WallPass side_pass =
-      wall_pass(wall_shear_cand_side_, wall_cf_side_, derived_.side_candidates, wall_ncf_side_);
+  const WallPass side_pass = wall_pass(wall_shear_cand_side_, wall_cf_side_, derived_.side_candidates, wall_ncf_side_);
   const WallPass floor_pass =
       wall_pass(wall_shear_cand_floor_, wall_cf_floor_, derived_.floor_candidates, wall_ncf_floor_);
   const auto first_candidate = [](const std::vector<std::uint32_t>& candidates, std::size_t i) {
@@ -703,16 +717,14 @@ void Simulation::run(std::uint64_t nsteps) {
 
 double Simulation::kinetic_energy_translational() const {
   require_settled("kinetic_energy_translational");
-  return 0.5 * deterministic_sum<double>(p_.size(), [&](std::size_t i) {
-           return p_.kinematic[i] ? 0.0 : p_.mass[i] * norm2(p_.v[i]);
-         });
+  return 0.5 * deterministic_sum<double>(
+                   p_.size(), [&](std::size_t i) { return p_.kinematic[i] ? 0.0 : p_.mass[i] * norm2(p_.v[i]); });
 }
 
 double Simulation::kinetic_energy_rotational() const {
   require_settled("kinetic_energy_rotational");
   return 0.5 * deterministic_sum<double>(p_.size(), [&](std::size_t i) {
-           return p_.kinematic[i] ? 0.0
-                                  : sphere_inertia(p_.mass[i], p_.radius[i]) * norm2(p_.omega[i]);
+           return p_.kinematic[i] ? 0.0 : sphere_inertia(p_.mass[i], p_.radius[i]) * norm2(p_.omega[i]);
          });
 }
 

@@ -40,14 +40,14 @@ enum class KinematicMass {
 };
 
 struct SimulationConfig {
-  ContactParams contact;       ///< grain-grain and grain-rod law
-  Container container;         ///< walls (grains only)
-  Vec3 gravity{0.0, 0.0, -9.8};///< acceleration on grains [m/s^2]
-  double dt = 0.0;             ///< time step [s]
-  double skin = 0.0;           ///< neighbour skin [m]
-  bool sort_on_rebuild = true; ///< reorder particles spatially at each rebuild
+  ContactParams contact;         ///< grain-grain and grain-rod law
+  Container container;           ///< walls (grains only)
+  Vec3 gravity{0.0, 0.0, -9.8};  ///< acceleration on grains [m/s^2]
+  double dt = 0.0;               ///< time step [s]
+  double skin = 0.0;             ///< neighbour skin [m]
+  bool sort_on_rebuild = true;   ///< reorder particles spatially at each rebuild
   KinematicMass kinematic_mass = KinematicMass::infinite;
-  double drag = 0.0;           ///< viscous drag rate on grains, F = -drag m v [1/s] (preparation)
+  double drag = 0.0;  ///< viscous drag rate on grains, F = -drag m v [1/s] (preparation)
   /// Beds of at least this many particles have the pair pass form the per-particle pair sums
   /// (PairPass::sums), can skip storing the pairs' results and leave their grains in the next
   /// step (PairResults::skip); smaller ones gather the sums from the stored results, in the same
@@ -186,8 +186,7 @@ class Simulation {
   }
   /// Continue from a saved state: build the pair list (no re-sorting) with the saved history,
   /// keep the saved forces, and restore the rod force and the rebuild counter.
-  void restore_contacts(std::span<const SavedHistory> history, const Vec3& kinematic_force,
-                        std::uint64_t rebuilds);
+  void restore_contacts(std::span<const SavedHistory> history, const Vec3& kinematic_force, std::uint64_t rebuilds);
   /// Continue exactly from a saved state: the pair list as it was (pairs, order, history, last
   /// forces, positions at its build, the skin it was built with), so the run goes on with the
   /// same bits, rebuilding on the same steps, as if it had never been interrupted.
@@ -326,7 +325,7 @@ class Simulation {
   bool ahead_ = false;
   /// As thread_moved_, for what was drifted ahead: per thread the grains' and the rod's maxima.
   std::vector<double> thread_moved_ahead_;
-  Drift carried_rod_;  ///< where the step that left the grains ahead placed the rod
+  Drift carried_rod_;                 ///< where the step that left the grains ahead placed the rod
   std::vector<double> thread_moved_;  ///< per thread (a cache line apart): largest squared drift since the build
   std::vector<double> thread_busy_;   ///< seconds each thread worked in force passes since the last rebalance
   std::vector<double> thread_share_;  ///< each thread's share of the estimated work (sums to 1)

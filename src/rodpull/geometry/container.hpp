@@ -10,10 +10,10 @@
 namespace rodpull {
 
 struct Container {
-  double radius = 0.0;       ///< inner radius Rc [m]; <= 0 disables the side wall
-  double floor_z = 0.0;      ///< floor height [m]
+  double radius = 0.0;   ///< inner radius Rc [m]; <= 0 disables the side wall
+  double floor_z = 0.0;  ///< floor height [m]
   bool has_floor = true;
-  ContactParams wall;        ///< wall law (same Kn, Kt, gammas as the grains; own mu)
+  ContactParams wall;  ///< wall law (same Kn, Kt, gammas as the grains; own mu)
 };
 
 /// Geometry of one wall contact: del points from the contact point to the centre.
@@ -55,15 +55,13 @@ inline WallContact cylinder_contact(const Vec3& x, double radius, double cyl_rad
 
 /// Force of one wall on a particle; `shear` is that particle's history with this wall and is
 /// reset when the contact is lost, as in LAMMPS.
-inline ContactForce wall_force(const WallContact& c, double radius, double mass, const Vec3& v,
-                               const Vec3& omega, Vec3& shear, const ContactParams& p, double dt,
-                               bool update) {
+inline ContactForce wall_force(const WallContact& c, double radius, double mass, const Vec3& v, const Vec3& omega,
+                               Vec3& shear, const ContactParams& p, double dt, bool update) {
   if (!c.touching || c.r == 0.0) {
     shear = {};
     return {};
   }
-  return hertz_history(c.del, c.r, radius - c.r, c.r_eff, v, radius * omega, mass, shear, p, dt,
-                       update);
+  return hertz_history(c.del, c.r, radius - c.r, c.r_eff, v, radius * omega, mass, shear, p, dt, update);
 }
 
 }  // namespace rodpull

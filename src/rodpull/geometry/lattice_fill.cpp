@@ -27,8 +27,7 @@ std::vector<PlacedGrain> lattice_fill(const LatticeFill& s) {
   const double jit = std::min(s.jitter * s.mean_diameter, 0.49 * (a - dmax));
   const double r_out = s.container_radius - 0.5 * dmax - jit;
   const double r_in = s.exclusion_radius + jit;
-  if (r_out <= r_in)
-    throw InputError("lattice fill: no room between the rod and the container wall");
+  if (r_out <= r_in) throw InputError("lattice fill: no room between the rod and the container wall");
   const int nside = static_cast<int>(std::floor(r_out / a));
   std::vector<std::pair<double, double>> sites;
   for (int iy = -nside; iy <= nside; ++iy)
@@ -54,8 +53,7 @@ std::vector<PlacedGrain> lattice_fill(const LatticeFill& s) {
         g.x.x *= scale;
         g.x.y *= scale;
       }
-      g.v = {rng.uniform(-s.speed, s.speed), rng.uniform(-s.speed, s.speed),
-             rng.uniform(-s.speed, s.speed)};
+      g.v = {rng.uniform(-s.speed, s.speed), rng.uniform(-s.speed, s.speed), rng.uniform(-s.speed, s.speed)};
       out.push_back(g);
     }
     z += a;

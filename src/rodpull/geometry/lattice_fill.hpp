@@ -21,10 +21,10 @@ struct LatticeFill {
   double mean_diameter = 0.0;     ///< Dg [m]
   double polydispersity = 0.1;    ///< w
   SizeDistribution distribution = SizeDistribution::uniform;
-  double spacing_factor = 1.2;    ///< lattice spacing / largest diameter
-  double jitter = 0.04;           ///< random displacement, in units of Dg (kept overlap-free)
-  double speed = 0.0;             ///< each velocity component uniform in +-speed [m/s]
-  std::size_t count = 0;          ///< grains to place
+  double spacing_factor = 1.2;  ///< lattice spacing / largest diameter
+  double jitter = 0.04;         ///< random displacement, in units of Dg (kept overlap-free)
+  double speed = 0.0;           ///< each velocity component uniform in +-speed [m/s]
+  std::size_t count = 0;        ///< grains to place
   std::uint64_t seed = 1;
 };
 

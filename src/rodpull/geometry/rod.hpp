@@ -13,10 +13,10 @@ struct RodSpec {
   double sphere_diameter = 0.25e-3;  ///< [m]
   double ring_diameter = 0.875e-3;   ///< diameter of the circle through sphere centres [m]
   int spheres_per_ring = 11;
-  double ring_spacing = 0.25e-3;     ///< vertical distance between rings [m]
-  bool stagger = true;               ///< rotate alternate rings by half a sphere spacing
-  double bottom_z = 0.0;             ///< lowest point of the rod (bottom of the lowest spheres) [m]
-  double length = 0.0;               ///< total length [m]
+  double ring_spacing = 0.25e-3;  ///< vertical distance between rings [m]
+  bool stagger = true;            ///< rotate alternate rings by half a sphere spacing
+  double bottom_z = 0.0;          ///< lowest point of the rod (bottom of the lowest spheres) [m]
+  double length = 0.0;            ///< total length [m]
 
   /// Effective (outer) diameter D = ring diameter + sphere diameter [m].
   [[nodiscard]] double effective_diameter() const { return ring_diameter + sphere_diameter; }

@@ -19,9 +19,9 @@ void write_dump_frame(AppendFile& out, std::uint64_t step, const ParticleStore& 
                  : "ITEM: ATOMS id type radius x y z vx vy vz fx fy fz pressure\n");
   std::string line;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    line = fmt::format("{} {} {:.9e} {:.12e} {:.12e} {:.12e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e}", p.id[i] + 1,
-                       p.species[i] == Species::rod ? 2 : 1, p.radius[i], p.x[i].x, p.x[i].y, p.x[i].z, p.v[i].x,
-                       p.v[i].y, p.v[i].z, p.force[i].x, p.force[i].y, p.force[i].z, pressure[i]);
+    line = fmt::format("{} {} {:.9e} {:.12e} {:.12e} {:.12e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e}",
+                       p.id[i] + 1, p.species[i] == Species::rod ? 2 : 1, p.radius[i], p.x[i].x, p.x[i].y, p.x[i].z,
+                       p.v[i].x, p.v[i].y, p.v[i].z, p.force[i].x, p.force[i].y, p.force[i].z, pressure[i]);
     if (spin)
       line += fmt::format(" {:.6e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e}", p.omega[i].x, p.omega[i].y, p.omega[i].z,
                           p.torque[i].x, p.torque[i].y, p.torque[i].z);

@@ -41,8 +41,8 @@ hid_t untimed_file() {
 }
 
 /// A double dataset of the given shape (1 to 3 dimensions) with unit and description.
-void dataset(hid_t file, const char* name, const std::vector<double>& data, std::vector<hsize_t> dims,
-             const char* unit, const std::string& what) {
+void dataset(hid_t file, const char* name, const std::vector<double>& data, std::vector<hsize_t> dims, const char* unit,
+             const std::string& what) {
   hsize_t total = 1;
   for (hsize_t d : dims) total *= d;
   if (total != data.size())
@@ -76,7 +76,8 @@ void integer_dataset(hid_t file, const char* name, const std::vector<double>& da
 
 /// Make `scale` a dimension scale and attach it to dimension `dim` of each dataset in `to`
 /// (readers such as xarray and HDFView then know each axis's coordinates).
-void attach_scale(hid_t file, const char* scale, const char* label, std::initializer_list<std::pair<const char*, int>> to) {
+void attach_scale(hid_t file, const char* scale, const char* label,
+                  std::initializer_list<std::pair<const char*, int>> to) {
   const hid_t s = H5Dopen2(file, scale, H5P_DEFAULT);
   H5DSset_scale(s, label);
   for (const auto& [name, dim] : to) {
@@ -152,22 +153,21 @@ void read_blocks(hid_t file, const char* group, measure::BlockAverage& avg, cons
   const auto t0 = read_doubles(g, "time_first_s", path), t1 = read_doubles(g, "time_last_s", path);
   const auto nf = read_doubles(g, "frames", path);
   const auto sum = read_doubles(g, "sum_Pa", path), count = read_doubles(g, "count", path);
-  if (t1.size() != t0.size() || nf.size() != t0.size() || sum.size() != t0.size() * size ||
-      count.size() != sum.size())
+  if (t1.size() != t0.size() || nf.size() != t0.size() || sum.size() != t0.size() * size || count.size() != sum.size())
     throw RunError(fmt::format("{}: inconsistent field state in '{}'", path, group));
   std::vector<measure::BlockAverage::Block> blocks(t0.size());
   for (std::size_t b = 0; b < blocks.size(); ++b) {
     blocks[b].t_first = t0[b];
     blocks[b].t_last = t1[b];
     blocks[b].frames = static_cast<std::size_t>(nf[b]);
-    blocks[b].sums.sum.assign(sum.begin() + static_cast<long>(b * size), sum.begin() + static_cast<long>((b + 1) * size));
+    blocks[b].sums.sum.assign(sum.begin() + static_cast<long>(b * size),
+                              sum.begin() + static_cast<long>((b + 1) * size));
     blocks[b].sums.count.assign(count.begin() + static_cast<long>(b * size),
                                 count.begin() + static_cast<long>((b + 1) * size));
   }
   avg.restore(std::move(blocks), static_cast<std::size_t>(read_number_attr(g, "frames_per_block", path)));
   H5Gclose(g);
 }
-
 
 }  // namespace
 
@@ -209,10 +209,12 @@ void write_fields(const std::string& path, const measure::FieldAccumulator& acc,
 
   dataset(f, "depth_m", centres(g.depth), {nz}, "m", "centre of each depth window, below the free surface");
   dataset(f, "depth_edges_m", edges(g.depth), {nz, 2}, "m", "[lo, hi] of each depth window (windows overlap)");
-  dataset(f, "radius_m", centres(g.radial), {nr}, "m", "centre r' of each radial window (origin: attribute radial_origin)");
+  dataset(f, "radius_m", centres(g.radial), {nr}, "m",
+          "centre r' of each radial window (origin: attribute radial_origin)");
   dataset(f, "radius_edges_m", edges(g.radial), {nr, 2}, "m", "[lo, hi] of each radial window (windows overlap)");
   dataset(f, "P_hydro_Pa", s.hydro_mean, {nz}, "Pa", "<P_hydro(z)>: mean P_i of the grains of the static bed");
-  integer_dataset(f, "P_hydro_count", s.hydro_count, {nz}, H5T_STD_I64LE, "grains in each depth window of the static bed");
+  integer_dataset(f, "P_hydro_count", s.hydro_count, {nz}, H5T_STD_I64LE,
+                  "grains in each depth window of the static bed");
   dataset(f, "P_static_Pa", s.static_map_mean, {nz, nr}, "Pa", "P(r', z) of the static bed, [depth][radius]");
   integer_dataset(f, "P_static_count", s.static_map_count, {nz, nr}, H5T_STD_I64LE,
                   "grains in each window of the static bed");
@@ -220,13 +222,15 @@ void write_fields(const std::string& path, const measure::FieldAccumulator& acc,
           "<P(r', z)>: mean P_i of the grains over the frames of the steady window, [depth][radius]");
   integer_dataset(f, "P_steady_count", s.steady_map_count, {nz, nr}, H5T_STD_I64LE, "grain-frames in each window");
   dataset(f, "R_jam", s.r_jam, {nz, nr}, "1", "Eq. (4): <P(r', z)>/<P_hydro(z)> - 1, [depth][radius]");
-  dataset(f, "jam_crossing_m", s.jam.crossing, {nz}, "m", "r' where R_jam first crosses zero at each depth (NaN: none)");
+  dataset(f, "jam_crossing_m", s.jam.crossing, {nz}, "m",
+          "r' where R_jam first crosses zero at each depth (NaN: none)");
   auto statuses = [](const measure::JamRadius& j) {
     std::vector<double> v(j.status.size());
     for (std::size_t k = 0; k < v.size(); ++k) v[k] = static_cast<double>(j.status[k]);
     return v;
   };
-  const char* status_text = "0 crossing found, 1 no excess at the rod, 2 excess beyond the last window, 3 depth not used";
+  const char* status_text =
+      "0 crossing found, 1 no excess at the rod, 2 excess beyond the last window, 3 depth not used";
   integer_dataset(f, "jam_crossing_status", statuses(s.jam), {nz}, H5T_STD_U8LE, status_text);
   dataset(f, "jam_censored_at_m", s.jam.censored_at, {nz}, "m",
           "for a depth whose excess reaches past the last window (status 2): r' of that window, a lower bound");
@@ -267,14 +271,34 @@ void write_fields(const std::string& path, const measure::FieldAccumulator& acc,
   dataset(f, "block_P_Pa", pm, {nt, nz, nr}, "Pa", "mean P_i of the grains per block, [block][depth][radius]");
 
   attach_scale(f, "depth_m", "depth below the free surface [m]",
-               {{"depth_edges_m", 0}, {"P_hydro_Pa", 0}, {"P_hydro_count", 0}, {"P_static_Pa", 0}, {"P_static_count", 0},
-                {"P_steady_Pa", 0}, {"P_steady_count", 0}, {"R_jam", 0}, {"R_jam_static", 0}, {"R_jam_excess", 0},
-                {"jam_crossing_m", 0}, {"jam_crossing_status", 0}, {"jam_censored_at_m", 0},
-                {"jam_static_crossing_m", 0}, {"jam_static_crossing_status", 0}, {"jam_excess_crossing_m", 0},
-                {"jam_excess_crossing_status", 0}, {"block_P_Pa", 1}});
+               {{"depth_edges_m", 0},
+                {"P_hydro_Pa", 0},
+                {"P_hydro_count", 0},
+                {"P_static_Pa", 0},
+                {"P_static_count", 0},
+                {"P_steady_Pa", 0},
+                {"P_steady_count", 0},
+                {"R_jam", 0},
+                {"R_jam_static", 0},
+                {"R_jam_excess", 0},
+                {"jam_crossing_m", 0},
+                {"jam_crossing_status", 0},
+                {"jam_censored_at_m", 0},
+                {"jam_static_crossing_m", 0},
+                {"jam_static_crossing_status", 0},
+                {"jam_excess_crossing_m", 0},
+                {"jam_excess_crossing_status", 0},
+                {"block_P_Pa", 1}});
   attach_scale(f, "radius_m", "r' [m]",
-               {{"radius_edges_m", 0}, {"P_static_Pa", 1}, {"P_static_count", 1}, {"P_steady_Pa", 1},
-                {"P_steady_count", 1}, {"R_jam", 1}, {"R_jam_static", 1}, {"R_jam_excess", 1}, {"block_P_Pa", 2}});
+               {{"radius_edges_m", 0},
+                {"P_static_Pa", 1},
+                {"P_static_count", 1},
+                {"P_steady_Pa", 1},
+                {"P_steady_count", 1},
+                {"R_jam", 1},
+                {"R_jam_static", 1},
+                {"R_jam_excess", 1},
+                {"block_P_Pa", 2}});
   number_attr(f, "format_version", kFieldsFormatVersion);
   number_attr(f, "surface_z_m", g.surface_z);
   number_attr(f, "radial_origin_m", g.radial_origin);

@@ -49,9 +49,12 @@ void write_fields_vtk(const std::string& path, const measure::FieldAccumulator& 
   out += "Z_COORDINATES 1 double\n";
   append_values(out, z);
   out += fmt::format("POINT_DATA {}\n", nr * nz);
-  const std::pair<const char*, const std::vector<double>*> fields[] = {
-      {"P_static_Pa", &s.static_map_mean}, {"P_steady_Pa", &s.steady_map_mean}, {"R_jam", &s.r_jam},
-      {"R_jam_static", &s.r_jam_static},   {"R_jam_excess", &s.r_jam_excess},   {"P_steady_count", &s.steady_map_count}};
+  const std::pair<const char*, const std::vector<double>*> fields[] = {{"P_static_Pa", &s.static_map_mean},
+                                                                       {"P_steady_Pa", &s.steady_map_mean},
+                                                                       {"R_jam", &s.r_jam},
+                                                                       {"R_jam_static", &s.r_jam_static},
+                                                                       {"R_jam_excess", &s.r_jam_excess},
+                                                                       {"P_steady_count", &s.steady_map_count}};
   for (const auto& [name, data] : fields) {
     if (data->size() != nz * nr)
       throw RunError(fmt::format("fields.vtk: '{}' has {} values for {} windows", name, data->size(), nz * nr));

@@ -4,13 +4,13 @@
 #include <sys/file.h>
 #include <unistd.h>
 
-#include <chrono>
-#include <ctime>
 #include <cerrno>
+#include <chrono>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
-#include <map>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include <fmt/core.h>
@@ -140,9 +140,10 @@ void lock_run_dir(const std::string& dir) {
     ::close(fd);
     const std::string pid = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "unknown";
     if (err == EWOULDBLOCK)
-      throw InputError(fmt::format("{}: another rodpull (pid {}) is writing this run directory; wait for it to end "
-                                   "(or stop it: it checkpoints on SIGTERM), then run the command again",
-                                   dir, pid.substr(0, pid.find('\n'))));
+      throw InputError(
+          fmt::format("{}: another rodpull (pid {}) is writing this run directory; wait for it to end "
+                      "(or stop it: it checkpoints on SIGTERM), then run the command again",
+                      dir, pid.substr(0, pid.find('\n'))));
     throw RunError(fmt::format("cannot lock {}: {}", path, std::strerror(err)));
   }
   const std::string pid = std::to_string(::getpid()) + "\n";
@@ -166,9 +167,10 @@ void validate_output_path(const std::string& dir) {
   if (dir.empty()) throw InputError("--out: an empty path; allowed: a directory path that does not exist yet");
   std::error_code ec;
   if (fs::is_symlink(fs::symlink_status(dir, ec)) && !fs::exists(dir, ec))
-    throw InputError(fmt::format("--out: '{}' is a dangling symbolic link; allowed: a directory path that does not "
-                                 "exist yet",
-                                 dir));
+    throw InputError(
+        fmt::format("--out: '{}' is a dangling symbolic link; allowed: a directory path that does not "
+                    "exist yet",
+                    dir));
   for (const auto& part : fs::path(dir))
     if (part.string().size() > 255)
       throw InputError(fmt::format("--out: '{}': a name of {} bytes; allowed: names of at most 255 bytes", dir,
@@ -181,9 +183,10 @@ void create_output_dir(const std::string& dir, bool force, std::string* moved_to
   std::error_code ec;
   if (fs::exists(dir)) {
     if (!force)
-      throw InputError(fmt::format("--out: '{}' exists; nothing was written (pass --force to keep it as "
-                                   "'{}.replaced-<time>' and write a new one)",
-                                   dir, dir));
+      throw InputError(
+          fmt::format("--out: '{}' exists; nothing was written (pass --force to keep it as "
+                      "'{}.replaced-<time>' and write a new one)",
+                      dir, dir));
     std::string stamp = utc_now();
     for (char& c : stamp)
       if (c == ':') c = '-';
@@ -194,8 +197,8 @@ void create_output_dir(const std::string& dir, bool force, std::string* moved_to
   }
   fs::create_directories(dir, ec);
   if (ec)
-    throw InputError(fmt::format("--out: cannot create '{}': {}; allowed: a directory path that can be created",
-                                 dir, ec.message()));
+    throw InputError(
+        fmt::format("--out: cannot create '{}': {}; allowed: a directory path that can be created", dir, ec.message()));
 }
 
 long long peak_rss_bytes() {

@@ -10,7 +10,6 @@ namespace rodpull::io {
 /// as it was, and RunError gives the system's reason ("No space left on device").
 void write_file_atomic(const std::string& path, const std::string& content);
 
-
 /// Create the output directory `dir`. If it exists: without `force`, InputError (exit 1); with
 /// `force`, the old directory is renamed to `dir.replaced-<UTC time>` — never deleted — and the
 /// new name is returned in `*moved_to`.

@@ -37,13 +37,15 @@ long long step_of(const fs::path& p) {
 /// The XDMF <Grid> of one frame, its data in `h5` (a path relative to the XDMF file).
 std::string grid_xml(const std::string& h5, std::size_t n, const std::string& time_xml, const std::string& indent) {
   const auto item = [&](const char* ds, const std::string& dims, const char* type, int precision) {
-    return fmt::format("{0}    <DataItem Dimensions=\"{1}\" NumberType=\"{2}\" Precision=\"{3}\" Format=\"HDF\">{4}:/{5}"
-                       "</DataItem>\n",
-                       indent, dims, type, precision, h5, ds);
+    return fmt::format(
+        "{0}    <DataItem Dimensions=\"{1}\" NumberType=\"{2}\" Precision=\"{3}\" Format=\"HDF\">{4}:/{5}"
+        "</DataItem>\n",
+        indent, dims, type, precision, h5, ds);
   };
   const std::string n1 = std::to_string(n), n3 = n1 + " 3", n9 = n1 + " 9";
   std::string x = fmt::format("{}<Grid Name=\"particles\" GridType=\"Uniform\">\n", indent) + time_xml;
-  x += fmt::format("{}  <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\">\n", indent, n);
+  x += fmt::format("{}  <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\">\n", indent,
+                   n);
   x += item("vertex", n1 + " 1", "UInt", 4) + indent + "  </Topology>\n";
   x += indent + "  <Geometry GeometryType=\"XYZ\">\n" + item("position", n3, "Float", 8) + indent + "  </Geometry>\n";
   struct Attr {
@@ -51,16 +53,11 @@ std::string grid_xml(const std::string& h5, std::size_t n, const std::string& ti
     int precision;
     const std::string* dims;
   };
-  const Attr attrs[] = {{"id", "Scalar", "UInt", 4, &n1},
-                        {"type", "Scalar", "UInt", 1, &n1},
-                        {"radius", "Scalar", "Float", 8, &n1},
-                        {"mass", "Scalar", "Float", 8, &n1},
-                        {"velocity", "Vector", "Float", 8, &n3},
-                        {"angular_velocity", "Vector", "Float", 8, &n3},
-                        {"force", "Vector", "Float", 8, &n3},
-                        {"torque", "Vector", "Float", 8, &n3},
-                        {"stress", "Tensor", "Float", 8, &n9},
-                        {"pressure", "Scalar", "Float", 8, &n1}};
+  const Attr attrs[] = {{"id", "Scalar", "UInt", 4, &n1},        {"type", "Scalar", "UInt", 1, &n1},
+                        {"radius", "Scalar", "Float", 8, &n1},   {"mass", "Scalar", "Float", 8, &n1},
+                        {"velocity", "Vector", "Float", 8, &n3}, {"angular_velocity", "Vector", "Float", 8, &n3},
+                        {"force", "Vector", "Float", 8, &n3},    {"torque", "Vector", "Float", 8, &n3},
+                        {"stress", "Tensor", "Float", 8, &n9},   {"pressure", "Scalar", "Float", 8, &n1}};
   for (const Attr& a : attrs)
     x += fmt::format("{}  <Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\">\n", indent, a.name, a.kind) +
          item(a.name, *a.dims, a.type, a.precision) + indent + "  </Attribute>\n";
@@ -91,8 +88,8 @@ std::string contact_frame(const Simulation& sim, double container_radius) {
                         p.id[j] + 1, f.x, f.y, f.z, fn.x, fn.y, fn.z, ft.x, ft.y, ft.z, overlap);
     ++n;
   }
-  std::string head = fmt::format("ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ENTRIES\n{}\nITEM: BOX BOUNDS ff ff ff\n",
-                                 sim.step_count(), n);
+  std::string head =
+      fmt::format("ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ENTRIES\n{}\nITEM: BOX BOUNDS ff ff ff\n", sim.step_count(), n);
   head += fmt::format("{:.9e} {:.9e}\n{:.9e} {:.9e}\n{:.9e} {:.9e}\n", -container_radius, container_radius,
                       -container_radius, container_radius, 0.0, zmax + 1e-3);
   return head + "ITEM: ENTRIES id1 id2 fx fy fz fnx fny fnz ftx fty ftz overlap\n" + rows;
@@ -115,7 +112,8 @@ void FrameOutput::keep_until(std::uint64_t step) {
     if (!fs::is_directory(dir_ / sub)) continue;
     std::vector<fs::path> later;
     for (const auto& e : fs::directory_iterator(dir_ / sub))
-      if (const long long s = step_of(e.path()); s < 0 || static_cast<std::uint64_t>(s) > step) later.push_back(e.path());
+      if (const long long s = step_of(e.path()); s < 0 || static_cast<std::uint64_t>(s) > step)
+        later.push_back(e.path());
     for (const fs::path& p : later) fs::remove(p);
   }
 }
@@ -165,7 +163,7 @@ void FrameOutput::write(const Simulation& sim) {
   h5::write_vectors(f, "force", p.force, "N", "total force at the last evaluation (contacts, walls, gravity)");
   h5::write_vectors(f, "torque", p.torque, "N m", "total torque at the last evaluation");
   h5::write_dataset(f, "stress", stress.data(), n, 9, "Pa",
-          "sigma_i of Eq. (3), (1/V_i) sum_j f_ij (x) r_ij, row-major xx xy xz yx ...; tension positive");
+                    "sigma_i of Eq. (3), (1/V_i) sum_j f_ij (x) r_ij, row-major xx xy xz yx ...; tension positive");
   h5::write_dataset(f, "pressure", pressure.data(), n, 1, "Pa", "P_i = -tr(sigma_i)/3, positive in compression");
   write_file_atomic((dir_ / kFrames / (name + ".h5")).string(), file.image());
   write_file_atomic((dir_ / kFrames / (name + ".xdmf")).string(),
@@ -179,10 +177,11 @@ void FrameOutput::write_collection(double dt, std::size_t particles) const {
     if (e.path().extension() == ".h5")
       if (const long long s = step_of(e.path()); s >= 0) frames.emplace_back(static_cast<std::uint64_t>(s), e.path());
   std::sort(frames.begin(), frames.end());
-  std::string x = std::string(kXdmfHead) +
-                  "    <Grid Name=\"withdrawal\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  std::string x =
+      std::string(kXdmfHead) + "    <Grid Name=\"withdrawal\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (const auto& [step, path] : frames) {
-    const std::string time = fmt::format("        <Time Value=\"{:.17g}\"/>\n", static_cast<double>(step - origin_step_) * dt);
+    const std::string time =
+        fmt::format("        <Time Value=\"{:.17g}\"/>\n", static_cast<double>(step - origin_step_) * dt);
     x += grid_xml(std::string(kFrames) + "/" + path.filename().string(), particles, time, "      ");
   }
   x += "    </Grid>\n" + std::string(kXdmfTail);

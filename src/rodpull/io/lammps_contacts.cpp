@@ -35,7 +35,8 @@ std::size_t for_each_contact_frame(const std::filesystem::path& atoms, const std
   // Velocities are required (the damping term): as the first extra columns.
   DumpColumns cols{"f_fall", "", {"vx", "vy", "vz"}};
   if (field_dumps)
-    for (const char* c : {"f_walls[2]", "f_walls[3]", "f_walls[4]", "f_floor[2]", "f_floor[3]", "f_floor[4]", "v_strace"})
+    for (const char* c :
+         {"f_walls[2]", "f_walls[3]", "f_walls[4]", "f_floor[2]", "f_floor[3]", "f_floor[4]", "v_strace"})
       cols.extra.push_back(c);
   const std::size_t n_extra = cols.extra.size();
 
@@ -101,8 +102,8 @@ std::size_t for_each_contact_frame(const std::filesystem::path& atoms, const std
         const double id = pf.at(row, s);
         const auto it = index.find(static_cast<ParticleId>(id) - id_shift);
         if (it == index.end() || !out.present[it->second])
-          throw InputError(fmt::format("{}: pair atom id {} at step {} is not in {}", pairs.string(), id, pf.step,
-                                       atoms.string()));
+          throw InputError(
+              fmt::format("{}: pair atom id {} at step {} is not in {}", pairs.string(), id, pf.step, atoms.string()));
         ij[s] = it->second;
       }
       const std::uint32_t i = ij[0], j = ij[1];
@@ -129,8 +130,8 @@ std::size_t for_each_contact_frame(const std::filesystem::path& atoms, const std
     ++frames;
   });
   if (pair_reader.next(pf))
-    throw InputError(fmt::format("{} has a frame at step {} beyond the last of {}", pairs.string(), pf.step,
-                                 atoms.string()));
+    throw InputError(
+        fmt::format("{} has a frame at step {} beyond the last of {}", pairs.string(), pf.step, atoms.string()));
   return frames;
 }
 

@@ -33,10 +33,10 @@ namespace rodpull::io {
 
 /// The normal law of pair gran/hertz/history and what the force pass's velocities need.
 struct LammpsContactLaw {
-  double k_n = 0.0;         ///< pair gran Kn [Pa]
-  double gamma_n = 0.0;     ///< pair gran gamma_n [1/(m s)]
-  double dt = 0.0;          ///< [s]
-  bool rod_frozen = true;   ///< fix freeze on the rod: m_eff = m_grain in grain-rod contacts
+  double k_n = 0.0;        ///< pair gran Kn [Pa]
+  double gamma_n = 0.0;    ///< pair gran gamma_n [1/(m s)]
+  double dt = 0.0;         ///< [s]
+  bool rod_frozen = true;  ///< fix freeze on the rod: m_eff = m_grain in grain-rod contacts
 };
 
 /// Where the rod is in a frame whose dump holds no rod spheres: displacement from the bed [m]
@@ -47,10 +47,10 @@ struct RodPlacement {
 
 /// One state of the withdrawal with its contact forces.
 struct ContactFrame {
-  std::uint64_t step = 0;                 ///< LAMMPS step (from the withdrawal's start)
+  std::uint64_t step = 0;                    ///< LAMMPS step (from the withdrawal's start)
   const ParticleStore* particles = nullptr;  ///< the bed's particles at this step (bed order)
-  measure::ContactForces contacts;        ///< indices into *particles; walls empty when not dumped
-  std::vector<std::uint8_t> present;      ///< per particle: 1 when the atom dump holds it
+  measure::ContactForces contacts;           ///< indices into *particles; walls empty when not dumped
+  std::vector<std::uint8_t> present;         ///< per particle: 1 when the atom dump holds it
   /// LAMMPS's own pressure of each dumped atom from stress/atom (equal split, no walls, no
   /// kinetic term) [Pa]; empty when the dump has no v_strace.
   std::vector<double> lammps_pressure;

@@ -1,13 +1,12 @@
 #include "rodpull/io/lammps_data.hpp"
 
-#include <cerrno>
-#include <cstring>
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <memory>
@@ -99,8 +98,8 @@ LammpsData read_lammps_data(const std::filesystem::path& file) {
     } else if (w.size() == 3 && w[1] == "atom" && w[2] == "types") {
       const long long nt = in.integer(w[0]);
       if (nt < 1 || nt > 2) in.fail("expected 1 or 2 atom types (1 = grain, 2 = rod), got " + w[0]);
-    } else if (w.size() == 4 && w[2].size() == 3 && w[3].size() == 3 && w[2][1] == 'l' &&
-               w[3][1] == 'h' && w[2][0] == w[3][0] && w[2][0] >= 'x' && w[2][0] <= 'z') {
+    } else if (w.size() == 4 && w[2].size() == 3 && w[3].size() == 3 && w[2][1] == 'l' && w[3][1] == 'h' &&
+               w[2][0] == w[3][0] && w[2][0] >= 'x' && w[2][0] <= 'z') {
       const int axis = w[2][0] - 'x';
       const double lo = in.number(w[0]), hi = in.number(w[1]);
       if (!(hi > lo)) in.fail("empty box along " + w[2].substr(0, 1));
@@ -147,8 +146,8 @@ LammpsData read_lammps_data(const std::filesystem::path& file) {
       ++count;
       if (section == "Atoms") {
         if (w.size() != 7 && w.size() != 10)
-          in.fail("Atoms line needs 'id type diameter density x y z [ix iy iz]', got " +
-                  std::to_string(w.size()) + " fields");
+          in.fail("Atoms line needs 'id type diameter density x y z [ix iy iz]', got " + std::to_string(w.size()) +
+                  " fields");
         const long long id = in.integer(w[0]);
         const long long type = in.integer(w[1]);
         const double diameter = in.number(w[2]), density = in.number(w[3]);
@@ -159,8 +158,7 @@ LammpsData read_lammps_data(const std::filesystem::path& file) {
         const double radius = 0.5 * diameter;
         const Vec3 x{in.number(w[4]), in.number(w[5]), in.number(w[6])};
         const bool rod = type == 2;
-        index_of[id] = p.add_with_mass(static_cast<ParticleId>(id),
-                                       rod ? Species::rod : Species::grain, radius,
+        index_of[id] = p.add_with_mass(static_cast<ParticleId>(id), rod ? Species::rod : Species::grain, radius,
                                        lammps_sphere_mass(radius, density), x, rod);
       } else {
         if (w.size() != 7) in.fail("Velocities line needs 'id vx vy vz wx wy wz'");
@@ -171,9 +169,8 @@ LammpsData read_lammps_data(const std::filesystem::path& file) {
       }
     }
     if (count != natoms) {
-      throw InputError(file.string() + ":" + std::to_string(header_line) + ": section " + section +
-                       " has " + std::to_string(count) + " lines, header says " +
-                       std::to_string(natoms) + " atoms");
+      throw InputError(file.string() + ":" + std::to_string(header_line) + ": section " + section + " has " +
+                       std::to_string(count) + " lines, header says " + std::to_string(natoms) + " atoms");
     }
   }
   if (!have_atoms) in.fail("no Atoms section");
@@ -193,39 +190,37 @@ LammpsBox enclosing_box(const ParticleStore& p, double margin, double extra_top)
   return b;
 }
 
-void write_lammps_data(const std::filesystem::path& file, const ParticleStore& p,
-                       const LammpsBox& box, const std::string& title, ParticleId id_shift) {
+void write_lammps_data(const std::filesystem::path& file, const ParticleStore& p, const LammpsBox& box,
+                       const std::string& title, ParticleId id_shift) {
   constexpr double pi = 3.14159265358979323846;
   for (std::size_t i = 0; i < p.size(); ++i) {
     const Vec3& x = p.x[i];
-    if (x.x < box.lo.x || x.x > box.hi.x || x.y < box.lo.y || x.y > box.hi.y || x.z < box.lo.z ||
-        x.z > box.hi.z)
-      throw InputError("particle id " + std::to_string(p.id[i]) + " lies outside the box of " +
-                       file.string());
+    if (x.x < box.lo.x || x.x > box.hi.x || x.y < box.lo.y || x.y > box.hi.y || x.z < box.lo.z || x.z > box.hi.z)
+      throw InputError("particle id " + std::to_string(p.id[i]) + " lies outside the box of " + file.string());
   }
   for (std::size_t i = 0; i < p.size(); ++i)
     if (static_cast<std::uint64_t>(p.id[i]) + id_shift == 0 ||
         static_cast<std::uint64_t>(p.id[i]) + id_shift > std::numeric_limits<ParticleId>::max())
-      throw InputError("particle id " + std::to_string(p.id[i]) + " + shift " +
-                       std::to_string(id_shift) + " is not a valid LAMMPS atom id (1 ... 2^32-1)");
+      throw InputError("particle id " + std::to_string(p.id[i]) + " + shift " + std::to_string(id_shift) +
+                       " is not a valid LAMMPS atom id (1 ... 2^32-1)");
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(file.c_str(), "w"), &std::fclose);
   if (!f) throw RunError("cannot write LAMMPS data file " + file.string());
   std::FILE* o = f.get();
   std::fprintf(o, "LAMMPS data file: %s\n\n%zu atoms\n2 atom types\n\n", title.c_str(), p.size());
-  std::fprintf(o, "%.17g %.17g xlo xhi\n%.17g %.17g ylo yhi\n%.17g %.17g zlo zhi\n\n", box.lo.x,
-               box.hi.x, box.lo.y, box.hi.y, box.lo.z, box.hi.z);
+  std::fprintf(o, "%.17g %.17g xlo xhi\n%.17g %.17g ylo yhi\n%.17g %.17g zlo zhi\n\n", box.lo.x, box.hi.x, box.lo.y,
+               box.hi.y, box.lo.z, box.hi.z);
   std::fprintf(o, "Atoms # sphere\n\n");
   for (std::size_t i = 0; i < p.size(); ++i) {
     const double r = p.radius[i];
     const double density = p.mass[i] / (4.0 * pi / 3.0 * r * r * r);
     const int type = p.species[i] == Species::rod ? 2 : 1;
-    std::fprintf(o, "%u %d %.17g %.17g %.17g %.17g %.17g 0 0 0\n", p.id[i] + id_shift, type, 2.0 * r, density,
-                 p.x[i].x, p.x[i].y, p.x[i].z);
+    std::fprintf(o, "%u %d %.17g %.17g %.17g %.17g %.17g 0 0 0\n", p.id[i] + id_shift, type, 2.0 * r, density, p.x[i].x,
+                 p.x[i].y, p.x[i].z);
   }
   std::fprintf(o, "\nVelocities\n\n");
   for (std::size_t i = 0; i < p.size(); ++i)
-    std::fprintf(o, "%u %.17g %.17g %.17g %.17g %.17g %.17g\n", p.id[i] + id_shift, p.v[i].x, p.v[i].y,
-                 p.v[i].z, p.omega[i].x, p.omega[i].y, p.omega[i].z);
+    std::fprintf(o, "%u %.17g %.17g %.17g %.17g %.17g %.17g\n", p.id[i] + id_shift, p.v[i].x, p.v[i].y, p.v[i].z,
+                 p.omega[i].x, p.omega[i].y, p.omega[i].z);
   if (std::ferror(o)) throw RunError("error writing LAMMPS data file " + file.string());
 }
 

@@ -49,8 +49,7 @@ LammpsBox enclosing_box(const ParticleStore& p, double margin, double extra_top 
 /// particle lies outside `box` or an id is not a valid LAMMPS id. LAMMPS ids start at 1, rodpull
 /// ids at 0: the file gets id + `id_shift` (history is keyed by id order, which a uniform shift
 /// keeps, so physics is unchanged).
-void write_lammps_data(const std::filesystem::path& file, const ParticleStore& p,
-                       const LammpsBox& box, const std::string& title = "written by rodpull",
-                       ParticleId id_shift = 0);
+void write_lammps_data(const std::filesystem::path& file, const ParticleStore& p, const LammpsBox& box,
+                       const std::string& title = "written by rodpull", ParticleId id_shift = 0);
 
 }  // namespace rodpull

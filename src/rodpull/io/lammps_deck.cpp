@@ -30,8 +30,7 @@ void check_law(const ContactParams& c, const char* what) {
 
 /// "Kn Kt gamma_n gamma_t mu 1": dampflag 1 keeps gamma_t, which may be 0 (then it is off).
 std::string law(const ContactParams& c) {
-  return num(c.k_n) + " " + num(c.k_t) + " " + num(c.gamma_n) + " " + num(c.gamma_t) + " " +
-         num(c.mu) + " 1";
+  return num(c.k_n) + " " + num(c.k_t) + " " + num(c.gamma_n) + " " + num(c.gamma_t) + " " + num(c.mu) + " 1";
 }
 
 /// Equal-style expression whose value is the first dump step after the current one (the
@@ -81,22 +80,20 @@ std::string lammps_deck(const SimulationConfig& cfg, const LammpsDeckOptions& op
   d += "timestep " + num(cfg.dt) + "\n";
   const Container& box = cfg.container;
   if (box.radius > 0.0)
-    d += "fix walls grains wall/gran hertz/history " + law(box.wall) + " zcylinder " +
-         num(box.radius) + "\n";
+    d += "fix walls grains wall/gran hertz/history " + law(box.wall) + " zcylinder " + num(box.radius) + "\n";
   if (box.has_floor)
-    d += "fix floor grains wall/gran hertz/history " + law(box.wall) + " zplane " +
-         num(box.floor_z) + " NULL\n";
+    d += "fix floor grains wall/gran hertz/history " + law(box.wall) + " zplane " + num(box.floor_z) + " NULL\n";
   const double gmag = norm(cfg.gravity);
   if (gmag > 0.0)
-    d += "fix grav grains gravity " + num(gmag) + " vector " + num(cfg.gravity.x) + " " +
-         num(cfg.gravity.y) + " " + num(cfg.gravity.z) + "\n";
+    d += "fix grav grains gravity " + num(gmag) + " vector " + num(cfg.gravity.x) + " " + num(cfg.gravity.y) + " " +
+         num(cfg.gravity.z) + "\n";
   d += "fix integ grains nve/sphere\n";
   // fix freeze makes pair gran use m_eff = m_grain for grain-rod contacts (KinematicMass::infinite);
   // it zeroes the rod's force and torque but keeps their sum in f_frz.
   if (frozen) d += "fix frz rod freeze\n";
   // Positions x0 + v (step - step0) dt, not an accumulated sum: as rodpull's KinematicMotion.
-  d += "fix pull rod move linear " + num(opt.kinematic_velocity.x) + " " +
-       num(opt.kinematic_velocity.y) + " " + num(opt.kinematic_velocity.z) + " units box\n";
+  d += "fix pull rod move linear " + num(opt.kinematic_velocity.x) + " " + num(opt.kinematic_velocity.y) + " " +
+       num(opt.kinematic_velocity.z) + " units box\n";
 
   if (opt.rod_force_every > 0) {
     std::string fx = "f_frz[1]", fy = "f_frz[2]", fz = "f_frz[3]";
@@ -104,12 +101,10 @@ std::string lammps_deck(const SimulationConfig& cfg, const LammpsDeckOptions& op
       d += "compute rodf rod reduce sum fx fy fz\n";
       fx = "c_rodf[1]", fy = "c_rodf[2]", fz = "c_rodf[3]";
     }
-    d += "variable rfx equal " + fx + "\nvariable rfy equal " + fy + "\nvariable rfz equal " + fz +
-         "\n";
+    d += "variable rfx equal " + fx + "\nvariable rfy equal " + fy + "\nvariable rfz equal " + fz + "\n";
     const std::string e = std::to_string(opt.rod_force_every);
-    d += "fix rodrec all ave/time " + e + " 1 " + e + " v_rfx v_rfy v_rfz file " +
-         opt.rod_force_file + " format \" %.17g\" title1 \"# total contact force on the rod [N]\" " +
-         "title2 \"# step fx fy fz\"\n";
+    d += "fix rodrec all ave/time " + e + " 1 " + e + " v_rfx v_rfy v_rfz file " + opt.rod_force_file +
+         " format \" %.17g\" title1 \"# total contact force on the rod [N]\" " + "title2 \"# step fx fy fz\"\n";
   }
   if (!opt.dump_steps.empty()) {
     d += "variable dumpnext equal " + next_dump_expr(opt.dump_steps) + "\n";

@@ -27,7 +27,7 @@ struct LammpsDeckOptions {
   std::vector<std::uint64_t> dump_steps;  ///< steps (counted from the data file) of per-atom dumps
   std::uint64_t rod_force_every = 0;      ///< interval of the rod-force record; 0: none
   std::string rod_force_file = "rodforce.txt";
-  std::uint64_t thermo_every = 1000;      ///< thermo output interval
+  std::uint64_t thermo_every = 1000;  ///< thermo output interval
 };
 
 /// The deck as text. Throws InputError for a configuration LAMMPS cannot reproduce:

@@ -1,10 +1,9 @@
 #include "rodpull/io/lammps_dump.hpp"
 
 #include <cerrno>
-#include <cstring>
-#include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -31,10 +30,14 @@ Layout layout_of(const std::vector<std::string>& names, const DumpColumns& c) {
   for (std::size_t k = 0; k < names.size(); ++k) {
     const std::string& n = names[k];
     const int i = static_cast<int>(k);
-    if (n == "id") l.id = i;
-    else if (n == "type") l.type = i;
-    else if (n == "radius") l.radius = i;
-    else if (n == "diameter") l.diameter = i;
+    if (n == "id")
+      l.id = i;
+    else if (n == "type")
+      l.type = i;
+    else if (n == "radius")
+      l.radius = i;
+    else if (n == "diameter")
+      l.diameter = i;
     for (int a = 0; a < 3; ++a) {
       if (n == std::string(1, static_cast<char>('x' + a))) l.x[a] = i;
       if (n == std::string("v") + static_cast<char>('x' + a)) l.v[a] = i;
@@ -99,8 +102,8 @@ void for_each_dump_frame(const std::filesystem::path& file, const DumpColumns& c
     const bool have_v = l.v[0] >= 0 && l.v[1] >= 0 && l.v[2] >= 0;
     const bool have_f = l.f[0] >= 0 && l.f[1] >= 0 && l.f[2] >= 0;
     if (!have_f)
-      fail("no force columns (" + (columns.force_prefix == "fx" ? std::string("fx fy fz")
-                                                              : columns.force_prefix + "[1..3]") + ")");
+      fail("no force columns (" +
+           (columns.force_prefix == "fx" ? std::string("fx fy fz") : columns.force_prefix + "[1..3]") + ")");
     bool have_s = !columns.stress_prefix.empty();
     for (int a = 0; a < 6 && have_s; ++a) have_s = l.stress[a] >= 0;
     if (!columns.stress_prefix.empty() && !have_s) fail("no stress columns " + columns.stress_prefix + "[1..6]");
@@ -111,11 +114,13 @@ void for_each_dump_frame(const std::filesystem::path& file, const DumpColumns& c
     if (have_s) frame.stress_volume.reserve(static_cast<std::size_t>(n));
     std::vector<std::string> w;
     for (long long a = 0; a < n; ++a) {
-      if (!next(line)) fail("frame at step " + std::to_string(frame.step) + " ends after " + std::to_string(a) + " atoms");
+      if (!next(line))
+        fail("frame at step " + std::to_string(frame.step) + " ends after " + std::to_string(a) + " atoms");
       w.clear();
       std::istringstream s(line);
       for (std::string x; s >> x;) w.push_back(x);
-      if (w.size() != l.width) fail("atom line has " + std::to_string(w.size()) + " fields, header " + std::to_string(l.width));
+      if (w.size() != l.width)
+        fail("atom line has " + std::to_string(w.size()) + " fields, header " + std::to_string(l.width));
       const double id = number(w[l.id]);
       const double type = number(w[l.type]);
       if (type != 1.0 && type != 2.0) fail("atom type must be 1 (grain) or 2 (rod), got " + w[l.type]);
@@ -174,7 +179,8 @@ bool LocalDumpReader::next(LocalFrame& frame) {
   frame.values.clear();
   frame.values.reserve(static_cast<std::size_t>(n) * frame.columns.size());
   for (long long a = 0; a < n; ++a) {
-    if (!read(line)) fail("frame at step " + std::to_string(frame.step) + " ends after " + std::to_string(a) + " entries");
+    if (!read(line))
+      fail("frame at step " + std::to_string(frame.step) + " ends after " + std::to_string(a) + " entries");
     const char* c = line.c_str();
     for (std::size_t k = 0; k < frame.columns.size(); ++k) {
       char* end = nullptr;

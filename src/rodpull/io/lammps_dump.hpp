@@ -24,16 +24,16 @@ namespace rodpull::io {
 struct DumpColumns {
   DumpColumns(std::string force = "f_fall", std::string stress = "c_stress", std::vector<std::string> more = {})
       : force_prefix(std::move(force)), stress_prefix(std::move(stress)), extra(std::move(more)) {}
-  std::string force_prefix;          ///< `PREFIX[1..3]`; "fx" means the plain fx fy fz columns
-  std::string stress_prefix;         ///< `PREFIX[1..6]`; empty: no stress columns expected
-  std::vector<std::string> extra;    ///< further columns by exact name, all required (ParticleFrame::extra)
+  std::string force_prefix;        ///< `PREFIX[1..3]`; "fx" means the plain fx fy fz columns
+  std::string stress_prefix;       ///< `PREFIX[1..6]`; empty: no stress columns expected
+  std::vector<std::string> extra;  ///< further columns by exact name, all required (ParticleFrame::extra)
 };
 
 /// One frame: the particle state at `step` (store in file order: `dump_modify sort id` keeps ids
 /// ascending). Masses are not in a dump: `particles.mass` is 0.
 struct ParticleFrame {
   std::uint64_t step = 0;
-  ParticleStore particles;                       ///< id, species, radius, x, v, force
+  ParticleStore particles;                           ///< id, species, radius, x, v, force
   std::vector<std::array<double, 6>> stress_volume;  ///< per atom, stress/atom [Pa m^3]; empty if absent
   std::vector<double> extra;  ///< DumpColumns::extra of each atom: extra[atom * extra.size() + k]
 };

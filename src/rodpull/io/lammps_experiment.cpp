@@ -221,7 +221,8 @@ std::string withdrawal(const scenario::Scenario& s, double rod_zone_radius) {
       "title2 \"# step fx_N fy_N fz_N rod_displacement_m kinetic_energy_J normal_force_N rod_contacts\"";
   d += "fix rec all ave/time " + every + " 1 " + every + " " + cols + " file " + lammps_files::record +
        " format \" %.17g\" title1 \"# total contact force of the grains on the rod [N], rod displacement [m], "
-       "grain kinetic energy [J], sum of grain-rod normal forces [N] and their number\" " + title2 + "\n";
+       "grain kinetic energy [J], sum of grain-rod normal forces [N] and their number\" " +
+       title2 + "\n";
   d += "fix reclast all ave/time 1 1 ${steps} " + cols + " file " + lammps_files::record_last +
        " format \" %.17g\" title1 \"# the last step\" " + title2 + "\n";
   d += "variable dumpnext equal " + next_dump(scenario::dump_interval(s)) + "\n";
@@ -243,7 +244,8 @@ std::string withdrawal(const scenario::Scenario& s, double rod_zone_radius) {
 std::string lammps_experiment_deck(const scenario::Scenario& s, bool prepare, double rod_zone_radius) {
   if (s.force_control)
     throw InputError(
-        s.source + ": key 'withdrawal.mode' = \"force\" cannot be exported to LAMMPS: the creep meter advances the "
+        s.source +
+        ": key 'withdrawal.mode' = \"force\" cannot be exported to LAMMPS: the creep meter advances the "
         "rod only while the measured withdrawal force is below R t, so the rod's path depends on the force history, "
         "and LAMMPS's fix move prescribes the motion as a function of time only. Exporting a constant-speed pull "
         "instead would be a different experiment; use withdrawal.mode = \"speed\"");

@@ -19,12 +19,11 @@
 /// Output (in the directory LAMMPS runs in): `rodforce.txt` every output.sample_every steps and
 /// `rodforce_last.txt` at the last step (`step fx fy fz rod_displacement kinetic_energy normal_force
 /// rod_contacts`, SI; fx..fz the total contact force of the grains on the rod; normal_force the sum
-/// of the grain-rod normal forces, from pair single() at the end of the step), `withdrawal.dump` (id type radius x y z vx vy
-/// vz, f_fall[1..3] = each atom's force before fix freeze zeroes the rod's, c_stress[1..6] =
-/// compute stress/atom NULL pair), the per-contact dumps of the field measurements (field_atoms,
-/// field_pairs, rod_atoms, rod_pairs: see lammps_contacts.hpp) and `RODPULL:` lines in the log
-/// that `import-lammps` reads.
-/// The withdrawal's step counter starts at 0 (steps are counted from the start of the withdrawal).
+/// of the grain-rod normal forces, from pair single() at the end of the step), `withdrawal.dump` (id type radius x y z
+/// vx vy vz, f_fall[1..3] = each atom's force before fix freeze zeroes the rod's, c_stress[1..6] = compute stress/atom
+/// NULL pair), the per-contact dumps of the field measurements (field_atoms, field_pairs, rod_atoms, rod_pairs: see
+/// lammps_contacts.hpp) and `RODPULL:` lines in the log that `import-lammps` reads. The withdrawal's step counter
+/// starts at 0 (steps are counted from the start of the withdrawal).
 #include <string>
 
 #include "rodpull/scenario/scenario.hpp"
@@ -34,9 +33,9 @@ namespace rodpull::io {
 /// File names shared by export-lammps and import-lammps.
 namespace lammps_files {
 inline constexpr const char* deck = "in.rodpull";
-inline constexpr const char* bed = "bed.data";          ///< the bed (bed export)
-inline constexpr const char* initial = "initial.data";  ///< the poured grains (scenario export)
-inline constexpr const char* prepared = "prepared.data";///< the bed LAMMPS prepared (scenario export)
+inline constexpr const char* bed = "bed.data";            ///< the bed (bed export)
+inline constexpr const char* initial = "initial.data";    ///< the poured grains (scenario export)
+inline constexpr const char* prepared = "prepared.data";  ///< the bed LAMMPS prepared (scenario export)
 inline constexpr const char* record = "rodforce.txt";
 inline constexpr const char* record_last = "rodforce_last.txt";
 inline constexpr const char* dump = "withdrawal.dump";
@@ -51,8 +50,8 @@ inline constexpr const char* log = "log.lammps";
 /// The deck as text. `prepare`: the scenario variant (reads lammps_files::initial), otherwise
 /// the bed variant (reads lammps_files::bed). `rod_zone_radius` [m]: the distance from the axis
 /// within which every grain that touches the rod has its centre (the rod's reach plus the largest
-/// grain radius, with a margin): the zone of the per-row contact output. Throws InputError, with the reason, for what LAMMPS
-/// cannot run as rodpull does instead of writing a different experiment:
+/// grain radius, with a margin): the zone of the per-row contact output. Throws InputError, with the reason, for what
+/// LAMMPS cannot run as rodpull does instead of writing a different experiment:
 ///   - withdrawal.mode = force (the creep meter advances the rod only while the measured force
 ///     is below R t: the rod's path depends on the force history, and fix move prescribes the
 ///     motion as a function of time only).

@@ -1,8 +1,8 @@
 #include "rodpull/io/lammps_log.hpp"
 
 #include <cerrno>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -33,7 +33,8 @@ LammpsLog read_lammps_log(const std::filesystem::path& file) {
       double t = 0.0;
       int p = 0;
       unsigned long long n = 0, m = 0;
-      if (std::sscanf(line.c_str(), "Loop time of %lf on %d procs for %llu steps with %llu atoms", &t, &p, &n, &m) == 4) {
+      if (std::sscanf(line.c_str(), "Loop time of %lf on %d procs for %llu steps with %llu atoms", &t, &p, &n, &m) ==
+          4) {
         r.loop_time_s = t, r.procs = p, r.steps = n, r.atoms = m;
         r.after_marker = log.markers.size();
         log.runs.push_back(r);

@@ -20,11 +20,11 @@ struct LammpsRun {
 };
 
 struct LammpsLog {
-  std::string version;                          ///< e.g. "29 Sep 2021 - Update 2"
+  std::string version;  ///< e.g. "29 Sep 2021 - Update 2"
   std::vector<LammpsRun> runs;
-  std::vector<std::string> markers;             ///< text after "RODPULL: ", in order
-  double total_wall_s = -1.0;                   ///< "Total wall time" (-1: the run did not finish)
-  std::vector<std::string> errors;              ///< lines starting with "ERROR"
+  std::vector<std::string> markers;  ///< text after "RODPULL: ", in order
+  double total_wall_s = -1.0;        ///< "Total wall time" (-1: the run did not finish)
+  std::vector<std::string> errors;   ///< lines starting with "ERROR"
 };
 
 /// Parse a log. Throws InputError when the file cannot be read or is not a LAMMPS log.

@@ -1,10 +1,10 @@
 #include "rodpull/io/state_h5.hpp"
 
-#include <cstring>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
-#include <unordered_set>
 #include <stdexcept>
+#include <unordered_set>
 
 #include <fmt/core.h>
 #include <hdf5.h>
@@ -49,12 +49,13 @@ std::vector<T> read_ds(hid_t file, const char* name, hsize_t cols, const std::st
   const bool shaped = (rank == 1 && cols == 1) || (rank == 2 && dims[1] == cols);
   std::vector<T> out(shaped ? dims[0] * cols : 0);
   herr_t status = 0;
-  if (numeric && shaped && dims[0] > 0) status = H5Dread(ds, h5::native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data());
+  if (numeric && shaped && dims[0] > 0)
+    status = H5Dread(ds, h5::native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data());
   H5Sclose(space);
   H5Dclose(ds);
   if (!numeric)
-    throw InputError(fmt::format("{}: dataset '{}' does not hold numbers; allowed: an integer or float dataset", path,
-                                 name));
+    throw InputError(
+        fmt::format("{}: dataset '{}' does not hold numbers; allowed: an integer or float dataset", path, name));
   if (!shaped)
     throw InputError(fmt::format("{}: dataset '{}' has rank {} and {} columns; allowed: {} column(s)", path, name, rank,
                                  rank == 2 ? dims[1] : 1, cols));
@@ -125,18 +126,23 @@ void write_state(const std::string& path, const Simulation& sim, const std::stri
   const KinematicMotion& m = sim.kinematic_motion();
   const hid_t gr = create_group(f, "rod", "the rod's prescribed motion: x = reference_position + offset(step)");
   h5::write_vectors(gr, "reference_position", sim.kinematic_reference(), "m",
-             "position of each kinematic particle at offset 0 (zeros for the grains), same rows as /particles");
+                    "position of each kinematic particle at offset 0 (zeros for the grains), same rows as /particles");
   h5::write_vectors(gr, "kinematic_motion", std::vector<Vec3>{m.base, m.velocity, sim.kinematic_force()}, "m, m/s, N",
-             "rows: offset at origin_step [m], velocity [m/s], total contact force on the rod [N]");
+                    "rows: offset at origin_step [m], velocity [m/s], total contact force on the rod [N]");
   write_u64_attr(gr, "origin_step", m.origin_step);
   H5Gclose(gr);
   // What the engine needs to continue with the same bits.
-  const hid_t ge = create_group(f, "engine", "engine internals for an exact continuation: contact history, pair "
-                                            "list, neighbour-build positions, wall history");
-  h5::write_vectors(ge, "wall_shear_side", sim.wall_shear_side(), "m", "tangential history with the side wall, per particle");
-  h5::write_vectors(ge, "wall_shear_floor", sim.wall_shear_floor(), "m", "tangential history with the floor, per particle");
-  h5::write_vectors(ge, "wall_force_side", sim.wall_force_side(), "N", "force of the side wall, last evaluation, per particle");
-  h5::write_vectors(ge, "wall_force_floor", sim.wall_force_floor(), "N", "force of the floor, last evaluation, per particle");
+  const hid_t ge = create_group(f, "engine",
+                                "engine internals for an exact continuation: contact history, pair "
+                                "list, neighbour-build positions, wall history");
+  h5::write_vectors(ge, "wall_shear_side", sim.wall_shear_side(), "m",
+                    "tangential history with the side wall, per particle");
+  h5::write_vectors(ge, "wall_shear_floor", sim.wall_shear_floor(), "m",
+                    "tangential history with the floor, per particle");
+  h5::write_vectors(ge, "wall_force_side", sim.wall_force_side(), "N",
+                    "force of the side wall, last evaluation, per particle");
+  h5::write_vectors(ge, "wall_force_floor", sim.wall_force_floor(), "N",
+                    "force of the floor, last evaluation, per particle");
   const auto hist = sim.neighbors().save_history(p);
   std::vector<std::uint64_t> keys(hist.size());
   std::vector<Vec3> shear(hist.size());
@@ -149,12 +155,16 @@ void write_state(const std::string& path, const Simulation& sim, const std::stri
   // The list itself, in its order: a resumed run sums the forces in the same order and
   // rebuilds on the same steps (from the positions at the last build).
   const PairList& pl = sim.neighbors().pairs();
-  h5::write_dataset(ge, "list_first", pl.first.data(), pl.size(), 1, "1", "first particle of each listed pair (row of /particles)");
-  h5::write_dataset(ge, "list_second", pl.second.data(), pl.size(), 1, "1", "second particle of each listed pair (row)");
-  h5::write_vectors(ge, "list_shear", pl.shear, "m", "tangential history of each listed pair, oriented as the force on first");
+  h5::write_dataset(ge, "list_first", pl.first.data(), pl.size(), 1, "1",
+                    "first particle of each listed pair (row of /particles)");
+  h5::write_dataset(ge, "list_second", pl.second.data(), pl.size(), 1, "1",
+                    "second particle of each listed pair (row)");
+  h5::write_vectors(ge, "list_shear", pl.shear, "m",
+                    "tangential history of each listed pair, oriented as the force on first");
   h5::write_vectors(ge, "list_force", pl.force, "N", "force on first of each listed pair, last evaluation");
   h5::write_vectors(ge, "list_n_cross_ft", pl.n_cross_ft, "N", "n x F_t of each listed pair, last evaluation");
-  h5::write_vectors(ge, "position_at_build", sim.neighbors().positions_at_build(), "m", "positions at the last list build");
+  h5::write_vectors(ge, "position_at_build", sim.neighbors().positions_at_build(), "m",
+                    "positions at the last list build");
   // The skin the list was built with decides the next rebuild (it takes a changed
   // configuration's skin only then).
   write_double_attr(ge, "list_skin_m", sim.neighbors().skin());
@@ -164,7 +174,8 @@ void write_state(const std::string& path, const Simulation& sim, const std::stri
     write_u64_attr(ge, "withdrawal_done", withdrawal->done);
     write_u64_attr(ge, "timeseries_bytes", withdrawal->timeseries_bytes);
     write_u64_attr(ge, "dump_bytes", withdrawal->dump_bytes);
-    const hid_t g = create_group(ge, "accumulators", "running sums of the withdrawal's measurements at this checkpoint");
+    const hid_t g =
+        create_group(ge, "accumulators", "running sums of the withdrawal's measurements at this checkpoint");
     for (const auto& [name, values] : withdrawal->accumulators)
       h5::write_dataset(g, name.c_str(), values.data(), values.size(), 1, "1", "running sum");
     H5Gclose(g);
@@ -184,8 +195,8 @@ void validate_particles(const ParticleStore& p, const std::string& source) {
   for (std::size_t i = 0; i < p.size(); ++i) {
     const auto where = [&] { return fmt::format("{}: particle id {} (row {})", source, p.id[i], i); };
     if (static_cast<std::uint8_t>(p.species[i]) > static_cast<std::uint8_t>(Species::rod))
-      throw InputError(fmt::format("{}: species {}; allowed: 0 (grain) or 1 (rod)", where(),
-                                   static_cast<int>(p.species[i])));
+      throw InputError(
+          fmt::format("{}: species {}; allowed: 0 (grain) or 1 (rod)", where(), static_cast<int>(p.species[i])));
     if (!(std::isfinite(p.radius[i]) && p.radius[i] > 0.0))
       throw InputError(fmt::format("{}: radius {}; allowed: a finite value > 0", where(), p.radius[i]));
     if (!(std::isfinite(p.mass[i]) && p.mass[i] > 0.0))
@@ -209,15 +220,16 @@ SavedState read_state(const std::string& path) {
   SavedState s;
   const std::uint64_t format = read_u64_attr(f, "format_version", path);
   if (format < 1 || format > kFormatVersion)
-    throw InputError(fmt::format("{}: unsupported state format {} (this build reads 1 to {})", path, format,
-                                 kFormatVersion));
+    throw InputError(
+        fmt::format("{}: unsupported state format {} (this build reads 1 to {})", path, format, kFormatVersion));
   // Format 3 keeps the particles, the rod's motion and the engine's internals in groups; 1 and
   // 2 have every dataset at the root.
   const bool grouped = format >= 3;
   const std::string P = grouped ? "particles/" : "", R = grouped ? "rod/" : "", E = grouped ? "engine/" : "";
   const hid_t rod = grouped ? H5Gopen2(f, "rod", H5P_DEFAULT) : f;
   const hid_t eng = grouped ? H5Gopen2(f, "engine", H5P_DEFAULT) : f;
-  if (rod < 0 || eng < 0) throw InputError(fmt::format("{}: not a rodpull state (group 'rod' or 'engine' missing)", path));
+  if (rod < 0 || eng < 0)
+    throw InputError(fmt::format("{}: not a rodpull state (group 'rod' or 'engine' missing)", path));
   const auto id = read_ds<std::uint32_t>(f, (P + "id").c_str(), 1, path);
   const auto species = read_ds<std::uint8_t>(f, (P + "species").c_str(), 1, path);
   const auto kin = read_ds<std::uint8_t>(f, (P + "kinematic").c_str(), 1, path);
@@ -259,8 +271,8 @@ SavedState read_state(const std::string& path) {
   s.motion.base = motion.at(0);
   s.motion.velocity = motion.at(1);
   s.kinematic_force = motion.at(2);
-  s.motion.origin_step = grouped ? read_u64_attr(rod, "origin_step", path)
-                                 : read_u64_attr(f, "kinematic_origin_step", path);
+  s.motion.origin_step =
+      grouped ? read_u64_attr(rod, "origin_step", path) : read_u64_attr(f, "kinematic_origin_step", path);
   s.step = read_u64_attr(f, "step", path);
   s.rebuilds = read_u64_attr(eng, "neighbor_rebuilds", path);
   if (format >= 2) {
@@ -321,7 +333,8 @@ Simulation restore(SavedState s, const SimulationConfig& config) {
     try {
       sim.restore_contacts_exact(std::move(s.pairs), std::move(s.x_at_build), s.list_skin, s.kinematic_force,
                                  s.rebuilds);
-      if (!s.wall_force_side.empty()) sim.restore_wall_forces(std::move(s.wall_force_side), std::move(s.wall_force_floor));
+      if (!s.wall_force_side.empty())
+        sim.restore_wall_forces(std::move(s.wall_force_side), std::move(s.wall_force_floor));
     } catch (const std::invalid_argument& e) {
       throw InputError(fmt::format("saved state: inconsistent pair list ({})", e.what()));
     }

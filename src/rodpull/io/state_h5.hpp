@@ -39,7 +39,7 @@ struct SavedState {
   Vec3 kinematic_force;
   std::uint64_t step = 0;
   std::uint64_t rebuilds = 0;
-  std::string scenario_toml;  ///< the resolved scenario that produced the state
+  std::string scenario_toml;                       ///< the resolved scenario that produced the state
   std::optional<WithdrawalCheckpoint> withdrawal;  ///< set in withdrawal checkpoints only
 };
 

@@ -8,9 +8,7 @@ FieldAccumulator::FieldAccumulator(FieldSetup setup, const Simulation& before)
     : FieldAccumulator(setup, before.particles(), particle_pressure(before, setup.stress)) {}
 
 FieldAccumulator::FieldAccumulator(FieldSetup setup, const ParticleStore& before, std::span<const double> p)
-    : setup_(std::move(setup)),
-      map_(setup_.grid.depth.count * setup_.grid.radial.count),
-      rod_(setup_.rod_bins.count) {
+    : setup_(std::move(setup)), map_(setup_.grid.depth.count * setup_.grid.radial.count), rod_(setup_.rod_bins.count) {
   hydro_ = depth_profile(before, p, setup_.grid);
   static_map_ = pressure_map(before, p, setup_.grid);
   const RodProfile rp = rod_profile(before, p, setup_.rod_bins, setup_.rod_diameter);
@@ -58,9 +56,12 @@ NJamBySplit FieldAccumulator::n_jam_by_split(const ParticleStore& p, const Conta
 std::pair<double, NJamBySplit> FieldAccumulator::n_jam_all(const Simulation& sim) const {
   const NJamBySplit by = n_jam_by_split(sim);
   switch (setup_.stress.split) {
-    case StressSplit::contact_point: return {by.contact_point, by};
-    case StressSplit::lammps: return {by.lammps, by};
-    case StressSplit::radical_plane: break;
+    case StressSplit::contact_point:
+      return {by.contact_point, by};
+    case StressSplit::lammps:
+      return {by.lammps, by};
+    case StressSplit::radical_plane:
+      break;
   }
   return {rod(sim).n_jam, by};
 }

@@ -25,20 +25,20 @@ struct FieldSetup {
 
 /// Everything the fields file and result.json need, over the steady window.
 struct FieldSummary {
-  std::vector<double> hydro_mean, hydro_count;          ///< <P_hydro(z)> of the static bed [Pa], grains
+  std::vector<double> hydro_mean, hydro_count;            ///< <P_hydro(z)> of the static bed [Pa], grains
   std::vector<double> static_map_mean, static_map_count;  ///< P(r', z) of the static bed [Pa]
   std::vector<double> steady_map_mean, steady_map_count;  ///< <P(r', z)> over the steady window [Pa]
-  std::vector<double> r_jam;                             ///< Eq. (4), [depth][radial]
+  std::vector<double> r_jam;                              ///< Eq. (4), [depth][radial]
   std::vector<double> r_jam_static;  ///< the static bed's P_static(r', z)/<P_hydro(z)> - 1, [depth][radial]
   std::vector<double> r_jam_excess;  ///< the pull-induced excess r_jam - r_jam_static, [depth][radial]
   JamRadius jam_static;              ///< crossing of r_jam_static (stress locked in by the pouring)
   JamRadius jam_excess;              ///< crossing of r_jam_excess
   std::vector<double> rod_static_mean, rod_steady_mean;  ///< pressure on the rod by depth bin [Pa]
   JamRadius jam;
-  double buried_depth = 0.0;              ///< h at the end of the steady window [m]
+  double buried_depth = 0.0;                          ///< h at the end of the steady window [m]
   double average_start_s = 0.0, average_end_s = 0.0;  ///< span of the frames averaged [s]
   std::size_t frames_averaged = 0;
-  double n_jam_static = 0.0;              ///< N_jam of the static bed [N]
+  double n_jam_static = 0.0;  ///< N_jam of the static bed [N]
 };
 
 /// N_jam by each lever arm of the rod spheres' stress (physics.md §2.2): the paper's Eq. (3) with the

@@ -17,8 +17,8 @@ double sphere_annulus_slab_volume(double s, double zc, double R, double r1, doub
 double circle_overlap_area(double a, double b, double s);
 
 struct PackingFractions {
-  double phi_global = 0.0;    ///< sum V_i / (pi Rc^2 H_s), the experiment's M/(rho V) analogue
-  double phi_core = 0.0;      ///< exact volumes in the core region (away from walls, floor, surface, rod)
+  double phi_global = 0.0;      ///< sum V_i / (pi Rc^2 H_s), the experiment's M/(rho V) analogue
+  double phi_core = 0.0;        ///< exact volumes in the core region (away from walls, floor, surface, rod)
   double surface_height = 0.0;  ///< H_s: where phi(z) falls to half its bulk value [m]
   double core_r1 = 0.0, core_r2 = 0.0, core_z1 = 0.0, core_z2 = 0.0;  ///< the core region [m]
   double margin = 0.0;  ///< distance of the core from each boundary actually used [m]

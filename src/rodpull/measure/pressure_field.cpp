@@ -3,8 +3,8 @@
 #include <limits>
 #include <utility>
 
-#include "rodpull/core/error.hpp"
 #include <numbers>
+#include "rodpull/core/error.hpp"
 
 namespace rodpull::measure {
 namespace {
@@ -203,13 +203,16 @@ JamRadius jam_radius(std::span<const double> r_jam, const FieldGrid& g, double b
         sum2 += out.crossing[kz] * out.crossing[kz];
         bound_sum += out.crossing[kz];
         break;
-      case Crossing::no_excess: ++out.no_excess; break;
+      case Crossing::no_excess:
+        ++out.no_excess;
+        break;
       case Crossing::beyond:
         ++out.beyond;
         out.censored_at[kz] = g.radial.centre(prev);
         bound_sum += out.censored_at[kz];
         break;
-      case Crossing::excluded: break;
+      case Crossing::excluded:
+        break;
     }
   }
   out.standard_error = kNaN;
@@ -223,10 +226,14 @@ JamRadius jam_radius(std::span<const double> r_jam, const FieldGrid& g, double b
   }
   const std::size_t bounded = out.found + out.beyond;
   out.lower_bound = bounded > 0 ? bound_sum / static_cast<double>(bounded) : kNaN;
-  if (out.beyond > 0) out.status_text = "lower_bound";
-  else if (out.found >= kMinHeadlineDepths) out.status_text = "measured";
-  else if (out.found > 0) out.status_text = "few_depths";
-  else out.status_text = "none";
+  if (out.beyond > 0)
+    out.status_text = "lower_bound";
+  else if (out.found >= kMinHeadlineDepths)
+    out.status_text = "measured";
+  else if (out.found > 0)
+    out.status_text = "few_depths";
+  else
+    out.status_text = "none";
   return out;
 }
 

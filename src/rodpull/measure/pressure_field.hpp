@@ -42,7 +42,7 @@ Windows windows_up_to(double extent, double step, double half_width);
 
 /// Sums of P_i and particle counts per window; `sum` and `count` have the same layout.
 struct WindowSums {
-  std::vector<double> sum;    ///< [Pa]
+  std::vector<double> sum;  ///< [Pa]
   std::vector<double> count;
   /// Mean per window [Pa]; NaN where no particle fell in.
   [[nodiscard]] std::vector<double> mean() const;
@@ -110,10 +110,10 @@ std::vector<double> jam_ratio(std::span<const double> map_mean, std::span<const 
 
 /// What the outward scan of R_jam found at one depth.
 enum class Crossing : int {
-  found = 0,       ///< R_jam goes from > 0 to <= 0
-  no_excess = 1,   ///< R_jam <= 0 already at the innermost window with data
-  beyond = 2,      ///< R_jam > 0 in every window with data: the zone reaches past the last one
-  excluded = 3,    ///< depth window not inside the buried length, or no data
+  found = 0,      ///< R_jam goes from > 0 to <= 0
+  no_excess = 1,  ///< R_jam <= 0 already at the innermost window with data
+  beyond = 2,     ///< R_jam > 0 in every window with data: the zone reaches past the last one
+  excluded = 3,   ///< depth window not inside the buried length, or no data
 };
 
 /// Fewer depths with a crossing than this give no headline radius (status "few_depths").
@@ -125,9 +125,9 @@ struct JamRadius {
   /// per depth window: for a censored depth (beyond), the centre of its outermost window with
   /// data, which the radius exceeds [m]; NaN otherwise
   std::vector<double> censored_at;
-  double mean = 0.0;             ///< mean crossing over the depths where one was found [m]; NaN if none
-  double spread = 0.0;           ///< their standard deviation [m] (0 for one depth, NaN for none)
-  double standard_error = 0.0;   ///< spread / sqrt(found) [m]; NaN below 2 depths
+  double mean = 0.0;            ///< mean crossing over the depths where one was found [m]; NaN if none
+  double spread = 0.0;          ///< their standard deviation [m] (0 for one depth, NaN for none)
+  double standard_error = 0.0;  ///< spread / sqrt(found) [m]; NaN below 2 depths
   /// mean over the found and the censored depths, each censored one counted at censored_at: a
   /// lower bound of the depth-mean radius when some depths are censored [m]; NaN if none of either
   double lower_bound = 0.0;

@@ -48,11 +48,14 @@ std::vector<Tensor3> accumulate_stress(const ParticleStore& p, const Container& 
     const Vec3 n = (1.0 / r) * del;
     double a_i = 0.5 * r;
     switch (o.split) {
-      case StressSplit::contact_point: a_i = p.radius[i] - 0.5 * (p.radius[i] + p.radius[j] - r); break;
+      case StressSplit::contact_point:
+        a_i = p.radius[i] - 0.5 * (p.radius[i] + p.radius[j] - r);
+        break;
       case StressSplit::radical_plane:
         a_i = (r * r + p.radius[i] * p.radius[i] - p.radius[j] * p.radius[j]) / (2.0 * r);
         break;
-      case StressSplit::lammps: break;
+      case StressSplit::lammps:
+        break;
     }
     // r_ij = -a_i n for i; j sees -f at r_ji = +a_j n, so both get -a f (x) n.
     if (!o.rod_only || p.kinematic[i]) add_outer(s[i], -a_i, f, n);
@@ -124,9 +127,12 @@ std::vector<double> particle_pressure(const ParticleStore& p, const Container& b
 
 const char* split_name(StressSplit s) {
   switch (s) {
-    case StressSplit::contact_point: return "contact_point";
-    case StressSplit::radical_plane: return "radical_plane";
-    case StressSplit::lammps: return "lammps";
+    case StressSplit::contact_point:
+      return "contact_point";
+    case StressSplit::radical_plane:
+      return "radical_plane";
+    case StressSplit::lammps:
+      return "lammps";
   }
   return "";
 }

@@ -6,7 +6,6 @@
 #include <stdexcept>
 #include <string>
 
-
 #include "rodpull/core/error.hpp"
 #include "rodpull/core/parallel.hpp"
 
@@ -55,14 +54,14 @@ NeighborList::Grid NeighborList::make_grid(const ParticleStore& p) const {
     for (std::size_t i = 0; i < p.size(); ++i)
       if (!(std::isfinite(p.x[i].x) && std::isfinite(p.x[i].y) && std::isfinite(p.x[i].z) &&
             std::isfinite(p.radius[i])))
-        throw RunError("neighbour list: particle id " + std::to_string(p.id[i]) + " has a non-finite position or radius");
+        throw RunError("neighbour list: particle id " + std::to_string(p.id[i]) +
+                       " has a non-finite position or radius");
     throw RunError("neighbour list: non-finite extent of the particles");
   }
   // Stray particles (a grain thrown high while pouring) must not inflate the grid.
   const double max_cells = 8.0 * static_cast<double>(p.size()) + 1000.0;
   for (;;) {
-    const double n = (std::floor(ext.x / cell) + 1) * (std::floor(ext.y / cell) + 1) *
-                     (std::floor(ext.z / cell) + 1);
+    const double n = (std::floor(ext.x / cell) + 1) * (std::floor(ext.y / cell) + 1) * (std::floor(ext.z / cell) + 1);
     if (n <= max_cells) break;
     cell *= 1.26;
   }
@@ -80,8 +79,7 @@ std::vector<std::uint32_t> NeighborList::spatial_order(const ParticleStore& p) c
   for (std::size_t i = 0; i < p.size(); ++i) cell[i] = g.index(p.x[i]);
   std::vector<std::uint32_t> perm(p.size());
   std::iota(perm.begin(), perm.end(), 0u);
-  std::stable_sort(perm.begin(), perm.end(),
-                   [&](std::uint32_t a, std::uint32_t b) { return cell[a] < cell[b]; });
+  std::stable_sort(perm.begin(), perm.end(), [&](std::uint32_t a, std::uint32_t b) { return cell[a] < cell[b]; });
   return perm;
 }
 
@@ -96,8 +94,7 @@ std::vector<SavedHistory> NeighborList::save_history(const ParticleStore& p) con
     // s_ji = -s_ij: store oriented from the lower id.
     saved.push_back({pair_key(a, b), a < b ? s : -s});
   }
-  std::sort(saved.begin(), saved.end(),
-            [](const SavedHistory& l, const SavedHistory& r) { return l.key < r.key; });
+  std::sort(saved.begin(), saved.end(), [](const SavedHistory& l, const SavedHistory& r) { return l.key < r.key; });
   return saved;
 }
 

@@ -22,8 +22,8 @@ struct PairList {
   std::vector<Vec3> shear;                ///< history, oriented as the force on i
   std::vector<std::uint32_t> rev_offset;  ///< pairs whose second partner is j: rev_pair[rev_offset[j]..]
   std::vector<std::uint32_t> rev_pair;
-  std::vector<Vec3> force;                ///< force on i of each pair (last evaluation)
-  std::vector<Vec3> n_cross_ft;           ///< n x F_t of each pair; torque on each partner is -R n x F_t
+  std::vector<Vec3> force;       ///< force on i of each pair (last evaluation)
+  std::vector<Vec3> n_cross_ft;  ///< n x F_t of each pair; torque on each partner is -R n x F_t
 
   [[nodiscard]] std::size_t size() const { return first.size(); }
 };

@@ -45,8 +45,9 @@ const std::array kColumns{
     TimeseriesColumn{"N_jam_lammps_N", "N",
                      "the same with LAMMPS's `compute stress/atom` split: half the centre distance to each partner",
                      Kind::real, [](const Row& r) { return r.by_split.lammps; }},
-    TimeseriesColumn{"rod_sliding_contacts", "–", "grain–rod contacts sliding: \\|F_t\\| at the Coulomb limit μ \\|F_n\\|",
-                     Kind::count, [](const Row& r) { return static_cast<double>(r.sample.rod.sliding); }},
+    TimeseriesColumn{"rod_sliding_contacts", "–",
+                     "grain–rod contacts sliding: \\|F_t\\| at the Coulomb limit μ \\|F_n\\|", Kind::count,
+                     [](const Row& r) { return static_cast<double>(r.sample.rod.sliding); }},
 };
 
 }  // namespace
@@ -55,7 +56,10 @@ std::span<const TimeseriesColumn> timeseries_columns() { return kColumns; }
 
 std::string timeseries_header() {
   std::string out;
-  for (const TimeseriesColumn& c : kColumns) out += (out.empty() ? "" : ",") + std::string(c.name);
+  for (const TimeseriesColumn& c : kColumns) {
+    if (!out.empty()) out += ',';
+    out += c.name;
+  }
   return out + "\n";
 }
 
@@ -65,9 +69,12 @@ std::string timeseries_row(const TimeseriesRow& row) {
     if (!out.empty()) out += ',';
     const double v = c.value(row);
     // Counts are exact in a double (far below 2^53).
-    if (c.kind == Kind::count) out += fmt::format("{}", static_cast<std::uint64_t>(v));
-    else if (c.kind == Kind::real) out += fmt::format("{:.9e}", v);
-    else out += fmt::format("{:.6e}", v);
+    if (c.kind == Kind::count)
+      out += fmt::format("{}", static_cast<std::uint64_t>(v));
+    else if (c.kind == Kind::real)
+      out += fmt::format("{:.9e}", v);
+    else
+      out += fmt::format("{:.6e}", v);
   }
   return out + "\n";
 }

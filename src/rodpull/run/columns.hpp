@@ -14,9 +14,9 @@ namespace rodpull::run {
 /// What one row is made of: the withdrawal's sample and the rod's N_jam readings at it.
 struct TimeseriesRow {
   const scenario::Sample& sample;
-  double force_unit = 1.0;           ///< rho g d^3 with d = 1 mm [N] (the paper's force unit)
-  double n_jam = 0.0;                ///< N_jam by the scenario's split [N]
-  measure::NJamBySplit by_split{};   ///< N_jam by each split [N]
+  double force_unit = 1.0;          ///< rho g d^3 with d = 1 mm [N] (the paper's force unit)
+  double n_jam = 0.0;               ///< N_jam by the scenario's split [N]
+  measure::NJamBySplit by_split{};  ///< N_jam by each split [N]
 };
 
 struct TimeseriesColumn {

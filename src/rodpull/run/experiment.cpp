@@ -54,9 +54,14 @@ void run_prepare(const Scenario& given, const RunOptions& o, const std::string& 
   Simulation sim(SimulationConfig{}, ParticleStore{});
   const json prep = prepare_into(s, dir, &sim, &cal, deposited.get());
   json run = provenance(s);
-  run.update({{"command", start.command}, {"status", "complete"}, {"started", start.started},
-              {"finished", io::utc_now()}, {"wall_s", prep["wall_s"]}, {"steps", sim.step_count()},
-              {"particles", sim.particles().size()}, {"neighbor_rebuilds", sim.neighbors().rebuild_count()},
+  run.update({{"command", start.command},
+              {"status", "complete"},
+              {"started", start.started},
+              {"finished", io::utc_now()},
+              {"wall_s", prep["wall_s"]},
+              {"steps", sim.step_count()},
+              {"particles", sim.particles().size()},
+              {"neighbor_rebuilds", sim.neighbors().rebuild_count()},
               {"peak_rss_bytes", io::peak_rss_bytes()}});
   write_json(dir / "run.json", run);
   log::summary(fmt::format("prepared {} grains: phi_global {:.4f}, phi_core {:.4f}; wrote {}",

@@ -1,11 +1,11 @@
-#include "rodpull/run/lammps_interop.hpp"
 #include "rodpull/run/lammps_ids.hpp"
+#include "rodpull/run/lammps_interop.hpp"
 
-#include <cerrno>
-#include <cstring>
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -19,9 +19,6 @@
 #include <fmt/os.h>
 #include <nlohmann/json.hpp>
 
-#include "rodpull/run/columns.hpp"
-#include "rodpull/run/results.hpp"
-#include "rodpull/run/run_dir.hpp"
 #include "rodpull/core/error.hpp"
 #include "rodpull/core/log.hpp"
 #include "rodpull/core/version.hpp"
@@ -32,6 +29,9 @@
 #include "rodpull/io/lammps_experiment.hpp"
 #include "rodpull/io/lammps_log.hpp"
 #include "rodpull/io/state_h5.hpp"
+#include "rodpull/run/columns.hpp"
+#include "rodpull/run/results.hpp"
+#include "rodpull/run/run_dir.hpp"
 #include "rodpull/scenario/prepare.hpp"
 
 namespace rodpull::run {
@@ -66,28 +66,31 @@ LammpsData read_data_bed(const Scenario& s, const std::string& path) {
       ++rods;
       rod_bottom = std::min(rod_bottom, p.x[i].z - p.radius[i]);
       if (std::fabs(p.radius[i] - r_rod) > 1e-9 * r_rod)
-        throw InputError(fmt::format("{}: rod sphere id {} has diameter {:.9g} m, but the scenario's "
-                                     "rod.sphere_diameter_m = {:.9g} m",
-                                     path, p.id[i], 2.0 * p.radius[i], s.rod.sphere_diameter));
+        throw InputError(
+            fmt::format("{}: rod sphere id {} has diameter {:.9g} m, but the scenario's "
+                        "rod.sphere_diameter_m = {:.9g} m",
+                        path, p.id[i], 2.0 * p.radius[i], s.rod.sphere_diameter));
       continue;
     }
     ++grains;
     const double rxy = std::hypot(p.x[i].x, p.x[i].y);
     if (rxy > s.container_radius || p.x[i].z < 0.0)
-      throw InputError(fmt::format("{}: grain id {} at (r = {:.6g} m, z = {:.6g} m) lies outside the scenario's "
-                                   "container (container.diameter_m = {:.6g} m, floor at z = 0): the container is "
-                                   "not in a data file; set container.diameter_m to the bed's",
-                                   path, p.id[i], rxy, p.x[i].z, 2.0 * s.container_radius));
+      throw InputError(
+          fmt::format("{}: grain id {} at (r = {:.6g} m, z = {:.6g} m) lies outside the scenario's "
+                      "container (container.diameter_m = {:.6g} m, floor at z = 0): the container is "
+                      "not in a data file; set container.diameter_m to the bed's",
+                      path, p.id[i], rxy, p.x[i].z, 2.0 * s.container_radius));
   }
   if (grains == 0 || rods == 0)
-    throw InputError(fmt::format("{}: a bed needs grains (type 1) and rod spheres (type 2); found {} and {}", path,
-                                 grains, rods));
+    throw InputError(
+        fmt::format("{}: a bed needs grains (type 1) and rod spheres (type 2); found {} and {}", path, grains, rods));
   const double bottom = s.fill_height - s.depth;
   if (std::fabs(rod_bottom - bottom) > 1e-6 * s.rod.sphere_diameter)
-    throw InputError(fmt::format("{}: the rod's lowest point is at z = {:.9g} m, but the scenario puts it at "
-                                 "container.fill_height_m - rod.depth_m = {:.9g} m; set rod.depth_m = {:.9g} "
-                                 "(depth and N_hydro are computed from it)",
-                                 path, rod_bottom, bottom, s.fill_height - rod_bottom));
+    throw InputError(
+        fmt::format("{}: the rod's lowest point is at z = {:.9g} m, but the scenario puts it at "
+                    "container.fill_height_m - rod.depth_m = {:.9g} m; set rod.depth_m = {:.9g} "
+                    "(depth and N_hydro are computed from it)",
+                    path, rod_bottom, bottom, s.fill_height - rod_bottom));
   to_rodpull_ids(data.particles);
   return data;
 }
@@ -109,8 +112,10 @@ LammpsBox export_box(const Scenario& s, const ParticleStore& p) {
 double rod_zone_radius(const ParticleStore& p, double skin) {
   double reach = 0.0, largest = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    if (p.kinematic[i]) reach = std::max(reach, std::hypot(p.x[i].x, p.x[i].y) + p.radius[i]);
-    else largest = std::max(largest, p.radius[i]);
+    if (p.kinematic[i])
+      reach = std::max(reach, std::hypot(p.x[i].x, p.x[i].y) + p.radius[i]);
+    else
+      largest = std::max(largest, p.radius[i]);
   }
   return reach + largest + std::max(0.1 * largest, skin);
 }
@@ -121,9 +126,9 @@ double rod_zone_radius(const ParticleStore& p, double skin) {
 /// depth, container or grain size than its bed measures something else than it says (a rod
 /// "5 mm deep" in a bed prepared 15 mm deep gave mu_hydro 2.1 instead of 0.23).
 constexpr const char* kBedKeys[] = {
-    "container.diameter_m", "container.fill_height_m", "grains.diameter_m", "grains.polydispersity",
-    "grains.distribution",  "material.density_kg_m3", "rod.depth_m",       "rod.above_m",
-    "rod.ring_diameter_m",  "rod.ring_spacing_m",     "rod.sphere_diameter_m", "rod.spheres_per_ring"};
+    "container.diameter_m", "container.fill_height_m", "grains.diameter_m",     "grains.polydispersity",
+    "grains.distribution",  "material.density_kg_m3",  "rod.depth_m",           "rod.above_m",
+    "rod.ring_diameter_m",  "rod.ring_spacing_m",      "rod.sphere_diameter_m", "rod.spheres_per_ring"};
 
 /// A bed.h5 against the scenario of the withdrawal: the keys of its own scenario, and its grains
 /// inside the container. InputError naming the key, both values and what is allowed.
@@ -131,11 +136,13 @@ void check_bed_against_scenario(const Scenario& s, const io::SavedState& bed, co
   if (!bed.scenario_toml.empty()) {
     const scenario::Values own = scenario::parse(bed.scenario_toml, path + " (its scenario)");
     for (const char* key : kBedKeys) {
-      const std::string a = scenario::render_value(own.all().at(key)), b = scenario::render_value(s.values.all().at(key));
+      const std::string a = scenario::render_value(own.all().at(key)),
+                        b = scenario::render_value(s.values.all().at(key));
       if (a != b)
-        throw InputError(fmt::format("{}: key '{}' = {} in the scenario, but the bed was prepared with {}; allowed: {} "
-                                     "(withdraw with the bed's own scenario.toml, or prepare a bed for this one)",
-                                     s.source, key, b, path, a, a));
+        throw InputError(
+            fmt::format("{}: key '{}' = {} in the scenario, but the bed was prepared with {}; allowed: {} "
+                        "(withdraw with the bed's own scenario.toml, or prepare a bed for this one)",
+                        s.source, key, b, path, a, a));
     }
   }
   const ParticleStore& p = bed.particles;
@@ -145,9 +152,10 @@ void check_bed_against_scenario(const Scenario& s, const io::SavedState& bed, co
     // Centres, as for a data file: a grain pressed into the floor or the wall overlaps it by up
     // to a few per cent of its radius in a deep bed (the paper's bed: 34 um at the floor's edge).
     if (rxy > s.container_radius || p.x[i].z < 0.0)
-      throw InputError(fmt::format("{}: grain id {} at (r = {:.6g} m, z = {:.6g} m) lies outside the scenario's "
-                                   "container (container.diameter_m = {:.6g} m, floor at z = 0)",
-                                   path, p.id[i], rxy, p.x[i].z, 2.0 * s.container_radius));
+      throw InputError(
+          fmt::format("{}: grain id {} at (r = {:.6g} m, z = {:.6g} m) lies outside the scenario's "
+                      "container (container.diameter_m = {:.6g} m, floor at z = 0)",
+                      path, p.id[i], rxy, p.x[i].z, 2.0 * s.container_radius));
   }
 }
 
@@ -237,41 +245,41 @@ void export_lammps(const ExportRequest& rq) {
   const fs::path dir(rq.out);
   const std::string data_name = prepare ? files::initial : files::bed;
   write_lammps_data(dir / data_name, particles, box,
-                        fmt::format("rodpull export-lammps of {}", bed.empty() ? s.source : bed), kLammpsIdShift);
+                    fmt::format("rodpull export-lammps of {}", bed.empty() ? s.source : bed), kLammpsIdShift);
   io::write_file_atomic((dir / files::deck).string(), deck);
   const std::string scenario_text = scenario::render(s.values, true);
   io::write_file_atomic((dir / "scenario.toml").string(), scenario_text);
   std::size_t grains = 0;
   for (std::size_t i = 0; i < particles.size(); ++i) grains += particles.kinematic[i] ? 0 : 1;
-  const json manifest = {
-      {"written_by", fmt::format("rodpull {} (commit {})", version(), git_commit())},
-      {"exported", io::utc_now()},
-      {"variant", variant},
-      {"scenario", s.source},
-      // The scenario the deck was made from: import-lammps interprets the run with it, so an
-      // edited scenario.toml beside the run is refused rather than read.
-      {"scenario_toml", scenario_text},
-      {"bed", bed},
-      {"data_file", data_name},
-      {"deck", files::deck},
-      {"start_step", start_step},
-      {"particles", particles.size()},
-      {"grains", grains},
-      {"rod_spheres", particles.size() - grains},
-      {"withdrawal_steps", s.withdrawal_steps},
-      {"time_step_s", s.dt},
-      {"rod_mass_rule", s.values.text("rod.mass_rule")},
-      {"rod_zone_radius_m", rod_zone},
-      {"not_carried", not_carried},
-      {"run", {fmt::format("cd {} && lmp -in {}", rq.out, files::deck),
-               fmt::format("cd {} && mpirun -np 2 lmp -in {}", rq.out, files::deck)}},
-      {"import", fmt::format("rodpull import-lammps {} --out RUNDIR", rq.out)}};
+  const json manifest = {{"written_by", fmt::format("rodpull {} (commit {})", version(), git_commit())},
+                         {"exported", io::utc_now()},
+                         {"variant", variant},
+                         {"scenario", s.source},
+                         // The scenario the deck was made from: import-lammps interprets the run with it, so an
+                         // edited scenario.toml beside the run is refused rather than read.
+                         {"scenario_toml", scenario_text},
+                         {"bed", bed},
+                         {"data_file", data_name},
+                         {"deck", files::deck},
+                         {"start_step", start_step},
+                         {"particles", particles.size()},
+                         {"grains", grains},
+                         {"rod_spheres", particles.size() - grains},
+                         {"withdrawal_steps", s.withdrawal_steps},
+                         {"time_step_s", s.dt},
+                         {"rod_mass_rule", s.values.text("rod.mass_rule")},
+                         {"rod_zone_radius_m", rod_zone},
+                         {"not_carried", not_carried},
+                         {"run",
+                          {fmt::format("cd {} && lmp -in {}", rq.out, files::deck),
+                           fmt::format("cd {} && mpirun -np 2 lmp -in {}", rq.out, files::deck)}},
+                         {"import", fmt::format("rodpull import-lammps {} --out RUNDIR", rq.out)}};
   io::write_file_atomic((dir / files::manifest).string(), manifest.dump(2) + "\n");
   fmt::print("exported {} ({} particles, {} withdrawal steps{}) to {}\n", bed.empty() ? s.source : bed,
              particles.size(), s.withdrawal_steps, prepare ? ", preparation included" : "", rq.out);
   for (const auto& n : not_carried) fmt::print(stderr, "rodpull: note: {}\n", n.get<std::string>());
-  fmt::print("run:    cd {} && lmp -in {}   (or mpirun -np N lmp -in {}; -var steps N to change the length)\n",
-             rq.out, files::deck, files::deck);
+  fmt::print("run:    cd {} && lmp -in {}   (or mpirun -np N lmp -in {}; -var steps N to change the length)\n", rq.out,
+             files::deck, files::deck);
   fmt::print("import: rodpull import-lammps {} --out RUNDIR\n", rq.out);
 }
 

@@ -1,11 +1,11 @@
-#include "rodpull/run/lammps_interop.hpp"
 #include "rodpull/run/lammps_ids.hpp"
+#include "rodpull/run/lammps_interop.hpp"
 
-#include <cerrno>
-#include <cstring>
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -19,9 +19,6 @@
 #include <fmt/os.h>
 #include <nlohmann/json.hpp>
 
-#include "rodpull/run/columns.hpp"
-#include "rodpull/run/results.hpp"
-#include "rodpull/run/run_dir.hpp"
 #include "rodpull/core/error.hpp"
 #include "rodpull/core/log.hpp"
 #include "rodpull/core/version.hpp"
@@ -32,6 +29,9 @@
 #include "rodpull/io/lammps_experiment.hpp"
 #include "rodpull/io/lammps_log.hpp"
 #include "rodpull/io/state_h5.hpp"
+#include "rodpull/run/columns.hpp"
+#include "rodpull/run/results.hpp"
+#include "rodpull/run/run_dir.hpp"
 #include "rodpull/scenario/prepare.hpp"
 
 namespace rodpull::run {
@@ -96,14 +96,15 @@ LammpsImport read_lammps_import(const std::string& dir_in) {
           }
       } catch (const std::exception&) {
       }
-      throw InputError(fmt::format("{}: differs from the scenario the deck was exported with ({}); the LAMMPS run "
-                                   "was made with that one: restore scenario.toml (its text is the manifest's "
-                                   "scenario_toml) or export again",
-                                   (dir / "scenario.toml").string(), changed));
+      throw InputError(
+          fmt::format("{}: differs from the scenario the deck was exported with ({}); the LAMMPS run "
+                      "was made with that one: restore scenario.toml (its text is the manifest's "
+                      "scenario_toml) or export again",
+                      (dir / "scenario.toml").string(), changed));
     }
   }
-  run.scenario = scenario::resolve(scenario::parse_file((dir / "scenario.toml").string()),
-                                   (dir / "scenario.toml").string());
+  run.scenario =
+      scenario::resolve(scenario::parse_file((dir / "scenario.toml").string()), (dir / "scenario.toml").string());
   const Scenario& s = run.scenario;
   run.log = io::read_lammps_log(dir / files::log);
   const auto start = io::marker_values(run.log, "withdrawal_start");
@@ -150,7 +151,8 @@ LammpsImport read_lammps_import(const std::string& dir_in) {
   return run;
 }
 
-std::size_t for_each_lammps_frame(const LammpsImport& run, const std::function<void(const io::ParticleFrame&)>& on_frame) {
+std::size_t for_each_lammps_frame(const LammpsImport& run,
+                                  const std::function<void(const io::ParticleFrame&)>& on_frame) {
   const fs::path file = fs::path(run.dir) / files::dump;
   if (!fs::exists(file)) return 0;
   std::map<ParticleId, double> mass;
@@ -181,9 +183,9 @@ namespace {
 /// rod-zone dumps. `check`: how well the contact forces reproduce LAMMPS's own stress/atom.
 struct ImportedFields {
   std::unique_ptr<measure::FieldAccumulator> acc;
-  std::map<std::uint64_t, double> n_jam;        ///< by LAMMPS step
+  std::map<std::uint64_t, double> n_jam;                         ///< by LAMMPS step
   std::map<std::uint64_t, measure::NJamBySplit> n_jam_by_split;  ///< by LAMMPS step
-  std::map<std::uint64_t, measure::RodLoad> rod_load;  ///< the grain-rod contacts, by LAMMPS step
+  std::map<std::uint64_t, measure::RodLoad> rod_load;            ///< the grain-rod contacts, by LAMMPS step
   json check;
 };
 
@@ -198,9 +200,10 @@ ImportedFields measure_fields(const LammpsImport& run) {
   const fs::path dir(run.dir);
   for (const char* f : {files::field_atoms, files::field_pairs, files::rod_atoms, files::rod_pairs})
     if (!fs::exists(dir / f))
-      throw InputError(fmt::format("{}: no {} (the per-contact output of the field measurements): the deck was "
-                                   "written by an older rodpull; export and run it again",
-                                   run.dir, f));
+      throw InputError(
+          fmt::format("{}: no {} (the per-contact output of the field measurements): the deck was "
+                      "written by an older rodpull; export and run it again",
+                      run.dir, f));
   if (!run.manifest.contains("rod_zone_radius_m"))
     throw InputError(run.dir + "/" + files::manifest + ": no rod_zone_radius_m; export and run it again");
   const double zone = run.manifest.at("rod_zone_radius_m").get<double>();
@@ -230,9 +233,10 @@ ImportedFields measure_fields(const LammpsImport& run) {
           if (p.kinematic[c.first] == p.kinematic[c.second]) continue;
           const std::uint32_t g = p.kinematic[c.first] ? c.second : c.first;
           if (std::hypot(p.x[g].x, p.x[g].y) >= zone)
-            throw InputError(fmt::format("{}: grain id {} touches the rod at step {} outside the rod zone ({:.6g} m "
-                                         "from the axis): the per-row dumps miss its contact",
-                                         run.dir, p.id[g] + kLammpsIdShift, f.step, zone));
+            throw InputError(
+                fmt::format("{}: grain id {} touches the rod at step {} outside the rod zone ({:.6g} m "
+                            "from the axis): the per-row dumps miss its contact",
+                            run.dir, p.id[g] + kLammpsIdShift, f.step, zone));
         }
         // Self-check against LAMMPS's own per-atom virial of the same forces.
         measure::ContactForces pairs_only;
@@ -245,9 +249,10 @@ ImportedFields measure_fields(const LammpsImport& run) {
         }
         const double rel = scale > 0.0 ? dev / scale : dev;
         if (!(rel <= kStressAtomTolerance))
-          throw InputError(fmt::format("{}: at step {} the contact forces of {} give pressures {:.3g} (relative) away "
-                                       "from LAMMPS's stress/atom (allowed {:.1g})",
-                                       run.dir, f.step, files::field_pairs, rel, kStressAtomTolerance));
+          throw InputError(
+              fmt::format("{}: at step {} the contact forces of {} give pressures {:.3g} (relative) away "
+                          "from LAMMPS's stress/atom (allowed {:.1g})",
+                          run.dir, f.step, files::field_pairs, rel, kStressAtomTolerance));
         worst_stress = std::max(worst_stress, rel);
         worst_half_step = std::max(worst_half_step, f.max_half_step_effect);
         const auto pressure = measure::particle_pressure(p, box, f.contacts, setup.stress);
@@ -292,12 +297,13 @@ ImportedFields measure_fields(const LammpsImport& run) {
         // end-of-step); where a field frame has the same step, the zone must have all the rod's contacts.
         const measure::RodLoad load = measure::rod_load(p, f.contacts.pairs, mu);
         const auto full = full_rod_load.find(f.step);
-        if (full != full_rod_load.end() && (full->second.contacts != load.contacts ||
-                                            std::fabs(full->second.normal_N - load.normal_N) > 1e-10 * full->second.normal_N))
-          throw InputError(fmt::format("{}: at step {} the rod-zone dumps hold {} grain-rod contacts (normal load "
-                                       "{:.9e} N), the field dumps {} ({:.9e} N)",
-                                       run.dir, f.step, load.contacts, load.normal_N, full->second.contacts,
-                                       full->second.normal_N));
+        if (full != full_rod_load.end() &&
+            (full->second.contacts != load.contacts ||
+             std::fabs(full->second.normal_N - load.normal_N) > 1e-10 * full->second.normal_N))
+          throw InputError(
+              fmt::format("{}: at step {} the rod-zone dumps hold {} grain-rod contacts (normal load "
+                          "{:.9e} N), the field dumps {} ({:.9e} N)",
+                          run.dir, f.step, load.contacts, load.normal_N, full->second.contacts, full->second.normal_N));
         out.rod_load[f.step] = load;
       });
   for (const auto& [step, unused] : dz)
@@ -308,9 +314,10 @@ ImportedFields measure_fields(const LammpsImport& run) {
                {"rod_frames", rod_frames},
                {"pressure_vs_stress_atom_max_relative", worst_stress},
                {"half_step_effect_max_relative", worst_half_step},
-               {"convention", "pair normal forces by pair gran/hertz/history's normal law from the dumped state, "
-                              "with the force pass's (half-step) velocities, checked against LAMMPS's stress/atom; "
-                              "wall forces of fix wall/gran contacts; see io/lammps_contacts.hpp"}};
+               {"convention",
+                "pair normal forces by pair gran/hertz/history's normal law from the dumped state, "
+                "with the force pass's (half-step) velocities, checked against LAMMPS's stress/atom; "
+                "wall forces of fix wall/gran contacts; see io/lammps_contacts.hpp"}};
   return out;
 }
 
@@ -333,10 +340,11 @@ void import_lammps(const std::string& dir_in, const std::string& out, bool force
     const double fraction = s.values.real("output.steady_window_fraction");
     const auto needed = static_cast<std::size_t>(std::ceil(1.0 / std::max(fraction, 1e-12)) + 1.0);
     if (run.samples.size() < needed)
-      throw InputError(fmt::format("{}: the LAMMPS run recorded {} sample(s) of the rod force ({} steps of the "
-                                   "withdrawal); allowed: at least {} (output.steady_window_fraction = {:.6g} needs "
-                                   "2 in its window): run the deck longer",
-                                   run.dir, run.samples.size(), run.steps, needed, fraction));
+      throw InputError(
+          fmt::format("{}: the LAMMPS run recorded {} sample(s) of the rod force ({} steps of the "
+                      "withdrawal); allowed: at least {} (output.steady_window_fraction = {:.6g} needs "
+                      "2 in its window): run the deck longer",
+                      run.dir, run.samples.size(), run.steps, needed, fraction));
   }
   const std::string started = io::utc_now();
   io::create_output_dir(out, force);
@@ -351,8 +359,8 @@ void import_lammps(const std::string& dir_in, const std::string& out, bool force
     const std::size_t contacts = x.rod.contacts;
     x.rod = fields.rod_load.at(x.step - run.start_step);
     x.rod.contacts = contacts;
-    ts += timeseries_row({x, force_unit, fields.n_jam.at(x.step - run.start_step),
-                          fields.n_jam_by_split.at(x.step - run.start_step)});
+    ts += timeseries_row(
+        {x, force_unit, fields.n_jam.at(x.step - run.start_step), fields.n_jam_by_split.at(x.step - run.start_step)});
   }
   io::write_file_atomic((rd / "timeseries.csv").string(), ts);
   const json res = run_results(s, run.bed, out, *fields.acc);
@@ -372,9 +380,8 @@ void import_lammps(const std::string& dir_in, const std::string& out, bool force
   if (frames != frames_checked)
     throw RunError(fmt::format("{}: {} frames when checked, {} when converted (changed meanwhile?)", dump_source,
                                frames_checked, frames));
-  const double ps = pull.loop_time_s > 0 ? static_cast<double>(pull.atoms) * static_cast<double>(pull.steps) /
-                                               pull.loop_time_s
-                                         : 0.0;
+  const double ps =
+      pull.loop_time_s > 0 ? static_cast<double>(pull.atoms) * static_cast<double>(pull.steps) / pull.loop_time_s : 0.0;
   json rj = {{"version", version()},
              {"git_commit", git_commit()},
              {"compiler", compiler()},
@@ -396,10 +403,11 @@ void import_lammps(const std::string& dir_in, const std::string& out, bool force
              {"contact_forces", fields.check},
              {"not_carried", run.manifest.value("not_carried", json::array())}};
   io::write_file_atomic((rd / "run.json").string(), rj.dump(2) + "\n");
-  log::summary(fmt::format("imported the LAMMPS run {} ({} steps, {} frames): <F> = {:.4e} N, mu_hydro = {:.3f}, "
-                           "phi_global = {:.4f}; wrote {}",
-                           run.dir, run.steps, frames, res["force_mean_N"].get<double>(), res["mu_hydro"].get<double>(),
-                           res["phi_global"].get<double>(), out));
+  log::summary(
+      fmt::format("imported the LAMMPS run {} ({} steps, {} frames): <F> = {:.4e} N, mu_hydro = {:.3f}, "
+                  "phi_global = {:.4f}; wrote {}",
+                  run.dir, run.steps, frames, res["force_mean_N"].get<double>(), res["mu_hydro"].get<double>(),
+                  res["phi_global"].get<double>(), out));
 }
 
 }  // namespace rodpull::run

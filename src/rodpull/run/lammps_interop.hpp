@@ -34,10 +34,10 @@ Simulation load_bed(const scenario::Scenario& s, const std::string& path);
 Simulation load_deposited_bed(const scenario::Scenario& s, const std::string& path);
 
 struct ExportRequest {
-  std::string input;               ///< SCENARIO.toml, BED.h5 (its own scenario), or empty (default scenario)
-  std::string bed;                 ///< optional bed (bed.h5 or LAMMPS data file) for the scenario
-  std::vector<std::string> sets;   ///< --set overrides
-  std::string out;                 ///< directory to create (never overwritten)
+  std::string input;              ///< SCENARIO.toml, BED.h5 (its own scenario), or empty (default scenario)
+  std::string bed;                ///< optional bed (bed.h5 or LAMMPS data file) for the scenario
+  std::vector<std::string> sets;  ///< --set overrides
+  std::string out;                ///< directory to create (never overwritten)
 };
 
 /// `export-lammps`: writes OUT/in.rodpull, the data file, scenario.toml and export.json. Exit 1
@@ -46,15 +46,15 @@ void export_lammps(const ExportRequest& request);
 
 /// A finished LAMMPS run of an export, read and checked; nothing written yet.
 struct LammpsImport {
-  std::string dir;                         ///< the export directory LAMMPS ran in
-  scenario::Scenario scenario;             ///< DIR/scenario.toml
-  ParticleStore bed;                       ///< the bed before the withdrawal (bed.data or prepared.data)
-  std::vector<scenario::Sample> samples;   ///< the rows of timeseries.csv, rodpull's step numbering
-  std::uint64_t start_step = 0;            ///< rodpull step number of the withdrawal's start
-  std::uint64_t steps = 0;                 ///< withdrawal steps LAMMPS ran
-  double dt = 0.0;                         ///< the time step the deck ran with (exact)
+  std::string dir;                        ///< the export directory LAMMPS ran in
+  scenario::Scenario scenario;            ///< DIR/scenario.toml
+  ParticleStore bed;                      ///< the bed before the withdrawal (bed.data or prepared.data)
+  std::vector<scenario::Sample> samples;  ///< the rows of timeseries.csv, rodpull's step numbering
+  std::uint64_t start_step = 0;           ///< rodpull step number of the withdrawal's start
+  std::uint64_t steps = 0;                ///< withdrawal steps LAMMPS ran
+  double dt = 0.0;                        ///< the time step the deck ran with (exact)
   io::LammpsLog log;
-  nlohmann::json manifest;                 ///< DIR/export.json
+  nlohmann::json manifest;  ///< DIR/export.json
 };
 
 /// Reads DIR (written by export_lammps, then run by LAMMPS). Throws InputError naming the file for
@@ -67,7 +67,8 @@ LammpsImport read_lammps_import(const std::string& dir);
 /// and `step` in rodpull's numbering (as timeseries.csv).
 /// The hook for per-particle measurements of imported runs (import_lammps writes its dumps
 /// through it). Returns the number of frames.
-std::size_t for_each_lammps_frame(const LammpsImport& run, const std::function<void(const io::ParticleFrame&)>& on_frame);
+std::size_t for_each_lammps_frame(const LammpsImport& run,
+                                  const std::function<void(const io::ParticleFrame&)>& on_frame);
 
 /// `import-lammps`: read_lammps_import, then the run directory OUT: scenario.toml, timeseries.csv,
 /// result.json (rodpull's steady-force analysis, the keys of `run`), fields.h5, run.json, and

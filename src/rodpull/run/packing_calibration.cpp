@@ -97,7 +97,7 @@ void save_points(const std::string& path, const std::string& identity, const cha
 /// Whether the scenario's bed is its own calibration bed (small enough to be calibrated whole).
 bool is_own_calibration_bed(const scenario::Scenario& s, scenario::PackingKnob knob) {
   const scenario::Scenario c = knob == scenario::PackingKnob::taps ? scenario::tap_calibration_scenario(s, 0)
-                                                                    : scenario::calibration_scenario(s, 0.0);
+                                                                   : scenario::calibration_scenario(s, 0.0);
   return c.container_radius == s.container_radius && c.fill_height == s.fill_height && c.depth == s.depth;
 }
 
@@ -137,9 +137,12 @@ class TapSeries {
 /// What a calibration did, for preparation.json.
 json calibration_record(double target, const char* knob, double mu_prep, double bed_phi, std::size_t prepared,
                         std::size_t cached, const std::string& path) {
-  return {{"target_phi_core", target},         {"knob", knob},
-          {"mu_prep", mu_prep},                {"calibration_bed_phi_core", bed_phi},
-          {"calibration_beds_prepared", prepared}, {"calibration_beds_cached", cached},
+  return {{"target_phi_core", target},
+          {"knob", knob},
+          {"mu_prep", mu_prep},
+          {"calibration_bed_phi_core", bed_phi},
+          {"calibration_beds_prepared", prepared},
+          {"calibration_beds_cached", cached},
           {"cache", path}};
 }
 
@@ -169,10 +172,10 @@ CalibratedScenario calibrate_friction(const scenario::Scenario& s, double target
         r.mu_prep, r.phi_loosest + kTolerance, r.phi_densest - kTolerance));
   scenario::Values v = s.values;
   v.set("preparation.mu_prep", r.mu_prep, "calibration");
-  CalibratedScenario out{scenario::resolve(v, s.source),
-                         calibration_record(target, "preparation.mu_prep", r.mu_prep, r.phi_core,
-                                            r.evaluated.size(), known.size(), path),
-                         {}};
+  CalibratedScenario out{
+      scenario::resolve(v, s.source),
+      calibration_record(target, "preparation.mu_prep", r.mu_prep, r.phi_core, r.evaluated.size(), known.size(), path),
+      {}};
   for (const auto& p : known) out.friction_curve.emplace_back(p.mu_prep, p.phi_core);
   for (const auto& p : r.evaluated) out.friction_curve.emplace_back(p.mu_prep, p.phi_core);
   log::info(fmt::format("target phi_core {}: mu_prep {:.5g} (calibration bed phi_core {:.4f}; {} new beds, {} cached)",
@@ -291,8 +294,8 @@ TargetBed prepare_bed_at_target(const CalibratedScenario& cal, const scenario::P
       for (const json& bed : cache["beds"])
         if (bed.value("identity", "") == identity)
           for (const json& p : bed["points"])
-            known.push_back({p.at(0).get<double>(), static_cast<std::uint64_t>(p.at(2).get<double>()),
-                             p.at(1).get<double>(), 0.0});
+            known.push_back(
+                {p.at(0).get<double>(), static_cast<std::uint64_t>(p.at(2).get<double>()), p.at(1).get<double>(), 0.0});
   }
   std::vector<BedAttempt> known_friction;
   for (const BedAttempt& b : known)
@@ -311,9 +314,12 @@ TargetBed prepare_bed_at_target(const CalibratedScenario& cal, const scenario::P
     const bool densest_too_loose = std::any_of(known_friction.begin(), known_friction.end(), [&](const BedAttempt& b) {
       return b.mu_prep <= scenario::kMuPrepMin * (1 + 1e-9) && b.phi_core < target - kBedTolerance;
     });
-    if (std::fabs(closest->phi_core - target) <= kBedTolerance) mu = closest->mu_prep, to_taps = false;
-    else if (densest_too_loose) to_taps = true;
-    else mu = scenario::next_mu_prep(known_friction, target, cal.friction_curve), to_taps = false;
+    if (std::fabs(closest->phi_core - target) <= kBedTolerance)
+      mu = closest->mu_prep, to_taps = false;
+    else if (densest_too_loose)
+      to_taps = true;
+    else
+      mu = scenario::next_mu_prep(known_friction, target, cal.friction_curve), to_taps = false;
   }
   int attempts = 0;
   while (!to_taps && attempts < kMaxBedAttempts) {

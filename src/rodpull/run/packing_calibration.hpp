@@ -44,10 +44,10 @@ using BedAttempt = scenario::BedPoint;
 
 /// The bed of a target, found by feedback on the bed itself.
 struct TargetBed {
-  scenario::Scenario scenario;        ///< with the preparation.mu_prep and .taps of the bed kept
-  Simulation sim;                     ///< the bed kept: within the tolerance, or else the closest
-  scenario::PreparationReport report; ///< of the bed kept
-  nlohmann::json record;              ///< the calibration record with the attempts added
+  scenario::Scenario scenario;         ///< with the preparation.mu_prep and .taps of the bed kept
+  Simulation sim;                      ///< the bed kept: within the tolerance, or else the closest
+  scenario::PreparationReport report;  ///< of the bed kept
+  nlohmann::json record;               ///< the calibration record with the attempts added
   bool reached = false;
   double phi_core = 0.0;
 };

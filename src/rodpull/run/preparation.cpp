@@ -50,17 +50,27 @@ json prepare_into(const Scenario& given, const fs::path& dir, Simulation* out_si
     scenario::relax_bed(s, sim, &rep, report);
   }
   const double wall = seconds_since(t0);
-  const auto pf = measure::packing_fractions(sim.particles(), s.container_radius, s.rod.effective_diameter(),
-                                             s.grain_diameter);
-  json j = {{"grains_created", rep.grains_created}, {"grains_kept", rep.grains_kept}, {"rod_spheres", rep.rod_spheres},
-            {"sediment_steps", rep.sediment_steps},   {"relax_blocks", rep.relax_blocks}, {"final_steps", rep.final_steps},
-            {"taps", rep.taps},                       {"tap_steps", rep.tap_steps},
-            {"settled", rep.settled},                 {"ke_translational_over_MgDg", rep.ke_translational_final},
-            {"phi_global", pf.phi_global},            {"phi_core", pf.phi_core},
-            {"surface_height_m", pf.surface_height},  {"static_force_N", scenario::withdrawal_force(sim)},
+  const auto pf =
+      measure::packing_fractions(sim.particles(), s.container_radius, s.rod.effective_diameter(), s.grain_diameter);
+  json j = {{"grains_created", rep.grains_created},
+            {"grains_kept", rep.grains_kept},
+            {"rod_spheres", rep.rod_spheres},
+            {"sediment_steps", rep.sediment_steps},
+            {"relax_blocks", rep.relax_blocks},
+            {"final_steps", rep.final_steps},
+            {"taps", rep.taps},
+            {"tap_steps", rep.tap_steps},
+            {"settled", rep.settled},
+            {"ke_translational_over_MgDg", rep.ke_translational_final},
+            {"phi_global", pf.phi_global},
+            {"phi_core", pf.phi_core},
+            {"surface_height_m", pf.surface_height},
+            {"static_force_N", scenario::withdrawal_force(sim)},
             {"wall_s", wall},
             {"phase_wall_s",
-             {{"sedimentation", rep.sediment_s}, {"taps", rep.tap_s}, {"relaxation", rep.relax_s},
+             {{"sedimentation", rep.sediment_s},
+              {"taps", rep.tap_s},
+              {"relaxation", rep.relax_s},
               {"final_steps", rep.final_s},
               {"calibration_beds", calibration.is_object() ? calibration.value("calibration_wall_s", 0.0) : 0.0},
               {"bed_attempts", calibration.is_object() ? calibration.value("bed_attempts_wall_s", 0.0) : 0.0}}}};

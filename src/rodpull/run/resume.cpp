@@ -4,16 +4,16 @@
 #include <fstream>
 
 #include <fmt/core.h>
-#include <nlohmann/json.hpp>
 #include <omp.h>
+#include <nlohmann/json.hpp>
 
-#include "rodpull/run/preparation.hpp"
-#include "rodpull/run/run_dir.hpp"
-#include "rodpull/run/withdrawal_run.hpp"
-#include "rodpull/run/lammps_interop.hpp"
 #include "rodpull/core/error.hpp"
 #include "rodpull/core/log.hpp"
 #include "rodpull/io/files.hpp"
+#include "rodpull/run/lammps_interop.hpp"
+#include "rodpull/run/preparation.hpp"
+#include "rodpull/run/run_dir.hpp"
+#include "rodpull/run/withdrawal_run.hpp"
 
 namespace rodpull::run {
 namespace fs = std::filesystem;
@@ -32,10 +32,10 @@ io::WithdrawalCheckpoint checkpoint_of(std::uint64_t start_step, std::uint64_t d
 void resume_outputs(const fs::path& timeseries, const fs::path& dump, const io::WithdrawalCheckpoint& c) {
   auto length = [](const fs::path& p) -> std::uintmax_t { return fs::exists(p) ? fs::file_size(p) : 0; };
   if (length(timeseries) < c.timeseries_bytes || length(dump) < c.dump_bytes)
-    throw RunError(fmt::format("cannot resume: {} ({} bytes) or {} ({} bytes) is shorter than at the checkpoint "
-                               "({} and {} bytes); the run directory lost data",
-                               timeseries.string(), length(timeseries), dump.string(), length(dump),
-                               c.timeseries_bytes, c.dump_bytes));
+    throw RunError(fmt::format(
+        "cannot resume: {} ({} bytes) or {} ({} bytes) is shorter than at the checkpoint "
+        "({} and {} bytes); the run directory lost data",
+        timeseries.string(), length(timeseries), dump.string(), length(dump), c.timeseries_bytes, c.dump_bytes));
   fs::resize_file(timeseries, c.timeseries_bytes);
   if (fs::exists(dump)) fs::resize_file(dump, c.dump_bytes);
 }
@@ -68,8 +68,8 @@ void resume_run(const std::string& dir_name, const RunOptions& o) {
                                  (dir / "run.json").string()));
   const std::string command = run["command"].get<std::string>();
   if (command != "run" && command != "pull")
-    throw InputError(fmt::format("'{}': a '{}' directory; only run and pull directories can be resumed", dir_name,
-                                 command));
+    throw InputError(
+        fmt::format("'{}': a '{}' directory; only run and pull directories can be resumed", dir_name, command));
   const scenario::Scenario s = load_scenario((dir / "scenario.toml").string(), {});
   set_threads(s, o);
   RunStart start{command, run["started"].get<std::string>(), 0.0, run.value("bed_source", std::string())};
@@ -88,9 +88,10 @@ void resume_run(const std::string& dir_name, const RunOptions& o) {
     from = From::checkpoint;
     ckpt = io::read_state(ckpt_path.string());
     if (!ckpt.withdrawal || !ckpt.exact_pairs)
-      throw InputError(fmt::format("{}: not a withdrawal checkpoint that resumes exactly (written by an older "
-                                   "rodpull?)",
-                                   ckpt_path.string()));
+      throw InputError(
+          fmt::format("{}: not a withdrawal checkpoint that resumes exactly (written by an older "
+                      "rodpull?)",
+                      ckpt_path.string()));
     if (ckpt.scenario_toml != resolved_toml(s))
       throw InputError(fmt::format("{}: differs from the scenario of {}; restore the original scenario.toml",
                                    (dir / "scenario.toml").string(), ckpt_path.string()));
@@ -101,9 +102,10 @@ void resume_run(const std::string& dir_name, const RunOptions& o) {
   } else if (run.contains("bed_source") && fs::exists(run["bed_source"].get<std::string>())) {
     from = From::source_bed;  // a pull killed before it wrote its own bed.h5
   } else {
-    throw InputError(fmt::format("'{}': the withdrawal had not started and its bed is neither here nor at {}; run "
-                                 "`rodpull pull --force` again",
-                                 dir_name, run.value("bed_source", std::string("(not recorded)"))));
+    throw InputError(
+        fmt::format("'{}': the withdrawal had not started and its bed is neither here nor at {}; run "
+                    "`rodpull pull --force` again",
+                    dir_name, run.value("bed_source", std::string("(not recorded)"))));
   }
 
   const char* what[] = {"the complete withdrawal (writing the results)", "the last checkpoint",
@@ -112,14 +114,17 @@ void resume_run(const std::string& dir_name, const RunOptions& o) {
                         "the pull's bed (the pull had not written its own copy yet)"};
   const std::uint64_t at = from == From::checkpoint ? ckpt.withdrawal->done : 0;
   log::attach((dir / "rodpull.log").string(), omp_get_max_threads());
-  log::info(fmt::format("resume {}: from {}{}", dir_name, what[static_cast<int>(from)],
-                        from == From::checkpoint ? fmt::format(", withdrawal step {} of {}", at, s.withdrawal_steps) : ""));
+  log::info(
+      fmt::format("resume {}: from {}{}", dir_name, what[static_cast<int>(from)],
+                  from == From::checkpoint ? fmt::format(", withdrawal step {} of {}", at, s.withdrawal_steps) : ""));
   if (!run.contains("resumes")) run["resumes"] = json::array();
   run["resumes"].push_back({{"at", io::utc_now()}, {"from", what[static_cast<int>(from)]}, {"withdrawal_step", at}});
   io::write_file_atomic((dir / "run.json").string(), run.dump(2) + "\n");
 
   switch (from) {
-    case From::finished: finish_into(s, dir, start); break;
+    case From::finished:
+      finish_into(s, dir, start);
+      break;
     case From::checkpoint: {
       const io::WithdrawalCheckpoint c = *ckpt.withdrawal;
       Simulation sim = io::restore(std::move(ckpt), scenario::withdrawal_config(s));

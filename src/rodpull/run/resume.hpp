@@ -15,8 +15,8 @@
 #include <filesystem>
 #include <string>
 
-#include "rodpull/run/experiment.hpp"
 #include "rodpull/io/state_h5.hpp"
+#include "rodpull/run/experiment.hpp"
 
 namespace rodpull::run {
 

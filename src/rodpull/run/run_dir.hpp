@@ -49,9 +49,7 @@ void write_run_started(const scenario::Scenario& s, const std::filesystem::path&
 std::filesystem::path start_run_dir(const scenario::Scenario& s, const RunOptions& o, const RunStart& start);
 
 using Clock = std::chrono::steady_clock;
-inline double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+inline double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 /// Progress of a phase in steps, with its rate and the time left (log::progress: a live line on
 /// a terminal, a periodic line in the log).
@@ -64,7 +62,6 @@ class Progress {
  private:
   Clock::time_point t0_;
 };
-
 
 /// ": name 12.3 s (45 %), ..." of the phases (name, seconds) that took time, in their order, as
 /// shares of `total`; empty when none did.

@@ -6,8 +6,8 @@
 #include <memory>
 
 #include <fmt/core.h>
-#include <nlohmann/json.hpp>
 #include <omp.h>
+#include <nlohmann/json.hpp>
 
 #include "rodpull/core/error.hpp"
 #include "rodpull/core/log.hpp"
@@ -17,8 +17,8 @@
 #include "rodpull/io/frames.hpp"
 #include "rodpull/measure/field_accumulator.hpp"
 #include "rodpull/run/columns.hpp"
-#include "rodpull/run/resume.hpp"
 #include "rodpull/run/results.hpp"
+#include "rodpull/run/resume.hpp"
 #include "rodpull/scenario/withdraw.hpp"
 
 namespace rodpull::run {
@@ -44,9 +44,10 @@ void numerical_guard(const Simulation& sim, const Scenario& s, const std::string
     const auto i = pl.first[k], j = pl.second[k];
     const double ov = p.radius[i] + p.radius[j] - norm(p.x[i] - p.x[j]);
     if (ov > limit)
-      throw RunError(fmt::format("overlap {:.3g} m (> 5% of the grain diameter) between particles {} and {} at step "
-                                 "{}; last good checkpoint: {}",
-                                 ov, p.id[i], p.id[j], sim.step_count(), last_checkpoint));
+      throw RunError(
+          fmt::format("overlap {:.3g} m (> 5% of the grain diameter) between particles {} and {} at step "
+                      "{}; last good checkpoint: {}",
+                      ov, p.id[i], p.id[j], sim.step_count(), last_checkpoint));
   }
 }
 
@@ -95,14 +96,17 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, co
   const std::string ckpt_path = (dir / "checkpoints" / "latest.h5").string();
   // A resumed run cuts its outputs back to the checkpoint; the rows and frames after it are
   // written again, identically.
-  if (from != nullptr) resume_outputs(ts_partial, dump_path, *from);
-  else fs::remove(dump_path);
+  if (from != nullptr)
+    resume_outputs(ts_partial, dump_path, *from);
+  else
+    fs::remove(dump_path);
   io::AppendFile ts(ts_partial.string(), from == nullptr);
   if (from == nullptr) ts.write(timeseries_header());
   // The paper's force unit rho g d^3 with its length unit d = 1 mm (an extra, dimensionless column).
   const double force_unit = s.density * s.gravity * 1e-9;
-  scenario::Withdrawal w(s, sim, from != nullptr ? scenario::WithdrawalProgress{from->start_step, from->done}
-                                                 : scenario::WithdrawalProgress{sim.step_count(), 0});
+  scenario::Withdrawal w(s, sim,
+                         from != nullptr ? scenario::WithdrawalProgress{from->start_step, from->done}
+                                         : scenario::WithdrawalProgress{sim.step_count(), 0});
   const std::uint64_t done_at_start = w.progress().done;
   const auto every = static_cast<std::uint64_t>(s.values.integer("output.sample_every"));
   const std::uint64_t dump_every = scenario::dump_interval(s);
@@ -114,8 +118,10 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, co
   auto bed = std::make_unique<Simulation>(from != nullptr ? saved_bed_with_forces(s, dir) : with_contact_forces(sim));
   auto fields = field_accumulator(s, *bed, from != nullptr ? field_state_path(dir, from->done) : fs::path());
   io::FrameOutput frames(dir / "dumps", s.container_radius, fields->setup().stress, w.progress().start_step);
-  if (from != nullptr) frames.keep_until(sim.step_count());
-  else frames.remove_all();
+  if (from != nullptr)
+    frames.keep_until(sim.step_count());
+  else
+    frames.remove_all();
   auto write_sample = [&](const Simulation& measured) {
     const scenario::Sample x = w.sample();
     const auto [n_jam, by_split] = fields->n_jam_all(measured);
@@ -166,9 +172,10 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, co
       }
     }
     if (stop)
-      throw RunError(fmt::format("interrupted by signal {} at step {}; checkpoint written to {} (continue with "
-                                 "`rodpull resume {}`)",
-                                 stop_signal().load(), sim.step_count(), ckpt_path, dir.string()));
+      throw RunError(
+          fmt::format("interrupted by signal {} at step {}; checkpoint written to {} (continue with "
+                      "`rodpull resume {}`)",
+                      stop_signal().load(), sim.step_count(), ckpt_path, dir.string()));
   }
   PullOutcome out;
   out.wall_s = seconds_since(t0);
@@ -189,31 +196,40 @@ void finish(const Scenario& s, const Simulation& final_sim, const fs::path& dir,
   const json res = run_results(s, io::read_state((dir / "bed.h5").string()).particles, dir.string(), *po.fields);
   write_json(dir / "result.json", res);
   json run = provenance(s);
-  const double ps = po.wall_s > 0 ? static_cast<double>(final_sim.particles().size()) *
-                                        static_cast<double>(po.steps) / po.wall_s
-                                  : 0.0;
+  const double ps = po.wall_s > 0
+                        ? static_cast<double>(final_sim.particles().size()) * static_cast<double>(po.steps) / po.wall_s
+                        : 0.0;
   json resumes = json::array();
   if (fs::exists(dir / "run.json")) {
     const json old = json::parse(std::ifstream(dir / "run.json"), nullptr, false);
     if (old.is_object() && old.contains("resumes")) resumes = old["resumes"];
     if (old.is_object() && old.contains("bed_source")) run["bed_source"] = old["bed_source"];
   }
-  run.update({{"command", start.command}, {"status", "complete"}, {"started", start.started},
-              {"finished", io::utc_now()}, {"wall_s", start.prep_wall_s + po.wall_s}, {"withdrawal_wall_s", po.wall_s},
-              {"steps", final_sim.step_count() - start_step}, {"total_steps", final_sim.step_count()},
-              {"particles", final_sim.particles().size()}, {"particle_steps_per_s", ps},
-              {"neighbor_rebuilds", final_sim.neighbors().rebuild_count()}, {"peak_rss_bytes", io::peak_rss_bytes()},
+  run.update({{"command", start.command},
+              {"status", "complete"},
+              {"started", start.started},
+              {"finished", io::utc_now()},
+              {"wall_s", start.prep_wall_s + po.wall_s},
+              {"withdrawal_wall_s", po.wall_s},
+              {"steps", final_sim.step_count() - start_step},
+              {"total_steps", final_sim.step_count()},
+              {"particles", final_sim.particles().size()},
+              {"particle_steps_per_s", ps},
+              {"neighbor_rebuilds", final_sim.neighbors().rebuild_count()},
+              {"peak_rss_bytes", io::peak_rss_bytes()},
               {"resumes", resumes}});
   write_json(dir / "run.json", run);
-  log::summary(fmt::format("withdrawal: {} steps in {:.1f} s ({:.3g} particle-steps/s); <F> = {:.4e} N, mu_hydro = {:.3f}, "
-             "phi_global = {:.4f}; wrote {}",
-             po.steps, po.wall_s, ps, res["force_mean_N"].get<double>(), res["mu_hydro"].get<double>(),
-             res["phi_global"].get<double>(), dir.string()));
+  log::summary(
+      fmt::format("withdrawal: {} steps in {:.1f} s ({:.3g} particle-steps/s); <F> = {:.4e} N, mu_hydro = {:.3f}, "
+                  "phi_global = {:.4f}; wrote {}",
+                  po.steps, po.wall_s, ps, res["force_mean_N"].get<double>(), res["mu_hydro"].get<double>(),
+                  res["phi_global"].get<double>(), dir.string()));
   const auto num = [](const json& j) { return j.is_number() ? j.get<double>() : std::nan(""); };
-  log::summary(fmt::format("jamming: N_jam = {:.4e} N, N_direct = {:.4e} N, mu_jam = {:.3f}, mu_direct = {:.3f}, jammed radius = "
-             "{:.3g} m ({} depths), steady window {}",
-             num(res["N_jam_N"]), num(res["N_direct_N"]), num(res["mu_jam"]), num(res["mu_direct"]),
-             num(res["jam_radius_m"]), res["jam_depths_found"].get<std::size_t>(), res["steady_verdict"].get<std::string>()));
+  log::summary(fmt::format(
+      "jamming: N_jam = {:.4e} N, N_direct = {:.4e} N, mu_jam = {:.3f}, mu_direct = {:.3f}, jammed radius = "
+      "{:.3g} m ({} depths), steady window {}",
+      num(res["N_jam_N"]), num(res["N_direct_N"]), num(res["mu_jam"]), num(res["mu_direct"]), num(res["jam_radius_m"]),
+      res["jam_depths_found"].get<std::size_t>(), res["steady_verdict"].get<std::string>()));
   // This process's own time: a resumed run counts from its resume (its preparation was earlier).
   const double total = log::elapsed_s();
   const double prep = std::min(start.prep_wall_s, total);

@@ -1,9 +1,9 @@
 #include "rodpull/scenario/keys.hpp"
 
-#include <cerrno>
-#include <cstring>
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -23,24 +23,24 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-KeySpec real(std::string path, double def, double lo, double hi, std::string unit,
-             std::string help, bool lo_open = false, std::string settles = {}) {
-  KeySpec k{std::move(path), KeyType::real, def, {}, lo, hi, lo_open, {}, std::move(unit),
+KeySpec real(std::string path, double def, double lo, double hi, std::string unit, std::string help,
+             bool lo_open = false, std::string settles = {}) {
+  KeySpec k{std::move(path), KeyType::real,     def, {}, lo, hi, lo_open, {}, std::move(unit),
             std::move(help), std::move(settles)};
   return k;
 }
 KeySpec integer(std::string path, long long def, double lo, double hi, std::string help) {
-  return KeySpec{std::move(path), KeyType::integer, static_cast<double>(def), {}, lo, hi, false,
-                 {}, "", std::move(help), {}};
+  return KeySpec{
+      std::move(path), KeyType::integer, static_cast<double>(def), {}, lo, hi, false, {}, "", std::move(help), {}};
 }
 KeySpec boolean(std::string path, bool def, std::string help, std::string settles = {}) {
-  return KeySpec{std::move(path), KeyType::boolean, def ? 1.0 : 0.0, {}, 0, 1, false, {}, "",
+  return KeySpec{std::move(path), KeyType::boolean,  def ? 1.0 : 0.0, {}, 0, 1, false, {}, "",
                  std::move(help), std::move(settles)};
 }
 KeySpec text(std::string path, std::string def, std::vector<std::string> choices, std::string help,
              std::string settles = {}) {
-  return KeySpec{std::move(path), KeyType::text, 0.0, std::move(def), 0, 0, false,
-                 std::move(choices), "", std::move(help), std::move(settles)};
+  return KeySpec{std::move(path), KeyType::text,     0.0, std::move(def), 0, 0, false, std::move(choices), "",
+                 std::move(help), std::move(settles)};
 }
 
 std::vector<KeySpec> build_table() {
@@ -63,7 +63,8 @@ std::vector<KeySpec> build_table() {
            "neighbour-list skin during withdrawal (the LAMMPS deck's: 0.1 d; results do not depend on it)"),
       real("material.density_kg_m3", rho, 0, 1e5, "kg/m^3", "grain (and rod sphere) density", true),
       real("material.gravity_m_s2", g, 0, 100, "m/s^2", "gravitational acceleration (on grains only)"),
-      real("material.kn_pa", 2.0e6 * rho * d * g, 0, 1e13, "Pa", "Hertz normal stiffness Kn (Table 1: 2e6 rho d g)", true),
+      real("material.kn_pa", 2.0e6 * rho * d * g, 0, 1e13, "Pa", "Hertz normal stiffness Kn (Table 1: 2e6 rho d g)",
+           true),
       real("material.kt_pa", 2.45e6 * rho * d * g, 0, 1e13, "Pa", "tangential stiffness Kt (Table 1: 2.45e6 rho d g)"),
       real("material.gamma_n", 3200.0 * std::sqrt(g / d) / d, 0, 1e13, "1/(m s)",
            "normal damping (Table 1 read as 3200 sqrt(g)/d^{3/2})", false, "physics.md D2"),
@@ -88,7 +89,8 @@ std::vector<KeySpec> build_table() {
            "rod spheres in m_eff: infinitely heavy (LAMMPS fix freeze) or their own mass (plain fix move)",
            "physics.md §1.6, §6.2"),
       real("preparation.mu_prep", 0.2, 0, 1e4, "",
-           "friction during deposition; mu is restored before relaxation (lower gives denser beds)", false, "physics.md D8"),
+           "friction during deposition; mu is restored before relaxation (lower gives denser beds)", false,
+           "physics.md D8"),
       real("preparation.target_phi_core", 0.0, 0, 0.64, "",
            "target packing fraction phi_core; 0: none (mu_prep and taps as given). Otherwise found on small "
            "calibration beds (cached, see docs/scenario.md): up to 0.615 mu_prep by bisection, above it the number "
@@ -102,16 +104,19 @@ std::vector<KeySpec> build_table() {
            "tap strength Gamma: upward velocity of a tap in units of sqrt(g Dg); the bed rises Gamma^2 Dg / 2", true,
            "physics.md §4.1 D8"),
       real("preparation.tap_period_s", 0.05, 0, 100, "s",
-           "time from one tap to the next: at least the free flight 2 Gamma sqrt(Dg/g), plus landing and settling", true),
+           "time from one tap to the next: at least the free flight 2 Gamma sqrt(Dg/g), plus landing and settling",
+           true),
       real("preparation.tap_mu", 0.0, 0, 1e4, "", "grain-grain and grain-rod friction while tapping"),
-      real("preparation.time_step_factor", 5, 1, 10, "", "deposition and relaxation use this multiple of the time step"),
+      real("preparation.time_step_factor", 5, 1, 10, "",
+           "deposition and relaxation use this multiple of the time step"),
       real("preparation.terminal_velocity_m_s", 2.0 * std::sqrt(g * d), 0, 100, "m/s",
            "drag-limited sedimentation: terminal velocity of the viscous drag (0 = free fall)"),
       real("preparation.overfill", 1.15, 1, 3, "", "grains created / grains needed; the excess is trimmed"),
       real("preparation.phi_estimate", 0.60, 0.3, 0.74, "", "packing fraction assumed to size the initial lattice"),
       real("preparation.ke_sediment", 1e-5, 0, 1, "", "sedimentation ends when KE/(M g d) falls below this", true),
       real("preparation.ke_settled", 1e-8, 0, 1, "", "relaxed when translational KE/(M g d) falls below this", true),
-      integer("preparation.relax_block_steps", 10000, 100, 1e9, "relaxation block length; grains are quenched between blocks"),
+      integer("preparation.relax_block_steps", 10000, 100, 1e9,
+              "relaxation block length; grains are quenched between blocks"),
       integer("preparation.max_relax_blocks", 12, 1, 100000, "at most this many relaxation blocks"),
       integer("preparation.final_steps", 20000, 0, 1e12, "steps at the withdrawal time step after relaxation"),
       integer("preparation.max_sediment_steps", 600000, 1000, 1e12, "step cap of the sedimentation"),
@@ -120,11 +125,13 @@ std::vector<KeySpec> build_table() {
            "constant speed, or force control like the experiment's creep meter (command R t)"),
       real("withdrawal.speed_m_s", 1e-2 * std::sqrt(g * d), 0, 100, "m/s",
            "pull speed (paper: 1e-3 sqrt(g d); the default is 10x faster, inertial number ~1e-4); "
-           "in force mode the largest speed", true),
+           "in force mode the largest speed",
+           true),
       // 0.3 d: the force of the default bed peaks after ~0.03 d, falls until ~0.25 d and then
       // fluctuates; over 0.1 d the steady window lay on the falling flank (drift test: drifting).
       real("withdrawal.travel_m", 0.3 * d, 0, 100, "m", "speed mode: rod travel to pull", true),
-      real("withdrawal.force_rate_N_s", 0.05, 0, 1e9, "N/s", "force mode: ramp rate R of the commanded force R t", true),
+      real("withdrawal.force_rate_N_s", 0.05, 0, 1e9, "N/s", "force mode: ramp rate R of the commanded force R t",
+           true),
       real("withdrawal.duration_s", 0.05, 0, 1e6, "s", "force mode: simulated duration of the withdrawal", true),
       integer("withdrawal.rest_steps", 0, 0, 1e12, "steps with the rod at rest before pulling"),
       text("measure.stress_split", "contact_point", {"contact_point", "radical_plane", "lammps"},
@@ -135,14 +142,14 @@ std::vector<KeySpec> build_table() {
               "physics.md §2.2"),
       real("measure.rod_bin_m", 1e-3, 0, 1, "m", "depth bin dh of the pressure on the rod, N_jam = sum P_rod pi D dh",
            true, "physics.md §2.3"),
-      real("measure.depth_window_m", 2e-3, 0, 1, "m", "half-width of the depth windows of the pressure fields (paper: 2d)",
-           true, "physics.md §6.6"),
+      real("measure.depth_window_m", 2e-3, 0, 1, "m",
+           "half-width of the depth windows of the pressure fields (paper: 2d)", true, "physics.md §6.6"),
       real("measure.depth_step_m", 1e-3, 0, 1, "m", "spacing of the depth windows' centres", true),
       real("measure.radial_window_m", 2.55e-3, 0, 1, "m",
            "half-width of the radial windows of the pressure map (paper: 2.55d)", true, "physics.md §6.6"),
       real("measure.radial_step_m", 1e-3, 0, 1, "m", "spacing of the radial windows' centres", true),
-      text("measure.radial_origin", "axis", {"axis", "rod_surface"}, "r' measured from the rod axis or from its surface",
-           "physics.md §2.3, §6.6"),
+      text("measure.radial_origin", "axis", {"axis", "rod_surface"},
+           "r' measured from the rod axis or from its surface", "physics.md §2.3, §6.6"),
       integer("measure.field_every", 1000, 1, 1e12, "steps between frames of the pressure map during the withdrawal"),
       real("measure.drift_threshold", 3.0, 0, 100, "",
            "the steady window is stationary when its F(t) slope is below this many standard errors", true),
@@ -181,24 +188,28 @@ std::string value_text(const Value& v) {
 
 Value default_value(const KeySpec& k) {
   switch (k.type) {
-    case KeyType::real: return k.def_number;
-    case KeyType::integer: return static_cast<long long>(k.def_number);
-    case KeyType::boolean: return k.def_number != 0.0;
-    case KeyType::text: return k.def_text;
+    case KeyType::real:
+      return k.def_number;
+    case KeyType::integer:
+      return static_cast<long long>(k.def_number);
+    case KeyType::boolean:
+      return k.def_number != 0.0;
+    case KeyType::text:
+      return k.def_text;
   }
   return 0.0;
 }
 
 void check_value(const KeySpec& k, const Value& v, const std::string& origin) {
   auto fail = [&](const std::string& why) {
-    throw InputError(fmt::format("{}: key '{}' = {}: {}; allowed: {}", origin, k.path, value_text(v), why,
-                                 allowed_range(k)));
+    throw InputError(
+        fmt::format("{}: key '{}' = {}: {}; allowed: {}", origin, k.path, value_text(v), why, allowed_range(k)));
   };
   switch (k.type) {
     case KeyType::real:
     case KeyType::integer: {
-      const double x = std::holds_alternative<double>(v) ? std::get<double>(v)
-                                                         : static_cast<double>(std::get<long long>(v));
+      const double x =
+          std::holds_alternative<double>(v) ? std::get<double>(v) : static_cast<double>(std::get<long long>(v));
       if (!std::isfinite(x)) fail("not a finite number");
       if (x < k.min || (k.min_open && x == k.min) || x > k.max)
         fail("out of range" + (k.unit == "m" ? millimetre_hint(x, k.def_number) : std::string()));
@@ -209,16 +220,21 @@ void check_value(const KeySpec& k, const Value& v, const std::string& origin) {
       if (std::find(k.choices.begin(), k.choices.end(), s) == k.choices.end()) fail("not a valid choice");
       break;
     }
-    case KeyType::boolean: break;
+    case KeyType::boolean:
+      break;
   }
 }
 
 const char* type_name(KeyType t) {
   switch (t) {
-    case KeyType::real: return "a number";
-    case KeyType::integer: return "an integer";
-    case KeyType::boolean: return "true or false";
-    case KeyType::text: return "a string";
+    case KeyType::real:
+      return "a number";
+    case KeyType::integer:
+      return "an integer";
+    case KeyType::boolean:
+      return "true or false";
+    case KeyType::text:
+      return "a string";
   }
   return "";
 }
@@ -287,7 +303,8 @@ std::string allowed_range(const KeySpec& k) {
       return fmt::format("{}{}{}, {}]{}{}", k.type == KeyType::integer ? "integer " : "", k.min_open ? "(" : "[",
                          format_number(k.min), format_number(k.max), k.unit.empty() ? "" : " ", k.unit);
     }
-    case KeyType::boolean: return "true or false";
+    case KeyType::boolean:
+      return "true or false";
     case KeyType::text: {
       std::string s = "one of:";
       for (const auto& c : k.choices) s += " \"" + c + "\"";
@@ -304,9 +321,7 @@ Values::Values() {
 double Values::real(const std::string& path) const { return std::get<double>(values_.at(path)); }
 long long Values::integer(const std::string& path) const { return std::get<long long>(values_.at(path)); }
 bool Values::flag(const std::string& path) const { return std::get<bool>(values_.at(path)); }
-const std::string& Values::text(const std::string& path) const {
-  return std::get<std::string>(values_.at(path));
-}
+const std::string& Values::text(const std::string& path) const { return std::get<std::string>(values_.at(path)); }
 
 void Values::set(const std::string& path, const Value& v, const std::string& origin) {
   const KeySpec* k = find_key(path);
@@ -315,8 +330,8 @@ void Values::set(const std::string& path, const Value& v, const std::string& ori
   Value typed = v;
   const bool is_num = std::holds_alternative<double>(v) || std::holds_alternative<long long>(v);
   auto wrong_type = [&] {
-    throw InputError(fmt::format("{}: key '{}' = {}: wrong type, expected {}; allowed: {}", origin, path,
-                                 value_text(v), type_name(k->type), allowed_range(*k)));
+    throw InputError(fmt::format("{}: key '{}' = {}: wrong type, expected {}; allowed: {}", origin, path, value_text(v),
+                                 type_name(k->type), allowed_range(*k)));
   };
   switch (k->type) {
     case KeyType::real:
@@ -371,8 +386,8 @@ void Values::set_from_string(const std::string& path, const std::string& value, 
         used = 0;
       }
       if (used != value.size() || value.empty())
-        throw InputError(fmt::format("{}: key '{}' = '{}': not a number; allowed: {}", origin, path, value,
-                                     allowed_range(*k)));
+        throw InputError(
+            fmt::format("{}: key '{}' = '{}': not a number; allowed: {}", origin, path, value, allowed_range(*k)));
       set(path, x, origin);
       break;
     }
@@ -397,15 +412,19 @@ Values parse(const std::string& toml_text, const std::string& source, const std:
     const std::string sec(section.str());
     const toml::table* inner = node.as_table();
     if (inner == nullptr)
-      throw InputError(fmt::format("{}: key '{}' is not inside a [section] (did you mean '{}'?)", source, sec,
-                                   nearest_key(sec)));
+      throw InputError(
+          fmt::format("{}: key '{}' is not inside a [section] (did you mean '{}'?)", source, sec, nearest_key(sec)));
     for (const auto& [key, val] : *inner) {
       const std::string path = sec + "." + std::string(key.str());
       const std::string origin = fmt::format("{}:{}", source, val.source().begin.line);
-      if (auto d = val.value_exact<double>()) v.set(path, *d, origin);
-      else if (auto i = val.value_exact<int64_t>()) v.set(path, static_cast<long long>(*i), origin);
-      else if (auto b = val.value_exact<bool>()) v.set(path, *b, origin);
-      else if (auto s = val.value_exact<std::string>()) v.set(path, *s, origin);
+      if (auto d = val.value_exact<double>())
+        v.set(path, *d, origin);
+      else if (auto i = val.value_exact<int64_t>())
+        v.set(path, static_cast<long long>(*i), origin);
+      else if (auto b = val.value_exact<bool>())
+        v.set(path, *b, origin);
+      else if (auto s = val.value_exact<std::string>())
+        v.set(path, *s, origin);
       else {
         if (find_key(path) == nullptr)
           throw InputError(fmt::format("{}: unknown key '{}' (did you mean '{}'?)", origin, path, nearest_key(path)));
@@ -416,8 +435,7 @@ Values parse(const std::string& toml_text, const std::string& source, const std:
   }
   for (const std::string& o : overrides) {
     const auto eq = o.find('=');
-    if (eq == std::string::npos)
-      throw InputError(fmt::format("--set '{}': expected KEY=VALUE", o));
+    if (eq == std::string::npos) throw InputError(fmt::format("--set '{}': expected KEY=VALUE", o));
     v.set_from_string(o.substr(0, eq), o.substr(eq + 1), "--set");
   }
   return v;
@@ -436,8 +454,7 @@ Values parse_file(const std::string& path, const std::vector<std::string>& overr
 
 std::string render(const Values& v, bool comments) {
   std::string out;
-  if (comments)
-    out += "# rodpull scenario. Units are SI. Every key is optional; omitted keys take the value shown.\n";
+  if (comments) out += "# rodpull scenario. Units are SI. Every key is optional; omitted keys take the value shown.\n";
   std::string section;
   for (const KeySpec& k : key_table()) {
     const std::string sec = k.path.substr(0, k.path.find('.'));
@@ -454,8 +471,7 @@ std::string render(const Values& v, bool comments) {
 }
 
 std::string markdown_reference() {
-  std::string out =
-      "| key | unit | default | allowed | meaning | settles |\n|---|---|---|---|---|---|\n";
+  std::string out = "| key | unit | default | allowed | meaning | settles |\n|---|---|---|---|---|---|\n";
   const Values defaults;
   for (const KeySpec& k : key_table())
     out += fmt::format("| `{}` | {} | `{}` | {} | {} | {} |\n", k.path, k.unit.empty() ? "–" : k.unit,

@@ -14,10 +14,10 @@ enum class KeyType { real, integer, boolean, text };
 struct KeySpec {
   std::string path;  ///< "section.key"
   KeyType type;
-  double def_number = 0.0;       ///< default for real/integer/boolean (0/1)
-  std::string def_text;          ///< default for text
-  double min = 0.0, max = 0.0;   ///< allowed range for numbers (inclusive unless open)
-  bool min_open = false;         ///< exclude min itself
+  double def_number = 0.0;           ///< default for real/integer/boolean (0/1)
+  std::string def_text;              ///< default for text
+  double min = 0.0, max = 0.0;       ///< allowed range for numbers (inclusive unless open)
+  bool min_open = false;             ///< exclude min itself
   std::vector<std::string> choices;  ///< allowed values for text
   std::string unit;
   std::string help;
@@ -62,8 +62,7 @@ class Values {
 
 /// Parse TOML text (source names the file for messages), then apply `overrides` ("key=value").
 /// Throws InputError naming file, key, value and the allowed range for every problem.
-Values parse(const std::string& toml_text, const std::string& source,
-             const std::vector<std::string>& overrides = {});
+Values parse(const std::string& toml_text, const std::string& source, const std::vector<std::string>& overrides = {});
 /// Read and parse a scenario file.
 Values parse_file(const std::string& path, const std::vector<std::string>& overrides = {});
 

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <utility>
 #include <vector>
-#include <initializer_list>
 
 namespace rodpull::scenario {
 
@@ -42,8 +42,10 @@ MuPrepSearch find_mu_prep(double target, double tolerance, const std::vector<Phi
   for (const PhiPoint& p : pts) {
     const double s = std::log(p.mu_prep), f = p.phi_core - target;
     if (s > a && s < b) {
-      if (f >= 0.0) a = s, fa = f;
-      else b = s, fb = f;
+      if (f >= 0.0)
+        a = s, fa = f;
+      else
+        b = s, fb = f;
     }
   }
   best_of();
@@ -69,8 +71,10 @@ MuPrepSearch find_mu_prep(double target, double tolerance, const std::vector<Phi
     const double f = lookup(std::exp(s)) - target;
     ++beds;
     if (b - a > 5e-3 && s > a && s < b) {
-      if (f >= 0.0) a = s, fa = f;
-      else b = s, fb = f;
+      if (f >= 0.0)
+        a = s, fa = f;
+      else
+        b = s, fb = f;
       falsi = (b - a) < 0.6 * width;
       brackets.push_back({a, b});
     }
@@ -179,7 +183,8 @@ double curve_slope(const std::vector<std::pair<double, double>>& curve, double m
   return b < -1e-4 ? b : kDefaultSlope;
 }
 
-double next_mu_prep(const std::vector<BedPoint>& beds, double target, const std::vector<std::pair<double, double>>& curve) {
+double next_mu_prep(const std::vector<BedPoint>& beds, double target,
+                    const std::vector<std::pair<double, double>>& curve) {
   std::vector<BedPoint> by_error = beds;
   std::sort(by_error.begin(), by_error.end(), [&](const BedPoint& a, const BedPoint& b) {
     return std::fabs(a.phi_core - target) < std::fabs(b.phi_core - target);
@@ -197,8 +202,10 @@ double next_mu_prep(const std::vector<BedPoint>& beds, double target, const std:
   double lo = std::log(kMuPrepMin), hi = std::log(kMuPrepMax);
   for (const BedPoint& b : beds) {
     const double x = std::log(b.mu_prep);
-    if (b.phi_core > target) lo = std::max(lo, x);  // too dense: more friction
-    else hi = std::min(hi, x);
+    if (b.phi_core > target)
+      lo = std::max(lo, x);  // too dense: more friction
+    else
+      hi = std::min(hi, x);
   }
   double x = std::log(best.mu_prep) + (target - best.phi_core) / slope;
   if (lo < hi) x = std::clamp(x, lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo));

@@ -29,11 +29,11 @@ struct PhiPoint {
 };
 
 struct MuPrepSearch {
-  bool reached = false;       ///< a bed within the tolerance was found
-  double mu_prep = 0.0;       ///< the best bed's friction
-  double phi_core = 0.0;      ///< and its phi_core
-  double phi_densest = 0.0;   ///< phi_core at kMuPrepMin: the densest the protocol gets here
-  double phi_loosest = 0.0;   ///< phi_core at kMuPrepMax
+  bool reached = false;             ///< a bed within the tolerance was found
+  double mu_prep = 0.0;             ///< the best bed's friction
+  double phi_core = 0.0;            ///< and its phi_core
+  double phi_densest = 0.0;         ///< phi_core at kMuPrepMin: the densest the protocol gets here
+  double phi_loosest = 0.0;         ///< phi_core at kMuPrepMax
   std::vector<PhiPoint> evaluated;  ///< beds prepared by this search (not those given as known)
 };
 
@@ -52,11 +52,11 @@ struct TapPoint {
 };
 
 struct TapSearch {
-  bool reached = false;       ///< a bed within the tolerance was found
-  std::uint64_t taps = 0;     ///< the chosen bed's taps (the closest one the scan saw)
-  double phi_core = 0.0;      ///< and its phi_core
-  double phi_untapped = 0.0;  ///< phi_core with no taps
-  double phi_densest = 0.0;   ///< the largest phi_core of the beds looked at
+  bool reached = false;             ///< a bed within the tolerance was found
+  std::uint64_t taps = 0;           ///< the chosen bed's taps (the closest one the scan saw)
+  double phi_core = 0.0;            ///< and its phi_core
+  double phi_untapped = 0.0;        ///< phi_core with no taps
+  double phi_densest = 0.0;         ///< the largest phi_core of the beds looked at
   std::vector<TapPoint> evaluated;  ///< beds prepared by this search (not those given as known)
 };
 
@@ -97,7 +97,6 @@ std::string calibration_identity(const Scenario& s, PackingKnob knob = PackingKn
 /// the key of the beds prepare_bed_at_target (run/packing_calibration.hpp) made of it, each
 /// cached as (mu_prep, taps, phi_core).
 std::string bed_identity(const Scenario& s);
-
 
 /// A bed of the scenario itself (not a calibration bed) and the phi_core it reached.
 struct BedPoint {

@@ -48,8 +48,8 @@ Simulation initial_state(const Scenario& s, PreparationReport* report) {
   fill.polydispersity = w;
   fill.distribution = s.distribution;
   fill.speed = 0.3 * std::sqrt(s.gravity * s.grain_diameter);
-  fill.count = static_cast<std::size_t>(std::ceil(v.real("preparation.overfill") *
-                                                  v.real("preparation.phi_estimate") * bed_volume / v_grain));
+  fill.count = static_cast<std::size_t>(
+      std::ceil(v.real("preparation.overfill") * v.real("preparation.phi_estimate") * bed_volume / v_grain));
   fill.seed = static_cast<std::uint64_t>(v.integer("simulation.seed"));
   for (const PlacedGrain& g : lattice_fill(fill)) {
     const std::size_t i = p.add(next++, Species::grain, 0.5 * g.diameter, s.density, g.x);
@@ -99,8 +99,7 @@ void tap_deposited_bed(const Scenario& s, Simulation& sim, std::uint64_t taps, P
   TapProtocol tp;
   tp.taps = taps;
   tp.v0 = v.real("preparation.tap_amplitude") * std::sqrt(s.gravity * s.grain_diameter);
-  tp.period_steps =
-      static_cast<std::uint64_t>(std::llround(v.real("preparation.tap_period_s") / sim.config().dt));
+  tp.period_steps = static_cast<std::uint64_t>(std::llround(v.real("preparation.tap_period_s") / sim.config().dt));
   sim.config().contact.mu = v.real("preparation.tap_mu");
   const auto t0 = std::chrono::steady_clock::now();
   tap_bed(sim, tp, [&](std::uint64_t) {

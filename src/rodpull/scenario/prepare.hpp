@@ -1,8 +1,8 @@
 #pragma once
 /// \file Bed preparation as in the paper and the reference LAMMPS deck (in.settle): the rod is
 /// placed first, grains rain gently (drag-limited sedimentation) around it with the temporary
-/// friction mu_prep, the bed is optionally tapped (scenario/tapping.hpp), trimmed flat at the fill height, mu is restored, and the bed is
-/// relaxed in quenched blocks and finally at the withdrawal time step.
+/// friction mu_prep, the bed is optionally tapped (scenario/tapping.hpp), trimmed flat at the fill height, mu is
+/// restored, and the bed is relaxed in quenched blocks and finally at the withdrawal time step.
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -16,11 +16,11 @@ struct PreparationReport {
   std::size_t grains_created = 0, grains_kept = 0, rod_spheres = 0;
   std::uint64_t sediment_steps = 0, relax_blocks = 0, relax_steps = 0, final_steps = 0;
   std::uint64_t taps = 0, tap_steps = 0;  ///< taps done and their steps (preparation.taps)
-  double ke_translational_final = 0.0;  ///< KE_trans / (M g Dg) at the end
+  double ke_translational_final = 0.0;    ///< KE_trans / (M g Dg) at the end
   /// Wall time of each phase [s] (preparation.json): sedimentation, taps, relaxation blocks,
   /// final steps at the withdrawal's time step.
   double sediment_s = 0.0, tap_s = 0.0, relax_s = 0.0, final_s = 0.0;
-  bool settled = false;                 ///< the relaxation criterion was met
+  bool settled = false;  ///< the relaxation criterion was met
 };
 
 /// Called now and then with (phase name, steps done in the phase, the simulation).

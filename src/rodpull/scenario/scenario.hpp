@@ -20,8 +20,8 @@ struct Scenario {
   double grain_diameter = 0.0, polydispersity = 0.0;
   SizeDistribution distribution = SizeDistribution::uniform;
   double container_radius = 0.0, fill_height = 0.0;
-  RodSpec rod;          ///< at its initial position
-  double depth = 0.0;   ///< h0
+  RodSpec rod;         ///< at its initial position
+  double depth = 0.0;  ///< h0
   KinematicMass mass_rule = KinematicMass::infinite;
   bool force_control = false;
   double pull_speed = 0.0, travel = 0.0, force_rate = 0.0, duration = 0.0;

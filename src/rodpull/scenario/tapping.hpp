@@ -19,8 +19,8 @@ namespace rodpull::scenario {
 void tap(Simulation& sim, double v0);
 
 struct TapProtocol {
-  std::uint64_t taps = 0;     ///< number of taps
-  double v0 = 0.0;            ///< upward velocity given by a tap [m/s]
+  std::uint64_t taps = 0;          ///< number of taps
+  double v0 = 0.0;                 ///< upward velocity given by a tap [m/s]
   std::uint64_t period_steps = 0;  ///< steps from one tap to the next (flight, landing, settling)
 };
 

@@ -21,8 +21,9 @@ Sample Withdrawal::sample() const {
   out.rod = measure::rod_load(sim_);
   out.kinetic_energy = sim_.kinetic_energy_translational() + sim_.kinetic_energy_rotational();
   if (scenario_.force_control) {
-    const double t_pull = static_cast<double>(prog_.done > scenario_.rest_steps ? prog_.done - scenario_.rest_steps : 0) *
-                          sim_.config().dt;
+    const double t_pull =
+        static_cast<double>(prog_.done > scenario_.rest_steps ? prog_.done - scenario_.rest_steps : 0) *
+        sim_.config().dt;
     out.commanded_force = scenario_.force_rate * t_pull;
   }
   return out;

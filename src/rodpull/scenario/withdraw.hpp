@@ -14,14 +14,14 @@ namespace rodpull::scenario {
 /// One row of timeseries.csv.
 struct Sample {
   std::uint64_t step = 0;
-  double time = 0.0;            ///< since the start of the withdrawal phase [s]
-  double displacement = 0.0;    ///< rod displacement delta z [m]
-  double depth = 0.0;           ///< buried depth h = h0 - delta z [m]
-  double force = 0.0;           ///< withdrawal force: -F_z of the grains on the rod [N]
-  double kinetic_energy = 0.0;  ///< grains, translational + rotational [J]
-  double commanded_force = 0.0; ///< force mode: R t [N]; speed mode: 0
+  double time = 0.0;                    ///< since the start of the withdrawal phase [s]
+  double displacement = 0.0;            ///< rod displacement delta z [m]
+  double depth = 0.0;                   ///< buried depth h = h0 - delta z [m]
+  double force = 0.0;                   ///< withdrawal force: -F_z of the grains on the rod [N]
+  double kinetic_energy = 0.0;          ///< grains, translational + rotational [J]
+  double commanded_force = 0.0;         ///< force mode: R t [N]; speed mode: 0
   double force_x = 0.0, force_y = 0.0;  ///< lateral force of the grains on the rod [N]
-  measure::RodLoad rod;         ///< the grain-rod contacts: their number, normal load, ...
+  measure::RodLoad rod;                 ///< the grain-rod contacts: their number, normal load, ...
 };
 
 /// Withdrawal force on the kinematic particles: minus the z force of the grains [N].

@@ -1,8 +1,8 @@
 #include "rodpull/sweep/plan.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -47,15 +47,17 @@ void flatten(const toml::table& t, const std::string& prefix, const std::string&
              std::vector<std::pair<std::string, const toml::node*>>& out) {
   for (const auto& [k, v] : t) {
     const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
-    if (const toml::table* inner = v.as_table()) flatten(*inner, key, file, out);
-    else out.emplace_back(key, &v);
+    if (const toml::table* inner = v.as_table())
+      flatten(*inner, key, file, out);
+    else
+      out.emplace_back(key, &v);
   }
 }
 
 void check_scenario_key(const std::string& key, const std::string& origin) {
   if (scenario::find_key(key) == nullptr)
-    throw InputError(fmt::format("{}: unknown scenario key '{}' (did you mean '{}'?)", origin, key,
-                                 scenario::nearest_key(key)));
+    throw InputError(
+        fmt::format("{}: unknown scenario key '{}' (did you mean '{}'?)", origin, key, scenario::nearest_key(key)));
 }
 
 std::string value_text(const scenario::Value& v) {
@@ -83,7 +85,8 @@ Plan read_plan(const std::string& sweep_file) {
   for (const auto& [k, v] : tbl) {
     const std::string s(k.str());
     if (s != "sweep" && s != "set" && s != "axes")
-      throw InputError(fmt::format("{}: unknown table '{}'; a sweep file has [sweep], [set] and [axes]", sweep_file, s));
+      throw InputError(
+          fmt::format("{}: unknown table '{}'; a sweep file has [sweep], [set] and [axes]", sweep_file, s));
     if (!v.is_table()) throw InputError(fmt::format("{}: '{}' must be a table", sweep_file, s));
   }
 
@@ -116,23 +119,24 @@ Plan read_plan(const std::string& sweep_file) {
     for (const auto& [key, node] : items) {
       const std::string origin = fmt::format("{}:{}", sweep_file, node->source().begin.line);
       check_scenario_key(key, origin);
-      if (!seen.insert(key).second)
-        throw InputError(fmt::format("{}: key '{}' is set twice in [set]", origin, key));
+      if (!seen.insert(key).second) throw InputError(fmt::format("{}: key '{}' is set twice in [set]", origin, key));
       plan.fixed.push_back(key + "=" + scalar_text(*node, origin, key));
     }
   }
   const toml::table* axes = tbl["axes"].as_table();
   if (axes == nullptr || axes->empty())
-    throw InputError(fmt::format("{}: [axes] is missing or empty; give at least one key with a list of values",
-                                 sweep_file));
+    throw InputError(
+        fmt::format("{}: [axes] is missing or empty; give at least one key with a list of values", sweep_file));
   std::vector<std::pair<std::string, const toml::node*>> items;
   flatten(*axes, "", sweep_file, items);
   for (const auto& [key, node] : items) {
     const std::string origin = fmt::format("{}:{}", sweep_file, node->source().begin.line);
     check_scenario_key(key, origin);
     if (seen.count(key) != 0)
-      throw InputError(fmt::format("{}: key '{}' is both fixed in [set] (or given twice) and an axis; "
-                                   "conflicting values", origin, key));
+      throw InputError(
+          fmt::format("{}: key '{}' is both fixed in [set] (or given twice) and an axis; "
+                      "conflicting values",
+                      origin, key));
     seen.insert(key);
     const toml::array* arr = node->as_array();
     if (arr == nullptr)
@@ -226,7 +230,8 @@ Plan from_json(const nlohmann::json& j) {
   p.threads_per_run = j.at("threads_per_run").get<int>();
   for (const auto& a : j.at("axes")) p.axes.push_back({a.at("key"), a.at("values").get<std::vector<std::string>>()});
   for (const auto& r : j.at("runs"))
-    p.runs.push_back({r.at("name"), r.at("axes").get<std::map<std::string, std::string>>(), r.at("scenario"), r.at("bed")});
+    p.runs.push_back(
+        {r.at("name"), r.at("axes").get<std::map<std::string, std::string>>(), r.at("scenario"), r.at("bed")});
   for (const auto& b : j.at("beds"))
     p.beds.push_back({b.at("name"), b.at("scenario"), b.at("runs").get<std::vector<std::string>>()});
   return p;

@@ -15,10 +15,10 @@ struct Axis {
 };
 
 struct PlannedRun {
-  std::string name;                            ///< run-000, run-001, ... in product order
+  std::string name;                                ///< run-000, run-001, ... in product order
   std::map<std::string, std::string> axis_values;  ///< axis key -> value
-  std::string scenario_toml;                   ///< the run's resolved scenario, every key
-  std::string bed;                             ///< shared bed name (bed-00, ...), empty if unshared
+  std::string scenario_toml;                       ///< the run's resolved scenario, every key
+  std::string bed;                                 ///< shared bed name (bed-00, ...), empty if unshared
 };
 
 struct SharedBed {
@@ -29,8 +29,8 @@ struct SharedBed {
 
 struct Plan {
   std::string sweep_file;
-  std::string base;                      ///< base scenario file, empty: the embedded default
-  std::vector<std::string> fixed;        ///< "key=value" applied to every run
+  std::string base;                ///< base scenario file, empty: the embedded default
+  std::vector<std::string> fixed;  ///< "key=value" applied to every run
   std::vector<Axis> axes;
   int threads_per_run = 1;
   std::vector<PlannedRun> runs;

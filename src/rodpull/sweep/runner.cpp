@@ -10,8 +10,8 @@
 #include <cerrno>
 #include <chrono>
 #include <csignal>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -150,8 +150,10 @@ RunnerResult run_plan(const Plan& plan, const RunnerOptions& o) {
     if (!needed) continue;
     set_aside(bed_dir(o.dir, b.name));
     bed_task[b.name] = static_cast<int>(tasks.size());
-    tasks.push_back({b.name, {exe, "prepare", scenario_file(o.dir, b.name), "--out", bed_dir(o.dir, b.name), "--threads", threads},
-                     log_of(b.name)});
+    tasks.push_back(
+        {b.name,
+         {exe, "prepare", scenario_file(o.dir, b.name), "--out", bed_dir(o.dir, b.name), "--threads", threads},
+         log_of(b.name)});
   }
   for (const PlannedRun& r : plan.runs) {
     if (run_finished(o.dir, r.name)) {
@@ -173,8 +175,15 @@ RunnerResult run_plan(const Plan& plan, const RunnerOptions& o) {
     if (r.bed.empty()) {
       t.argv = {exe, "run", scenario_file(o.dir, r.name), "--out", run_dir(o.dir, r.name), "--threads", threads};
     } else {
-      t.argv = {exe, "pull", scenario_file(o.dir, r.name), "--bed", (fs::path(bed_dir(o.dir, r.bed)) / "bed.h5").string(),
-                "--out", run_dir(o.dir, r.name), "--threads", threads};
+      t.argv = {exe,
+                "pull",
+                scenario_file(o.dir, r.name),
+                "--bed",
+                (fs::path(bed_dir(o.dir, r.bed)) / "bed.h5").string(),
+                "--out",
+                run_dir(o.dir, r.name),
+                "--threads",
+                threads};
       auto it = bed_task.find(r.bed);
       if (it != bed_task.end()) t.depends_on = it->second;
     }
@@ -184,7 +193,8 @@ RunnerResult run_plan(const Plan& plan, const RunnerOptions& o) {
              plan.runs.size(), result.skipped, tasks.size(), o.jobs, o.threads);
 
   g_signal = 0;
-  struct sigaction sa {}, old_int{}, old_term{};
+  struct sigaction sa {
+  }, old_int{}, old_term{};
   sa.sa_handler = on_sweep_signal;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, &old_int);
@@ -203,8 +213,10 @@ RunnerResult run_plan(const Plan& plan, const RunnerOptions& o) {
       for (Task& t : tasks)
         if (t.state == Task::State::running) waitpid(t.pid, nullptr, 0);
       restore();
-      throw RunError(fmt::format("sweep interrupted by signal {}; finished runs are kept. Run the same command "
-                                 "again to continue", static_cast<int>(g_signal)));
+      throw RunError(
+          fmt::format("sweep interrupted by signal {}; finished runs are kept. Run the same command "
+                      "again to continue",
+                      static_cast<int>(g_signal)));
     }
     for (Task& t : tasks) {
       if (running >= o.jobs) break;
@@ -263,9 +275,10 @@ std::string slurm_script(const Plan& plan, const std::string& dir_in, int thread
   s += fmt::format("# rodpull sweep of {} as a Slurm job array: one task per run directory.\n", plan.sweep_file);
   s += "# Submit: sbatch sweep.slurm   Collect: rodpull sweep --collect " + dir + "\n";
   s += "# Tasks that share a prepared bed prepare it once, under flock(1); a finished run is skipped.\n";
-  s += fmt::format("# {} s before the time limit Slurm sends SIGTERM: the run writes a checkpoint and stops, and the\n"
-                   "# task requeues itself; the requeued task (or the array submitted again) resumes the run.\n",
-                   limits.signal_before_s);
+  s += fmt::format(
+      "# {} s before the time limit Slurm sends SIGTERM: the run writes a checkpoint and stops, and the\n"
+      "# task requeues itself; the requeued task (or the array submitted again) resumes the run.\n",
+      limits.signal_before_s);
   s += "#SBATCH --job-name=rodpull-sweep\n";
   s += fmt::format("#SBATCH --array=0-{}\n", plan.runs.size() - 1);
   s += fmt::format("#SBATCH --cpus-per-task={}\n", threads);
@@ -314,12 +327,14 @@ std::string slurm_script(const Plan& plan, const std::string& dir_in, int thread
   s += "flock 9\n";
   s += "if ! { [ -f \"beds/$bed/bed.h5\" ] && [ -f \"beds/$bed/run.json\" ]; }; then\n";
   s += "  aside \"beds/$bed\"\n";
-  s += fmt::format("  run_child \"$RODPULL\" prepare \"scenarios/$bed.toml\" --out \"beds/$bed\" --threads {}\n", threads);
+  s += fmt::format("  run_child \"$RODPULL\" prepare \"scenarios/$bed.toml\" --out \"beds/$bed\" --threads {}\n",
+                   threads);
   s += "fi\n";
   s += "flock -u 9\n";
-  s += fmt::format("run_child \"$RODPULL\" pull \"scenarios/$run.toml\" --bed \"beds/$bed/bed.h5\" --out \"runs/$run\" "
-                   "--threads {}\n",
-                   threads);
+  s += fmt::format(
+      "run_child \"$RODPULL\" pull \"scenarios/$run.toml\" --bed \"beds/$bed/bed.h5\" --out \"runs/$run\" "
+      "--threads {}\n",
+      threads);
   return s;
 }
 

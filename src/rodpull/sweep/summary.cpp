@@ -22,11 +22,16 @@ void flatten(const json& j, const std::string& prefix, std::map<std::string, std
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
     const json& v = it.value();
-    if (v.is_object()) flatten(v, key, out);
-    else if (v.is_number_float()) out[key] = fmt::format("{}", v.get<double>());
-    else if (v.is_number()) out[key] = v.dump();
-    else if (v.is_boolean()) out[key] = v.get<bool>() ? "true" : "false";
-    else if (v.is_string()) out[key] = v.get<std::string>();
+    if (v.is_object())
+      flatten(v, key, out);
+    else if (v.is_number_float())
+      out[key] = fmt::format("{}", v.get<double>());
+    else if (v.is_number())
+      out[key] = v.dump();
+    else if (v.is_boolean())
+      out[key] = v.get<bool>() ? "true" : "false";
+    else if (v.is_string())
+      out[key] = v.get<std::string>();
     // Arrays (time series, profiles) belong in the run's own files, not in a table row.
   }
 }

@@ -46,12 +46,11 @@ inline Simulation colliding_cluster(int n_side, double skin = 0.1e-3, bool sort 
     for (int j = 0; j < n_side; ++j)
       for (int k = 0; k < n_side; ++k) {
         const Vec3 x{i * a, j * a, k * a};
-        const std::size_t q = p.add(id++, Species::grain, 0.8e-3 * rng.uniform(0.9, 1.1),
-                                    paper::density_kg_m3, x);
+        const std::size_t q = p.add(id++, Species::grain, 0.8e-3 * rng.uniform(0.9, 1.1), paper::density_kg_m3, x);
         // Converging velocities plus noise, so that many oblique, sliding contacts form.
         const Vec3 c{0.5 * (n_side - 1) * a, 0.5 * (n_side - 1) * a, 0.5 * (n_side - 1) * a};
-        p.v[q] = -0.3 / a * (x - c) + Vec3{rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05),
-                                            rng.uniform(-0.05, 0.05)};
+        p.v[q] =
+            -0.3 / a * (x - c) + Vec3{rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05)};
         p.omega[q] = {rng.uniform(-50, 50), rng.uniform(-50, 50), rng.uniform(-50, 50)};
       }
   Simulation sim(cfg, std::move(p));

@@ -16,8 +16,8 @@ inline std::string label(double x) {
 
 inline void measured(const std::string& what, double value, double reference, const char* unit = "") {
   const double rel = reference != 0.0 ? (value - reference) / std::fabs(reference) : value;
-  std::printf("[ MEASURED ] %s: %.6g %s (reference %.6g, relative deviation %+.2e)\n", what.c_str(),
-              value, unit, reference, rel);
+  std::printf("[ MEASURED ] %s: %.6g %s (reference %.6g, relative deviation %+.2e)\n", what.c_str(), value, unit,
+              reference, rel);
   std::fflush(stdout);
 }
 
