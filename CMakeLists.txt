@@ -21,6 +21,11 @@ find_package(GSL REQUIRED)
 
 add_library(rodpull_options INTERFACE)
 target_compile_options(rodpull_options INTERFACE -Wall -Wextra -Wshadow)
+# CI builds with -Werror (scripts/test.sh): GCC 12 on Debian 12 builds the tree without a warning.
+option(RODPULL_WERROR "Treat compiler warnings as errors" OFF)
+if(RODPULL_WERROR)
+  target_compile_options(rodpull_options INTERFACE -Werror)
+endif()
 if(RODPULL_NATIVE)
   # Without fused multiply-adds, as the portable build has none (x86-64 baseline): the scalar law
   # then rounds as the vectorised pair and wall passes (compiled without contraction in every

@@ -49,7 +49,22 @@ for threads in 1 2; do
       --threads "$threads" --set "withdrawal.travel_m=$(awk -v n="$steps" -v dt="$dt" 'BEGIN {printf "%.10g", n * dt * 0.0009899494937}')" \
       --set output.sample_every=50 --set measure.field_every=200 --set output.checkpoint_every=1000 >/dev/null
   done
-  same "pull timeseries.csv, small bed, $threads thread(s)" "$work/pull_A_$threads/timeseries.csv" "$work/pull_B_$threads/timeseries.csv"
+  # The columns both builds write, cell for cell (a build may add a column); the others named.
+  for side in A B; do
+    /usr/bin/python3 - "$work/pull_A_$threads/timeseries.csv" "$work/pull_B_$threads/timeseries.csv" "$side" >"$work/ts_$side.txt" <<'PY'
+import csv, sys
+a, b = (list(csv.reader(open(f))) for f in sys.argv[1:3])
+common = [c for c in a[0] if c in b[0]]
+rows = a if sys.argv[3] == "A" else b
+idx = [rows[0].index(c) for c in common]
+for r in rows:
+    print(",".join(r[i] for i in idx))
+only = sorted(set(a[0]) ^ set(b[0]))
+if only:
+    print("# columns of one build only: " + ", ".join(only), file=sys.stderr)
+PY
+  done
+  same "pull timeseries.csv (common columns), small bed, $threads thread(s)" "$work/ts_A.txt" "$work/ts_B.txt"
   # The datasets and their attributes, not the files: HDF5 files carry their library's layout.
   for f in fields.h5 final.h5; do
     for side in A B; do
