@@ -233,6 +233,38 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
     max_ddz = std::max(max_ddz, std::fabs(l.dz[i] - r.dz[i]));
   }
   EXPECT_EQ(r.dz[5], 0.0) << "the rod rests for the first 500 steps";
+  // Sliding contacts: counted in a native run (at most the contacts, some while the rod moves);
+  // empty in the import, whose contact dumps give normal forces only.
+  {
+    const auto cells = [](const fs::path& file, const std::string& name) {
+      std::ifstream in(file);
+      std::string line;
+      std::getline(in, line);
+      std::vector<std::string> head, out;
+      for (std::stringstream h(line); std::getline(h, line, ',');) head.push_back(line);
+      const auto col = static_cast<std::size_t>(std::find(head.begin(), head.end(), name) - head.begin());
+      EXPECT_LT(col, head.size()) << name << " in " << file;
+      while (std::getline(in, line)) {
+        std::vector<std::string> row;
+        std::stringstream rs(line);
+        for (std::string c; std::getline(rs, c, ',');) row.push_back(c);
+        if (!line.empty() && line.back() == ',') row.emplace_back();
+        out.push_back(col < row.size() ? row[col] : "?");
+      }
+      return out;
+    };
+    const auto native = cells(dir / "rodpull_run" / "timeseries.csv", "rod_sliding_contacts");
+    const auto imported = cells(dir / "lammps_run" / "timeseries.csv", "rod_sliding_contacts");
+    ASSERT_EQ(native.size(), r.step.size());
+    std::size_t sliding_rows = 0;
+    for (std::size_t i = 0; i < native.size(); ++i) {
+      const double n = std::stod(native[i]);
+      EXPECT_LE(n, r.contacts[i]) << "row " << i;
+      sliding_rows += n > 0 ? 1 : 0;
+      EXPECT_EQ(imported.at(i), "") << "row " << i;
+    }
+    EXPECT_GT(sliding_rows, 0u) << "the pulled rod's contacts slide";
+  }
   EXPECT_LT(max_ddz, 1e-15) << "the rod's path [m]";
 
   const json jl = read_json(dir / "lammps_run" / "result.json");

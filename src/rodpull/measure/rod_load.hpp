@@ -24,6 +24,9 @@ struct RodLoad {
   /// held by their tangential spring (the law caps |F_t| at mu |F_n| with damping included, so
   /// a capped contact sits on the limit to rounding).
   std::size_t sliding = 0;
+  /// Whether the forces had their tangential parts: an imported LAMMPS run's contact forces
+  /// are its normal law's only (io/lammps_contacts.hpp), so its `sliding` means nothing.
+  bool sliding_known = true;
 
   /// One grain-rod contact: `del` from the second partner's centre to the first's, `f` the
   /// force on the first. A listed pair that does not touch has no force and is not a contact.

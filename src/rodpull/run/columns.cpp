@@ -1,6 +1,7 @@
 #include "rodpull/run/columns.hpp"
 
 #include <array>
+#include <cmath>
 
 #include <fmt/core.h>
 
@@ -46,8 +47,12 @@ const std::array kColumns{
                      "the same with LAMMPS's `compute stress/atom` split: half the centre distance to each partner",
                      Kind::real, [](const Row& r) { return r.by_split.lammps; }},
     TimeseriesColumn{"rod_sliding_contacts", "–",
-                     "grain–rod contacts sliding: \\|F_t\\| at the Coulomb limit μ \\|F_n\\|", Kind::count,
-                     [](const Row& r) { return static_cast<double>(r.sample.rod.sliding); }},
+                     "grain–rod contacts sliding: \\|F_t\\| at the Coulomb limit μ \\|F_n\\| (empty for an imported "
+                     "LAMMPS run: its contact dumps give normal forces only)",
+                     Kind::count,
+                     [](const Row& r) {
+                       return r.sample.rod.sliding_known ? static_cast<double>(r.sample.rod.sliding) : std::nan("");
+                     }},
 };
 
 }  // namespace
@@ -68,9 +73,9 @@ std::string timeseries_row(const TimeseriesRow& row) {
   for (const TimeseriesColumn& c : kColumns) {
     if (!out.empty()) out += ',';
     const double v = c.value(row);
-    // Counts are exact in a double (far below 2^53).
+    // Counts are exact in a double (far below 2^53); one that was not measured is left empty.
     if (c.kind == Kind::count)
-      out += fmt::format("{}", static_cast<std::uint64_t>(v));
+      out += std::isnan(v) ? std::string() : fmt::format("{}", static_cast<std::uint64_t>(v));
     else if (c.kind == Kind::real)
       out += fmt::format("{:.9e}", v);
     else

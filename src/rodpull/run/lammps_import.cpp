@@ -359,6 +359,7 @@ void import_lammps(const std::string& dir_in, const std::string& out, bool force
     const std::size_t contacts = x.rod.contacts;
     x.rod = fields.rod_load.at(x.step - run.start_step);
     x.rod.contacts = contacts;
+    x.rod.sliding_known = false;
     ts += timeseries_row(
         {x, force_unit, fields.n_jam.at(x.step - run.start_step), fields.n_jam_by_split.at(x.step - run.start_step)});
   }
