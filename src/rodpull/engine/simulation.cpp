@@ -111,34 +111,6 @@ void Simulation::rebuild_neighbors() {
   nl_.build(p_, saved);
 }
 
-void Simulation::restore_contacts(std::span<const SavedHistory> history, const Vec3& kinematic_force,
-                                  std::uint64_t rebuilds) {
-  require_settled("restore_contacts");
-  nl_.set_skin(cfg_.skin);
-  nl_.build(p_, history);
-  nl_.set_rebuild_count(rebuilds);
-  kinematic_force_ = kinematic_force;
-  pair_results_stale_ = false;
-}
-
-void Simulation::restore_contacts_exact(PairList pairs, std::vector<Vec3> x_at_build, double list_skin,
-                                        const Vec3& kinematic_force, std::uint64_t rebuilds) {
-  require_settled("restore_contacts_exact");
-  // The list keeps the skin it was built with until its next rebuild, as in the saved run.
-  nl_.set_skin(list_skin);
-  nl_.restore(p_, std::move(pairs), std::move(x_at_build), rebuilds);
-  kinematic_force_ = kinematic_force;
-  pair_results_stale_ = false;
-}
-
-void Simulation::restore_wall_forces(std::vector<Vec3> side, std::vector<Vec3> floor) {
-  require_settled("restore_wall_forces");
-  if (side.size() != p_.size() || floor.size() != p_.size())
-    throw std::invalid_argument("restore_wall_forces: one force per particle expected");
-  wall_force_side_ = std::move(side);
-  wall_force_floor_ = std::move(floor);
-}
-
 void Simulation::reorder(const std::vector<std::uint32_t>& perm) {
   require_settled("reorder");
   const auto saved = nl_.save_history(p_);
@@ -152,136 +124,6 @@ void Simulation::setup() {
   place_kinematic();
   if (!nl_.built() || nl_.needs_rebuild(p_)) rebuild_neighbors();
   compute_forces(false);
-}
-
-void Simulation::derive_kick_factors() {
-  const std::size_t n = p_.size();
-  if (kick_.dt == cfg_.dt && kick_.edits == particle_edits_ && kick_.v.size() == n) return;
-  const double half = 0.5 * cfg_.dt;
-  kick_.v.resize(n);
-  kick_.omega.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    kick_.v[i] = half / p_.mass[i];
-    kick_.omega[i] = half / sphere_inertia(p_.mass[i], p_.radius[i]);
-  }
-  kick_.dt = cfg_.dt;
-  kick_.edits = particle_edits_;
-}
-
-void Simulation::derive_from_list() {
-  if (derived_.generation == nl_.generation() && derived_.rule == cfg_.kinematic_mass) return;
-  wall_shear_to_particles();  // by the old candidates' indices, before the new ones replace them
-  const PairList& pl = nl_.pairs();
-  const std::size_t npairs = pl.size();
-  const bool infinite_kin = cfg_.kinematic_mass == KinematicMass::infinite;
-  const auto& rad = p_.radius;
-  const auto& mass = p_.mass;
-  const auto& kin = p_.kinematic;
-  derived_.m_eff.resize(npairs);
-  derived_.reach = 0;
-  for (std::size_t k = 0; k < npairs; ++k) {
-    const std::uint32_t i = pl.first[k], j = pl.second[k];
-    derived_.m_eff[k] = effective_mass(mass[i], mass[j], infinite_kin && kin[i], infinite_kin && kin[j]);
-    derived_.reach = std::max(derived_.reach, j - i);
-  }
-  derived_.kinematic.clear();
-  for (std::size_t i = 0; i < p_.size(); ++i)
-    if (kin[i]) derived_.kinematic.push_back(static_cast<std::uint32_t>(i));
-
-  // A grain whose gap to a wall at the build exceeds its radius by more than the skin cannot
-  // touch that wall before the next rebuild; it is not touching now either, so its history with
-  // that wall is the zero a lost contact leaves.
-  const std::size_t n = p_.size();
-  const std::vector<Vec3>& xb = nl_.positions_at_build();
-  const Container& box = cfg_.container;
-  const double reach = nl_.skin();
-  derived_.side_candidates.clear();
-  derived_.floor_candidates.clear();
-  // Work of each particle in a force evaluation, in rough units of a quarter pair: its pairs as
-  // first partner (the pair pass), its own sums and kick, and its wall contacts. Threads get
-  // ranges of equal work: in a half list sorted bottom to top, the grains near the free surface
-  // have few partners above them, and an equal count of particles left one thread waiting
-  // for the other for a third of the step (small bed, 2 threads).
-  derived_.work_prefix.assign(n + 1, 0);
-  // The wall forces of the others stay zero until the next build, and are not stored each step.
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3& x = xb.size() == n ? xb[i] : p_.x[i];
-    const double gap = box.radius - std::sqrt(x.x * x.x + x.y * x.y);
-    const bool near_side = !kin[i] && box.radius > 0.0 && gap <= rad[i] + reach;
-    const bool near_floor = !kin[i] && box.has_floor && std::fabs(x.z - box.floor_z) <= rad[i] + reach;
-    if (near_side)
-      derived_.side_candidates.push_back(static_cast<std::uint32_t>(i));
-    else
-      shear_side_[i] = wall_force_side_[i] = {};
-    if (near_floor)
-      derived_.floor_candidates.push_back(static_cast<std::uint32_t>(i));
-    else
-      shear_floor_[i] = wall_force_floor_[i] = {};
-    const std::uint32_t first_pairs = pl.offset[i + 1] - pl.offset[i];
-    derived_.work_prefix[i + 1] = derived_.work_prefix[i] + 4 * first_pairs + 8 + 2 * (near_side + near_floor);
-  }
-  wall_cf_side_.resize(derived_.side_candidates.size());
-  wall_ncf_side_.resize(derived_.side_candidates.size());
-  wall_cf_floor_.resize(derived_.floor_candidates.size());
-  wall_ncf_floor_.resize(derived_.floor_candidates.size());
-  derived_.ranges.clear();
-  derived_.generation = nl_.generation();
-  derived_.rule = cfg_.kinematic_mass;
-}
-
-void Simulation::rebalance_threads() {
-  // The estimate of the work is rough, and the cores are not alike either: on this VM the
-  // thread of the primary core ran the same range ~30 % slower than the other. So every
-  // kBalancePeriod steps each thread's share of the work follows its measured speed. Only who
-  // computes what changes, never a result.
-  if (derived_.ranges.size() < 3) return;
-  const std::size_t nt = derived_.ranges.size() - 1;
-  if (thread_busy_.size() < nt || derived_.work_prefix.size() != p_.size() + 1) return;
-  std::vector<double> speed(nt);
-  double sum = 0.0;
-  for (std::size_t t = 0; t < nt; ++t) {
-    const double work =
-        static_cast<double>(derived_.work_prefix[derived_.ranges[t + 1]] - derived_.work_prefix[derived_.ranges[t]]);
-    if (!(thread_busy_[t] > 0.0) || !(work > 0.0)) return;
-    speed[t] = work / thread_busy_[t];
-    sum += speed[t];
-  }
-  if (thread_share_.size() != nt) thread_share_.assign(nt, 1.0 / static_cast<double>(nt));
-  // Half a step towards the measured speeds, and no share below a quarter of an even one: a
-  // thread that lost its core for a while must not be starved for good.
-  double total = 0.0;
-  for (std::size_t t = 0; t < nt; ++t) {
-    thread_share_[t] = std::max(0.25 / static_cast<double>(nt), 0.5 * thread_share_[t] + 0.5 * speed[t] / sum);
-    total += thread_share_[t];
-  }
-  for (double& share : thread_share_) share /= total;
-  std::fill(thread_busy_.begin(), thread_busy_.end(), 0.0);
-  derived_.ranges.clear();  // planned anew with the new shares
-}
-
-std::pair<std::size_t, std::size_t> Simulation::thread_particles(std::size_t t, std::size_t nt) const {
-  const std::size_t n = p_.size();
-  if (derived_.ranges.size() != nt + 1) return {n * t / nt, n * (t + 1) / nt};
-  return {derived_.ranges[t], derived_.ranges[t + 1]};
-}
-
-void Simulation::plan_thread_ranges() {
-  const std::size_t n = p_.size();
-  const std::size_t nt = n >= kParallelMin ? static_cast<std::size_t>(thread_count()) : 1;
-  if (derived_.ranges.size() == nt + 1 || derived_.work_prefix.size() != n + 1) return;
-  derived_.ranges.assign(nt + 1, n);
-  derived_.ranges[0] = 0;
-  const std::uint64_t total = derived_.work_prefix[n];
-  const bool measured = thread_share_.size() == nt;
-  double cumulative = 0.0;
-  for (std::size_t t = 1; t < nt; ++t) {
-    cumulative += measured ? thread_share_[t - 1] : 1.0 / static_cast<double>(nt);
-    const auto target = static_cast<std::uint64_t>(cumulative * static_cast<double>(total));
-    derived_.ranges[t] =
-        static_cast<std::size_t>(std::lower_bound(derived_.work_prefix.begin(), derived_.work_prefix.end(), target) -
-                                 derived_.work_prefix.begin());
-    derived_.ranges[t] = std::clamp(derived_.ranges[t], derived_.ranges[t - 1], n);
-  }
 }
 
 ParticleArrays Simulation::particle_arrays() {
@@ -713,37 +555,6 @@ void Simulation::step(PairResults results) {
 
 void Simulation::run(std::uint64_t nsteps) {
   for (std::uint64_t s = 0; s < nsteps; ++s) step(s + 1 == nsteps ? PairResults::store : PairResults::skip);
-}
-
-double Simulation::kinetic_energy_translational() const {
-  require_settled("kinetic_energy_translational");
-  return 0.5 * deterministic_sum<double>(
-                   p_.size(), [&](std::size_t i) { return p_.kinematic[i] ? 0.0 : p_.mass[i] * norm2(p_.v[i]); });
-}
-
-double Simulation::kinetic_energy_rotational() const {
-  require_settled("kinetic_energy_rotational");
-  return 0.5 * deterministic_sum<double>(p_.size(), [&](std::size_t i) {
-           return p_.kinematic[i] ? 0.0 : sphere_inertia(p_.mass[i], p_.radius[i]) * norm2(p_.omega[i]);
-         });
-}
-
-std::size_t Simulation::contact_count() const {
-  require_pair_results("contact_count");
-  const PairList& pl = nl_.pairs();
-  return deterministic_sum<std::size_t>(pl.size(), [&](std::size_t k) -> std::size_t {
-    const Vec3& f = pl.force[k];
-    return (f.x != 0.0 || f.y != 0.0 || f.z != 0.0) ? 1 : 0;
-  });
-}
-
-void Simulation::quench() {
-  require_settled("quench");
-  for (std::size_t i = 0; i < p_.size(); ++i) {
-    if (p_.kinematic[i]) continue;
-    p_.v[i] = {};
-    p_.omega[i] = {};
-  }
 }
 
 }  // namespace rodpull
