@@ -43,8 +43,12 @@ KeySpec text(std::string path, std::string def, std::vector<std::string> choices
                  std::move(help), std::move(settles)};
 }
 
-std::vector<KeySpec> build_table() {
-  const double d = 1e-3, g = 9.8, rho = 2500.0;
+// The table in its sections, in the order the TOML renders them; d, g and rho are the paper's
+// length unit, gravity and density, in which Table 1 gives its values.
+constexpr double kD = 1e-3, kG = 9.8, kRho = 2500.0;
+
+std::vector<KeySpec> simulation_and_material_keys() {
+  const double d = kD, g = kG, rho = kRho;
   const double tau = std::sqrt(d / g);
   return {
       integer("simulation.seed", 4928459, 0, 9.0e18, "random seed of grain sizes, positions and velocities"),
@@ -73,6 +77,11 @@ std::vector<KeySpec> build_table() {
       real("material.mu", 0.2, 0, 1e4, "", "grain-grain and grain-rod Coulomb coefficient mu_c"),
       real("material.mu_wall", 0.2, 0, 1e4, "", "container wall friction (the paper does not give it)", false,
            "physics.md §6.1"),
+  };
+}
+
+std::vector<KeySpec> geometry_keys() {
+  return {
       real("grains.diameter_m", 1.6e-3, 0, 1, "m", "mean grain diameter Dg", true),
       real("grains.polydispersity", 0.1, 0, 0.3, "", "half-width w of the size distribution (10 % polydispersity)"),
       text("grains.distribution", "uniform", {"uniform", "gaussian"},
@@ -88,6 +97,12 @@ std::vector<KeySpec> build_table() {
       text("rod.mass_rule", "infinite", {"infinite", "own_mass"},
            "rod spheres in m_eff: infinitely heavy (LAMMPS fix freeze) or their own mass (plain fix move)",
            "physics.md §1.6, §6.2"),
+  };
+}
+
+std::vector<KeySpec> preparation_keys() {
+  const double d = kD, g = kG;
+  return {
       real("preparation.mu_prep", 0.2, 0, 1e4, "",
            "friction during deposition; mu is restored before relaxation (lower gives denser beds)", false,
            "physics.md D8"),
@@ -121,6 +136,12 @@ std::vector<KeySpec> build_table() {
       integer("preparation.final_steps", 20000, 0, 1e12, "steps at the withdrawal time step after relaxation"),
       integer("preparation.max_sediment_steps", 600000, 1000, 1e12, "step cap of the sedimentation"),
       real("preparation.skin_m", 0.2 * d, 0, 0.1, "m", "neighbour skin during preparation"),
+  };
+}
+
+std::vector<KeySpec> withdrawal_measure_output_keys() {
+  const double d = kD, g = kG;
+  return {
       text("withdrawal.mode", "speed", {"speed", "force"},
            "constant speed, or force control like the experiment's creep meter (command R t)"),
       real("withdrawal.speed_m_s", 1e-2 * std::sqrt(g * d), 0, 100, "m/s",
@@ -170,6 +191,14 @@ std::vector<KeySpec> build_table() {
       real("output.steady_window_fraction", 0.2, 0, 1, "",
            "the F_end window of the steady-force rule, as a fraction of the withdrawal duration", true),
   };
+}
+
+std::vector<KeySpec> build_table() {
+  std::vector<KeySpec> t;
+  for (auto&& section :
+       {simulation_and_material_keys(), geometry_keys(), preparation_keys(), withdrawal_measure_output_keys()})
+    t.insert(t.end(), section.begin(), section.end());
+  return t;
 }
 
 std::string format_number(double x) { return fmt::format("{:.10g}", x); }

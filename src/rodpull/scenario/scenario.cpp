@@ -33,12 +33,14 @@ double shortest_contact_time(const Scenario& s, double v) {
   return tc;
 }
 
-Scenario resolve(const Values& v, const std::string& source) {
-  Scenario s;
-  s.values = v;
-  s.source = source;
-  auto fail = [&](const std::string& msg) { throw InputError(fmt::format("{}: {}", source, msg)); };
+namespace {
 
+[[noreturn]] void refuse(const std::string& source, const std::string& msg) {
+  throw InputError(fmt::format("{}: {}", source, msg));
+}
+
+/// The contact laws, and the target's range.
+void read_material(Scenario& s, const Values& v) {
   s.density = v.real("material.density_kg_m3");
   s.gravity = v.real("material.gravity_m_s2");
   s.contact = {v.real("material.kn_pa"), v.real("material.kt_pa"), v.real("material.gamma_n"),
@@ -46,26 +48,29 @@ Scenario resolve(const Values& v, const std::string& source) {
   s.wall = s.contact;
   s.wall.mu = v.real("material.mu_wall");
   if (s.contact.k_t <= 0.0 && (s.contact.mu > 0.0 || v.real("preparation.mu_prep") > 0.0))
-    fail(
-        fmt::format("key 'material.kt_pa' = {}: must be > 0 when friction is on (the Coulomb rescaling "
-                    "divides by Kt); allowed: (0, 1e13] Pa",
-                    s.contact.k_t));
+    refuse(s.source, fmt::format("key 'material.kt_pa' = {}: must be > 0 when friction is on (the Coulomb rescaling "
+                                 "divides by Kt); allowed: (0, 1e13] Pa",
+                                 s.contact.k_t));
   const double target = v.real("preparation.target_phi_core");
   if (target != 0.0 && (target < kTargetPhiMin || target > kTargetPhiMax))
-    fail(
-        fmt::format("key 'preparation.target_phi_core' = {}: outside what the preparation protocol reaches "
-                    "(on the calibration beds the deposition friction preparation.mu_prep in [0.05, 1] gives "
-                    "phi_core from 0.573 to 0.618, and up to {} taps after it reach 0.64 in beds 15 Dg wide); "
-                    "allowed: 0 (no target) or [{}, {}]",
-                    target, kTapsMax, kTargetPhiMin, kTargetPhiMax));
+    refuse(s.source,
+           fmt::format("key 'preparation.target_phi_core' = {}: outside what the preparation protocol reaches "
+                       "(on the calibration beds the deposition friction preparation.mu_prep in [0.05, 1] gives "
+                       "phi_core from 0.573 to 0.618, and up to {} taps after it reach 0.64 in beds 15 Dg wide); "
+                       "allowed: 0 (no target) or [{}, {}]",
+                       target, kTapsMax, kTargetPhiMin, kTargetPhiMax));
+}
+
+/// The grains, the container and the rod.
+void read_geometry(Scenario& s, const Values& v) {
   s.dt = v.real("simulation.time_step_s");
   s.skin = v.real("simulation.skin_m");
   s.grain_diameter = v.real("grains.diameter_m");
   s.polydispersity = v.real("grains.polydispersity");
   s.distribution = v.text("grains.distribution") == "gaussian" ? SizeDistribution::gaussian : SizeDistribution::uniform;
   if (s.distribution == SizeDistribution::gaussian && 3.0 * s.polydispersity >= 1.0)
-    fail(fmt::format("key 'grains.polydispersity' = {}: a Gaussian truncated at 3 sigma needs w < 1/3",
-                     s.polydispersity));
+    refuse(s.source, fmt::format("key 'grains.polydispersity' = {}: a Gaussian truncated at 3 sigma needs w < 1/3",
+                                 s.polydispersity));
   s.container_radius = 0.5 * v.real("container.diameter_m");
   s.fill_height = v.real("container.fill_height_m");
   s.depth = v.real("rod.depth_m");
@@ -77,65 +82,71 @@ Scenario resolve(const Values& v, const std::string& source) {
   s.rod.ring_spacing = v.real("rod.ring_spacing_m");
   s.rod.bottom_z = s.fill_height - s.depth;
   s.rod.length = s.depth + v.real("rod.above_m");
+}
 
+/// The rod must fit the container, leave the grains room and keep them out of its bore.
+void check_rod(const Scenario& s) {
   const double D = s.rod.effective_diameter();
   const double dmax = max_diameter(s.grain_diameter, s.polydispersity, s.distribution);
   if (D >= 2.0 * s.container_radius)
-    fail(
-        fmt::format("the rod (effective diameter rod.ring_diameter_m + rod.sphere_diameter_m = {:.6g} m) is "
-                    "wider than the container (container.diameter_m = {:.6g} m)",
-                    D, 2.0 * s.container_radius));
+    refuse(s.source,
+           fmt::format("the rod (effective diameter rod.ring_diameter_m + rod.sphere_diameter_m = {:.6g} m) is "
+                       "wider than the container (container.diameter_m = {:.6g} m)",
+                       D, 2.0 * s.container_radius));
   if (0.5 * D + 2.0 * dmax > s.container_radius)
-    fail(
-        fmt::format("no room for grains: container.diameter_m = {:.6g} m must exceed the rod diameter {:.6g} m "
-                    "plus four largest grains (4 x {:.6g} m)",
-                    2.0 * s.container_radius, D, dmax));
-  // The problem's size against the machine (issue 27, item 7): a 10 m x 100 m container asks for
-  // ~1e12 grains and died with std::bad_alloc after writing its directory. The estimate: the
-  // grains created (overfill x phi_estimate of the bed volume), ~2 KiB each at their peak (state,
-  // neighbour lists, the preparation's copies), against the physical memory.
-  {
-    const double w = s.polydispersity;
-    const double mean_d3 = s.distribution == SizeDistribution::uniform ? 1.0 + w * w : 1.0 + 3.0 * w * w;
-    const double v_grain = std::numbers::pi / 6.0 * mean_d3 * std::pow(s.grain_diameter, 3);
-    const double grains = v.real("preparation.overfill") * v.real("preparation.phi_estimate") * std::numbers::pi *
-                          s.container_radius * s.container_radius * s.fill_height / v_grain;
-    const double bytes = grains * 2048.0;
-    const double ram = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
-    if (ram > 0 && bytes > 0.75 * ram && !v.flag("simulation.allow_exceeding_memory"))
-      fail(
-          fmt::format("keys 'container.diameter_m' = {:.6g}, 'container.fill_height_m' = {:.6g}, "
-                      "'grains.diameter_m' = {:.6g}: about {:.3g} grains, {:.3g} GiB, more than 3/4 of this machine's "
-                      "{:.3g} GiB of memory; allowed: a bed of at most {:.3g} grains here (or set "
-                      "simulation.allow_exceeding_memory = true)",
-                      2.0 * s.container_radius, s.fill_height, s.grain_diameter, grains, bytes / (1 << 30),
-                      ram / (1 << 30), 0.75 * ram / 2048.0));
-  }
+    refuse(s.source,
+           fmt::format("no room for grains: container.diameter_m = {:.6g} m must exceed the rod diameter {:.6g} m "
+                       "plus four largest grains (4 x {:.6g} m)",
+                       2.0 * s.container_radius, D, dmax));
   if (s.depth >= s.fill_height)
-    fail(
-        fmt::format("key 'rod.depth_m' = {:.6g}: the fill height container.fill_height_m = {:.6g} m is below "
-                    "the rod depth; allowed: (0, {:.6g}) m",
-                    s.depth, s.fill_height, s.fill_height));
+    refuse(s.source,
+           fmt::format("key 'rod.depth_m' = {:.6g}: the fill height container.fill_height_m = {:.6g} m is below "
+                       "the rod depth; allowed: (0, {:.6g}) m",
+                       s.depth, s.fill_height, s.fill_height));
   if (s.rod.sphere_diameter > s.rod.ring_diameter)
-    fail(
-        fmt::format("key 'rod.sphere_diameter_m' = {:.6g}: larger than the ring diameter rod.ring_diameter_m = "
-                    "{:.6g} m",
-                    s.rod.sphere_diameter, s.rod.ring_diameter));
+    refuse(s.source,
+           fmt::format("key 'rod.sphere_diameter_m' = {:.6g}: larger than the ring diameter rod.ring_diameter_m = "
+                       "{:.6g} m",
+                       s.rod.sphere_diameter, s.rod.ring_diameter));
   // A grain must not slip through the rod wall or its open bottom (paper §2.2).
   const double gap = s.rod.ring_diameter * std::sin(std::numbers::pi / s.rod.spheres_per_ring) - s.rod.sphere_diameter;
   const double dmin =
       s.grain_diameter * (1.0 - (s.distribution == SizeDistribution::uniform ? 1.0 : 3.0) * s.polydispersity);
   if (gap >= dmin || s.rod.ring_spacing - s.rod.sphere_diameter >= dmin)
-    fail(
-        fmt::format("grains (smallest {:.6g} m) fit through the gaps of the rod (rod.spheres_per_ring = {}, "
-                    "rod.ring_spacing_m = {:.6g} m)",
-                    dmin, s.rod.spheres_per_ring, s.rod.ring_spacing));
+    refuse(s.source,
+           fmt::format("grains (smallest {:.6g} m) fit through the gaps of the rod (rod.spheres_per_ring = {}, "
+                       "rod.ring_spacing_m = {:.6g} m)",
+                       dmin, s.rod.spheres_per_ring, s.rod.ring_spacing));
   if (s.rod.ring_diameter - s.rod.sphere_diameter >= dmin)
-    fail(
-        fmt::format("grains (smallest {:.6g} m) fit into the bore of the rod (rod.ring_diameter_m - "
-                    "rod.sphere_diameter_m = {:.6g} m)",
-                    dmin, s.rod.ring_diameter - s.rod.sphere_diameter));
+    refuse(s.source, fmt::format("grains (smallest {:.6g} m) fit into the bore of the rod (rod.ring_diameter_m - "
+                                 "rod.sphere_diameter_m = {:.6g} m)",
+                                 dmin, s.rod.ring_diameter - s.rod.sphere_diameter));
+}
 
+// The problem's size against the machine (issue 27, item 7): a 10 m x 100 m container asks for
+// ~1e12 grains and died with std::bad_alloc after writing its directory. The estimate: the
+// grains created (overfill x phi_estimate of the bed volume), ~2 KiB each at their peak (state,
+// neighbour lists, the preparation's copies), against the physical memory.
+void check_memory(const Scenario& s, const Values& v) {
+  const double w = s.polydispersity;
+  const double mean_d3 = s.distribution == SizeDistribution::uniform ? 1.0 + w * w : 1.0 + 3.0 * w * w;
+  const double v_grain = std::numbers::pi / 6.0 * mean_d3 * std::pow(s.grain_diameter, 3);
+  const double grains = v.real("preparation.overfill") * v.real("preparation.phi_estimate") * std::numbers::pi *
+                        s.container_radius * s.container_radius * s.fill_height / v_grain;
+  const double bytes = grains * 2048.0;
+  const double ram = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+  if (ram > 0 && bytes > 0.75 * ram && !v.flag("simulation.allow_exceeding_memory"))
+    refuse(s.source,
+           fmt::format("keys 'container.diameter_m' = {:.6g}, 'container.fill_height_m' = {:.6g}, "
+                       "'grains.diameter_m' = {:.6g}: about {:.3g} grains, {:.3g} GiB, more than 3/4 of this machine's "
+                       "{:.3g} GiB of memory; allowed: a bed of at most {:.3g} grains here (or set "
+                       "simulation.allow_exceeding_memory = true)",
+                       2.0 * s.container_radius, s.fill_height, s.grain_diameter, grains, bytes / (1 << 30),
+                       ram / (1 << 30), 0.75 * ram / 2048.0));
+}
+
+/// The withdrawal's protocol, its length in steps, and enough samples for the steady-force rule.
+void read_withdrawal(Scenario& s, const Values& v) {
   s.force_control = v.text("withdrawal.mode") == "force";
   s.pull_speed = v.real("withdrawal.speed_m_s");
   s.travel = v.real("withdrawal.travel_m");
@@ -143,39 +154,41 @@ Scenario resolve(const Values& v, const std::string& source) {
   s.duration = v.real("withdrawal.duration_s");
   s.rest_steps = static_cast<std::uint64_t>(v.integer("withdrawal.rest_steps"));
   if (!s.force_control && s.travel > s.depth)
-    fail(fmt::format("key 'withdrawal.travel_m' = {:.6g}: more than the buried depth rod.depth_m = {:.6g} m", s.travel,
-                     s.depth));
+    refuse(s.source,
+           fmt::format("key 'withdrawal.travel_m' = {:.6g}: more than the buried depth rod.depth_m = {:.6g} m",
+                       s.travel, s.depth));
   const double pull_time = s.force_control ? s.duration : s.travel / s.pull_speed;
   const double steps = pull_time / s.dt;
   if (steps > 1e13)
-    fail(
-        fmt::format("the withdrawal would take {:.3g} steps (withdrawal.* / simulation.time_step_s); "
-                    "at most 1e13",
-                    steps));
+    refuse(s.source, fmt::format("the withdrawal would take {:.3g} steps (withdrawal.* / simulation.time_step_s); "
+                                 "at most 1e13",
+                                 steps));
   s.withdrawal_steps = s.rest_steps + static_cast<std::uint64_t>(std::llround(std::max(steps, 1.0)));
   // The steady-force rule needs at least 2 samples in its last window (output.steady_window_fraction
   // of the record): refused here, before anything is written, not after the withdrawal.
-  {
-    const auto every = static_cast<double>(v.integer("output.sample_every"));
-    const double fraction = v.real("output.steady_window_fraction");
-    const double samples = std::floor(static_cast<double>(s.withdrawal_steps) / every);
-    const double needed = std::ceil(1.0 / std::max(fraction, 1e-12)) + 1.0;
-    if (samples < needed) {
-      const double min_time = needed * every * s.dt;
-      fail(
-          s.force_control
-              ? fmt::format("key 'withdrawal.duration_s' = {:.6g} gives {:.0f} timeseries samples (output.sample_every "
-                            "= {:.0f} steps of {:.6g} s); allowed: at least {:.0f} samples, i.e. "
-                            "withdrawal.duration_s >= {:.6g} s, or a smaller output.sample_every",
-                            s.duration, samples, every, s.dt, needed, min_time)
-              : fmt::format("key 'withdrawal.travel_m' = {:.6g} gives {:.0f} timeseries samples (output.sample_every = "
-                            "{:.0f} steps of {:.6g} s at {:.6g} m/s); allowed: at least {:.0f} samples, i.e. "
-                            "withdrawal.travel_m >= {:.6g} m, or a smaller output.sample_every",
-                            s.travel, samples, every, s.dt, s.pull_speed, needed, min_time * s.pull_speed));
-    }
+  const auto every = static_cast<double>(v.integer("output.sample_every"));
+  const double fraction = v.real("output.steady_window_fraction");
+  const double samples = std::floor(static_cast<double>(s.withdrawal_steps) / every);
+  const double needed = std::ceil(1.0 / std::max(fraction, 1e-12)) + 1.0;
+  if (samples < needed) {
+    const double min_time = needed * every * s.dt;
+    refuse(
+        s.source,
+        s.force_control
+            ? fmt::format("key 'withdrawal.duration_s' = {:.6g} gives {:.0f} timeseries samples (output.sample_every "
+                          "= {:.0f} steps of {:.6g} s); allowed: at least {:.0f} samples, i.e. "
+                          "withdrawal.duration_s >= {:.6g} s, or a smaller output.sample_every",
+                          s.duration, samples, every, s.dt, needed, min_time)
+            : fmt::format("key 'withdrawal.travel_m' = {:.6g} gives {:.0f} timeseries samples (output.sample_every = "
+                          "{:.0f} steps of {:.6g} s at {:.6g} m/s); allowed: at least {:.0f} samples, i.e. "
+                          "withdrawal.travel_m >= {:.6g} m, or a smaller output.sample_every",
+                          s.travel, samples, every, s.dt, s.pull_speed, needed, min_time * s.pull_speed));
   }
+}
 
-  // Stability: at least kStepsPerContact steps per contact at the fastest impacts expected.
+// Stability: at least kStepsPerContact steps per contact at the fastest impacts expected.
+void check_stability(const Scenario& s, const Values& v) {
+  const double target = v.real("preparation.target_phi_core");
   const double g = s.gravity;
   // A tapped bed lands at the tap's speed v0 (tapped too: a bed calibrated for a dense target).
   const bool tapped = v.integer("preparation.taps") > 0 || target > kTargetPhiFrictionMax;
@@ -185,26 +198,40 @@ Scenario resolve(const Values& v, const std::string& source) {
                                                                 : std::sqrt(2.0 * g * s.fill_height),
                 std::sqrt(g * s.grain_diameter), v_tap, 1e-3});
   if (v_tap > 0.0 && v.real("preparation.tap_period_s") <= 2.0 * v_tap / g)
-    fail(
-        fmt::format("key 'preparation.tap_period_s' = {:.6g}: shorter than the free flight of a tap, 2 v0 / g = "
-                    "{:.4g} s (v0 = preparation.tap_amplitude sqrt(g Dg) = {:.4g} m/s), so the next tap would "
-                    "hit a bed in the air; allowed: ({:.4g}, 100] s",
-                    v.real("preparation.tap_period_s"), 2.0 * v_tap / g, v_tap, 2.0 * v_tap / g));
+    refuse(s.source,
+           fmt::format("key 'preparation.tap_period_s' = {:.6g}: shorter than the free flight of a tap, 2 v0 / g = "
+                       "{:.4g} s (v0 = preparation.tap_amplitude sqrt(g Dg) = {:.4g} m/s), so the next tap would "
+                       "hit a bed in the air; allowed: ({:.4g}, 100] s",
+                       v.real("preparation.tap_period_s"), 2.0 * v_tap / g, v_tap, 2.0 * v_tap / g));
   const double v_pull = std::max({s.pull_speed, std::sqrt(g * s.grain_diameter), 1e-3});
   const double tc_pull = shortest_contact_time(s, v_pull);
   if (s.dt > tc_pull / kStepsPerContact)
-    fail(
-        fmt::format("key 'simulation.time_step_s' = {:.6g}: above the stability limit {:.4g} s "
-                    "(shortest contact {:.4g} s / {} steps); allowed: (0, {:.4g}] s",
-                    s.dt, tc_pull / kStepsPerContact, tc_pull, kStepsPerContact, tc_pull / kStepsPerContact));
+    refuse(s.source,
+           fmt::format("key 'simulation.time_step_s' = {:.6g}: above the stability limit {:.4g} s "
+                       "(shortest contact {:.4g} s / {} steps); allowed: (0, {:.4g}] s",
+                       s.dt, tc_pull / kStepsPerContact, tc_pull, kStepsPerContact, tc_pull / kStepsPerContact));
   const double dt_prep = s.dt * v.real("preparation.time_step_factor");
   const double tc_prep = shortest_contact_time(s, v_prep);
   if (dt_prep > tc_prep / kStepsPerContact)
-    fail(
-        fmt::format("key 'preparation.time_step_factor' = {:.6g}: the preparation step {:.4g} s is above the "
-                    "stability limit {:.4g} s (shortest contact {:.4g} s at {:.3g} m/s); allowed: [1, {:.4g}]",
-                    v.real("preparation.time_step_factor"), dt_prep, tc_prep / kStepsPerContact, tc_prep, v_prep,
-                    std::max(1.0, tc_prep / kStepsPerContact / s.dt)));
+    refuse(s.source,
+           fmt::format("key 'preparation.time_step_factor' = {:.6g}: the preparation step {:.4g} s is above the "
+                       "stability limit {:.4g} s (shortest contact {:.4g} s at {:.3g} m/s); allowed: [1, {:.4g}]",
+                       v.real("preparation.time_step_factor"), dt_prep, tc_prep / kStepsPerContact, tc_prep, v_prep,
+                       std::max(1.0, tc_prep / kStepsPerContact / s.dt)));
+}
+
+}  // namespace
+
+Scenario resolve(const Values& v, const std::string& source) {
+  Scenario s;
+  s.values = v;
+  s.source = source;
+  read_material(s, v);
+  read_geometry(s, v);
+  check_rod(s);
+  check_memory(s, v);
+  read_withdrawal(s, v);
+  check_stability(s, v);
   return s;
 }
 
