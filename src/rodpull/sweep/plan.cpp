@@ -75,13 +75,8 @@ std::string bed_signature(const scenario::Values& v) {
   return sig;
 }
 
-}  // namespace
-
-Plan read_plan(const std::string& sweep_file) {
-  Plan plan;
-  plan.sweep_file = sweep_file;
-  const std::string text = read_text(sweep_file, "sweep file");
-  const toml::table tbl = scenario::parse_toml(text, sweep_file);
+/// [sweep]: the base scenario and the threads of each run.
+void read_sweep_table(const toml::table& tbl, const std::string& sweep_file, Plan& plan) {
   for (const auto& [k, v] : tbl) {
     const std::string s(k.str());
     if (s != "sweep" && s != "set" && s != "axes")
@@ -111,7 +106,10 @@ Plan read_plan(const std::string& sweep_file) {
       }
     }
   }
+}
 
+/// [set] (keys fixed for every run) and [axes] (lists of values), each key once.
+void read_set_and_axes(const toml::table& tbl, const std::string& sweep_file, Plan& plan) {
   std::set<std::string> seen;
   if (const toml::table* set = tbl["set"].as_table()) {
     std::vector<std::pair<std::string, const toml::node*>> items;
@@ -152,8 +150,11 @@ Plan read_plan(const std::string& sweep_file) {
     }
     plan.axes.push_back(std::move(axis));
   }
+}
 
-  // Cartesian product, the first axis varying slowest.
+/// The runs, the Cartesian product of the axes (the first varying slowest), each resolved as a
+/// scenario; runs with the same bed signature share one bed where two or more do.
+void plan_runs(const std::string& sweep_file, Plan& plan) {
   std::size_t total = 1;
   for (const Axis& a : plan.axes) total *= a.values.size();
   if (total > 100000) throw InputError(fmt::format("{}: {} runs; at most 100000", sweep_file, total));
@@ -204,6 +205,18 @@ Plan read_plan(const std::string& sweep_file) {
     }
     plan.beds.push_back(std::move(bed));
   }
+}
+
+}  // namespace
+
+Plan read_plan(const std::string& sweep_file) {
+  Plan plan;
+  plan.sweep_file = sweep_file;
+  const std::string text = read_text(sweep_file, "sweep file");
+  const toml::table tbl = scenario::parse_toml(text, sweep_file);
+  read_sweep_table(tbl, sweep_file, plan);
+  read_set_and_axes(tbl, sweep_file, plan);
+  plan_runs(sweep_file, plan);
   return plan;
 }
 

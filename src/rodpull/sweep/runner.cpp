@@ -118,10 +118,13 @@ void write_scenarios(const Plan& plan, const std::string& dir) {
   for (const SharedBed& b : plan.beds) put(b.name, b.scenario_toml);
 }
 
-RunnerResult run_plan(const Plan& plan, const RunnerOptions& o) {
-  const std::string exe = o.rodpull.empty() ? self_exe() : o.rodpull;
-  // One sweep at a time per directory. The runs inherit the descriptor, so the lock also
-  // lasts while runs of a killed sweep are still stopping.
+namespace {
+
+/// One sweep at a time per directory: an exclusive lock on DIR/.sweep.lock, held until the
+/// returned descriptor is closed (waiting for an earlier sweep's runs to stop first).
+int lock_sweep_dir(const RunnerOptions& o) {
+  // The runs inherit the descriptor, so the lock also lasts while runs of a killed sweep are
+  // still stopping.
   const std::string lock_path = (fs::path(o.dir) / ".sweep.lock").string();
   const int lock = open(lock_path.c_str(), O_RDWR | O_CREAT, 0644);
   if (lock < 0) throw RunError(fmt::format("{}: cannot open: {}", lock_path, std::strerror(errno)));
@@ -129,18 +132,18 @@ RunnerResult run_plan(const Plan& plan, const RunnerOptions& o) {
     fmt::print(stderr, "sweep: waiting for the processes of an earlier sweep of {} to end\n", o.dir);
     if (flock(lock, LOCK_EX) != 0) throw RunError(fmt::format("{}: cannot lock: {}", lock_path, std::strerror(errno)));
   }
-  struct Unlock {
-    int fd;
-    ~Unlock() { close(fd); }
-  } unlock{lock};
+  return lock;
+}
+
+/// The tasks still to do: the shared beds that a run still needs, then each run not finished
+/// (resumed where it was interrupted, else started anew, after its bed).
+std::vector<Task> plan_tasks(const Plan& plan, const RunnerOptions& o, const std::string& exe, RunnerResult& result) {
   const std::string threads = std::to_string(o.threads);
-  write_scenarios(plan, o.dir);
   fs::create_directories(fs::path(o.dir) / "runs");
   fs::create_directories(fs::path(o.dir) / "beds");
   fs::create_directories(fs::path(o.dir) / "logs");
   auto log_of = [&](const std::string& name) { return (fs::path(o.dir) / "logs" / (name + ".log")).string(); };
 
-  RunnerResult result;
   std::vector<Task> tasks;
   std::map<std::string, int> bed_task;
   for (const SharedBed& b : plan.beds) {
@@ -189,9 +192,11 @@ RunnerResult run_plan(const Plan& plan, const RunnerOptions& o) {
     }
     tasks.push_back(std::move(t));
   }
-  fmt::print(stderr, "sweep: {} runs, {} already finished, {} tasks to do, {} at once, {} thread(s) each\n",
-             plan.runs.size(), result.skipped, tasks.size(), o.jobs, o.threads);
+  return tasks;
+}
 
+/// Runs the tasks, o.jobs at a time, each after the task it depends on; a signal stops them all.
+void execute_tasks(std::vector<Task>& tasks, const RunnerOptions& o, RunnerResult& result) {
   g_signal = 0;
   struct sigaction sa {
   }, old_int{}, old_term{};
@@ -264,6 +269,23 @@ RunnerResult run_plan(const Plan& plan, const RunnerOptions& o) {
     }
   }
   restore();
+}
+
+}  // namespace
+
+RunnerResult run_plan(const Plan& plan, const RunnerOptions& o) {
+  const std::string exe = o.rodpull.empty() ? self_exe() : o.rodpull;
+  struct Unlock {
+    int fd;
+    ~Unlock() { close(fd); }
+  } unlock{lock_sweep_dir(o)};
+  write_scenarios(plan, o.dir);
+  RunnerResult result;
+  std::vector<Task> tasks = plan_tasks(plan, o, exe, result);
+  fmt::print(stderr, "sweep: {} runs, {} already finished, {} tasks to do, {} at once, {} thread(s) each\n",
+             plan.runs.size(), result.skipped, tasks.size(), o.jobs, o.threads);
+
+  execute_tasks(tasks, o, result);
   return result;
 }
 
