@@ -40,11 +40,13 @@ void resume_outputs(const fs::path& timeseries, const fs::path& dump, const io::
   if (fs::exists(dump)) fs::resize_file(dump, c.dump_bytes);
 }
 
-void resume_run(const std::string& dir_name, const RunOptions& o) {
-  install_signal_handlers();
-  const fs::path dir(dir_name);
-  // One writer at a time, decided before anything is read: a run still going, or a second
-  // resume, is refused with the holder's pid.
+namespace {
+
+enum class From { finished, checkpoint, bed, preparation, source_bed };
+
+/// One writer at a time, decided before anything is read: a run still going, or a second
+/// resume, is refused with the holder's pid.
+void lock_and_clean(const fs::path& dir, const std::string& dir_name) {
   if (fs::exists(dir / "scenario.toml") && fs::exists(dir / "run.json")) {
     io::lock_run_dir(dir_name);
     // Temporaries of a writer killed mid-write (its pid in the name): never renamed into place,
@@ -56,31 +58,14 @@ void resume_run(const std::string& dir_name, const RunOptions& o) {
         if (e.path().filename().string().find(".tmp-") != std::string::npos) fs::remove(e.path(), ec);
     }
   }
-  if (!fs::exists(dir / "scenario.toml") || !fs::exists(dir / "run.json"))
-    throw InputError(fmt::format("'{}': not a run directory (scenario.toml or run.json missing)", dir_name));
-  json run = json::parse(std::ifstream(dir / "run.json"), nullptr, false);
-  // Complete when run.json says so; a result.json beside a run.json still "running" is a run
-  // stopped between its last two writes: it is finished again (the same result.json).
-  if (fs::exists(dir / "result.json") && (!run.is_object() || run.value("status", "") != "running"))
-    throw InputError(fmt::format("'{}': the run is complete (result.json exists); nothing to resume", dir_name));
-  if (!run.is_object() || !run.contains("command") || !run.contains("started"))
-    throw InputError(fmt::format("'{}': run.json does not say how the run started (written by an older rodpull?)",
-                                 (dir / "run.json").string()));
-  const std::string command = run["command"].get<std::string>();
-  if (command != "run" && command != "pull")
-    throw InputError(
-        fmt::format("'{}': a '{}' directory; only run and pull directories can be resumed", dir_name, command));
-  const scenario::Scenario s = load_scenario((dir / "scenario.toml").string(), {});
-  set_threads(s, o);
-  RunStart start{command, run["started"].get<std::string>(), 0.0, run.value("bed_source", std::string())};
-  if (fs::exists(dir / "preparation.json")) {
-    const json prep = json::parse(std::ifstream(dir / "preparation.json"), nullptr, false);
-    if (prep.is_object() && prep.contains("wall_s")) start.prep_wall_s = prep["wall_s"].get<double>();
-  }
+}
 
+/// Where to continue, decided before anything is touched; `ckpt` gets the checkpoint when it is
+/// the one.
+From where_to_continue(const fs::path& dir, const std::string& dir_name, const json& run, const std::string& command,
+                       const scenario::Scenario& s, io::SavedState& ckpt) {
+  From from;
   // Decide where to continue before touching anything.
-  enum class From { finished, checkpoint, bed, preparation, source_bed } from;
-  io::SavedState ckpt;
   const fs::path ckpt_path = dir / "checkpoints" / "latest.h5";
   if (fs::exists(dir / "timeseries.csv")) {
     from = From::finished;
@@ -108,19 +93,12 @@ void resume_run(const std::string& dir_name, const RunOptions& o) {
                     dir_name, run.value("bed_source", std::string("(not recorded)"))));
   }
 
-  const char* what[] = {"the complete withdrawal (writing the results)", "the last checkpoint",
-                        "the prepared bed (the withdrawal had not reached a checkpoint)",
-                        "the start (the preparation has no checkpoints and had not finished)",
-                        "the pull's bed (the pull had not written its own copy yet)"};
-  const std::uint64_t at = from == From::checkpoint ? ckpt.withdrawal->done : 0;
-  log::attach((dir / "rodpull.log").string(), omp_get_max_threads());
-  log::info(
-      fmt::format("resume {}: from {}{}", dir_name, what[static_cast<int>(from)],
-                  from == From::checkpoint ? fmt::format(", withdrawal step {} of {}", at, s.withdrawal_steps) : ""));
-  if (!run.contains("resumes")) run["resumes"] = json::array();
-  run["resumes"].push_back({{"at", io::utc_now()}, {"from", what[static_cast<int>(from)]}, {"withdrawal_step", at}});
-  io::write_file_atomic((dir / "run.json").string(), run.dump(2) + "\n");
+  return from;
+}
 
+/// Continues the run from `from`.
+void continue_from(From from, io::SavedState ckpt, const fs::path& dir, const json& run, const scenario::Scenario& s,
+                   RunStart start) {
   switch (from) {
     case From::finished:
       finish_into(s, dir, start);
@@ -161,6 +139,53 @@ void resume_run(const std::string& dir_name, const RunOptions& o) {
       break;
     }
   }
+}
+
+}  // namespace
+
+void resume_run(const std::string& dir_name, const RunOptions& o) {
+  install_signal_handlers();
+  const fs::path dir(dir_name);
+  lock_and_clean(dir, dir_name);
+  if (!fs::exists(dir / "scenario.toml") || !fs::exists(dir / "run.json"))
+    throw InputError(fmt::format("'{}': not a run directory (scenario.toml or run.json missing)", dir_name));
+  json run = json::parse(std::ifstream(dir / "run.json"), nullptr, false);
+  // Complete when run.json says so; a result.json beside a run.json still "running" is a run
+  // stopped between its last two writes: it is finished again (the same result.json).
+  if (fs::exists(dir / "result.json") && (!run.is_object() || run.value("status", "") != "running"))
+    throw InputError(fmt::format("'{}': the run is complete (result.json exists); nothing to resume", dir_name));
+  if (!run.is_object() || !run.contains("command") || !run.contains("started"))
+    throw InputError(fmt::format("'{}': run.json does not say how the run started (written by an older rodpull?)",
+                                 (dir / "run.json").string()));
+  const std::string command = run["command"].get<std::string>();
+  if (command != "run" && command != "pull")
+    throw InputError(
+        fmt::format("'{}': a '{}' directory; only run and pull directories can be resumed", dir_name, command));
+  const scenario::Scenario s = load_scenario((dir / "scenario.toml").string(), {});
+  set_threads(s, o);
+  RunStart start{command, run["started"].get<std::string>(), 0.0, run.value("bed_source", std::string())};
+  if (fs::exists(dir / "preparation.json")) {
+    const json prep = json::parse(std::ifstream(dir / "preparation.json"), nullptr, false);
+    if (prep.is_object() && prep.contains("wall_s")) start.prep_wall_s = prep["wall_s"].get<double>();
+  }
+
+  // Decide where to continue before touching anything.
+  io::SavedState ckpt;
+  const From from = where_to_continue(dir, dir_name, run, command, s, ckpt);
+  const char* what[] = {"the complete withdrawal (writing the results)", "the last checkpoint",
+                        "the prepared bed (the withdrawal had not reached a checkpoint)",
+                        "the start (the preparation has no checkpoints and had not finished)",
+                        "the pull's bed (the pull had not written its own copy yet)"};
+  const std::uint64_t at = from == From::checkpoint ? ckpt.withdrawal->done : 0;
+  log::attach((dir / "rodpull.log").string(), omp_get_max_threads());
+  log::info(
+      fmt::format("resume {}: from {}{}", dir_name, what[static_cast<int>(from)],
+                  from == From::checkpoint ? fmt::format(", withdrawal step {} of {}", at, s.withdrawal_steps) : ""));
+  if (!run.contains("resumes")) run["resumes"] = json::array();
+  run["resumes"].push_back({{"at", io::utc_now()}, {"from", what[static_cast<int>(from)]}, {"withdrawal_step", at}});
+  io::write_file_atomic((dir / "run.json").string(), run.dump(2) + "\n");
+
+  continue_from(from, std::move(ckpt), dir, run, s, start);
 }
 
 }  // namespace rodpull::run

@@ -88,6 +88,18 @@ struct PullOutcome {
   std::unique_ptr<measure::FieldAccumulator> fields;
 };
 
+/// The checkpoint of withdrawal step c.done: the field averages beside it (named by the step, so
+/// the two always belong together), then the state; older field states are removed.
+void write_checkpoint(const fs::path& dir, const Simulation& sim, const measure::FieldAccumulator& fields,
+                      const std::string& toml, const io::WithdrawalCheckpoint& c) {
+  io::write_field_state(field_state_path(dir, c.done).string(), fields);
+  io::write_state((dir / "checkpoints" / "latest.h5").string(), sim, toml, &c);
+  for (const auto& e : fs::directory_iterator(dir / "checkpoints")) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("fields_state-", 0) == 0 && e.path() != field_state_path(dir, c.done)) fs::remove(e.path());
+  }
+}
+
 PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, const io::WithdrawalCheckpoint* from) {
   fs::create_directories(dir / "dumps");
   fs::create_directories(dir / "checkpoints");
@@ -161,15 +173,8 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, co
     const bool stop = stop_signal() != 0 && sim.pair_results_current();
     if (checkpointed(done) || stop) {
       ts.flush();
-      const io::WithdrawalCheckpoint c = checkpoint_of(w.progress().start_step, done, ts_partial, dump_path);
-      io::write_field_state(field_state_path(dir, done).string(), *fields);
-      io::write_state(ckpt_path, sim, toml, &c);
+      write_checkpoint(dir, sim, *fields, toml, checkpoint_of(w.progress().start_step, done, ts_partial, dump_path));
       last_ckpt = ckpt_path;
-      // Older field states belong to checkpoints that no longer exist.
-      for (const auto& e : fs::directory_iterator(dir / "checkpoints")) {
-        const std::string name = e.path().filename().string();
-        if (name.rfind("fields_state-", 0) == 0 && e.path() != field_state_path(dir, done)) fs::remove(e.path());
-      }
     }
     if (stop)
       throw RunError(
