@@ -197,16 +197,13 @@ void read_field_state(const std::string& path, measure::FieldAccumulator& acc) {
   H5Fclose(f);
 }
 
-void write_fields(const std::string& path, const measure::FieldAccumulator& acc, const measure::FieldSummary& s,
-                  double steady_start_s, double steady_end_s) {
-  const hid_t fcpl = untimed_file();
-  h5::MemoryFile file(path, fcpl);
-  H5Pclose(fcpl);
-  const hid_t f = file.id();
+namespace {
+
+/// The axes, P_hydro, the static and steady maps, R_jam and its crossings.
+void write_maps(hid_t f, const measure::FieldAccumulator& acc, const measure::FieldSummary& s) {
   const measure::FieldSetup& setup = acc.setup();
   const auto& g = setup.grid;
-  const hsize_t nz = g.depth.count, nr = g.radial.count, nb = setup.rod_bins.count;
-
+  const hsize_t nz = g.depth.count, nr = g.radial.count;
   dataset(f, "depth_m", centres(g.depth), {nz}, "m", "centre of each depth window, below the free surface");
   dataset(f, "depth_edges_m", edges(g.depth), {nz, 2}, "m", "[lo, hi] of each depth window (windows overlap)");
   dataset(f, "radius_m", centres(g.radial), {nr}, "m",
@@ -242,7 +239,13 @@ void write_fields(const std::string& path, const measure::FieldAccumulator& acc,
   integer_dataset(f, "jam_static_crossing_status", statuses(s.jam_static), {nz}, H5T_STD_U8LE, status_text);
   dataset(f, "jam_excess_crossing_m", s.jam_excess.crossing, {nz}, "m", "r' where R_jam_excess first crosses zero");
   integer_dataset(f, "jam_excess_crossing_status", statuses(s.jam_excess), {nz}, H5T_STD_U8LE, status_text);
+}
 
+/// The rod's pressure per depth bin, and the map in blocks of consecutive frames.
+void write_rod_and_blocks(hid_t f, const measure::FieldAccumulator& acc, const measure::FieldSummary& s) {
+  const measure::FieldSetup& setup = acc.setup();
+  const auto& g = setup.grid;
+  const hsize_t nz = g.depth.count, nr = g.radial.count, nb = setup.rod_bins.count;
   std::vector<double> rod_edges(2 * nb);
   for (std::size_t k = 0; k < nb; ++k) {
     rod_edges[2 * k] = static_cast<double>(k) * setup.rod_bins.bin;
@@ -269,7 +272,10 @@ void write_fields(const std::string& path, const measure::FieldAccumulator& acc,
   dataset(f, "block_time_end_s", t1, {nt}, "s", "withdrawal time of the last frame of each block");
   integer_dataset(f, "block_frames", nf, {nt}, H5T_STD_I64LE, "frames averaged in each block");
   dataset(f, "block_P_Pa", pm, {nt, nz, nr}, "Pa", "mean P_i of the grains per block, [block][depth][radius]");
+}
 
+/// depth_m and radius_m as the dimension scales of every dataset that has those axes.
+void attach_scales(hid_t f) {
   attach_scale(f, "depth_m", "depth below the free surface [m]",
                {{"depth_edges_m", 0},
                 {"P_hydro_Pa", 0},
@@ -299,6 +305,12 @@ void write_fields(const std::string& path, const measure::FieldAccumulator& acc,
                 {"R_jam_static", 1},
                 {"R_jam_excess", 1},
                 {"block_P_Pa", 2}});
+}
+
+void write_attributes(hid_t f, const measure::FieldAccumulator& acc, const measure::FieldSummary& s,
+                      double steady_start_s, double steady_end_s) {
+  const measure::FieldSetup& setup = acc.setup();
+  const auto& g = setup.grid;
   number_attr(f, "format_version", kFieldsFormatVersion);
   number_attr(f, "surface_z_m", g.surface_z);
   number_attr(f, "radial_origin_m", g.radial_origin);
@@ -322,6 +334,20 @@ void write_fields(const std::string& path, const measure::FieldAccumulator& acc,
   string_attr(f, "jam_radius_status", s.jam.status_text);
   number_attr(f, "jam_excess_radius_m", s.jam_excess.mean);
   string_attr(f, "jam_excess_radius_status", s.jam_excess.status_text);
+}
+
+}  // namespace
+
+void write_fields(const std::string& path, const measure::FieldAccumulator& acc, const measure::FieldSummary& s,
+                  double steady_start_s, double steady_end_s) {
+  const hid_t fcpl = untimed_file();
+  h5::MemoryFile file(path, fcpl);
+  H5Pclose(fcpl);
+  const hid_t f = file.id();
+  write_maps(f, acc, s);
+  write_rod_and_blocks(f, acc, s);
+  attach_scales(f);
+  write_attributes(f, acc, s, steady_start_s, steady_end_s);
   write_file_atomic(path, file.image());
 }
 
