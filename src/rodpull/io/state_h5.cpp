@@ -212,24 +212,20 @@ void validate_particles(const ParticleStore& p, const std::string& source) {
   }
 }
 
-SavedState read_state(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw InputError(fmt::format("{}: no such file", path));
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) throw InputError(fmt::format("{}: not an HDF5 file", path));
-  SavedState s;
-  const std::uint64_t format = read_u64_attr(f, "format_version", path);
-  if (format < 1 || format > kFormatVersion)
-    throw InputError(
-        fmt::format("{}: unsupported state format {} (this build reads 1 to {})", path, format, kFormatVersion));
-  // Format 3 keeps the particles, the rod's motion and the engine's internals in groups; 1 and
-  // 2 have every dataset at the root.
-  const bool grouped = format >= 3;
-  const std::string P = grouped ? "particles/" : "", R = grouped ? "rod/" : "", E = grouped ? "engine/" : "";
-  const hid_t rod = grouped ? H5Gopen2(f, "rod", H5P_DEFAULT) : f;
-  const hid_t eng = grouped ? H5Gopen2(f, "engine", H5P_DEFAULT) : f;
-  if (rod < 0 || eng < 0)
-    throw InputError(fmt::format("{}: not a rodpull state (group 'rod' or 'engine' missing)", path));
+namespace {
+
+/// Where format 3 keeps each part of a state (1 and 2 keep every dataset at the root).
+struct StateLayout {
+  hid_t f, rod, eng;
+  std::string P, R, E;
+  std::uint64_t format;
+  bool grouped;
+};
+
+/// The particles (their own state) with the rod's reference positions and the wall histories.
+void read_particles(const StateLayout& L, const std::string& path, SavedState& s) {
+  const hid_t f = L.f;
+  const std::string &P = L.P, &R = L.R, &E = L.E;
   const auto id = read_ds<std::uint32_t>(f, (P + "id").c_str(), 1, path);
   const auto species = read_ds<std::uint8_t>(f, (P + "species").c_str(), 1, path);
   const auto kin = read_ds<std::uint8_t>(f, (P + "kinematic").c_str(), 1, path);
@@ -264,6 +260,20 @@ SavedState read_state(const std::string& path) {
   same_length(s.shear_side.size(), "wall_shear_side");
   same_length(s.shear_floor.size(), "wall_shear_floor");
   validate_particles(p, path);
+}
+
+/// The pair history and list, the rod's motion, the step and the engine's counters.
+void read_engine(const StateLayout& L, const std::string& path, SavedState& s) {
+  const hid_t f = L.f, rod = L.rod, eng = L.eng;
+  const std::string &R = L.R, &E = L.E;
+  const std::uint64_t format = L.format;
+  const bool grouped = L.grouped;
+  const auto id_count = s.particles.size();
+  auto same_length = [&](std::size_t n, const char* name) {
+    if (n != id_count)
+      throw InputError(fmt::format("{}: dataset '{}' has {} rows for {} particles (dataset 'id'); allowed: {}", path,
+                                   name, n, id_count, id_count));
+  };
   const auto keys = read_ds<std::uint64_t>(f, (E + "pair_key").c_str(), 1, path);
   const auto shear = read_vec3(f, (E + "pair_shear").c_str(), path);
   for (std::size_t k = 0; k < keys.size(); ++k) s.history.push_back({keys[k], shear[k]});
@@ -291,6 +301,12 @@ SavedState read_state(const std::string& path) {
     }
     s.exact_pairs = true;
   }
+}
+
+/// A checkpoint's withdrawal progress, output lengths and accumulators.
+void read_withdrawal(const StateLayout& L, const std::string& path, SavedState& s) {
+  const hid_t f = L.f, eng = L.eng;
+  const std::uint64_t format = L.format;
   if (read_u64_attr(f, "in_withdrawal", path) != 0) {
     WithdrawalCheckpoint w;
     w.start_step = read_u64_attr(eng, "withdrawal_start", path);
@@ -313,6 +329,32 @@ SavedState read_state(const std::string& path) {
     }
     s.withdrawal = std::move(w);
   }
+}
+
+}  // namespace
+
+SavedState read_state(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw InputError(fmt::format("{}: no such file", path));
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) throw InputError(fmt::format("{}: not an HDF5 file", path));
+  SavedState s;
+  const std::uint64_t format = read_u64_attr(f, "format_version", path);
+  if (format < 1 || format > kFormatVersion)
+    throw InputError(
+        fmt::format("{}: unsupported state format {} (this build reads 1 to {})", path, format, kFormatVersion));
+  // Format 3 keeps the particles, the rod's motion and the engine's internals in groups; 1 and
+  // 2 have every dataset at the root.
+  const bool grouped = format >= 3;
+  const std::string P = grouped ? "particles/" : "", R = grouped ? "rod/" : "", E = grouped ? "engine/" : "";
+  const hid_t rod = grouped ? H5Gopen2(f, "rod", H5P_DEFAULT) : f;
+  const hid_t eng = grouped ? H5Gopen2(f, "engine", H5P_DEFAULT) : f;
+  if (rod < 0 || eng < 0)
+    throw InputError(fmt::format("{}: not a rodpull state (group 'rod' or 'engine' missing)", path));
+  const StateLayout layout{f, rod, eng, P, R, E, format, grouped};
+  read_particles(layout, path, s);
+  read_engine(layout, path, s);
+  read_withdrawal(layout, path, s);
   if (grouped) {
     H5Gclose(rod);
     H5Gclose(eng);
