@@ -195,6 +195,45 @@ struct ImportedFields {
 /// are not those of LAMMPS's force pass.
 constexpr double kStressAtomTolerance = 1e-9;
 
+/// A field frame holds every particle, and every grain touching the rod lies in the rod zone
+/// (whose per-row dumps must see all the rod's contacts).
+void check_field_frame(const LammpsImport& run, const io::ContactFrame& f, double zone) {
+  const ParticleStore& p = *f.particles;
+  const fs::path dir(run.dir);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!f.present[i])
+      throw InputError(fmt::format("{}: particle id {} is missing at step {} (LAMMPS lost it?)",
+                                   (dir / files::field_atoms).string(), p.id[i] + kLammpsIdShift, f.step));
+  for (const measure::PairForce& c : f.contacts.pairs) {
+    if (p.kinematic[c.first] == p.kinematic[c.second]) continue;
+    const std::uint32_t g = p.kinematic[c.first] ? c.second : c.first;
+    if (std::hypot(p.x[g].x, p.x[g].y) >= zone)
+      throw InputError(
+          fmt::format("{}: grain id {} touches the rod at step {} outside the rod zone ({:.6g} m "
+                      "from the axis): the per-row dumps miss its contact",
+                      run.dir, p.id[g] + kLammpsIdShift, f.step, zone));
+  }
+}
+
+/// The self-check against LAMMPS's own per-atom virial of the same forces: the largest deviation
+/// of Eq. (3)'s pressure with LAMMPS's split from stress/atom, relative to the largest pressure.
+double stress_atom_deviation(const io::ContactFrame& f, const Container& box) {
+  measure::StressOptions as_lammps;
+  as_lammps.split = measure::StressSplit::lammps;
+  as_lammps.include_walls = false;
+  as_lammps.include_kinetic = false;
+  const ParticleStore& p = *f.particles;
+  measure::ContactForces pairs_only;
+  pairs_only.pairs = f.contacts.pairs;
+  const auto pl = measure::particle_pressure(p, box, pairs_only, as_lammps);
+  double scale = 0.0, dev = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    scale = std::max(scale, std::fabs(f.lammps_pressure[i]));
+    dev = std::max(dev, std::fabs(pl[i] - f.lammps_pressure[i]));
+  }
+  return scale > 0.0 ? dev / scale : dev;
+}
+
 ImportedFields measure_fields(const LammpsImport& run) {
   const Scenario& s = run.scenario;
   const fs::path dir(run.dir);
@@ -212,11 +251,6 @@ ImportedFields measure_fields(const LammpsImport& run) {
   const double mu = scenario::withdrawal_config(s).contact.mu;
   const io::LammpsContactLaw law{s.values.real("material.kn_pa"), s.values.real("material.gamma_n"), run.dt,
                                  s.mass_rule == KinematicMass::infinite};
-  measure::StressOptions as_lammps;
-  as_lammps.split = measure::StressSplit::lammps;
-  as_lammps.include_walls = false;
-  as_lammps.include_kinetic = false;
-
   ImportedFields out;
   double worst_stress = 0.0, worst_half_step = 0.0;
   std::map<std::uint64_t, measure::RodLoad> full_rod_load;  // grain-rod contacts of the field frames
@@ -225,29 +259,8 @@ ImportedFields measure_fields(const LammpsImport& run) {
       dir / files::field_atoms, dir / files::field_pairs, run.bed, kLammpsIdShift, law, true, {},
       [&](const io::ContactFrame& f) {
         const ParticleStore& p = *f.particles;
-        for (std::size_t i = 0; i < p.size(); ++i)
-          if (!f.present[i])
-            throw InputError(fmt::format("{}: particle id {} is missing at step {} (LAMMPS lost it?)",
-                                         (dir / files::field_atoms).string(), p.id[i] + kLammpsIdShift, f.step));
-        for (const measure::PairForce& c : f.contacts.pairs) {
-          if (p.kinematic[c.first] == p.kinematic[c.second]) continue;
-          const std::uint32_t g = p.kinematic[c.first] ? c.second : c.first;
-          if (std::hypot(p.x[g].x, p.x[g].y) >= zone)
-            throw InputError(
-                fmt::format("{}: grain id {} touches the rod at step {} outside the rod zone ({:.6g} m "
-                            "from the axis): the per-row dumps miss its contact",
-                            run.dir, p.id[g] + kLammpsIdShift, f.step, zone));
-        }
-        // Self-check against LAMMPS's own per-atom virial of the same forces.
-        measure::ContactForces pairs_only;
-        pairs_only.pairs = f.contacts.pairs;
-        const auto pl = measure::particle_pressure(p, box, pairs_only, as_lammps);
-        double scale = 0.0, dev = 0.0;
-        for (std::size_t i = 0; i < p.size(); ++i) {
-          scale = std::max(scale, std::fabs(f.lammps_pressure[i]));
-          dev = std::max(dev, std::fabs(pl[i] - f.lammps_pressure[i]));
-        }
-        const double rel = scale > 0.0 ? dev / scale : dev;
+        check_field_frame(run, f, zone);
+        const double rel = stress_atom_deviation(f, box);
         if (!(rel <= kStressAtomTolerance))
           throw InputError(
               fmt::format("{}: at step {} the contact forces of {} give pressures {:.3g} (relative) away "

@@ -261,106 +261,125 @@ scenario::Scenario with_setting(const scenario::Scenario& s, double mu, std::uin
   return scenario::resolve(v, s.source);
 }
 
-}  // namespace
+/// The search for a bed at the target on the bed itself: friction first (mu_prep steered by
+/// the beds made so far and the calibration curve), then taps after a deposition at the densest
+/// friction. Every bed made is cached at once and the closest kept.
+class TargetSearch {
+ public:
+  TargetSearch(const CalibratedScenario& cal, const scenario::PreparationProgress& progress)
+      : cal_(cal),
+        s0_(cal.scenario),
+        target_(s0_.values.real("preparation.target_phi_core")),
+        progress_(progress),
+        path_(calibration_cache_path()),
+        identity_(scenario::bed_identity(s0_)) {
+    load_known_beds();
+  }
 
-TargetBed prepare_bed_at_target(const CalibratedScenario& cal, const scenario::PreparationProgress& progress) {
-  const scenario::Scenario& s0 = cal.scenario;
-  const double target = s0.values.real("preparation.target_phi_core");
-  std::vector<BedAttempt> friction_beds;  // taps = 0
-  std::vector<BedAttempt> all;
-  std::optional<TargetBed> best;
+  TargetBed run() {
+    auto [mu, to_taps] = first_setting();
+    int attempts = 0;
+    if (!to_taps) to_taps = search_friction(mu, attempts);
+    if (to_taps && attempts < kMaxBedAttempts) search_taps();
+    return finish();
+  }
+
+ private:
   // Beds of this very scenario prepared before (any target): exact, since the preparation is
   // deterministic, so they steer the first attempt better than the calibration beds.
-  const std::string path = calibration_cache_path();
-  const std::string identity = scenario::bed_identity(s0);
-  auto consider = [&](const scenario::Scenario& s, Simulation&& sim, const scenario::PreparationReport& rep,
-                      const BedAttempt& a) {
-    all.push_back(a);
+  void load_known_beds() {
+    bool ok = true;
+    const json cache = load_cache(path_, &ok);
+    if (!ok) return;
+    for (const json& bed : cache["beds"])
+      if (bed.value("identity", "") == identity_)
+        for (const json& p : bed["points"]) {
+          const BedAttempt b{p.at(0).get<double>(), static_cast<std::uint64_t>(p.at(2).get<double>()),
+                             p.at(1).get<double>(), 0.0};
+          if (b.taps == 0) known_friction_.push_back(b);
+        }
+  }
+
+  void consider(const scenario::Scenario& s, Simulation&& sim, const scenario::PreparationReport& rep,
+                const BedAttempt& a) {
+    all_.push_back(a);
     // Cached at once: a search interrupted later (each bed of the paper's size takes minutes)
     // starts again from every bed it had.
-    save_points(path, identity, "bed", s0, {json{a.mu_prep, a.phi_core, static_cast<double>(a.taps)}});
+    save_points(path_, identity_, "bed", s0_, {json{a.mu_prep, a.phi_core, static_cast<double>(a.taps)}});
     log::info(fmt::format("bed: mu_prep {:.5g}, {} taps -> phi_core {:.4f} (target {}; {:.0f} s)", a.mu_prep, a.taps,
-                          a.phi_core, target, a.wall_s));
-    if (!best || std::fabs(a.phi_core - target) < std::fabs(best->phi_core - target))
-      best.emplace(TargetBed{s, std::move(sim), rep, nlohmann::json(), false, a.phi_core});
-    best->reached = std::fabs(best->phi_core - target) <= kBedTolerance;
-  };
-
-  std::vector<BedAttempt> known;
-  {
-    bool ok = true;
-    const json cache = load_cache(path, &ok);
-    if (ok)
-      for (const json& bed : cache["beds"])
-        if (bed.value("identity", "") == identity)
-          for (const json& p : bed["points"])
-            known.push_back(
-                {p.at(0).get<double>(), static_cast<std::uint64_t>(p.at(2).get<double>()), p.at(1).get<double>(), 0.0});
+                          a.phi_core, target_, a.wall_s));
+    if (!best_ || std::fabs(a.phi_core - target_) < std::fabs(best_->phi_core - target_))
+      best_.emplace(TargetBed{s, std::move(sim), rep, nlohmann::json(), false, a.phi_core});
+    best_->reached = std::fabs(best_->phi_core - target_) <= kBedTolerance;
   }
-  std::vector<BedAttempt> known_friction;
-  for (const BedAttempt& b : known)
-    if (b.taps == 0) known_friction.push_back(b);
 
-  const bool tapped = s0.values.integer("preparation.taps") > 0 ||
-                      (cal.record.is_object() && cal.record.value("knob", "") == "preparation.taps");
-  double mu = s0.values.real("preparation.mu_prep");
-  bool to_taps = tapped;
-  if (!known_friction.empty()) {
-    // The closest known bed when it is within the tolerance (it is prepared again identically),
-    // else a step from the known beds.
-    const BedAttempt* closest = nullptr;
-    for (const BedAttempt& b : known_friction)
-      if (!closest || std::fabs(b.phi_core - target) < std::fabs(closest->phi_core - target)) closest = &b;
-    const bool densest_too_loose = std::any_of(known_friction.begin(), known_friction.end(), [&](const BedAttempt& b) {
-      return b.mu_prep <= scenario::kMuPrepMin * (1 + 1e-9) && b.phi_core < target - kBedTolerance;
-    });
-    if (std::fabs(closest->phi_core - target) <= kBedTolerance)
-      mu = closest->mu_prep, to_taps = false;
-    else if (densest_too_loose)
-      to_taps = true;
-    else
-      mu = scenario::next_mu_prep(known_friction, target, cal.friction_curve), to_taps = false;
-  }
-  int attempts = 0;
-  while (!to_taps && attempts < kMaxBedAttempts) {
-    const scenario::Scenario s = with_setting(s0, mu, 0);
-    const auto t0 = Clock::now();
-    scenario::PreparationReport rep;
-    Simulation sim = scenario::prepare_bed(s, &rep, progress);
-    const BedAttempt a{mu, 0, phi_core_of(s, sim), seconds_since(t0)};
-    ++attempts;
-    friction_beds.push_back(a);
-    consider(s, std::move(sim), rep, a);
-    if (best->reached) break;
-    // The densest friction too loose: taps from here on.
-    if (a.phi_core < target && mu <= scenario::kMuPrepMin * (1 + 1e-9)) {
-      to_taps = true;
-      break;
+  /// The first mu_prep, or taps straight away.
+  std::pair<double, bool> first_setting() const {
+    const bool tapped = s0_.values.integer("preparation.taps") > 0 ||
+                        (cal_.record.is_object() && cal_.record.value("knob", "") == "preparation.taps");
+    double mu = s0_.values.real("preparation.mu_prep");
+    bool to_taps = tapped;
+    if (!known_friction_.empty()) {
+      // The closest known bed when it is within the tolerance (it is prepared again identically),
+      // else a step from the known beds.
+      const BedAttempt* closest = nullptr;
+      for (const BedAttempt& b : known_friction_)
+        if (!closest || std::fabs(b.phi_core - target_) < std::fabs(closest->phi_core - target_)) closest = &b;
+      const bool densest_too_loose =
+          std::any_of(known_friction_.begin(), known_friction_.end(), [&](const BedAttempt& b) {
+            return b.mu_prep <= scenario::kMuPrepMin * (1 + 1e-9) && b.phi_core < target_ - kBedTolerance;
+          });
+      if (std::fabs(closest->phi_core - target_) <= kBedTolerance)
+        mu = closest->mu_prep, to_taps = false;
+      else if (densest_too_loose)
+        to_taps = true;
+      else
+        mu = scenario::next_mu_prep(known_friction_, target_, cal_.friction_curve), to_taps = false;
     }
-    std::vector<BedAttempt> steer = friction_beds;
-    steer.insert(steer.end(), known_friction.begin(), known_friction.end());
-    const double next = scenario::next_mu_prep(steer, target, cal.friction_curve);
-    bool seen = false;
-    for (const BedAttempt& b : steer) seen = seen || std::fabs(std::log(b.mu_prep / next)) < 1e-4;
-    if (seen) break;  // the bracket closed on a jump of the curve
-    mu = next;
+    return {mu, to_taps};
   }
-  if (to_taps && attempts < kMaxBedAttempts) {
-    // One deposition at the densest friction, tapped further and further; each count is
-    // finished (trim, relax) on a copy, the same calls as prepare_bed with that many taps.
-    const scenario::Scenario sd = with_setting(s0, scenario::kMuPrepMin, 0);
+
+  /// Beds at one friction after another; true when the densest friction is too loose (taps).
+  bool search_friction(double mu, int& attempts) {
+    while (attempts < kMaxBedAttempts) {
+      const scenario::Scenario s = with_setting(s0_, mu, 0);
+      const auto t0 = Clock::now();
+      scenario::PreparationReport rep;
+      Simulation sim = scenario::prepare_bed(s, &rep, progress_);
+      const BedAttempt a{mu, 0, phi_core_of(s, sim), seconds_since(t0)};
+      ++attempts;
+      friction_beds_.push_back(a);
+      consider(s, std::move(sim), rep, a);
+      if (best_->reached) return false;
+      // The densest friction too loose: taps from here on.
+      if (a.phi_core < target_ && mu <= scenario::kMuPrepMin * (1 + 1e-9)) return true;
+      std::vector<BedAttempt> steer = friction_beds_;
+      steer.insert(steer.end(), known_friction_.begin(), known_friction_.end());
+      const double next = scenario::next_mu_prep(steer, target_, cal_.friction_curve);
+      bool seen = false;
+      for (const BedAttempt& b : steer) seen = seen || std::fabs(std::log(b.mu_prep / next)) < 1e-4;
+      if (seen) return false;  // the bracket closed on a jump of the curve
+      mu = next;
+    }
+    return false;
+  }
+
+  /// One deposition at the densest friction, tapped further and further; each count is
+  /// finished (trim, relax) on a copy, the same calls as prepare_bed with that many taps.
+  void search_taps() {
+    const scenario::Scenario sd = with_setting(s0_, scenario::kMuPrepMin, 0);
     const auto t0 = Clock::now();
     scenario::PreparationReport dep_rep;
-    Simulation deposited = scenario::deposit_bed(sd, &dep_rep, progress);
+    Simulation deposited = scenario::deposit_bed(sd, &dep_rep, progress_);
     double deposit_s = seconds_since(t0);
     auto phi_of = [&](std::uint64_t taps) {
       const auto t1 = Clock::now();
-      scenario::tap_deposited_bed(sd, deposited, taps - dep_rep.taps, &dep_rep, progress);
+      scenario::tap_deposited_bed(sd, deposited, taps - dep_rep.taps, &dep_rep, progress_);
       Simulation finished = deposited;
       scenario::PreparationReport rep = dep_rep;
-      const scenario::Scenario s = with_setting(s0, scenario::kMuPrepMin, taps);
+      const scenario::Scenario s = with_setting(s0_, scenario::kMuPrepMin, taps);
       scenario::trim_bed(s, finished);
-      scenario::relax_bed(s, finished, &rep, progress);
+      scenario::relax_bed(s, finished, &rep, progress_);
       const BedAttempt a{scenario::kMuPrepMin, taps, phi_core_of(s, finished), seconds_since(t1) + deposit_s};
       deposit_s = 0.0;
       const double phi = a.phi_core;
@@ -371,26 +390,47 @@ TargetBed prepare_bed_at_target(const CalibratedScenario& cal, const scenario::P
     // already among the beds considered). Cached tap counts are not skipped: each count costs
     // only its taps, and the bed of the count chosen must be in memory.
     std::vector<scenario::TapPoint> untapped;
-    for (const BedAttempt& b : friction_beds)
+    for (const BedAttempt& b : friction_beds_)
       if (b.mu_prep <= scenario::kMuPrepMin * (1 + 1e-9)) untapped = {{0, b.phi_core}};
-    scenario::find_taps(target, kBedTolerance, untapped, phi_of);
+    scenario::find_taps(target_, kBedTolerance, untapped, phi_of);
   }
-  TargetBed out = std::move(*best);
-  nlohmann::json beds = nlohmann::json::array();
-  double total = 0.0;
-  for (const BedAttempt& a : all) {
-    beds.push_back({{"mu_prep", a.mu_prep}, {"taps", a.taps}, {"phi_core", a.phi_core}, {"wall_s", a.wall_s}});
-    total += a.wall_s;
+
+  /// The closest bed, with the record of every attempt.
+  TargetBed finish() {
+    TargetBed out = std::move(*best_);
+    nlohmann::json beds = nlohmann::json::array();
+    double total = 0.0;
+    for (const BedAttempt& a : all_) {
+      beds.push_back({{"mu_prep", a.mu_prep}, {"taps", a.taps}, {"phi_core", a.phi_core}, {"wall_s", a.wall_s}});
+      total += a.wall_s;
+    }
+    out.record = cal_.record.is_null() ? nlohmann::json::object() : cal_.record;
+    out.record["bed_attempts"] = beds;
+    out.record["bed_attempts_wall_s"] = total;
+    out.record["bed_tolerance"] = kBedTolerance;
+    out.record["target_reached"] = out.reached;
+    out.record["mu_prep"] = out.scenario.values.real("preparation.mu_prep");
+    out.record["taps"] = out.scenario.values.integer("preparation.taps");
+    out.record["knob"] =
+        out.scenario.values.integer("preparation.taps") > 0 ? "preparation.taps" : "preparation.mu_prep";
+    return out;
   }
-  out.record = cal.record.is_null() ? nlohmann::json::object() : cal.record;
-  out.record["bed_attempts"] = beds;
-  out.record["bed_attempts_wall_s"] = total;
-  out.record["bed_tolerance"] = kBedTolerance;
-  out.record["target_reached"] = out.reached;
-  out.record["mu_prep"] = out.scenario.values.real("preparation.mu_prep");
-  out.record["taps"] = out.scenario.values.integer("preparation.taps");
-  out.record["knob"] = out.scenario.values.integer("preparation.taps") > 0 ? "preparation.taps" : "preparation.mu_prep";
-  return out;
+
+  const CalibratedScenario& cal_;
+  const scenario::Scenario& s0_;
+  const double target_;
+  const scenario::PreparationProgress& progress_;
+  const std::string path_, identity_;
+  std::vector<BedAttempt> known_friction_;  ///< cached beds of this scenario, taps = 0
+  std::vector<BedAttempt> friction_beds_;   ///< beds of this search, taps = 0
+  std::vector<BedAttempt> all_;
+  std::optional<TargetBed> best_;
+};
+
+}  // namespace
+
+TargetBed prepare_bed_at_target(const CalibratedScenario& cal, const scenario::PreparationProgress& progress) {
+  return TargetSearch(cal, progress).run();
 }
 
 }  // namespace rodpull::run
