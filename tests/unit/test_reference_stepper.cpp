@@ -1,0 +1,134 @@
+// Simulation::step against the plain serial step (engine/reference_stepper.hpp): the whole step,
+// with its pair list, vector lanes, fused passes, skipped results, wall candidates and threads,
+// must do what the written-out physics does.
+#include <gtest/gtest.h>
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+
+#include "rodpull/engine/reference_stepper.hpp"
+#include "rodpull/geometry/rod.hpp"
+#include "rodpull_test/fixtures.hpp"
+
+namespace rodpull::test {
+namespace {
+
+/// Grains falling into a small cup around a short rod of the paper's spheres, with friction on
+/// every contact: pairs, rod contacts, the side wall and the floor all act within the run.
+ParticleStore cup_with_rod(SimulationConfig& cfg) {
+  cfg = bare_config();
+  cfg.gravity = {0.0, 0.0, -paper::gravity_m_s2};
+  cfg.container.radius = 3.2e-3;
+  cfg.container.has_floor = true;
+  cfg.container.floor_z = 0.0;
+  cfg.skin = 0.1e-3;
+  ParticleStore p;
+  RodSpec rod;
+  rod.bottom_z = 0.5e-3;
+  rod.length = 5.0e-3;
+  ParticleId id = 0;
+  for (const Vec3& c : rod_sphere_centres(rod))
+    p.add(id++, Species::rod, 0.5 * rod.sphere_diameter, paper::density_kg_m3, c, true);
+  Rng rng(11);
+  // Layers of grains, inner rings next to the rod (thrown at it) and outer rings next to the
+  // wall (thrown at it), one kind a layer, 1.7 mm apart: no overlaps at the start.
+  for (int layer = 0; layer < 4; ++layer) {
+    const bool inner = layer % 2 == 0;
+    const int count = inner ? 5 : 8;
+    for (int k = 0; k < count; ++k) {
+      const double angle = 2.0 * std::numbers::pi * (k + 0.3 * layer) / count;
+      const Vec3 e{std::cos(angle), std::sin(angle), 0.0};
+      const double rr = inner ? 1.42e-3 : 2.36e-3;
+      const std::size_t q = p.add(id++, Species::grain, 0.8e-3 * rng.uniform(0.9, 1.0), paper::density_kg_m3,
+                                  Vec3{rr * e.x, rr * e.y, 1.3e-3 + 1.7e-3 * layer});
+      p.v[q] = (inner ? -0.2 : 0.2) * e +
+               Vec3{rng.uniform(-0.02, 0.02), rng.uniform(-0.02, 0.02), layer == 0 ? -0.15 : -0.05};
+      p.omega[q] = {rng.uniform(-30, 30), rng.uniform(-30, 30), rng.uniform(-30, 30)};
+    }
+  }
+  return p;
+}
+
+struct Deviation {
+  double x = 0.0, v = 0.0, f = 0.0, rod = 0.0;
+};
+
+Deviation compare(const Simulation& sim, const ReferenceStepper& ref) {
+  std::map<ParticleId, std::size_t> at;
+  const ParticleStore& a = sim.particles();
+  const ParticleStore& b = ref.particles();
+  for (std::size_t i = 0; i < b.size(); ++i) at[b.id[i]] = i;
+  Deviation d;
+  double fscale = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const std::size_t j = at.at(a.id[i]);
+    d.x = std::max(d.x, norm(a.x[i] - b.x[j]));
+    d.v = std::max(d.v, norm(a.v[i] - b.v[j]));
+    d.f = std::max(d.f, norm(a.force[i] - b.force[j]));
+    fscale = std::max(fscale, norm(b.force[j]));
+  }
+  d.f /= fscale;
+  d.rod = norm(sim.kinematic_force() - ref.kinematic_force()) / std::max(norm(ref.kinematic_force()), 1e-30);
+  return d;
+}
+
+// 8,000 steps (the rod at rest, then pulled up): grains thrown at the rod and at the wall, falling
+// onto the floor, rolling and sliding on each other. Both follow the same equations in the same
+// order of operations per contact but sum each particle's contacts in another order, so they may
+// differ by rounding: measured, positions agree exactly, velocities to 4e-17 m/s and forces to
+// 3e-15 of the largest, on 1 and 2 threads. A wrong sign of one partner's torque in the reference
+// fails at step 343.
+TEST(ReferenceStepper, SimulationStepDoesWhatTheWrittenOutStepDoes) {
+  for (const int threads : {1, 2}) {
+    SimulationConfig cfg;
+    const ParticleStore p = cup_with_rod(cfg);
+    omp_set_num_threads(threads);
+    Simulation sim(cfg, p);
+    ReferenceStepper ref(cfg, p);
+    sim.setup();
+    ref.setup();
+    double moved = 0.0;
+    bool rod = false, side = false, floor = false;  // what the run touched, at the compared steps
+    Deviation worst;
+    for (int k = 0; k < 8000; ++k) {
+      if (k == 4000) {
+        sim.set_kinematic_velocity({0.0, 0.0, 0.05});
+        ref.set_kinematic_velocity({0.0, 0.0, 0.05});
+      }
+      // Nobody reads the pairs' results in most steps: the engine skips them, and carries the
+      // grains into the next step, as a withdrawal does.
+      sim.step(k % 50 == 49 ? PairResults::store : PairResults::skip);
+      ref.step();
+      // The rod's force is kept by every step, skipped or not.
+      rod = rod || norm(ref.kinematic_force()) > 0.0;
+      ASSERT_LE(norm(sim.kinematic_force() - ref.kinematic_force()), 1e-12 * norm(ref.kinematic_force()))
+          << "rod force at step " << k + 1;
+      if (k % 50 == 49) {
+        const Deviation d = compare(sim, ref);
+        worst = {std::max(worst.x, d.x), std::max(worst.v, d.v), std::max(worst.f, d.f), std::max(worst.rod, d.rod)};
+        ASSERT_LT(d.x, 1e-14) << "step " << k + 1 << ", " << threads << " thread(s)";
+        ASSERT_LT(d.v, 1e-12) << "step " << k + 1;
+        ASSERT_LT(d.f, 1e-12) << "step " << k + 1;
+        ASSERT_LT(d.rod, 1e-12) << "step " << k + 1;
+        for (std::size_t i = 0; i < p.size(); ++i) {
+          side = side || norm(sim.wall_force_side()[i]) > 0.0;
+          floor = floor || norm(sim.wall_force_floor()[i]) > 0.0;
+        }
+      }
+    }
+    for (std::size_t i = 0; i < p.size(); ++i) moved = std::max(moved, norm(ref.particles().x[i] - p.x[i]));
+    EXPECT_GT(moved, 3e-4) << "the grains must have moved";
+    std::printf("reference stepper, %d thread(s): largest |dx| %.3g m, |dv| %.3g m/s, |dF|/max|F| %.3g, rod %.3g\n",
+                threads, worst.x, worst.v, worst.f, worst.rod);
+    EXPECT_TRUE(rod && side && floor) << "the run must touch the rod " << rod << ", the side wall " << side
+                                      << " and the floor " << floor;
+    omp_set_num_threads(1);
+  }
+}
+
+}  // namespace
+}  // namespace rodpull::test
