@@ -123,7 +123,7 @@ void Simulation::setup() {
   if (ahead_) settle_rows();
   place_kinematic();
   if (!nl_.built() || nl_.needs_rebuild(p_)) rebuild_neighbors();
-  compute_forces(false);
+  evaluate_outside_step();
 }
 
 ParticleArrays Simulation::particle_arrays() {
@@ -207,8 +207,12 @@ void Simulation::require_settled(const char* reader) const {
                            "PairResults::store first");
 }
 
-bool Simulation::compute_forces(bool update_history, bool second_kick, const Drift* drift, PairResults results,
-                                bool rows_ready, bool carry) {
+bool Simulation::compute_forces(Phase phase, const StepEvaluation& e) {
+  const bool update_history = phase == Phase::step, second_kick = phase == Phase::step;
+  const Drift* drift = e.drift;
+  const PairResults results = e.results;
+  const bool rows_ready = e.rows_ready;
+  bool carry = e.carry;
   derive_from_list();
   // A step's wall pass keeps the candidates' histories in their order; an evaluation outside a
   // step checks every grain, by particle.
@@ -544,13 +548,13 @@ void Simulation::step(PairResults results) {
     // A bed whose sums are gathered (pair_sums_from raised since) reads its state from the store.
     if (rebuild || !carry || p_.size() < cfg_.pair_sums_from) settle_rows();
     if (rebuild) rebuild_neighbors();
-    compute_forces(true, true, nullptr, results, !rebuild, carry);
+    compute_forces(StepEvaluation{nullptr, results, !rebuild, carry});
     return;
   }
   const Drift drift{kinematic_offset(), motion_.velocity};
-  if (compute_forces(true, true, &drift, results, false, carry)) return;
+  if (compute_forces(StepEvaluation{&drift, results, false, carry})) return;
   rebuild_neighbors();
-  compute_forces(true, true, nullptr, results, false, carry);  // with the second half-kick
+  compute_forces(StepEvaluation{nullptr, results, false, carry});
 }
 
 void Simulation::run(std::uint64_t nsteps) {

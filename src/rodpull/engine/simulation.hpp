@@ -182,7 +182,7 @@ class Simulation {
   /// Recompute forces without advancing (history untouched), e.g. after editing the state.
   void refresh_forces() {
     require_settled("refresh_forces");
-    compute_forces(false);
+    evaluate_outside_step();
   }
   /// Continue from a saved state: build the pair list (no re-sorting) with the saved history,
   /// keep the saved forces, and restore the rod force and the rebuild counter.
@@ -211,7 +211,7 @@ class Simulation {
     for (std::size_t i = 0; i < p_.size(); ++i)
       if (!drop(i)) keep.push_back(static_cast<std::uint32_t>(i));
     reorder(keep);
-    compute_forces(false);
+    evaluate_outside_step();
   }
 
  private:
@@ -231,14 +231,29 @@ class Simulation {
   struct Drift {
     Vec3 rod_offset, rod_velocity;  ///< where the rod is at the new step, and its velocity
   };
-  /// Forces of the current state. With `drift`, first the half-kick and drift; returns false,
-  /// without evaluating, if some particle then moved beyond half the skin (the caller rebuilds
-  /// and evaluates again).
-  /// With `rows_ready` (no `drift`), the rows already hold this step's drifted grains and placed
-  /// rod (left by the last step, ahead_). With `carry`, a step's finishing pass also half-kicks
-  /// and drifts the grains into the next step and places the rod there (ahead_ after it).
-  bool compute_forces(bool update_history, bool second_kick = false, const Drift* drift = nullptr,
-                      PairResults results = PairResults::store, bool rows_ready = false, bool carry = false);
+  /// A step's force evaluation, besides the forces (compute_forces).
+  struct StepEvaluation {
+    /// With it, first the half-kick and drift in the same region; compute_forces returns false,
+    /// without evaluating, if some particle then moved beyond half the skin (the caller rebuilds
+    /// and evaluates again).
+    const Drift* drift = nullptr;
+    PairResults results = PairResults::store;
+    /// (No drift) the rows already hold this step's drifted grains and placed rod, left by the
+    /// last step (ahead_).
+    bool rows_ready = false;
+    /// The finishing pass also half-kicks and drifts the grains into the next step and places
+    /// the rod there (ahead_ after it).
+    bool carry = false;
+  };
+  /// The forces of the current state in a step: the history accumulated and projected, and the
+  /// second half-kick done in the finishing pass.
+  bool compute_forces(const StepEvaluation& e) { return compute_forces(Phase::step, e); }
+  /// The forces of the current state outside a step (setup, a refresh after an edit): the
+  /// history neither accumulated nor projected (LAMMPS setup), no kick, every grain checked
+  /// against the walls.
+  void evaluate_outside_step() { compute_forces(Phase::outside_step, StepEvaluation{}); }
+  enum class Phase { outside_step, step };
+  bool compute_forces(Phase phase, const StepEvaluation& e);
   /// The kick-drift pass's inputs for the current state.
   [[nodiscard]] DriftPass drift_pass(const Drift& drift);
   /// With ahead_, at the new step: the rod's rows placed anew if its motion changed since the
