@@ -29,6 +29,16 @@ struct ContactForce {
   Vec3 n_cross_ft;
 };
 
+/// The normal part of the law as LAMMPS forms it: F_n = ccel del, with
+///   ccel = (k_n delta / r - m_eff gamma_n v_n.del / r^2) sqrt(delta R_eff),
+/// damping included (physics.md §1.2). rinv = 1/r, rsqinv = 1/r^2; vnnr = v_rel . del.
+inline double hertz_normal_ccel(double rinv, double rsqinv, double overlap, double r_eff, double vnnr, double m_eff,
+                                const ContactParams& p) {
+  const double damp = m_eff * p.gamma_n * vnnr * rsqinv;
+  const double polyhertz = std::sqrt(overlap * r_eff);
+  return (p.k_n * overlap * rinv - damp) * polyhertz;
+}
+
 /// Core of the law, shared by pairs and walls.
 ///   del      x_i - x_partner(contact point for a wall), |del| = r > 0
 ///   overlap  delta > 0
@@ -47,9 +57,8 @@ inline ContactForce hertz_history(const Vec3& del, double r, double overlap, dou
   const Vec3 vt = v_rel - (vnnr * rsqinv) * del;
   const Vec3 wr = rinv * w_sum;
 
-  const double damp = m_eff * p.gamma_n * vnnr * rsqinv;
   const double polyhertz = std::sqrt(overlap * r_eff);
-  const double ccel = (p.k_n * overlap * rinv - damp) * polyhertz;
+  const double ccel = hertz_normal_ccel(rinv, rsqinv, overlap, r_eff, vnnr, m_eff, p);
 
   // Contact-point tangential velocity; lever arms are the full radii (physics.md §1.3).
   const Vec3 vtr = vt - cross(wr, del);

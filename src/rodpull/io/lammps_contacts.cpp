@@ -9,6 +9,7 @@
 
 #include <fmt/core.h>
 
+#include "rodpull/contact/hertz_history.hpp"
 #include "rodpull/core/error.hpp"
 #include "rodpull/io/lammps_dump.hpp"
 #include "rodpull/measure/stress.hpp"
@@ -112,18 +113,20 @@ std::size_t for_each_contact_frame(const std::filesystem::path& atoms, const std
       if (r == 0.0) continue;
       const double ri = p.radius[i], rj = p.radius[j], radsum = ri + rj;
       // m_eff of pair gran: the other partner's mass against a frozen rod sphere.
-      double meff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
-      if (law.rod_frozen && p.kinematic[i]) meff = p.mass[j];
-      if (law.rod_frozen && p.kinematic[j]) meff = p.mass[i];
-      // pair gran/hertz/history's normal force, with the force pass's velocities.
-      const double overlap = radsum - r;
-      const double polyhertz = std::sqrt(std::max(0.0, overlap) * ri * rj / radsum);
-      const double vnnr = dot((p.v[i] - dv[i]) - (p.v[j] - dv[j]), del);
-      const double fn = polyhertz * (law.k_n * overlap - meff * law.gamma_n * vnnr / r);
-      const double fn_full_step = polyhertz * (law.k_n * overlap - meff * law.gamma_n * dot(p.v[i] - p.v[j], del) / r);
-      fmax = std::max(fmax, std::fabs(fn));
-      dmax = std::max(dmax, std::fabs(fn_full_step - fn));
-      out.contacts.pairs.push_back({i, j, (fn / r) * del});
+      const double meff =
+          effective_mass(p.mass[i], p.mass[j], law.rod_frozen && p.kinematic[i], law.rod_frozen && p.kinematic[j]);
+      // pair gran/hertz/history's normal force (the one law of contact/), with the force pass's
+      // velocities.
+      const double overlap = std::max(0.0, radsum - r), rinv = 1.0 / r;
+      const ContactParams normal{law.k_n, 0.0, law.gamma_n, 0.0, 0.0};
+      const double reff = ri * rj / radsum;
+      const double ccel = hertz_normal_ccel(rinv, rinv * rinv, overlap, reff,
+                                            dot((p.v[i] - dv[i]) - (p.v[j] - dv[j]), del), meff, normal);
+      const double ccel_full_step =
+          hertz_normal_ccel(rinv, rinv * rinv, overlap, reff, dot(p.v[i] - p.v[j], del), meff, normal);
+      fmax = std::max(fmax, std::fabs(ccel * r));
+      dmax = std::max(dmax, std::fabs((ccel_full_step - ccel) * r));
+      out.contacts.pairs.push_back({i, j, ccel * del});
     }
     out.max_half_step_effect = fmax > 0.0 ? dmax / fmax : 0.0;
     on_frame(out);
