@@ -24,6 +24,50 @@ void require_pair_columns(const LocalFrame& f, const std::filesystem::path& file
                                  file.string(), f.step, f.columns.size()));
 }
 
+/// The pair forces of one frame's pair dump: pair gran/hertz/history's normal law from the
+/// dumped state with the force pass's velocities (v - dv). Returns the largest change that the
+/// full-step velocities would make, relative to the largest normal force.
+double normal_pair_forces(const LocalFrame& pf, const std::filesystem::path& pairs, const std::filesystem::path& atoms,
+                          const std::unordered_map<ParticleId, std::uint32_t>& index, ParticleId id_shift,
+                          const ParticleStore& p, const std::vector<Vec3>& dv, const LammpsContactLaw& law,
+                          ContactFrame& out) {
+  require_pair_columns(pf, pairs);
+  out.contacts.pairs.reserve(pf.rows());
+  double fmax = 0.0, dmax = 0.0;
+  for (std::size_t row = 0; row < pf.rows(); ++row) {
+    std::uint32_t ij[2];
+    for (int s = 0; s < 2; ++s) {
+      const double id = pf.at(row, s);
+      const auto it = index.find(static_cast<ParticleId>(id) - id_shift);
+      if (it == index.end() || !out.present[it->second])
+        throw InputError(
+            fmt::format("{}: pair atom id {} at step {} is not in {}", pairs.string(), id, pf.step, atoms.string()));
+      ij[s] = it->second;
+    }
+    const std::uint32_t i = ij[0], j = ij[1];
+    const Vec3 del = p.x[i] - p.x[j];
+    const double r = norm(del);
+    if (r == 0.0) continue;
+    const double ri = p.radius[i], rj = p.radius[j], radsum = ri + rj;
+    // m_eff of pair gran: the other partner's mass against a frozen rod sphere.
+    const double meff =
+        effective_mass(p.mass[i], p.mass[j], law.rod_frozen && p.kinematic[i], law.rod_frozen && p.kinematic[j]);
+    // pair gran/hertz/history's normal force (the one law of contact/), with the force pass's
+    // velocities.
+    const double overlap = std::max(0.0, radsum - r), rinv = 1.0 / r;
+    const ContactParams normal{law.k_n, 0.0, law.gamma_n, 0.0, 0.0};
+    const double reff = ri * rj / radsum;
+    const double ccel = hertz_normal_ccel(rinv, rinv * rinv, overlap, reff,
+                                          dot((p.v[i] - dv[i]) - (p.v[j] - dv[j]), del), meff, normal);
+    const double ccel_full_step =
+        hertz_normal_ccel(rinv, rinv * rinv, overlap, reff, dot(p.v[i] - p.v[j], del), meff, normal);
+    fmax = std::max(fmax, std::fabs(ccel * r));
+    dmax = std::max(dmax, std::fabs((ccel_full_step - ccel) * r));
+    out.contacts.pairs.push_back({i, j, ccel * del});
+  }
+  return fmax > 0.0 ? dmax / fmax : 0.0;
+}
+
 }  // namespace
 
 std::size_t for_each_contact_frame(const std::filesystem::path& atoms, const std::filesystem::path& pairs,
@@ -94,41 +138,7 @@ std::size_t for_each_contact_frame(const std::filesystem::path& atoms, const std
           out.present[i] = 1;
         }
     }
-    require_pair_columns(pf, pairs);
-    out.contacts.pairs.reserve(pf.rows());
-    double fmax = 0.0, dmax = 0.0;
-    for (std::size_t row = 0; row < pf.rows(); ++row) {
-      std::uint32_t ij[2];
-      for (int s = 0; s < 2; ++s) {
-        const double id = pf.at(row, s);
-        const auto it = index.find(static_cast<ParticleId>(id) - id_shift);
-        if (it == index.end() || !out.present[it->second])
-          throw InputError(
-              fmt::format("{}: pair atom id {} at step {} is not in {}", pairs.string(), id, pf.step, atoms.string()));
-        ij[s] = it->second;
-      }
-      const std::uint32_t i = ij[0], j = ij[1];
-      const Vec3 del = p.x[i] - p.x[j];
-      const double r = norm(del);
-      if (r == 0.0) continue;
-      const double ri = p.radius[i], rj = p.radius[j], radsum = ri + rj;
-      // m_eff of pair gran: the other partner's mass against a frozen rod sphere.
-      const double meff =
-          effective_mass(p.mass[i], p.mass[j], law.rod_frozen && p.kinematic[i], law.rod_frozen && p.kinematic[j]);
-      // pair gran/hertz/history's normal force (the one law of contact/), with the force pass's
-      // velocities.
-      const double overlap = std::max(0.0, radsum - r), rinv = 1.0 / r;
-      const ContactParams normal{law.k_n, 0.0, law.gamma_n, 0.0, 0.0};
-      const double reff = ri * rj / radsum;
-      const double ccel = hertz_normal_ccel(rinv, rinv * rinv, overlap, reff,
-                                            dot((p.v[i] - dv[i]) - (p.v[j] - dv[j]), del), meff, normal);
-      const double ccel_full_step =
-          hertz_normal_ccel(rinv, rinv * rinv, overlap, reff, dot(p.v[i] - p.v[j], del), meff, normal);
-      fmax = std::max(fmax, std::fabs(ccel * r));
-      dmax = std::max(dmax, std::fabs((ccel_full_step - ccel) * r));
-      out.contacts.pairs.push_back({i, j, ccel * del});
-    }
-    out.max_half_step_effect = fmax > 0.0 ? dmax / fmax : 0.0;
+    out.max_half_step_effect = normal_pair_forces(pf, pairs, atoms, index, id_shift, p, dv, law, out);
     on_frame(out);
     ++frames;
   });
