@@ -507,6 +507,11 @@ bool Simulation::compute_forces(Phase phase, const StepEvaluation& e) {
   if (moved_too_far) return false;
   pair_results_stale_ = results == PairResults::skip;
   ahead_ = carry;
+  sum_kinematic_force();
+  return true;
+}
+
+void Simulation::sum_kinematic_force() {
   // The rod's total in deterministic_sum's blocks and order; the other particles add exact zeros
   // there (a sum that starts at +0 is never -0, and x + 0 = x for every other x), so summing
   // over the rod's particles alone gives the same bits.
@@ -521,7 +526,6 @@ bool Simulation::compute_forces(Phase phase, const StepEvaluation& e) {
     block_sum += p_.force[i];
   }
   kinematic_force_ = total + block_sum;
-  return true;
 }
 
 void Simulation::require_pair_results(const char* reader) const {

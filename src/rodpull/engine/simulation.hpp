@@ -253,7 +253,12 @@ class Simulation {
   /// against the walls.
   void evaluate_outside_step() { compute_forces(Phase::outside_step, StepEvaluation{}); }
   enum class Phase { outside_step, step };
+  /// The fused kernel of the step (one parallel region: kick-drift, pairs and walls in chunks,
+  /// the finishing pass; bench/ENGINE.md). Its scalar oracle is the whole step written plainly,
+  /// ReferenceStepper (tests/unit/test_reference_stepper.cpp).
   bool compute_forces(Phase phase, const StepEvaluation& e);
+  /// The rod's total force from its spheres' forces, in fixed blocks (kinematic_force_).
+  void sum_kinematic_force();
   /// The kick-drift pass's inputs for the current state.
   [[nodiscard]] DriftPass drift_pass(const Drift& drift);
   /// With ahead_, at the new step: the rod's rows placed anew if its motion changed since the
