@@ -39,13 +39,23 @@ void install_signal_handlers() {
   std::signal(SIGTERM, on_signal);
 }
 
-void run_prepare(const Scenario& given, const RunOptions& o, const std::string& bed) {
+namespace {
+
+/// The scenario with its target's calibration, found after the checks that need no work: an
+/// existing --out is refused (exit 1) before the calibration, which may take minutes, and the
+/// calibration may reject the target before anything is written.
+CalibratedScenario calibrated_before_output(const Scenario& given, const RunOptions& o) {
   install_signal_handlers();
   set_threads(given, o);
-  // An existing --out is refused (exit 1) before the calibration, which may take minutes.
   io::validate_output_path(o.out);
   if (!o.force && fs::exists(o.out)) io::create_output_dir(o.out, false);
-  const CalibratedScenario cal = calibrate_packing(given);  // may reject the target: before any output
+  return calibrate_packing(given);
+}
+
+}  // namespace
+
+void run_prepare(const Scenario& given, const RunOptions& o, const std::string& bed) {
+  const CalibratedScenario cal = calibrated_before_output(given, o);
   const Scenario& s = cal.scenario;
   std::unique_ptr<Simulation> deposited;
   if (!bed.empty()) deposited = std::make_unique<Simulation>(load_deposited_bed(s, bed));  // before writing
@@ -70,12 +80,7 @@ void run_prepare(const Scenario& given, const RunOptions& o, const std::string& 
 }
 
 void run_experiment(const Scenario& given, const RunOptions& o) {
-  install_signal_handlers();
-  set_threads(given, o);
-  // An existing --out is refused (exit 1) before the calibration, which may take minutes.
-  io::validate_output_path(o.out);
-  if (!o.force && fs::exists(o.out)) io::create_output_dir(o.out, false);
-  const CalibratedScenario cal = calibrate_packing(given);  // may reject the target: before any output
+  const CalibratedScenario cal = calibrated_before_output(given, o);
   const Scenario& s = cal.scenario;
   RunStart start{"run", io::utc_now(), 0.0, {}};
   const fs::path dir = start_run_dir(s, o, start);
