@@ -46,8 +46,8 @@ add_library(rodpull_scenario scenario/keys.cpp scenario/scenario.cpp scenario/pr
   scenario/packing_control.cpp scenario/tapping.cpp)
 target_link_libraries(rodpull_scenario PUBLIC rodpull_measure fmt::fmt PRIVATE tomlplusplus::tomlplusplus)
 
-add_library(rodpull_io io/lammps_data.cpp io/lammps_deck.cpp io/lammps_experiment.cpp io/lammps_dump.cpp io/lammps_contacts.cpp
-  io/lammps_log.cpp io/files.cpp io/state_h5.cpp io/dump.cpp io/frames.cpp io/fields_h5.cpp io/fields_vtk.cpp)
+add_library(rodpull_io io/lammps/data.cpp io/lammps/deck.cpp io/lammps/experiment.cpp io/lammps/dump.cpp io/lammps/contacts.cpp
+  io/lammps/log.cpp io/files.cpp io/state_h5.cpp io/dump.cpp io/frames.cpp io/fields_h5.cpp io/fields_vtk.cpp)
 target_link_libraries(rodpull_io PUBLIC rodpull_engine rodpull_measure rodpull_scenario fmt::fmt PRIVATE HDF5::HDF5
                       ${HDF5_HL_LIBRARIES})
 

@@ -1,6 +1,6 @@
 #pragma once
 // Helpers of the peer tier: run the installed LAMMPS in a directory and read back what the
-// decks of rodpull/io/lammps_deck write (per-atom dumps, the rod-force record).
+// decks of rodpull/io/lammps/deck write (per-atom dumps, the rod-force record).
 #include <cstdint>
 #include <filesystem>
 #include <fstream>

@@ -25,8 +25,8 @@
 #include "lammps_run.hpp"
 #include "rodpull/core/constants.hpp"
 #include "rodpull/engine/settling_bed.hpp"
-#include "rodpull/io/lammps_data.hpp"
-#include "rodpull/io/lammps_deck.hpp"
+#include "rodpull/io/lammps/data.hpp"
+#include "rodpull/io/lammps/deck.hpp"
 
 namespace rodpull {
 namespace {

@@ -32,7 +32,7 @@
 
 #include "lammps_run.hpp"
 #include "rodpull/analysis/csv.hpp"
-#include "rodpull/io/lammps_dump.hpp"
+#include "rodpull/io/lammps/dump.hpp"
 #include "rodpull_test/cli.hpp"
 
 namespace rodpull {
@@ -224,7 +224,7 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
     ASSERT_EQ(l.step[i], r.step[i]) << "row " << i;
     EXPECT_EQ(l.contacts[i], r.contacts[i]) << "grain-rod contacts, row " << i;
     // The import sums the force pass's grain-rod normal forces from its rod-zone dumps
-    // (io/lammps_contacts.hpp), as rodpull sums its own.
+    // (io/lammps/contacts.hpp), as rodpull sums its own.
     max_dn = std::max(max_dn, std::fabs(l.normal[i] - r.normal[i]) / r.normal[i]);
     max_dj = std::max(max_dj, std::fabs(l.n_jam[i] - r.n_jam[i]) / r.n_jam[i]);
     EXPECT_NEAR(l.time[i], r.time[i], 1e-12 * r.time.back()) << "row " << i;

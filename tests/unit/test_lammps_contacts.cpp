@@ -1,4 +1,4 @@
-// The contact forces of LAMMPS per-contact dumps (io/lammps_contacts): normal forces rebuilt from
+// The contact forces of LAMMPS per-contact dumps (io/lammps/contacts): normal forces rebuilt from
 // an end-of-step dump against rodpull's own engine evaluating the same contacts in its force
 // pass (an independent implementation of the same law), the stress of explicit contact forces
 // against closed forms, and the refusals of malformed dumps.
@@ -14,8 +14,8 @@
 #include <fmt/core.h>
 
 #include "rodpull/core/error.hpp"
-#include "rodpull/io/lammps_contacts.hpp"
-#include "rodpull/io/lammps_dump.hpp"
+#include "rodpull/io/lammps/contacts.hpp"
+#include "rodpull/io/lammps/dump.hpp"
 #include "rodpull/measure/stress.hpp"
 #include "rodpull_test/fixtures.hpp"
 #include "rodpull_test/scratch.hpp"

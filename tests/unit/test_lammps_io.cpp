@@ -6,8 +6,8 @@
 
 #include "rodpull/core/error.hpp"
 #include "rodpull/engine/settling_bed.hpp"
-#include "rodpull/io/lammps_data.hpp"
-#include "rodpull/io/lammps_deck.hpp"
+#include "rodpull/io/lammps/data.hpp"
+#include "rodpull/io/lammps/deck.hpp"
 #include "rodpull_test/scratch.hpp"
 
 namespace rodpull {

@@ -1,4 +1,4 @@
-// Readers of LAMMPS output (io/lammps_dump, io/lammps_log) and the refusals of the experiment
+// Readers of LAMMPS output (io/lammps/dump, io/lammps/log) and the refusals of the experiment
 // deck, on hand-written inputs whose values are known.
 #include <gtest/gtest.h>
 
@@ -8,10 +8,10 @@
 #include <numbers>
 
 #include "rodpull/core/error.hpp"
-#include "rodpull/io/lammps_data.hpp"
-#include "rodpull/io/lammps_dump.hpp"
-#include "rodpull/io/lammps_experiment.hpp"
-#include "rodpull/io/lammps_log.hpp"
+#include "rodpull/io/lammps/data.hpp"
+#include "rodpull/io/lammps/dump.hpp"
+#include "rodpull/io/lammps/experiment.hpp"
+#include "rodpull/io/lammps/log.hpp"
 #include "rodpull/scenario/keys.hpp"
 #include "rodpull_test/scratch.hpp"
 

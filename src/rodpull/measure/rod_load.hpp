@@ -25,7 +25,7 @@ struct RodLoad {
   /// a capped contact sits on the limit to rounding).
   std::size_t sliding = 0;
   /// Whether the forces had their tangential parts: an imported LAMMPS run's contact forces
-  /// are its normal law's only (io/lammps_contacts.hpp), so its `sliding` means nothing.
+  /// are its normal law's only (io/lammps/contacts.hpp), so its `sliding` means nothing.
   bool sliding_known = true;
 
   /// One grain-rod contact: `del` from the second partner's centre to the first's, `f` the

@@ -24,10 +24,10 @@
 #include "rodpull/core/version.hpp"
 #include "rodpull/io/dump.hpp"
 #include "rodpull/io/files.hpp"
-#include "rodpull/io/lammps_contacts.hpp"
-#include "rodpull/io/lammps_data.hpp"
-#include "rodpull/io/lammps_experiment.hpp"
-#include "rodpull/io/lammps_log.hpp"
+#include "rodpull/io/lammps/contacts.hpp"
+#include "rodpull/io/lammps/data.hpp"
+#include "rodpull/io/lammps/experiment.hpp"
+#include "rodpull/io/lammps/log.hpp"
 #include "rodpull/io/state_h5.hpp"
 #include "rodpull/run/columns.hpp"
 #include "rodpull/run/results.hpp"
@@ -178,7 +178,7 @@ std::size_t for_each_lammps_frame(const LammpsImport& run,
 namespace {
 
 /// The field measurements of a LAMMPS run, by rodpull's code (the same FieldAccumulator as a
-/// native withdrawal) from the deck's per-contact dumps (io/lammps_contacts.hpp): the static
+/// native withdrawal) from the deck's per-contact dumps (io/lammps/contacts.hpp): the static
 /// reference and the map frames from the field dumps, N_jam of each timeseries row from the
 /// rod-zone dumps. `check`: how well the contact forces reproduce LAMMPS's own stress/atom.
 struct ImportedFields {
@@ -330,7 +330,7 @@ ImportedFields measure_fields(const LammpsImport& run) {
                {"convention",
                 "pair normal forces by pair gran/hertz/history's normal law from the dumped state, "
                 "with the force pass's (half-step) velocities, checked against LAMMPS's stress/atom; "
-                "wall forces of fix wall/gran contacts; see io/lammps_contacts.hpp"}};
+                "wall forces of fix wall/gran contacts; see io/lammps/contacts.hpp"}};
   return out;
 }
 

@@ -10,8 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "rodpull/engine/simulation.hpp"
-#include "rodpull/io/lammps_dump.hpp"
-#include "rodpull/io/lammps_log.hpp"
+#include "rodpull/io/lammps/dump.hpp"
+#include "rodpull/io/lammps/log.hpp"
 #include "rodpull/scenario/scenario.hpp"
 #include "rodpull/scenario/withdraw.hpp"
 
@@ -74,7 +74,7 @@ std::size_t for_each_lammps_frame(const LammpsImport& run,
 /// result.json (rodpull's steady-force analysis, the keys of `run`), fields.h5, run.json, and
 /// dumps/withdrawal.dump in rodpull's layout (pressure from stress/atom). The fields, N_jam and
 /// the normal load on the rod come from the deck's per-contact dumps through rodpull's own
-/// FieldAccumulator (io/lammps_contacts.hpp: normal forces of the force pass); each field frame
+/// FieldAccumulator (io/lammps/contacts.hpp: normal forces of the force pass); each field frame
 /// is checked against LAMMPS's stress/atom of the same forces (InputError, nothing written,
 /// when they differ by more than rounding), and run.json's `contact_forces` records the check.
 void import_lammps(const std::string& dir, const std::string& out, bool force);

@@ -107,7 +107,7 @@ double ratio_next_to_rod(std::span<const double> r, const measure::JamRadius& j,
 /// N_jam, N_direct and their friction coefficients over the steady window and its drift test,
 /// from timeseries.csv, and the fields (written to fields.h5) with the jammed radius (paper
 /// §3.3-3.4) from `fields`: a native run's accumulator, or an imported LAMMPS run's (fed from its
-/// per-contact dumps, io/lammps_contacts.hpp). Depths are from the bed's measured free surface
+/// per-contact dumps, io/lammps/contacts.hpp). Depths are from the bed's measured free surface
 /// (fields.setup().grid.surface_z); h at the measurement is h0 - <dz> over the steady window (D7).
 json jamming_results(const Scenario& s, const fs::path& dir, const analysis::ForceRecord& rec,
                      const analysis::SteadyForce& st, const measure::FieldAccumulator& fields) {

@@ -1,6 +1,6 @@
 #pragma once
 /// \file The contact forces of a LAMMPS withdrawal (the per-contact dumps of an exported deck,
-/// lammps_experiment.hpp) as rodpull's stress code takes them (measure::ContactForces).
+/// experiment.hpp) as rodpull's stress code takes them (measure::ContactForces).
 ///
 /// A frame is a `dump custom` of atoms (id type radius x y z vx vy vz, each atom's total force
 /// f_fall[1..3] from fix store/force, optionally the wall forces f_walls[2..4] and f_floor[2..4]

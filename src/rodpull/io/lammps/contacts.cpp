@@ -1,4 +1,4 @@
-#include "rodpull/io/lammps_contacts.hpp"
+#include "rodpull/io/lammps/contacts.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +11,7 @@
 
 #include "rodpull/contact/hertz_history.hpp"
 #include "rodpull/core/error.hpp"
-#include "rodpull/io/lammps_dump.hpp"
+#include "rodpull/io/lammps/dump.hpp"
 #include "rodpull/measure/stress.hpp"
 
 namespace rodpull::io {

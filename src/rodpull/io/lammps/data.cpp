@@ -1,4 +1,4 @@
-#include "rodpull/io/lammps_data.hpp"
+#include "rodpull/io/lammps/data.hpp"
 
 #include <algorithm>
 #include <cctype>

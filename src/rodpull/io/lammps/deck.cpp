@@ -1,4 +1,4 @@
-#include "rodpull/io/lammps_deck.hpp"
+#include "rodpull/io/lammps/deck.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "rodpull/io/lammps_log.hpp"
+#include "rodpull/io/lammps/log.hpp"
 
 #include <cerrno>
 #include <cstdio>

@@ -22,7 +22,7 @@
 /// of the grain-rod normal forces, from pair single() at the end of the step), `withdrawal.dump` (id type radius x y z
 /// vx vy vz, f_fall[1..3] = each atom's force before fix freeze zeroes the rod's, c_stress[1..6] = compute stress/atom
 /// NULL pair), the per-contact dumps of the field measurements (field_atoms, field_pairs, rod_atoms, rod_pairs: see
-/// lammps_contacts.hpp) and `RODPULL:` lines in the log that `import-lammps` reads. The withdrawal's step counter
+/// contacts.hpp) and `RODPULL:` lines in the log that `import-lammps` reads. The withdrawal's step counter
 /// starts at 0 (steps are counted from the start of the withdrawal).
 #include <string>
 

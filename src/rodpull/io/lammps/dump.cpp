@@ -1,4 +1,4 @@
-#include "rodpull/io/lammps_dump.hpp"
+#include "rodpull/io/lammps/dump.hpp"
 
 #include <cerrno>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "rodpull/io/lammps_experiment.hpp"
+#include "rodpull/io/lammps/experiment.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -141,7 +141,7 @@ std::string next_multiple(std::uint64_t every) {
 }
 
 /// The per-contact output of the withdrawal that `import-lammps` feeds to rodpull's field
-/// measurements (lammps_contacts.hpp reads it): the touching pairs, each atom's state (position,
+/// measurements (contacts.hpp reads it): the touching pairs, each atom's state (position,
 /// velocity, total force) and wall forces, on two schedules as rodpull's own withdrawal measures:
 ///  - every measure.field_every steps (and at step 0): every atom and every touching pair
 ///    (the pressure map), with the trace of stress/atom to check the import against;
