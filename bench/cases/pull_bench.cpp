@@ -22,7 +22,7 @@
 #include "rodpull/core/constants.hpp"
 #include "rodpull/core/error.hpp"
 #include "rodpull/engine/simulation.hpp"
-#include "rodpull/io/lammps_data.hpp"
+#include "rodpull/io/lammps/data.hpp"
 
 namespace {
 

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <memory>
+#include <vector>
 
 #include <fmt/core.h>
 #include <omp.h>
@@ -88,6 +90,15 @@ struct PullOutcome {
   std::unique_ptr<measure::FieldAccumulator> fields;
 };
 
+/// What reads the state after a withdrawal step: when it is due (from the steps done), whether it
+/// reads the pairs' results (then the step before it keeps them), and what it does.
+struct Observer {
+  const char* name;
+  std::function<bool(std::uint64_t done)> due;
+  bool reads_pairs;
+  std::function<void(std::uint64_t done)> observe;
+};
+
 /// The checkpoint of withdrawal step c.done: the field averages beside it (named by the step, so
 /// the two always belong together), then the state; older field states are removed.
 void write_checkpoint(const fs::path& dir, const Simulation& sim, const measure::FieldAccumulator& fields,
@@ -148,34 +159,41 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, co
   Progress progress;
   const auto t0 = Clock::now();
   const std::string toml = resolved_toml(s);
-  // What the state after `done` steps is written for. The same tests decide, before the step,
-  // whether it stores the pairs' forces, which all of these read.
-  const auto sampled = [&](std::uint64_t done) { return done % every == 0 || done >= s.withdrawal_steps; };
-  const auto mapped = [&](std::uint64_t done) { return done % field_every == 0; };
-  const auto dumped = [&](std::uint64_t done) { return dump_every > 0 && done % dump_every == 0; };
-  const auto checkpointed = [&](std::uint64_t done) { return ckpt_every > 0 && done % ckpt_every == 0; };
-  const auto observed = [&](std::uint64_t done) {
-    return sampled(done) || mapped(done) || dumped(done) || checkpointed(done) || stop_signal() != 0;
+  // What reads the state after `done` steps, in this order. A step stores the pairs' results
+  // only when an observer that reads them is due after it (or a signal asks for a checkpoint):
+  // the engine learns from this list what to keep.
+  bool stop = false;  // a signal arrived and the pairs' results of this step are there
+  const std::vector<Observer> observers{
+      {"timeseries row", [&](std::uint64_t d) { return d % every == 0 || d >= s.withdrawal_steps; }, true,
+       [&](std::uint64_t d) {
+         const scenario::Sample x = write_sample(sim);
+         numerical_guard(sim, s, last_ckpt);
+         progress.report("withdrawal", d, s.withdrawal_steps,
+                         fmt::format("t {:.4g} s, dz {:.3e} m, F {:.4e} N", x.time, x.displacement, x.force));
+       }},
+      {"field frame", [&](std::uint64_t d) { return d % field_every == 0; }, true,
+       [&](std::uint64_t d) { fields->frame(static_cast<double>(d) * sim.config().dt, sim); }},
+      {"dump frame", [&](std::uint64_t d) { return dump_every > 0 && d % dump_every == 0; }, true,
+       [&](std::uint64_t) { frames.write(sim); }},
+      {"checkpoint", [&](std::uint64_t d) { return (ckpt_every > 0 && d % ckpt_every == 0) || stop; }, true,
+       [&](std::uint64_t d) {
+         ts.flush();
+         write_checkpoint(dir, sim, *fields, toml, checkpoint_of(w.progress().start_step, d, ts_partial, dump_path));
+         last_ckpt = ckpt_path;
+       }},
+  };
+  const auto pairs_needed = [&](std::uint64_t d) {
+    return stop_signal() != 0 || std::any_of(observers.begin(), observers.end(),
+                                             [&](const Observer& o) { return o.reads_pairs && o.due(d); });
   };
   while (!w.finished()) {
-    w.step(observed(w.progress().done + 1) ? PairResults::store : PairResults::skip);
+    w.step(pairs_needed(w.progress().done + 1) ? PairResults::store : PairResults::skip);
     const std::uint64_t done = w.progress().done;
-    if (sampled(done)) {
-      const scenario::Sample x = write_sample(sim);
-      numerical_guard(sim, s, last_ckpt);
-      progress.report("withdrawal", done, s.withdrawal_steps,
-                      fmt::format("t {:.4g} s, dz {:.3e} m, F {:.4e} N", x.time, x.displacement, x.force));
-    }
-    if (mapped(done)) fields->frame(static_cast<double>(done) * sim.config().dt, sim);
-    if (dumped(done)) frames.write(sim);
     // A signal during a step that skipped the pairs' forces stops after the next one, which
     // stores them for the checkpoint.
-    const bool stop = stop_signal() != 0 && sim.pair_results_current();
-    if (checkpointed(done) || stop) {
-      ts.flush();
-      write_checkpoint(dir, sim, *fields, toml, checkpoint_of(w.progress().start_step, done, ts_partial, dump_path));
-      last_ckpt = ckpt_path;
-    }
+    stop = stop_signal() != 0 && sim.pair_results_current();
+    for (const Observer& o : observers)
+      if (o.due(done)) o.observe(done);
     if (stop)
       throw RunError(
           fmt::format("interrupted by signal {} at step {}; checkpoint written to {} (continue with "
