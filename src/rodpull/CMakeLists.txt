@@ -59,7 +59,7 @@ target_link_libraries(rodpull_sweep PUBLIC rodpull_scenario rodpull_io nlohmann_
 # The run pipeline: run directories, preparation at a target, the withdrawal loop with its
 # checkpoints and resume, results, and the LAMMPS export and import. A library, so that tests
 # drive it without a subprocess; app/ keeps only the commands.
-add_library(rodpull_run run/run_dir.cpp run/columns.cpp run/preparation.cpp run/withdrawal_run.cpp run/results.cpp
+add_library(rodpull_run run/run_dir.cpp run/columns.cpp run/result_keys.cpp run/preparation.cpp run/withdrawal_run.cpp run/results.cpp
   run/experiment.cpp run/resume.cpp run/packing_calibration.cpp run/lammps_export.cpp run/lammps_import.cpp)
 target_link_libraries(rodpull_run PUBLIC rodpull_scenario rodpull_measure rodpull_io rodpull_analysis
                       nlohmann_json::nlohmann_json fmt::fmt)

@@ -2,13 +2,21 @@
 // the table of docs/outputs.md must all follow that one list.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "rodpull/run/columns.hpp"
+#include "rodpull/run/experiment.hpp"
+#include "rodpull/run/result_keys.hpp"
 #include "rodpull/scenario/keys.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include "rodpull_test/scratch.hpp"
 
 namespace rodpull::test {
 namespace {
@@ -96,6 +104,33 @@ TEST(ScenarioKeys, DocsShowTheGeneratedTable) {
   const std::string docs = read_text(std::string(RODPULL_SOURCE_DIR) + "/docs/scenario.md");
   EXPECT_NE(docs.find(scenario::markdown_reference()), std::string::npos)
       << "docs/scenario.md must hold `rodpull scenario --markdown`";
+}
+
+TEST(ResultKeys, DocsShowTheGeneratedTable) {
+  const std::string docs = read_text(std::string(RODPULL_SOURCE_DIR) + "/docs/outputs.md");
+  EXPECT_NE(docs.find(run::result_keys_markdown()), std::string::npos)
+      << "docs/outputs.md must hold `rodpull columns --result`:\n"
+      << run::result_keys_markdown();
+}
+
+// A withdrawal driven in-process through the run library (no CLI, no subprocess): its
+// timeseries has the declared header, and its result.json exactly the declared keys.
+TEST(ResultKeys, APullWritesExactlyTheDeclaredKeys) {
+  const std::filesystem::path out = test::scratch_path("run_library_pull");
+  std::filesystem::remove_all(out);
+  const scenario::Scenario s = run::load_scenario(
+      "", {"withdrawal.travel_m=2e-5", "output.sample_every=50", "measure.field_every=500", "output.dump_frames=2"});
+  run::run_pull(s, std::string(RODPULL_SHARED_DIR) + "/peer/lammps/small_settled.data", {out.string(), false, 1});
+  std::ifstream ts(out / "timeseries.csv");
+  std::string header;
+  std::getline(ts, header);
+  EXPECT_EQ(header + "\n", run::timeseries_header());
+  const auto result = nlohmann::json::parse(std::ifstream(out / "result.json"));
+  std::set<std::string> written, declared;
+  for (const auto& [key, value] : result.items()) written.insert(key);
+  for (const std::string& k : run::result_key_names()) declared.insert(k);
+  for (const std::string& k : written) EXPECT_TRUE(declared.contains(k)) << "written, not declared: " << k;
+  for (const std::string& k : declared) EXPECT_TRUE(written.contains(k)) << "declared, not written: " << k;
 }
 
 }  // namespace

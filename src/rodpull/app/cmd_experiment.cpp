@@ -8,6 +8,7 @@
 #include "rodpull/app/commands.hpp"
 #include "rodpull/run/columns.hpp"
 #include "rodpull/run/experiment.hpp"
+#include "rodpull/run/result_keys.hpp"
 #include "rodpull/scenario/keys.hpp"
 
 namespace rodpull::app {
@@ -73,9 +74,11 @@ void register_experiment(CLI::App& app) {
     fmt::print(stderr, "{}: valid; the withdrawal takes {} steps\n", s.source, s.withdrawal_steps);
   });
 
-  auto* cols =
-      app.add_subcommand("columns", "Print the columns of timeseries.csv (name, unit, meaning) as a Markdown table");
-  cols->callback([] { fmt::print("{}", timeseries_columns_markdown()); });
+  auto* cols = app.add_subcommand(
+      "columns", "Print the columns of timeseries.csv (or with --result the keys of result.json) as a Markdown table");
+  auto result = std::make_shared<bool>(false);
+  cols->add_flag("--result", *result, "The keys of result.json instead");
+  cols->callback([result] { fmt::print("{}", *result ? result_keys_markdown() : timeseries_columns_markdown()); });
 
   auto* sc = app.add_subcommand("scenario", "Print the embedded default scenario as TOML, with comments");
   sc->add_flag("--markdown", a->markdown, "Print the key reference as a Markdown table instead");
