@@ -509,6 +509,30 @@ def shortcuts(pieces, ref, out):
     return lines
 
 
+def replicas(pieces, out):
+    """replicas.md: the packings prepared with two or more seeds (another seed: another bed), and
+    how far apart their <F> are, beside the block standard error of one record: the seed-to-seed
+    scatter is the error bar a phi trend must clear."""
+    lines = ["| Dg/D | target phi_core | replicas: phi_core, <F> [mN] | mean <F> [mN] | replica spread (std) [mN] | "
+             "spread / mean | block error of one record [mN] |", "|---|---|---|---|---|---|---|"]
+    groups = {}
+    for p in pieces:
+        groups.setdefault((p["ratio"], p["target"]), []).append(p)
+    for (ratio, target), g in sorted(groups.items()):
+        if len(g) < 2:
+            continue
+        f = np.array([q["F"] for q in g])
+        spread = float(np.std(f, ddof=1))
+        each = "; ".join(f"{q['piece'].rsplit('_', 1)[-1]}: {q['phi']:.4f}, {q['F'] * MN:.3g}" for q in g)
+        block = float(np.nanmean([q["F_err"] for q in g]))
+        lines.append(f"| {ratio:g} | {target:g} | {each} | {f.mean() * MN:.3g} | {spread * MN:.2g} | "
+                     f"{100 * spread / f.mean():.2g} % | {block * MN:.2g} |")
+    if len(lines) == 2:
+        lines.append("| | | no packing with two seeds yet | | | | |")
+    (out / "replicas.md").write_text("\n".join(lines) + "\n")
+    return lines
+
+
 def main(results, out):
     results, out = pathlib.Path(results), pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -526,6 +550,8 @@ def main(results, out):
         print(line)
     for line in shortcuts(pieces, ref, out):
         print(line)
+    for line in replicas(study, out):
+        print(line)
 
 
 def update_docs(doc, out):
@@ -534,7 +560,7 @@ def update_docs(doc, out):
     committed results give."""
     doc = pathlib.Path(doc)
     text = doc.read_text()
-    for name in ("pieces.md", "claims.md", "shortcuts.md"):
+    for name in ("pieces.md", "claims.md", "shortcuts.md", "replicas.md"):
         begin, end = f"<!-- begin {name} -->", f"<!-- end {name} -->"
         if begin not in text or end not in text:
             sys.exit(f"paper_scale_report: {doc} has no {begin} ... {end} block")
