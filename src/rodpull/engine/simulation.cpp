@@ -37,8 +37,6 @@ void permute_vector(std::vector<T>& a, const std::vector<std::uint32_t>& perm) {
 
 Simulation::Simulation(SimulationConfig config, ParticleStore particles)
     : cfg_(std::move(config)), p_(std::move(particles)), nl_(cfg_.skin) {
-  shear_side_.assign(p_.size(), Vec3{});
-  shear_floor_.assign(p_.size(), Vec3{});
   x_ref_ = p_.x;
   wall_force_side_.assign(p_.size(), Vec3{});
   wall_force_floor_.assign(p_.size(), Vec3{});
@@ -70,35 +68,31 @@ void Simulation::place_kinematic() {
   }
 }
 
-void Simulation::wall_shear_to_particles() const {
-  if (!wall_shear_in_candidates_) return;
-  const auto scatter = [](const std::vector<std::uint32_t>& candidates, const std::vector<Vec3>& from,
-                          std::vector<Vec3>& to) {
-    for (std::size_t c = 0; c < candidates.size(); ++c) to[candidates[c]] = from[c];
-  };
-  scatter(derived_.side_candidates, wall_shear_cand_side_, shear_side_);
-  scatter(derived_.floor_candidates, wall_shear_cand_floor_, shear_floor_);
-  wall_shear_in_candidates_ = false;
+std::vector<Vec3> Simulation::wall_shear_by_particle(const std::vector<std::uint32_t>& candidates,
+                                                     const std::vector<Vec3>& by_candidate,
+                                                     const std::vector<Vec3>& pending) const {
+  if (!pending.empty()) return pending;
+  std::vector<Vec3> out(p_.size(), Vec3{});
+  for (std::size_t c = 0; c < candidates.size() && c < by_candidate.size(); ++c)
+    if (candidates[c] < out.size()) out[candidates[c]] = by_candidate[c];
+  return out;
 }
 
-void Simulation::wall_shear_to_candidates() {
-  if (wall_shear_in_candidates_) return;
-  const auto gather = [](const std::vector<std::uint32_t>& candidates, const std::vector<Vec3>& from,
-                         std::vector<Vec3>& to) {
-    to.resize(candidates.size());
-    for (std::size_t c = 0; c < candidates.size(); ++c) to[c] = from[candidates[c]];
-  };
-  gather(derived_.side_candidates, shear_side_, wall_shear_cand_side_);
-  gather(derived_.floor_candidates, shear_floor_, wall_shear_cand_floor_);
-  wall_shear_in_candidates_ = true;
+void Simulation::set_wall_shear(std::vector<Vec3> side, std::vector<Vec3> floor) {
+  pending_side_ = std::move(side);
+  pending_floor_ = std::move(floor);
+  derived_.generation = ~std::uint64_t{0};  // the candidates take them up at the next evaluation
 }
 
 void Simulation::apply_permutation(const std::vector<std::uint32_t>& perm) {
   ++particle_edits_;
-  wall_shear_to_particles();  // by the old candidates' indices
+  // The histories by particle (by the old candidates' indices), reordered with the particles.
+  pending_side_ = wall_shear_side();
+  pending_floor_ = wall_shear_floor();
   p_.permute(perm);
-  permute_vector(shear_side_, perm);
-  permute_vector(shear_floor_, perm);
+  permute_vector(pending_side_, perm);
+  permute_vector(pending_floor_, perm);
+  derived_.generation = ~std::uint64_t{0};
   permute_vector(x_ref_, perm);
   permute_vector(wall_force_side_, perm);
   permute_vector(wall_force_floor_, perm);
@@ -214,12 +208,6 @@ bool Simulation::compute_forces(Phase phase, const StepEvaluation& e) {
   const bool rows_ready = e.rows_ready;
   bool carry = e.carry;
   derive_from_list();
-  // A step's wall pass keeps the candidates' histories in their order; an evaluation outside a
-  // step checks every grain, by particle.
-  if (update_history)
-    wall_shear_to_candidates();
-  else
-    wall_shear_to_particles();
   derive_kick_factors();
   plan_thread_ranges();
   thread_busy_.resize(derived_.ranges.size() > 1 ? derived_.ranges.size() - 1 : 1, 0.0);
@@ -334,16 +322,29 @@ bool Simulation::compute_forces(Phase phase, const StepEvaluation& e) {
       finish_one_particle(finishing, i, f, t, [&](Vec3& force, Vec3& torque) {
         // An evaluation outside a step (setup, a refresh after the state was edited) checks
         // every grain.
+        // A grain that is no wall candidate has no history with it (zero) and keeps none (the
+        // evaluation updates no history).
+        Vec3 no_history{};
+        const auto history = [&](const std::vector<std::uint32_t>& candidates, std::vector<Vec3>& by_candidate,
+                                 std::size_t& slot) -> Vec3& {
+          if (slot < candidates.size() && candidates[slot] == i) return by_candidate[slot++];
+          no_history = {};
+          return no_history;
+        };
         if (box.radius > 0.0) {
           const WallContact c = cylinder_contact(x[i], rad[i], box.radius);
-          const ContactForce cf = wall_force(c, rad[i], mass[i], v[i], om[i], shear_side_[i], box.wall, dt, false);
+          const ContactForce cf =
+              wall_force(c, rad[i], mass[i], v[i], om[i],
+                         history(derived_.side_candidates, wall_shear_cand_side_, side_slot), box.wall, dt, false);
           wall_force_side_[i] = cf.force;
           force += cf.force;
           torque -= rad[i] * cf.n_cross_ft;
         }
         if (box.has_floor) {
           const WallContact c = floor_contact(x[i], rad[i], box.floor_z);
-          const ContactForce cf = wall_force(c, rad[i], mass[i], v[i], om[i], shear_floor_[i], box.wall, dt, false);
+          const ContactForce cf =
+              wall_force(c, rad[i], mass[i], v[i], om[i],
+                         history(derived_.floor_candidates, wall_shear_cand_floor_, floor_slot), box.wall, dt, false);
           wall_force_floor_[i] = cf.force;
           force += cf.force;
           torque -= rad[i] * cf.n_cross_ft;

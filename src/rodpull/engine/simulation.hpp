@@ -121,25 +121,18 @@ class Simulation {
   [[nodiscard]] const NeighborList& neighbors() const { return nl_; }
   [[nodiscard]] NeighborList& neighbors() { return nl_; }
 
-  /// History of each particle with the side wall and with the floor (same index as particles).
-  /// Between rebuilds a step keeps the wall candidates' histories in the candidates' order
-  /// (wall_shear_cand_); these accessors bring them back into the particles' arrays first.
-  [[nodiscard]] const std::vector<Vec3>& wall_shear_side() const {
-    wall_shear_to_particles();
-    return shear_side_;
+  /// History of each particle with the side wall and with the floor (same index as particles),
+  /// from the one wall history, which the wall candidates keep in their order (wall_shear_cand_):
+  /// every other grain's is zero (it cannot touch the wall before the next rebuild).
+  [[nodiscard]] std::vector<Vec3> wall_shear_side() const {
+    return wall_shear_by_particle(derived_.side_candidates, wall_shear_cand_side_, pending_side_);
   }
-  [[nodiscard]] const std::vector<Vec3>& wall_shear_floor() const {
-    wall_shear_to_particles();
-    return shear_floor_;
+  [[nodiscard]] std::vector<Vec3> wall_shear_floor() const {
+    return wall_shear_by_particle(derived_.floor_candidates, wall_shear_cand_floor_, pending_floor_);
   }
-  std::vector<Vec3>& wall_shear_side() {
-    wall_shear_to_particles();
-    return shear_side_;
-  }
-  std::vector<Vec3>& wall_shear_floor() {
-    wall_shear_to_particles();
-    return shear_floor_;
-  }
+  /// Each particle's wall histories (a restored state); the candidates take them up at the next
+  /// force evaluation.
+  void set_wall_shear(std::vector<Vec3> side, std::vector<Vec3> floor);
   /// Force of the side wall and of the floor on each particle at the last evaluation [N]
   /// (same index as particles), kept for the stress measurement (paper Eq. 3 with walls). Like
   /// the pairs' results, not kept by a step that skips them: then they throw std::logic_error.
@@ -216,12 +209,10 @@ class Simulation {
 
  private:
   void place_kinematic();
-  /// The wall candidates' histories into shear_side_ and shear_floor_, which then hold them
-  /// (a rebuild, a reordering, an evaluation outside a step, a reader of the state).
-  void wall_shear_to_particles() const;
-  /// The wall candidates' histories from shear_side_ and shear_floor_ into wall_shear_cand_,
-  /// which then holds them (a step's wall pass).
-  void wall_shear_to_candidates();
+  /// One wall's history by particle: `pending` where it is set, else the candidates' scattered.
+  [[nodiscard]] std::vector<Vec3> wall_shear_by_particle(const std::vector<std::uint32_t>& candidates,
+                                                         const std::vector<Vec3>& by_candidate,
+                                                         const std::vector<Vec3>& pending) const;
   void rebuild_neighbors();
   void apply_permutation(const std::vector<std::uint32_t>& perm);
   /// The first half of a step, done by compute_forces in the same parallel region as the force
@@ -294,14 +285,14 @@ class Simulation {
   SimulationConfig cfg_;
   ParticleStore p_;
   NeighborList nl_;
-  /// The particles' wall histories; mutable, as the const accessors bring the candidates' back.
-  mutable std::vector<Vec3> shear_side_, shear_floor_;
   std::vector<Vec3> x_ref_;
-  /// The wall candidates' histories in the candidates' order (Derived::side_candidates,
-  /// floor_candidates), and whether they, not shear_side_ and shear_floor_, hold the candidates'
-  /// present histories.
+  /// The wall history: each wall candidate's, in the candidates' order (Derived::side_candidates,
+  /// floor_candidates), which the wall pass reads in sequence (kept per particle, each was a miss
+  /// from memory in a large bed: half of the wall pass at 394,100 particles).
   std::vector<Vec3> wall_shear_cand_side_, wall_shear_cand_floor_;
-  mutable bool wall_shear_in_candidates_ = false;
+  /// Per particle, only between a restored state or a reordering and the next derive_from_list,
+  /// whose new candidates take the histories up; empty otherwise.
+  std::vector<Vec3> pending_side_, pending_floor_;
   std::vector<Vec3> wall_force_side_, wall_force_floor_;
   /// Force and n x F_t of each wall candidate (Derived::side_candidates, floor_candidates) in the
   /// step being evaluated, in candidate order: the per-particle pass reads them in its order,

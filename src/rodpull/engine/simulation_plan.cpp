@@ -25,7 +25,11 @@ void Simulation::derive_kick_factors() {
 
 void Simulation::derive_from_list() {
   if (derived_.generation == nl_.generation() && derived_.rule == cfg_.kinematic_mass) return;
-  wall_shear_to_particles();  // by the old candidates' indices, before the new ones replace them
+  // The wall histories by particle (by the old candidates' indices, before the new ones replace
+  // them), for the new candidates to take up below.
+  std::vector<Vec3> side_history = wall_shear_side(), floor_history = wall_shear_floor();
+  pending_side_.clear();
+  pending_floor_.clear();
   const PairList& pl = nl_.pairs();
   const std::size_t npairs = pl.size();
   const bool infinite_kin = cfg_.kinematic_mass == KinematicMass::infinite;
@@ -67,14 +71,22 @@ void Simulation::derive_from_list() {
     if (near_side)
       derived_.side_candidates.push_back(static_cast<std::uint32_t>(i));
     else
-      shear_side_[i] = wall_force_side_[i] = {};
+      wall_force_side_[i] = {};
     if (near_floor)
       derived_.floor_candidates.push_back(static_cast<std::uint32_t>(i));
     else
-      shear_floor_[i] = wall_force_floor_[i] = {};
+      wall_force_floor_[i] = {};
     const std::uint32_t first_pairs = pl.offset[i + 1] - pl.offset[i];
     derived_.work_prefix[i + 1] = derived_.work_prefix[i] + 4 * first_pairs + 8 + 2 * (near_side + near_floor);
   }
+  const auto take_up = [](const std::vector<std::uint32_t>& candidates, const std::vector<Vec3>& by_particle,
+                          std::vector<Vec3>& by_candidate) {
+    by_candidate.resize(candidates.size());
+    for (std::size_t c = 0; c < candidates.size(); ++c)
+      by_candidate[c] = candidates[c] < by_particle.size() ? by_particle[candidates[c]] : Vec3{};
+  };
+  take_up(derived_.side_candidates, side_history, wall_shear_cand_side_);
+  take_up(derived_.floor_candidates, floor_history, wall_shear_cand_floor_);
   wall_cf_side_.resize(derived_.side_candidates.size());
   wall_ncf_side_.resize(derived_.side_candidates.size());
   wall_cf_floor_.resize(derived_.floor_candidates.size());

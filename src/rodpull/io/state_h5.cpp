@@ -366,8 +366,7 @@ SavedState read_state(const std::string& path) {
 
 Simulation restore(SavedState s, const SimulationConfig& config) {
   Simulation sim(config, std::move(s.particles));
-  sim.wall_shear_side() = std::move(s.shear_side);
-  sim.wall_shear_floor() = std::move(s.shear_floor);
+  sim.set_wall_shear(std::move(s.shear_side), std::move(s.shear_floor));
   sim.kinematic_reference() = std::move(s.x_ref);
   sim.set_kinematic_motion(s.motion);
   sim.set_step_count(s.step);
