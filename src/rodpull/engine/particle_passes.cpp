@@ -1,4 +1,5 @@
 #include "rodpull/engine/particle_passes.hpp"
+#include "rodpull/integrate/verlet.hpp"
 
 #include <algorithm>
 #include <cstdint>
@@ -23,12 +24,12 @@ namespace {
 [[gnu::always_inline]] inline void drift_one(const DriftPass& p, std::size_t i, double& max_d2) {
   Vec3 xi, vi, wi = p.omega[i];
   if (p.kinematic[i]) {
-    xi = p.x_ref[i] + p.rod_offset;
+    xi = integrate::placed(p.x_ref[i], p.rod_offset);
     vi = p.rod_velocity;
   } else {
-    vi = p.v[i] + p.kick_v[i] * p.force[i];
-    xi = p.x[i] + p.dt * vi;
-    wi += p.kick_omega[i] * p.torque[i];
+    vi = integrate::kicked(p.v[i], p.kick_v[i], p.force[i]);
+    xi = integrate::drifted(p.x[i], p.dt, vi);
+    wi = integrate::kicked(wi, p.kick_omega[i], p.torque[i]);
     p.omega[i] = wi;
   }
   p.x[i] = xi;
@@ -84,14 +85,14 @@ std::size_t first_candidate(const WallResults& wall, std::size_t i) {
   if (p.kinematic[i]) {
     p.force[i] = f;
     p.torque[i] = torque;
-    xi = p.ahead.x_ref[i] + p.ahead.rod_offset;
+    xi = integrate::placed(p.ahead.x_ref[i], p.ahead.rod_offset);
     vi = p.ahead.rod_velocity;
   } else {
-    const Vec3 v_full = v + p.kick_v[i] * f;
-    const Vec3 w_full = wi + p.kick_omega[i] * torque;
-    vi = v_full + p.kick_v[i] * f;
-    xi = Vec3{xr.a, xr.b, xr.c} + p.ahead.dt * vi;
-    wi = w_full + p.kick_omega[i] * torque;
+    const Vec3 v_full = integrate::kicked(v, p.kick_v[i], f);
+    const Vec3 w_full = integrate::kicked(wi, p.kick_omega[i], torque);
+    vi = integrate::kicked(v_full, p.kick_v[i], f);
+    xi = integrate::drifted(Vec3{xr.a, xr.b, xr.c}, p.ahead.dt, vi);
+    wi = integrate::kicked(w_full, p.kick_omega[i], torque);
   }
   if (p.ahead.x_build != nullptr) {
     double& max_d2 = p.kinematic[i] ? moved.rod : moved.grains;

@@ -15,6 +15,7 @@
 
 #include "rodpull/core/vec3.hpp"
 #include "rodpull/engine/pair_forces.hpp"
+#include "rodpull/integrate/verlet.hpp"
 
 namespace rodpull {
 
@@ -150,8 +151,8 @@ template <class AddWalls>
   // The second half-kick of velocity Verlet, in the same pass: the wall forces used the
   // half-step velocity, and nothing later in the step reads v or omega.
   if (p.second_kick && grain) {
-    p.v[i] += p.kick_v[i] * f;
-    p.omega[i] += p.kick_omega[i] * torque;
+    p.v[i] = integrate::kicked(p.v[i], p.kick_v[i], f);
+    p.omega[i] = integrate::kicked(p.omega[i], p.kick_omega[i], torque);
   }
 }
 

@@ -9,6 +9,7 @@
 
 #include "rodpull/core/parallel.hpp"
 #include "rodpull/engine/pair_forces.hpp"
+#include "rodpull/integrate/verlet.hpp"
 
 namespace rodpull {
 
@@ -63,7 +64,7 @@ void Simulation::place_kinematic() {
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     if (!p_.kinematic[i]) continue;
-    p_.x[i] = x_ref_[i] + off;
+    p_.x[i] = integrate::placed(x_ref_[i], off);
     p_.v[i] = vel;
   }
 }
@@ -167,7 +168,7 @@ double Simulation::place_rod_after_carry() {
   const bool check = x_build.size() == p_.size();
   moved.rod = 0.0;
   for (const std::uint32_t i : derived_.kinematic) {
-    const Vec3 xi = x_ref_[i] + now.rod_offset;
+    const Vec3 xi = integrate::placed(x_ref_[i], now.rod_offset);
     packed_.set(i, xi, p_.radius[i], now.rod_velocity, p_.omega[i], p_.mass[i]);
     if (check) moved.rod = std::max(moved.rod, norm2(xi - x_build[i]));
   }

@@ -6,18 +6,18 @@
 
 #include "rodpull/core/parallel.hpp"
 #include "rodpull/engine/simulation.hpp"
+#include "rodpull/integrate/verlet.hpp"
 
 namespace rodpull {
 
 void Simulation::derive_kick_factors() {
   const std::size_t n = p_.size();
   if (kick_.dt == cfg_.dt && kick_.edits == particle_edits_ && kick_.v.size() == n) return;
-  const double half = 0.5 * cfg_.dt;
   kick_.v.resize(n);
   kick_.omega.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    kick_.v[i] = half / p_.mass[i];
-    kick_.omega[i] = half / sphere_inertia(p_.mass[i], p_.radius[i]);
+    kick_.v[i] = integrate::kick_factor(cfg_.dt, p_.mass[i]);
+    kick_.omega[i] = integrate::spin_kick_factor(cfg_.dt, p_.mass[i], p_.radius[i]);
   }
   kick_.dt = cfg_.dt;
   kick_.edits = particle_edits_;

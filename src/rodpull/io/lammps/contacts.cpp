@@ -11,6 +11,7 @@
 
 #include "rodpull/contact/hertz_history.hpp"
 #include "rodpull/core/error.hpp"
+#include "rodpull/integrate/verlet.hpp"
 #include "rodpull/io/lammps/dump.hpp"
 #include "rodpull/measure/stress.hpp"
 
@@ -133,7 +134,7 @@ std::size_t for_each_contact_frame(const std::filesystem::path& atoms, const std
       const RodPlacement at = rod(af.step);
       for (std::size_t i = 0; i < p.size(); ++i)
         if (p.kinematic[i]) {
-          p.x[i] = bed.x[i] + Vec3{0.0, 0.0, at.dz};
+          p.x[i] = integrate::placed(bed.x[i], Vec3{0.0, 0.0, at.dz});
           p.v[i] = {0.0, 0.0, at.vz};
           out.present[i] = 1;
         }
