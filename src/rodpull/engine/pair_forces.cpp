@@ -21,7 +21,7 @@ namespace {
 constexpr std::size_t kBlock = 64;
 constexpr std::size_t kLanes = 8;  // one AVX-512 vector of doubles
 /// How far ahead, in pairs, PairPass::prefetch asks for the second partners' rows: a block
-/// ahead did best on the full bed (32: 0.99x, 128: 1.00x of it).
+/// ahead did best on the full bed (bench/ENGINE.md, "Measured choices").
 constexpr std::size_t kPrefetch = 64;
 constexpr std::size_t kCacheLine = 64;
 /// What the law reads and writes on every lane, pairs and walls alike: relative velocity, the
@@ -378,7 +378,7 @@ template <bool Update, bool Avx512, bool Prefetch>
       // The block's history and effective masses, also a block ahead. They are read in
       // sequence, but the profile put a fifth of the law's samples on the first loads of the
       // history's lines: with the rows' requests and the results' stores the hardware does not
-      // bring them in time (full bed: 1.06-1.08x on 1 thread, 1.03x on 2).
+      // bring them in time (bench/ENGINE.md, "Measured choices", prefetch).
       if (k0 + kPrefetch + kBlock <= end) {
         const char* shear = reinterpret_cast<const char*>(pp.shear + k0 + kPrefetch);
         for (std::size_t byte = 0; byte < kBlock * sizeof(Vec3); byte += kCacheLine)

@@ -72,10 +72,9 @@ struct PairPass {
   double dt = 0.0;
   /// Ask for the second partners' rows a block ahead. In a large bed they come from memory:
   /// the second partner of a pair lies up to a cross-section of the bed above the first, the
-  /// leading edge of the rows the pass reads, and the hardware does not foresee it (full bed,
-  /// 51,546 particles: 1.07-1.14x on 1 thread, 1.02-1.04x on 2). In a small bed they are in
-  /// cache, and the requests only cost (4,348 particles: 0.97x). The pairs' history and
-  /// effective masses are asked for a block ahead too (full bed: 1.06-1.08x more on 1 thread).
+  /// leading edge of the rows the pass reads, and the hardware does not foresee it. In a small
+  /// bed they are in cache, and the requests only cost. The pairs' history and effective masses
+  /// are asked for a block ahead too (measured: bench/ENGINE.md, "Measured choices", prefetch).
   bool prefetch = false;
   /// Per-particle sums formed in the pass, where the pair's results are still in registers
   /// (Simulation::compute_forces): for each pair in pair order, -F and n x F_t are added to the

@@ -107,7 +107,7 @@ struct FinishPass : ParticleArrays {
     /// Ask for x_build this many particles ahead (the AVX-512 body; 0: not). Of the pass's
     /// streams only x_build is not read by the pair pass of the same particles just before it
     /// (Simulation's chunks), and in a bed larger than the caches its loads from memory were a
-    /// quarter of the pass (394,100 particles); a chunk ahead, 1.03x there (1 thread).
+    /// quarter of the pass (394,100 particles): bench/ENGINE.md, "Measured choices".
     std::size_t x_build_ahead = 0;
   } ahead;
 };

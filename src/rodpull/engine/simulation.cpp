@@ -21,9 +21,8 @@ constexpr std::uint64_t kBalancePeriod = 50;
 constexpr std::size_t kWallChunk = 1024;
 /// Beds from which the pair pass, the kick-drift pass and the finishing pass (its x_build) ask
 /// for their inputs ahead: where the rows (96 bytes a particle) exceed the L2 of the cores we
-/// measured on (1 MiB) by half again. Pair pass: gains measured at 51,546 and 394,100
-/// particles, a loss at 4,348. Kick-drift pass, 1 thread: 1.03x at 394,100 particles, 1.01x at
-/// 51,546. Finishing pass: 1.03x at 394,100. The sizes between are not measured.
+/// measured on (1 MiB) by half again: gains at 51,546 and 394,100 particles, a loss at 4,348
+/// (bench/ENGINE.md, "Measured choices", kPrefetchFrom).
 constexpr std::size_t kPrefetchFrom = 16384;
 /// Doubles between two threads' maxima of the displacement (thread_moved_): a cache line each.
 constexpr std::size_t kMovedStride = 8;
@@ -423,7 +422,7 @@ bool Simulation::compute_forces(Phase phase, const StepEvaluation& e) {
     // halo, and its share of the halos. Their velocities, spins and forces were last written by
     // this thread (in the last step's sums), so their lines are in its cache; drifting the
     // halos by their owners pulled them across cores, and left the top thread, which has more
-    // particles, drifting while the others waited (small bed, 2 threads: 1.02-1.05x).
+    // particles, drifting while the others waited (bench/ENGINE.md, "Measured choices").
     const auto first_half = [&](std::size_t begin, std::size_t end) {
       if (drift != nullptr)
         thread_moved_[kMovedStride * me] = std::max(thread_moved_[kMovedStride * me], drift_range(*drift, begin, end));

@@ -53,7 +53,7 @@ struct SimulationConfig {
   /// step (PairResults::skip); smaller ones gather the sums from the stored results, in the same
   /// order, so with the same bits. Every bed by default: with the next step's kick and drift in
   /// the finishing pass, the sums in the pass are faster even where the results are in cache
-  /// (4,348 particles: 1.15x on 1 thread, 1.02x on 2; before that pass, 0.95x and 0.89x).
+  /// (measured: bench/ENGINE.md, "Measured choices", pair_sums_from).
   std::size_t pair_sums_from = 0;
 };
 
