@@ -21,7 +21,9 @@ find_package(GSL REQUIRED)
 
 add_library(rodpull_options INTERFACE)
 target_compile_options(rodpull_options INTERFACE -Wall -Wextra -Wshadow)
-# CI builds with -Werror (scripts/test.sh): GCC 12 on Debian 12 builds the tree without a warning.
+# The release preset (the README's commands, CI) builds with -Werror: GCC 12 on Debian 12 builds
+# the tree without a warning. Another compiler may warn where GCC 12 does not: configure with
+# -DRODPULL_WERROR=OFF there.
 option(RODPULL_WERROR "Treat compiler warnings as errors" OFF)
 if(RODPULL_WERROR)
   target_compile_options(rodpull_options INTERFACE -Werror)

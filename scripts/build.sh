@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs what is missing, then configures and builds the release preset into build/.
-# RODPULL_WERROR=ON (as scripts/test.sh sets it) makes every compiler warning an error.
+# The release preset makes every compiler warning an error (RODPULL_WERROR; -DRODPULL_WERROR=OFF
+# for a compiler other than Debian 12's GCC 12).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
-cmake --preset release -DRODPULL_WERROR="${RODPULL_WERROR:-OFF}" >/dev/null
+cmake --preset release >/dev/null
 cmake --build --preset release

@@ -3,6 +3,5 @@
 # Extra arguments go to ctest (e.g. -L physics, -R Restitution).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# Warnings are errors here (CI runs this command): the tree builds without one on Debian 12.
-RODPULL_WERROR=ON scripts/build.sh
+scripts/build.sh
 ctest --preset release -j "$(nproc)" "$@"
