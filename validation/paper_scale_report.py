@@ -548,7 +548,10 @@ def main(results, out):
     h = fig7(ref, study, out)
     for line in claims(study, ref, h, out):
         print(line)
-    for line in shortcuts(pieces, ref, out):
+    # The shortcuts withdraw the bed of r1.42_phi0.620_s1 (validation/paper_scale.tsv): that piece
+    # is their reference, whichever replica lies closest to the paper's phi.
+    short_ref = next((p for p in study if p["piece"] == "r1.42_phi0.620_s1"), ref)
+    for line in shortcuts(pieces, short_ref, out):
         print(line)
     for line in replicas(study, out):
         print(line)
