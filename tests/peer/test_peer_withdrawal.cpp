@@ -237,20 +237,10 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
   // empty in the import, whose contact dumps give normal forces only.
   {
     const auto cells = [](const fs::path& file, const std::string& name) {
-      std::ifstream in(file);
-      std::string line;
-      std::getline(in, line);
-      std::vector<std::string> head, out;
-      for (std::stringstream h(line); std::getline(h, line, ',');) head.push_back(line);
-      const auto col = static_cast<std::size_t>(std::find(head.begin(), head.end(), name) - head.begin());
-      EXPECT_LT(col, head.size()) << name << " in " << file;
-      while (std::getline(in, line)) {
-        std::vector<std::string> row;
-        std::stringstream rs(line);
-        for (std::string c; std::getline(rs, c, ',');) row.push_back(c);
-        if (!line.empty() && line.back() == ',') row.emplace_back();
-        out.push_back(col < row.size() ? row[col] : "?");
-      }
+      const analysis::CsvTable t = analysis::read_csv(file.string());
+      const std::size_t col = t.require_column(name);
+      std::vector<std::string> out;
+      for (const auto& row : t.rows) out.push_back(row.at(col));
       return out;
     };
     const auto native = cells(dir / "rodpull_run" / "timeseries.csv", "rod_sliding_contacts");

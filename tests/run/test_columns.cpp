@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "rodpull/analysis/csv.hpp"
 #include "rodpull/run/columns.hpp"
 #include "rodpull/run/experiment.hpp"
 #include "rodpull/run/result_keys.hpp"
@@ -20,14 +21,6 @@
 
 namespace rodpull::test {
 namespace {
-
-std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream in(line);
-  std::string cell;
-  while (std::getline(in, cell, ',')) out.push_back(cell);
-  return out;
-}
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
@@ -53,10 +46,10 @@ TEST(TimeseriesColumns, HeaderAndRowFollowTheDeclaration) {
   x.force_y = 2e-5;
   const double unit = 1.0e-5;
   const run::TimeseriesRow row{x, unit, 4e-3, {5e-3, 6e-3}};
-  const auto names = split_csv(run::timeseries_header().substr(0, run::timeseries_header().size() - 1));
+  const auto names = analysis::split_csv_line(run::timeseries_header().substr(0, run::timeseries_header().size() - 1));
   const std::string line = run::timeseries_row(row);
   ASSERT_EQ(line.back(), '\n');
-  const auto cells = split_csv(line.substr(0, line.size() - 1));
+  const auto cells = analysis::split_csv_line(line.substr(0, line.size() - 1));
   const auto cols = run::timeseries_columns();
   ASSERT_EQ(names.size(), cols.size());
   ASSERT_EQ(cells.size(), cols.size());

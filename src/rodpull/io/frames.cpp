@@ -155,13 +155,7 @@ void FrameOutput::write(const Simulation& sim) {
   h5::write_dataset(f, "vertex", vertex.data(), n, 1, "1", "index of each particle (the XDMF Polyvertex topology)");
   h5::write_dataset(f, "id", id.data(), n, 1, "1", "particle id, as in the text dump (from 1)");
   h5::write_dataset(f, "type", type.data(), n, 1, "1", "1 grain, 2 rod sphere");
-  h5::write_dataset(f, "radius", p.radius.data(), n, 1, "m", "sphere radius");
-  h5::write_dataset(f, "mass", p.mass.data(), n, 1, "kg", "mass (the rod's spheres: as the scenario's rod.mass_rule)");
-  h5::write_vectors(f, "position", p.x, "m", "centre");
-  h5::write_vectors(f, "velocity", p.v, "m/s", "velocity");
-  h5::write_vectors(f, "angular_velocity", p.omega, "rad/s", "angular velocity");
-  h5::write_vectors(f, "force", p.force, "N", "total force at the last evaluation (contacts, walls, gravity)");
-  h5::write_vectors(f, "torque", p.torque, "N m", "total torque at the last evaluation");
+  h5::write_particle_state(f, p);
   h5::write_dataset(f, "stress", stress.data(), n, 9, "Pa",
                     "sigma_i of Eq. (3), (1/V_i) sum_j f_ij (x) r_ij, row-major xx xy xz yx ...; tension positive");
   h5::write_dataset(f, "pressure", pressure.data(), n, 1, "Pa", "P_i = -tr(sigma_i)/3, positive in compression");

@@ -10,6 +10,7 @@
 #include <fmt/core.h>
 
 #include "rodpull/core/error.hpp"
+#include "rodpull/core/particles.hpp"
 
 namespace rodpull::io::h5 {
 
@@ -128,6 +129,19 @@ template <class V>
 void write_vectors(hid_t loc, const char* name, const std::vector<V>& v, const char* unit, const char* description) {
   static_assert(sizeof(V) == 3 * sizeof(double));
   write_dataset(loc, name, reinterpret_cast<const double*>(v.data()), v.size(), 3, unit, description);
+}
+
+/// The particles' own state, as the state files (/particles) and the viewers' frames both hold it:
+/// radius, mass, position, velocity, angular velocity, force and torque.
+inline void write_particle_state(hid_t loc, const ParticleStore& p) {
+  const hsize_t n = p.size();
+  write_dataset(loc, "radius", p.radius.data(), n, 1, "m", "sphere radius");
+  write_dataset(loc, "mass", p.mass.data(), n, 1, "kg", "mass (the rod's spheres: as rod.mass_rule)");
+  write_vectors(loc, "position", p.x, "m", "centre");
+  write_vectors(loc, "velocity", p.v, "m/s", "velocity");
+  write_vectors(loc, "angular_velocity", p.omega, "rad/s", "angular velocity");
+  write_vectors(loc, "force", p.force, "N", "total force at the last evaluation (contacts, walls, gravity)");
+  write_vectors(loc, "torque", p.torque, "N m", "total torque at the last evaluation");
 }
 
 }  // namespace rodpull::io::h5

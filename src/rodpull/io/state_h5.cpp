@@ -115,13 +115,7 @@ void write_state(const std::string& path, const Simulation& sim, const std::stri
   h5::write_dataset(gp, "id", p.id.data(), n, 1, "1", "particle id (unique; the text dumps print id + 1)");
   h5::write_dataset(gp, "species", species.data(), n, 1, "1", "0 grain, 1 rod sphere");
   h5::write_dataset(gp, "kinematic", kin.data(), n, 1, "1", "1: position prescribed (the rod), never integrated");
-  h5::write_dataset(gp, "radius", p.radius.data(), n, 1, "m", "sphere radius");
-  h5::write_dataset(gp, "mass", p.mass.data(), n, 1, "kg", "mass (the rod's spheres: as rod.mass_rule)");
-  h5::write_vectors(gp, "position", p.x, "m", "centre");
-  h5::write_vectors(gp, "velocity", p.v, "m/s", "velocity");
-  h5::write_vectors(gp, "angular_velocity", p.omega, "rad/s", "angular velocity");
-  h5::write_vectors(gp, "force", p.force, "N", "total force at the last evaluation (contacts, walls, gravity)");
-  h5::write_vectors(gp, "torque", p.torque, "N m", "total torque at the last evaluation");
+  h5::write_particle_state(gp, p);
   H5Gclose(gp);
   const KinematicMotion& m = sim.kinematic_motion();
   const hid_t gr = create_group(f, "rod", "the rod's prescribed motion: x = reference_position + offset(step)");

@@ -40,6 +40,8 @@ measure::FieldSetup field_setup_of(const Scenario& s, double surface_z) {
   return f;
 }
 
+/// The free surface of a bed: H_s of measure::packing_fractions (where phi(z) falls to half its
+/// bulk value), or the fill height where that is not found [m].
 double surface_of(const Scenario& s, const ParticleStore& bed) {
   const double hs =
       measure::packing_fractions(bed, s.container_radius, s.rod.effective_diameter(), s.grain_diameter).surface_height;
@@ -169,9 +171,10 @@ json jamming_results(const Scenario& s, const fs::path& dir, const analysis::For
   return out;
 }
 
-/// result.json of a finished run directory.
-json results(const Scenario& s, const ParticleStore& before, const fs::path& dir,
-             const measure::FieldAccumulator& fields) {
+}  // namespace
+
+json run_results(const Scenario& s, const ParticleStore& before, const fs::path& dir,
+                 const measure::FieldAccumulator& fields) {
   analysis::RecordColumns cols;
   cols.displacement = "rod_displacement_m";
   const analysis::ForceRecord rec = analysis::read_force_record((dir / "timeseries.csv").string(), cols);
@@ -214,17 +217,8 @@ json results(const Scenario& s, const ParticleStore& before, const fs::path& dir
   return out;
 }
 
-}  // namespace
-
-json run_results(const Scenario& s, const ParticleStore& before, const std::string& dir,
-                 const measure::FieldAccumulator& fields) {
-  return results(s, before, dir, fields);
-}
-
 measure::FieldSetup field_setup(const Scenario& s, const ParticleStore& bed) {
   return field_setup_of(s, surface_of(s, bed));
 }
-
-double measured_surface(const Scenario& s, const ParticleStore& bed) { return surface_of(s, bed); }
 
 }  // namespace rodpull::run

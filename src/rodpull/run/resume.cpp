@@ -66,7 +66,7 @@ From where_to_continue(const fs::path& dir, const std::string& dir_name, const j
                        const scenario::Scenario& s, io::SavedState& ckpt) {
   From from;
   // Decide where to continue before touching anything.
-  const fs::path ckpt_path = dir / "checkpoints" / "latest.h5";
+  const fs::path ckpt_path = checkpoint_path(dir);
   if (fs::exists(dir / "timeseries.csv")) {
     from = From::finished;
   } else if (fs::exists(ckpt_path)) {

@@ -104,7 +104,7 @@ struct Observer {
 void write_checkpoint(const fs::path& dir, const Simulation& sim, const measure::FieldAccumulator& fields,
                       const std::string& toml, const io::WithdrawalCheckpoint& c) {
   io::write_field_state(field_state_path(dir, c.done).string(), fields);
-  io::write_state((dir / "checkpoints" / "latest.h5").string(), sim, toml, &c);
+  io::write_state(checkpoint_path(dir).string(), sim, toml, &c);
   for (const auto& e : fs::directory_iterator(dir / "checkpoints")) {
     const std::string name = e.path().filename().string();
     if (name.rfind("fields_state-", 0) == 0 && e.path() != field_state_path(dir, c.done)) fs::remove(e.path());
@@ -116,7 +116,7 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, co
   fs::create_directories(dir / "checkpoints");
   const fs::path ts_partial = dir / "timeseries.csv.partial";
   const std::string dump_path = (dir / "dumps" / "withdrawal.dump").string();
-  const std::string ckpt_path = (dir / "checkpoints" / "latest.h5").string();
+  const std::string ckpt_path = checkpoint_path(dir).string();
   // A resumed run cuts its outputs back to the checkpoint; the rows and frames after it are
   // written again, identically.
   if (from != nullptr)
@@ -216,7 +216,7 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, co
 /// result.json and run.json once timeseries.csv and final.h5 are complete.
 void finish(const Scenario& s, const Simulation& final_sim, const fs::path& dir, const RunStart& start,
             const PullOutcome& po, std::uint64_t start_step) {
-  const json res = run_results(s, io::read_state((dir / "bed.h5").string()).particles, dir.string(), *po.fields);
+  const json res = run_results(s, io::read_state((dir / "bed.h5").string()).particles, dir, *po.fields);
   write_json(dir / "result.json", res);
   json run = provenance(s);
   const double ps = po.wall_s > 0

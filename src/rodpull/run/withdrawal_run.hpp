@@ -11,6 +11,11 @@
 
 namespace rodpull::run {
 
+/// The withdrawal's checkpoint in a run directory, which `resume` continues from.
+inline std::filesystem::path checkpoint_path(const std::filesystem::path& dir) {
+  return dir / "checkpoints" / "latest.h5";
+}
+
 /// Withdraw from `sim` (fresh, or continuing the checkpoint `from`), then result.json and
 /// run.json. A fresh withdrawal first keeps its starting bed as dir/bed.h5 unless it is there.
 void pull_into(const scenario::Scenario& s, Simulation& sim, const std::filesystem::path& dir, const RunStart& start,

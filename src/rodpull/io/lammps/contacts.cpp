@@ -33,6 +33,7 @@ double normal_pair_forces(const LocalFrame& pf, const std::filesystem::path& pai
                           const ParticleStore& p, const std::vector<Vec3>& dv, const LammpsContactLaw& law,
                           ContactFrame& out) {
   require_pair_columns(pf, pairs);
+  const ContactParams normal{law.k_n, 0.0, law.gamma_n, 0.0, 0.0};  // the normal law's coefficients
   out.contacts.pairs.reserve(pf.rows());
   double fmax = 0.0, dmax = 0.0;
   for (std::size_t row = 0; row < pf.rows(); ++row) {
@@ -56,7 +57,6 @@ double normal_pair_forces(const LocalFrame& pf, const std::filesystem::path& pai
     // pair gran/hertz/history's normal force (the one law of contact/), with the force pass's
     // velocities.
     const double overlap = std::max(0.0, radsum - r), rinv = 1.0 / r;
-    const ContactParams normal{law.k_n, 0.0, law.gamma_n, 0.0, 0.0};
     const double reff = ri * rj / radsum;
     const double ccel = hertz_normal_ccel(rinv, rinv * rinv, overlap, reff,
                                           dot((p.v[i] - dv[i]) - (p.v[j] - dv[j]), del), meff, normal);
