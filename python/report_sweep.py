@@ -8,7 +8,9 @@ run, its axis values and every result.json key). Runs that differ only in simula
 replicas: each point is their mean, the error bar their standard deviation (a single run shows
 the standard deviation of its steady force, or for the jammed radius the spread of its crossings
 over the buried depths). Writes fig6a_force, fig6b_normal_force,
-fig6c_mu_jam and fig7c_jam_radius as PNG and PDF, and OUT_DIR/index.html. A quantity the runs
+fig6c_mu_jam and fig7c_jam_radius as PNG and PDF (and fig_vibration for a sweep over the
+container's vibration: <F>/<F>_0 and N_jam/N_jam,0 against Gamma at each frequency, the
+jammed radius beside), and OUT_DIR/index.html. A quantity the runs
 did not record is listed as missing on the index page rather than drawn.
 """
 import html
@@ -68,8 +70,69 @@ def points(rows, axes, ykey, yerr_key=None, scale=1.0):
     return out
 
 
+VIBRATION_AXES = ("vibration.gamma", "vibration.amplitude_m", "vibration.frequency_hz", "simulation.seed")
+
+
+def shaken_force(r):
+    """<F> of a run: over whole periods of its vibration where it has them, else the steady mean."""
+    f = number(r, "force_mean_whole_periods_N")
+    return f if np.isfinite(f) else number(r, "force_mean_N")
+
+
+def vibration_series(rows, axes, value):
+    """(label -> arrays gamma, ratio mean, ratio std): value(r) / value of the unshaken runs
+    (Gamma 0) with the same other axes, replicas (seed) merged, one series per frequency and
+    setting of the other axes."""
+    base, shaken = {}, {}
+    for r in rows:
+        key = tuple((a, r[a]) for a in axes if a not in VIBRATION_AXES)
+        if number(r, "vibration_gamma") == 0.0:
+            base.setdefault(key, []).append(value(r))
+        else:
+            shaken.setdefault((key, number(r, "vibration_frequency_hz")), {}).setdefault(
+                round(number(r, "vibration_gamma"), 9), []).append(value(r))
+    out = {}
+    for (key, f), by_gamma in sorted(shaken.items()):
+        ref = np.nanmean(base[key]) if key in base else float("nan")
+        label = f"f = {f:g} Hz" + "".join(f", {a.split('.')[-1]} {v}" for a, v in key)
+        g = sorted(by_gamma)
+        ratios = [np.array(by_gamma[x]) / ref for x in g]
+        out[label] = (np.array([0.0] + g), np.array([1.0] + [x.mean() for x in ratios]),
+                      np.array([0.0] + [x.std(ddof=1) if len(x) > 1 else 0.0 for x in ratios]))
+    return out
+
+
+def draw_vibration(rows, axes, out, written, missing):
+    if not any(number(r, "vibration_gamma") == 0.0 for r in rows):
+        missing.append("vibration figure: no unshaken run (vibration.gamma = 0) to normalise by")
+        return
+    fig, axs = plt.subplots(1, 3, figsize=(13, 4.2))
+    panels = [(shaken_force, r"$\langle F\rangle / \langle F\rangle_0$"),
+              (lambda r: number(r, "N_jam_N"), r"$N_{jam} / N_{jam,0}$")]
+    for ax, (value, ylabel) in zip(axs, panels):
+        for label, (g, y, ye) in vibration_series(rows, axes, value).items():
+            ax.errorbar(g, y, yerr=ye, fmt="o-", capsize=2, ms=5, label=label)
+        ax.axhline(1.0, color="0.6", lw=0.8)
+        ax.set_xlabel(r"$\Gamma = A (2\pi f)^2 / g$")
+        ax.set_ylabel(ylabel)
+        ax.legend(fontsize=7)
+    ax = axs[2]
+    for r in rows:
+        status = r.get("jam_radius_status", "")
+        y = number(r, "jam_radius_found_mean_m") / number(r, "grain_diameter_m")
+        if np.isfinite(y):
+            ax.plot(number(r, "vibration_gamma"), y, "o" if status == "measured" else "x", color="C0")
+    ax.set_xlabel(r"$\Gamma$")
+    ax.set_ylabel(r"jammed radius / $D_g$")
+    ax.set_title("o: measured, x: not a headline value", fontsize=8)
+    save_figure(fig, out, "fig_vibration",
+                r"The container vibrated during the withdrawal: $\langle F\rangle$ and $N_{jam}$ relative to the "
+                r"unshaken bed, and the jammed radius, against $\Gamma$", written)
+
+
 def main(sweep_dir, out_dir):
     sweep_dir, out = pathlib.Path(sweep_dir), pathlib.Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
     sweep = rodpull.load_sweep(sweep_dir)
     rows = sweep.finished.to_dict("records")
     if not rows:
@@ -124,6 +187,15 @@ def main(sweep_dir, out_dir):
              r"jammed radius $n = r_{jam}/D_g$", [(ratio_label, "n_jam", "n_jam_spread", "o-", 1.0)])
     else:
         missing.append("Fig. 7c: " + ", ".join(absent))
+
+    # A sweep over the container's vibration (issue 29): <F>/<F>_0 against Gamma at each
+    # frequency, with N_jam/N_jam,0 and the jammed radius beside it.
+    if any(a in axes for a in ("vibration.gamma", "vibration.amplitude_m", "vibration.frequency_hz")):
+        absent = needs("vibration_gamma", "force_mean_N")
+        if absent:
+            missing.append("vibration figure: " + ", ".join(absent))
+        else:
+            draw_vibration(rows, axes, out, written, missing)
 
     items = "".join(f'<h2>{html.escape(t)}</h2><img src="{n}.png" alt="{n}"><p><a href="{n}.pdf">PDF</a></p>'
                     for n, t in written)

@@ -188,3 +188,24 @@ def test_quiet_keeps_the_summary_and_the_whole_log(tmp_path):
     both = subprocess.run([rodpull.find_binary(), "run", "-q", "-v", "--out", str(tmp_path / "b")],
                           capture_output=True, text=True)
     assert both.returncode == 1 and "--quiet" in both.stderr and not (tmp_path / "b").exists()
+
+
+def test_vibration_sweep_shares_one_bed_and_draws_force_against_gamma(tmp_path):
+    from conftest import TINY
+    import pathlib
+    # Issue 29: the container's vibration as a sweep axis, Gamma 0 (the reference) and 3 at 2 kHz
+    # (20 periods over the 10 ms withdrawal): both pulls from one bed, the report's figure made.
+    lines = ["[sweep]", "threads_per_run = 1", "[set]"]
+    lines += [f'"{k}" = {v!r}' for k, v in TINY.items()]
+    lines += ['"vibration.frequency_hz" = 2000.0', "[axes]", '"vibration.gamma" = [0.0, 3.0]']
+    (tmp_path / "shake.toml").write_text("\n".join(lines) + "\n")
+    sweep = rodpull.sweep(tmp_path / "shake.toml", tmp_path / "out", jobs=1)
+    rows = sweep.finished.sort_values("vibration_gamma").to_dict("records")
+    assert [r["vibration_gamma"] for r in rows] == [0.0, 3.0]
+    assert len(list((tmp_path / "out" / "beds").iterdir())) == 1
+    assert math.isnan(rows[0]["force_mean_whole_periods_N"]) and rows[1]["vibration_periods_averaged"] >= 1
+    # A = Gamma g / (2 pi f)^2.
+    assert rows[1]["vibration_amplitude_m"] == pytest.approx(3.0 * 9.8 / (2 * math.pi * 2000.0) ** 2, rel=1e-12)
+    subprocess.run(["/usr/bin/python3", str(pathlib.Path(__file__).resolve().parents[1] / "report_sweep.py"), str(tmp_path / "out"),
+                    str(tmp_path / "report")], check=True)
+    assert (tmp_path / "report" / "fig_vibration.png").stat().st_size > 10000

@@ -129,3 +129,37 @@ TEST(Steady, Refusals) {
 
 }  // namespace
 }  // namespace rodpull::analysis
+
+namespace rodpull::analysis {
+namespace {
+
+// F = F0 + a sin(2 pi t / T + p) sampled 37 times a period (incommensurate with T): over whole
+// periods its mean is F0 to the trapezoids' error, O((dt/T)^2) of a, while a plain mean over a
+// window a third of a period longer is off by a/(2 pi (n + 1/3)) (1.3 % of a for n = 12).
+TEST(PeriodMean, WholePeriodsOfASinusoidAverageToItsOffset) {
+  const double f0 = 0.01, a = 0.004, period = 0.02, phase = 0.7;
+  ForceRecord r;
+  const double dt = period / 37.3;
+  for (double t = 0.0; t <= 0.3; t += dt) {
+    r.time_s.push_back(t);
+    r.force_N.push_back(f0 + a * std::sin(2.0 * M_PI * t / period + phase));
+  }
+  const double t0 = 0.3 - 12.3333 * period, t1 = r.time_s.back();
+  const auto pm = period_mean(r, t0, t1, period);
+  ASSERT_TRUE(pm.has_value());
+  EXPECT_EQ(pm->periods, 12u);
+  EXPECT_NEAR(pm->start_s, t1 - 12 * period, 1e-12);
+  EXPECT_NEAR(pm->force_mean_N, f0, 2e-3 * a);
+  double plain = 0.0;
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < r.time_s.size(); ++k)
+    if (r.time_s[k] >= t0) plain += r.force_N[k], ++n;
+  plain /= static_cast<double>(n);
+  EXPECT_GT(std::fabs(plain - f0), 5.0 * std::fabs(pm->force_mean_N - f0)) << "the plain mean must be the worse";
+  // No whole period in the window, or a window outside the record: none.
+  EXPECT_FALSE(period_mean(r, t1 - 0.5 * period, t1, period).has_value());
+  EXPECT_FALSE(period_mean(r, -1.0, t1, period).has_value());
+}
+
+}  // namespace
+}  // namespace rodpull::analysis

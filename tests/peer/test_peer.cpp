@@ -77,7 +77,8 @@ void count_sliding(const Simulation& sim, std::size_t& contacts, std::size_t& sl
 }
 
 /// Prepares the configuration, runs both engines from the same data file, returns both records.
-PeerRun run_both(const std::string& name) {
+/// `shaking`: the container's vibration over the compared steps (none by default).
+PeerRun run_both(const std::string& name, const Vibration& shaking = {}) {
   PeerRun r;
   const fs::path dir = fs::path(RODPULL_PEER_WORKDIR) / name;
   fs::remove_all(dir);
@@ -92,7 +93,8 @@ PeerRun run_both(const std::string& name) {
   prep.setup();
   prep.run(kPrepSteps);
   prep.set_kinematic_velocity({0.0, 0.0, kRodSpeed});
-  const SimulationConfig cfg = prep.config();
+  SimulationConfig cfg = prep.config();
+  cfg.container.vibration = shaking;
   const double rod_travel = kRodSpeed * cfg.dt * static_cast<double>(kTotalSteps);
   write_lammps_data(dir / "state.data", prep.particles(),
                     enclosing_box(prep.particles(), 5.0 * kD, rod_travel + 5.0 * kD), "rodpull peer test, mid-settling",
@@ -206,6 +208,47 @@ TEST_F(Peer, RodForceAgreesEveryStep) {
   std::printf("peer: rod force over %zu steps: max relative deviation %.3e (%.3e at step %llu)\n", compared, max_rel,
               at_end, static_cast<unsigned long long>(kTotalSteps));
   // Mid-settling, grains hit the rod intermittently: require a rod force on many steps.
+  EXPECT_GT(compared, 500u);
+  EXPECT_LT(max_rel, 1e-6);
+}
+
+// The container shaken vertically from the data file's step on (LAMMPS: fix wall/gran ... wiggle
+// z A period on both walls): 20 um at 1 kHz (Gamma 80, wall speed 0.13 m/s, 2.3 periods over the
+// compared steps), so that the floor hits the settling grains hard and the side wall slides
+// along the grains touching it. Everything compared as for the container at rest.
+TEST_F(Peer, ShakenContainerAgrees) {
+  Vibration shaking;
+  shaking.amplitude = 20e-6;
+  shaking.period = 1e-3;
+  shaking.axis = VibrationAxis::vertical;
+  shaking.first_step = 0;
+  shaking.end_step = ~std::uint64_t{0};
+  const PeerRun r = run_both("shaken_engine", shaking);
+  ASSERT_FALSE(r.lammps_at_force_step.empty());
+  ASSERT_FALSE(r.lammps_at_end.empty());
+  const double g = paper::gravity_m_s2;
+  double max_f = 0.0, max_dx = 0.0, max_rel = 0.0;
+  for (const auto& [id, l] : r.lammps_at_force_step) {
+    if (l.type != 1) continue;
+    const peer::DumpAtom& e = r.engine_at_force_step.at(id);
+    max_f = std::max(max_f, norm(e.f - l.f) / std::max(norm(l.f), r.mass.at(id) * g));
+  }
+  for (const auto& [id, l] : r.lammps_at_end) max_dx = std::max(max_dx, norm(r.engine_at_end.at(id).x - l.x) / kD);
+  std::size_t compared = 0;
+  for (std::uint64_t s = 1; s <= kTotalSteps; ++s) {
+    const auto l = r.lammps_rod_force.find(s);
+    ASSERT_NE(l, r.lammps_rod_force.end()) << "no LAMMPS rod force at step " << s;
+    if (norm(l->second) == 0.0) continue;
+    ++compared;
+    max_rel = std::max(max_rel, norm(r.engine_rod_force.at(s) - l->second) / norm(l->second));
+  }
+  std::printf(
+      "peer, shaken container: force at step %llu %.3e, position at step %llu %.3e d, rod force over %zu "
+      "steps %.3e\n",
+      static_cast<unsigned long long>(kForceStep), max_f, static_cast<unsigned long long>(kTotalSteps), max_dx,
+      compared, max_rel);
+  EXPECT_LT(max_f, 1e-9);
+  EXPECT_LT(max_dx, 1e-8);
   EXPECT_GT(compared, 500u);
   EXPECT_LT(max_rel, 1e-6);
 }

@@ -399,6 +399,50 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
   fs::remove_all(broken);
 }
 
+// The container shaken vertically through the whole withdrawal (vibration.*: Gamma 10 at 1 kHz,
+// A = 2.5 um, wall speed 1.6 cm/s, 16 times the pull's), 2,020 steps from the shared small bed:
+// exported as fix wall/gran ... wiggle z on both walls, run by lmp and imported, against
+// rodpull's own pull. The force records agree to round-off, the container's displacement columns
+// (the import computes them from the scenario, rodpull from its engine) to the last bits, and so
+// do <F> over whole periods and the fields. The F_end window is half the record: a whole period.
+TEST_F(PeerWithdrawal, ShakenWithdrawalFromTheSharedSmallBedAgrees) {
+  const fs::path dir = fresh("shaken");
+  const std::string sets =
+      " --set withdrawal.travel_m=2e-6 --set output.sample_every=10 --set measure.field_every=500"
+      " --set vibration.frequency_hz=1000 --set vibration.gamma=10 --set output.steady_window_fraction=0.5";
+  withdraw_with_both(dir, sets);
+  if (HasFatalFailure()) return;
+  const Record l = read_timeseries(dir / "lammps_run" / "timeseries.csv");
+  const Record r = read_timeseries(dir / "rodpull_run" / "timeseries.csv");
+  ASSERT_EQ(l.step.size(), r.step.size());
+  ASSERT_GE(r.step.back() - r.step.front(), 2000.0);
+  double fmax = 0.0, max_df = 0.0;
+  for (std::size_t i = 0; i < r.step.size(); ++i) {
+    fmax = std::max(fmax, std::fabs(r.force[i]));
+    max_df = std::max(max_df, std::fabs(l.force[i] - r.force[i]));
+  }
+  const analysis::CsvTable lt = analysis::read_csv((dir / "lammps_run" / "timeseries.csv").string());
+  const analysis::CsvTable rt = analysis::read_csv((dir / "rodpull_run" / "timeseries.csv").string());
+  const std::size_t lc = lt.require_column("container_displacement_m"),
+                    rc = rt.require_column("container_displacement_m");
+  double amplitude = 0.0, max_dc = 0.0;
+  for (std::size_t i = 0; i < rt.rows.size(); ++i) {
+    amplitude = std::max(amplitude, rt.number(i, rc));
+    max_dc = std::max(max_dc, std::fabs(lt.number(i, lc) - rt.number(i, rc)));
+  }
+  std::printf("peer shaken withdrawal: %zu samples, max |dF| / max |F| = %.3e, container swing %.3g m, |d| %.3g\n",
+              r.step.size(), max_df / fmax, amplitude, max_dc);
+  EXPECT_LT(max_df / fmax, 1e-6);
+  const double a = 10.0 * 9.8 / std::pow(2.0 * M_PI * 1000.0, 2.0);
+  EXPECT_NEAR(amplitude, 2.0 * a, 0.01 * a) << "the container must swing 2 A";
+  EXPECT_EQ(max_dc, 0.0);
+  const json lr = read_json(dir / "lammps_run" / "result.json"), rr = read_json(dir / "rodpull_run" / "result.json");
+  EXPECT_EQ(rr["vibration_periods_averaged"].get<int>(), lr["vibration_periods_averaged"].get<int>());
+  EXPECT_NEAR(lr["force_mean_whole_periods_N"].get<double>(), rr["force_mean_whole_periods_N"].get<double>(),
+              1e-6 * fmax);
+  expect_same_fields(dir / "rodpull_run", dir / "lammps_run", kFieldTolerance);
+}
+
 TEST_F(PeerWithdrawal, OwnMassRodWithoutFixFreezeGivesTheSameRecord) {
   // rod.mass_rule = own_mass: a plain fix move, the rod force from compute reduce over the rod's
   // stored forces (no fix freeze). Rod contacts are then almost undamped: half the time step.

@@ -70,6 +70,16 @@ const BadCase kCases[] = {
     {"millimetres_out_of_range", "[grains]\ndiameter_m = 1.6\n", "", "grains.diameter_m", "1.6 mm is 0.0016 m"},
     {"key_without_its_unit", nullptr, "--set withdrawal.speed=1e-3", "unknown key 'withdrawal.speed'",
      "did you mean 'withdrawal.speed_m_s'"},
+    // Issue 29: the container's vibration.
+    {"vibration_without_frequency", "[vibration]\ngamma = 1.0\n", "", "vibration.frequency_hz", "(0, 1e5] Hz"},
+    {"vibration_gamma_and_amplitude_disagree", "[vibration]\nfrequency_hz = 1000.0\ngamma = 1.0\namplitude_m = 0.01\n",
+     "", "vibration.amplitude_m", "give one of them"},
+    {"vibration_before_the_rest", "[vibration]\nfrequency_hz = 1000.0\ngamma = 1.0\nstart_s = -0.001\n", "",
+     "vibration.start_s", "withdrawal.rest_steps"},
+    {"vibration_too_fast", "[vibration]\nfrequency_hz = 100000.0\ngamma = 1.0\n", "", "vibration.frequency_hz",
+     "steps a period"},
+    {"vibration_longer_than_the_window", "[vibration]\nfrequency_hz = 5.0\ngamma = 1.0\n", "",
+     "output.steady_window_fraction", "one period"},
 };
 
 class BadScenario : public ::testing::TestWithParam<BadCase> {};

@@ -58,6 +58,42 @@ TEST(LammpsCli, ForceControlledWithdrawalIsRefusedAndNothingWritten) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// A vibration LAMMPS cannot express is refused with the keys and the reason, and nothing written:
+// horizontal (fix wall/gran wiggles a zcylinder only along z), with the preparation (the walls
+// would be defined anew), or starting after the withdrawal's first step (wiggle starts with its fix).
+TEST(LammpsCli, VibrationLammpsCannotExpressIsRefusedAndNothingWritten) {
+  const fs::path bed = exported_scenario("vibration") / "initial.data";
+  const std::string shake = " --set vibration.frequency_hz=200 --set vibration.gamma=1";
+  struct Case {
+    std::string name, args, says;
+  };
+  const Case cases[] = {
+      {"horizontal", " --bed " + bed.string() + shake + " --set vibration.direction=horizontal", "wiggle z"},
+      {"prepare", shake, "export-lammps --bed"},
+      {"late", " --bed " + bed.string() + shake + " --set vibration.start_s=1e-4", "whole withdrawal"},
+  };
+  for (const Case& c : cases) {
+    const fs::path out = fresh("vibration_" + c.name);
+    const auto o = run_cli("export-lammps --out " + out.string() + kSmall + c.args);
+    EXPECT_EQ(o.rc, 1) << c.name << ": " << o.output;
+    EXPECT_NE(o.output.find("vibration"), std::string::npos) << c.name << ": " << o.output;
+    EXPECT_NE(o.output.find(c.says), std::string::npos) << c.name << ": " << o.output;
+    EXPECT_FALSE(fs::exists(out)) << c.name;
+  }
+  // A vertical vibration over the whole withdrawal is written as wiggle on both walls.
+  const fs::path out = fresh("vibration_vertical");
+  const auto o = run_cli("export-lammps --out " + out.string() + kSmall + " --bed " + bed.string() + shake);
+  ASSERT_EQ(o.rc, 0) << o.output;
+  std::ifstream deck(out / "in.rodpull");
+  const std::string text{std::istreambuf_iterator<char>(deck), std::istreambuf_iterator<char>()};
+  std::size_t wiggles = 0;
+  for (std::size_t at = text.find(" wiggle z "); at != std::string::npos; at = text.find(" wiggle z ", at + 1))
+    ++wiggles;
+  EXPECT_EQ(wiggles, 2u) << text;
+  fs::remove_all(out);
+  fs::remove_all(bed.parent_path());
+}
+
 TEST(LammpsCli, ExistingOutputDirectoryIsNeverTouched) {
   const fs::path out = fresh("existing");
   fs::create_directories(out);

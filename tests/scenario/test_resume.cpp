@@ -29,12 +29,14 @@ namespace fs = std::filesystem;
 using test::run_cli;
 
 // The small bed of test_experiment, a withdrawal of 18000 steps (about 35 neighbour
-// rebuilds, each re-sorting the particles) with a checkpoint every 2000.
+// rebuilds, each re-sorting the particles) with a checkpoint every 2000, the container shaken
+// vertically throughout (Gamma 2 at 1 kHz: the resumed run must put the walls where they were
+// and give them the velocity they had; a container at rest is the same path with A = 0).
 const std::vector<std::string> kArgs = {
     "container.diameter_m=0.012", "container.fill_height_m=0.02",       "rod.depth_m=0.008",
     "rod.above_m=0.004",          "preparation.relax_block_steps=5000", "preparation.final_steps=5000",
     "withdrawal.travel_m=1.8e-5", "output.checkpoint_every=2000",       "output.dump_every=5000",
-    "output.sample_every=100"};
+    "output.sample_every=100",    "vibration.frequency_hz=1000",        "vibration.gamma=2"};
 
 std::string set_args() {
   std::string out;

@@ -137,7 +137,7 @@ TEST(LammpsContacts, PressureOfExplicitForcesIsThePressureOfTheEngine) {
   const fs::path pairs = write_text("rodpull_contacts_pairs2.txt", pair_dump(sim, 40));
   const auto want = measure::particle_pressure(sim);
   io::for_each_contact_frame(atoms, pairs, sim.particles(), 1, law_of(sim), false, {}, [&](const io::ContactFrame& f) {
-    const auto got = measure::particle_pressure(*f.particles, sim.config().container, f.contacts);
+    const auto got = measure::particle_pressure(*f.particles, sim.config().container, sim.container_pose(), f.contacts);
     for (std::size_t i = 0; i < got.size(); ++i)
       EXPECT_NEAR(got[i], want[i], 1e-12 * std::fabs(want[i])) << "particle " << i;
   });
@@ -238,7 +238,7 @@ TEST(Stress, ExplicitContactForcesFollowEquationThree) {
   c.pairs.push_back({0, 1, {-fn, 0, 0}});  // repulsion: the force on 0 points away from 1
   c.wall_side.assign(2, Vec3{});
   c.wall_floor = {{0, 0, fw}, {0, 0, 0}};
-  const auto s = measure::particle_stress(p, box, c);
+  const auto s = measure::particle_stress(p, box, box.home(), c);
   const double V1 = 4.0 / 3.0 * std::numbers::pi * R1 * R1 * R1, V2 = 4.0 / 3.0 * std::numbers::pi * R2 * R2 * R2;
   EXPECT_NEAR(s[0](0, 0), -(R1 - delta / 2) * fn / V1, 1e-12 * fn / V1 * R1);
   EXPECT_NEAR(s[1](0, 0), -(R2 - delta / 2) * fn / V2, 1e-12 * fn / V2 * R2);
@@ -246,9 +246,9 @@ TEST(Stress, ExplicitContactForcesFollowEquationThree) {
   EXPECT_EQ(s[1](2, 2), 0.0);
   measure::StressOptions no_walls;
   no_walls.include_walls = false;
-  EXPECT_EQ(measure::particle_stress(p, box, c, no_walls)[0](2, 2), 0.0);
+  EXPECT_EQ(measure::particle_stress(p, box, box.home(), c, no_walls)[0](2, 2), 0.0);
   c.pairs.push_back({0, 5, {1, 0, 0}});
-  EXPECT_THROW((void)measure::particle_stress(p, box, c), RunError);
+  EXPECT_THROW((void)measure::particle_stress(p, box, box.home(), c), RunError);
 }
 
 }  // namespace

@@ -76,19 +76,17 @@ Deviation compare(const Simulation& sim, const ReferenceStepper& ref) {
   return d;
 }
 
-// 8,000 steps (the rod at rest, then pulled up): grains thrown at the rod and at the wall, falling
-// onto the floor, rolling and sliding on each other. Both follow the same equations in the same
-// order of operations per contact but sum each particle's contacts in another order, so they may
-// differ by rounding: measured, positions agree exactly, velocities to 4e-17 m/s and forces to
-// 3e-15 of the largest, on 1 and 2 threads. A wrong sign of one partner's torque in the reference
-// fails at step 343.
-TEST(ReferenceStepper, SimulationStepDoesWhatTheWrittenOutStepDoes) {
+/// Simulation and ReferenceStepper side by side for 8,000 steps (the rod at rest, then pulled
+/// up), on 1 and 2 threads, with the container shaken as `shaking` says (or at rest).
+void expect_step_does_what_the_written_out_step_does(const Vibration& shaking) {
   for (const int threads : {1, 2}) {
     SimulationConfig cfg;
     const ParticleStore p = cup_with_rod(cfg);
+    cfg.container.vibration = shaking;
     omp_set_num_threads(threads);
     Simulation sim(cfg, p);
     ReferenceStepper ref(cfg, p);
+    const double grain_weight = p.mass.back() * paper::gravity_m_s2;
     sim.setup();
     ref.setup();
     double moved = 0.0;
@@ -105,7 +103,9 @@ TEST(ReferenceStepper, SimulationStepDoesWhatTheWrittenOutStepDoes) {
       ref.step();
       // The rod's force is kept by every step, skipped or not.
       rod = rod || norm(ref.kinematic_force()) > 0.0;
-      ASSERT_LE(norm(sim.kinematic_force() - ref.kinematic_force()), 1e-12 * norm(ref.kinematic_force()))
+      // Relative to the force, or to a grain's weight where the rod is barely touched.
+      ASSERT_LE(norm(sim.kinematic_force() - ref.kinematic_force()),
+                1e-12 * std::max(norm(ref.kinematic_force()), grain_weight))
           << "rod force at step " << k + 1;
       if (k % 50 == 49) {
         const Deviation d = compare(sim, ref);
@@ -128,6 +128,38 @@ TEST(ReferenceStepper, SimulationStepDoesWhatTheWrittenOutStepDoes) {
                                       << " and the floor " << floor;
     omp_set_num_threads(1);
   }
+}
+
+// Grains thrown at the rod and at the wall, falling onto the floor, rolling and sliding on each
+// other. Both follow the same equations in the same order of operations per contact but sum
+// each particle's contacts in another order, so they may differ by rounding: measured, positions
+// agree exactly, velocities to 4e-17 m/s and forces to 3e-15 of the largest, on 1 and 2 threads.
+// A wrong sign of one partner's torque in the reference fails at step 343.
+TEST(ReferenceStepper, SimulationStepDoesWhatTheWrittenOutStepDoes) {
+  expect_step_does_what_the_written_out_step_does(Vibration{});
+}
+
+/// A shaking of the cup while the grains fall and the rod is pulled: 0.15 mm, one and a half
+/// skins (so the wall candidates must allow for the excursion), at 500 Hz (Gamma 150: a test of
+/// the bookkeeping, not of physics), for three periods from step 1,000, then at rest again.
+Vibration cup_shaking(VibrationAxis axis) {
+  Vibration v;
+  v.amplitude = 0.15e-3;
+  v.period = 1.0 / 500.0;
+  v.axis = axis;
+  v.first_step = 1000;
+  v.end_step = v.first_step + static_cast<std::uint64_t>(std::llround(3.0 * v.period / paper::time_step()));
+  return v;
+}
+
+// The walls move in the wall pass's vector lanes and in the scalar evaluation outside a step;
+// the reference moves them in the plain law.
+TEST(ReferenceStepper, ShakenContainerVertically) {
+  expect_step_does_what_the_written_out_step_does(cup_shaking(VibrationAxis::vertical));
+}
+
+TEST(ReferenceStepper, ShakenContainerHorizontally) {
+  expect_step_does_what_the_written_out_step_does(cup_shaking(VibrationAxis::horizontal));
 }
 
 }  // namespace

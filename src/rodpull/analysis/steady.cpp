@@ -1,5 +1,6 @@
 #include "rodpull/analysis/steady.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/core.h>
@@ -121,6 +122,33 @@ double steady_displacement(const ForceRecord& r, const SteadyForce& s) {
   double sum = 0;
   for (std::size_t i = s.first_index; i < r.displacement_m.size(); ++i) sum += r.displacement_m[i];
   return sum / static_cast<double>(s.sample_count) - r.displacement_m.front();
+}
+
+std::optional<PeriodMean> period_mean(const ForceRecord& r, double t0, double t1, double period) {
+  const std::vector<double>& t = r.time_s;
+  const std::vector<double>& f = r.force_N;
+  if (t.size() < 2 || !(period > 0.0) || t0 < t.front() || t1 > t.back() || t1 <= t0) return std::nullopt;
+  const auto n = static_cast<std::size_t>(std::floor((t1 - t0) / period * (1.0 + 1e-12)));
+  if (n == 0) return std::nullopt;
+  const double a = t1 - static_cast<double>(n) * period;
+  // F linearly interpolated at time x (t.front() <= x <= t.back()).
+  const auto at = [&](double x) {
+    const auto k = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), x) - t.begin());
+    if (k == 0) return f.front();
+    if (k >= t.size()) return f.back();
+    const double w = (x - t[k - 1]) / (t[k] - t[k - 1]);
+    return f[k - 1] + w * (f[k] - f[k - 1]);
+  };
+  double integral = 0.0, prev_t = a, prev_f = at(a);
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (t[k] <= a) continue;
+    if (t[k] > t1) break;
+    integral += 0.5 * (prev_f + f[k]) * (t[k] - prev_t);
+    prev_t = t[k];
+    prev_f = f[k];
+  }
+  if (prev_t < t1) integral += 0.5 * (prev_f + at(t1)) * (t1 - prev_t);
+  return PeriodMean{integral / (t1 - a), n, a};
 }
 
 }  // namespace rodpull::analysis

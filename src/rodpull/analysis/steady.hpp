@@ -67,4 +67,17 @@ std::optional<YieldPoint> find_yield(const ForceRecord& record);
 /// the buried depth at measurement is h = h0 − this (spec decision D7).
 double steady_displacement(const ForceRecord& record, const SteadyForce& steady);
 
+/// The mean of F over whole periods of a periodic forcing (a vibrated container): over the last
+/// n = floor((t1 - t0) / period) periods before t1, [t1 - n period, t1], as the time integral of
+/// the record (trapezoids, the start interpolated) divided by n period. A plain mean over a
+/// window that holds a fraction of a period more is biased by that fraction's part of the
+/// oscillation.
+struct PeriodMean {
+  double force_mean_N = 0;  ///< [N]
+  std::size_t periods = 0;  ///< n
+  double start_s = 0;       ///< t1 - n period [s]
+};
+/// std::nullopt when [t0, t1] holds no whole period, or lies outside the record.
+std::optional<PeriodMean> period_mean(const ForceRecord& record, double t0, double t1, double period);
+
 }  // namespace rodpull::analysis

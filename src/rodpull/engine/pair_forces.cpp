@@ -517,14 +517,15 @@ template <bool Update, WallKind Wall>
       const PackedRow& xr = wp.position_radius[i];
       const PackedRow& vm = wp.velocity[i];
       const PackedRow& w = wp.spin[i];
-      blk.x[b] = xr.a;
-      blk.y[b] = xr.b;
+      // Relative to the container's axis and velocity, as side_contact and wall_force.
+      blk.x[b] = xr.a - wp.axis_x;
+      blk.y[b] = xr.b - wp.axis_y;
       blk.z[b] = xr.c;
       blk.rad[b] = xr.d;
       blk.mass[b] = vm.d;
-      blk.vx[b] = vm.a;
-      blk.vy[b] = vm.b;
-      blk.vz[b] = vm.c;
+      blk.vx[b] = vm.a - wp.wall_velocity.x;
+      blk.vy[b] = vm.b - wp.wall_velocity.y;
+      blk.vz[b] = vm.c - wp.wall_velocity.z;
       // wall_force passes radius * omega as the law's R_i omega_i + R_j omega_j.
       blk.wx[b] = w.a * xr.d;
       blk.wy[b] = w.b * xr.d;

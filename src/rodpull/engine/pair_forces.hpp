@@ -109,10 +109,15 @@ struct WallPass {
   Vec3* n_cross_ft = nullptr;  ///< per candidate: n x F_t
   ContactParams law;
   double dt = 0.0;
+  /// Where the container is and how fast it moves (geometry/container.hpp, ContainerPose): the
+  /// cylinder's axis, subtracted from the grains' x and y, and the walls' velocity, subtracted
+  /// from theirs. Zero for a container at rest, which leaves the bits of a fixed wall.
+  double axis_x = 0.0, axis_y = 0.0;
+  Vec3 wall_velocity{};
 };
 
-/// The container's walls (geometry/container.hpp): the cylinder's radius or the floor's height
-/// goes with it.
+/// The container's walls (geometry/container.hpp): the cylinder's radius or the floor's present
+/// height goes with it.
 enum class WallKind { cylinder, floor };
 
 /// Wall contacts of candidates [begin, end), with the same bits as wall_force() of

@@ -83,20 +83,23 @@ void ReferenceStepper::evaluate(bool update) {
     }
   shear_ = std::move(kept);
   const Container& box = cfg_.container;
+  const ContainerPose pose = box.pose_at(step_, cfg_.dt);
   kinematic_force_ = {};
   for (std::size_t i = 0; i < n; ++i) {
     if (p_.kinematic[i]) {
       kinematic_force_ += force[i];
     } else {
       if (box.radius > 0.0) {
-        const ContactForce cf = wall_force(cylinder_contact(p_.x[i], p_.radius[i], box.radius), p_.radius[i],
-                                           p_.mass[i], p_.v[i], p_.omega[i], shear_side_[i], box.wall, cfg_.dt, update);
+        const ContactForce cf =
+            wall_force(side_contact(p_.x[i], p_.radius[i], box, pose), p_.radius[i], p_.mass[i], p_.v[i], p_.omega[i],
+                       shear_side_[i], box.wall, cfg_.dt, update, pose.velocity);
         force[i] += cf.force;
         torque[i] -= p_.radius[i] * cf.n_cross_ft;
       }
       if (box.has_floor) {
-        const ContactForce cf = wall_force(floor_contact(p_.x[i], p_.radius[i], box.floor_z), p_.radius[i], p_.mass[i],
-                                           p_.v[i], p_.omega[i], shear_floor_[i], box.wall, cfg_.dt, update);
+        const ContactForce cf =
+            wall_force(floor_contact(p_.x[i], p_.radius[i], pose.floor_z), p_.radius[i], p_.mass[i], p_.v[i],
+                       p_.omega[i], shear_floor_[i], box.wall, cfg_.dt, update, pose.velocity);
         force[i] += cf.force;
         torque[i] -= p_.radius[i] * cf.n_cross_ft;
       }

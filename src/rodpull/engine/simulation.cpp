@@ -237,6 +237,8 @@ bool Simulation::compute_forces(Phase phase, const StepEvaluation& e) {
                       dt,
                       n >= kPrefetchFrom};
   const Container& box = cfg_.container;
+  // The container where it is at this step's positions (a vibrated container moves).
+  const ContainerPose pose = container_pose();
   const Vec3 g = cfg_.gravity;
   const double drag = cfg_.drag;
   // The wall contacts of a step, for the grains that can touch a wall (derive_from_list).
@@ -250,7 +252,10 @@ bool Simulation::compute_forces(Phase phase, const StepEvaluation& e) {
                     force.data(),
                     ncf.data(),
                     box.wall,
-                    dt};
+                    dt,
+                    pose.axis_x,
+                    pose.axis_y,
+                    pose.velocity};
   };
   const WallPass side_pass = wall_pass(wall_shear_cand_side_, wall_cf_side_, derived_.side_candidates, wall_ncf_side_);
   const WallPass floor_pass =
@@ -332,19 +337,19 @@ bool Simulation::compute_forces(Phase phase, const StepEvaluation& e) {
           return no_history;
         };
         if (box.radius > 0.0) {
-          const WallContact c = cylinder_contact(x[i], rad[i], box.radius);
-          const ContactForce cf =
-              wall_force(c, rad[i], mass[i], v[i], om[i],
-                         history(derived_.side_candidates, wall_shear_cand_side_, side_slot), box.wall, dt, false);
+          const WallContact c = side_contact(x[i], rad[i], box, pose);
+          const ContactForce cf = wall_force(c, rad[i], mass[i], v[i], om[i],
+                                             history(derived_.side_candidates, wall_shear_cand_side_, side_slot),
+                                             box.wall, dt, false, pose.velocity);
           wall_force_side_[i] = cf.force;
           force += cf.force;
           torque -= rad[i] * cf.n_cross_ft;
         }
         if (box.has_floor) {
-          const WallContact c = floor_contact(x[i], rad[i], box.floor_z);
-          const ContactForce cf =
-              wall_force(c, rad[i], mass[i], v[i], om[i],
-                         history(derived_.floor_candidates, wall_shear_cand_floor_, floor_slot), box.wall, dt, false);
+          const WallContact c = floor_contact(x[i], rad[i], pose.floor_z);
+          const ContactForce cf = wall_force(c, rad[i], mass[i], v[i], om[i],
+                                             history(derived_.floor_candidates, wall_shear_cand_floor_, floor_slot),
+                                             box.wall, dt, false, pose.velocity);
           wall_force_floor_[i] = cf.force;
           force += cf.force;
           torque -= rad[i] * cf.n_cross_ft;
@@ -476,7 +481,7 @@ bool Simulation::compute_forces(Phase phase, const StepEvaluation& e) {
         if (update_history) {
           const std::size_t side_end = first_candidate(side, b), floor_end = first_candidate(floor, b);
           evaluate_walls(side_pass, WallKind::cylinder, box.radius, side_at, side_end, true);
-          evaluate_walls(floor_pass, WallKind::floor, box.floor_z, floor_at, floor_end, true);
+          evaluate_walls(floor_pass, WallKind::floor, pose.floor_z, floor_at, floor_end, true);
           side_at = side_end;
           floor_at = floor_end;
         }

@@ -117,6 +117,8 @@ class Simulation {
   [[nodiscard]] SimulationConfig& config() { return cfg_; }
   [[nodiscard]] std::uint64_t step_count() const { return step_; }
   [[nodiscard]] double time() const { return static_cast<double>(step_) * cfg_.dt; }
+  /// Where the container is at the present step (it moves only while it is vibrated).
+  [[nodiscard]] ContainerPose container_pose() const { return cfg_.container.pose_at(step_, cfg_.dt); }
   void set_step_count(std::uint64_t s) { step_ = s; }
   [[nodiscard]] const NeighborList& neighbors() const { return nl_; }
   [[nodiscard]] NeighborList& neighbors() { return nl_; }
@@ -305,6 +307,9 @@ class Simulation {
   struct Derived {
     std::uint64_t generation = ~std::uint64_t{0};
     KinematicMass rule = KinematicMass::infinite;
+    /// The container's excursion the wall candidates allow for (Vibration::reach, its axis).
+    double vibration_reach = 0.0;
+    VibrationAxis vibration_axis = VibrationAxis::vertical;
     std::vector<double> m_eff;
     /// The wall candidates of each wall, ascending (the wall pass, evaluate_walls).
     std::vector<std::uint32_t> side_candidates, floor_candidates;

@@ -24,7 +24,10 @@ void Simulation::derive_kick_factors() {
 }
 
 void Simulation::derive_from_list() {
-  if (derived_.generation == nl_.generation() && derived_.rule == cfg_.kinematic_mass) return;
+  const Vibration& shaking = cfg_.container.vibration;
+  if (derived_.generation == nl_.generation() && derived_.rule == cfg_.kinematic_mass &&
+      derived_.vibration_reach == shaking.reach() && derived_.vibration_axis == shaking.axis)
+    return;
   // The wall histories by particle (by the old candidates' indices, before the new ones replace
   // them), for the new candidates to take up below.
   std::vector<Vec3> side_history = wall_shear_side(), floor_history = wall_shear_floor();
@@ -54,6 +57,11 @@ void Simulation::derive_from_list() {
   const std::vector<Vec3>& xb = nl_.positions_at_build();
   const Container& box = cfg_.container;
   const double reach = nl_.skin();
+  // A vibrated container comes up to vibration.reach() closer along its axis than at home, where
+  // the gaps below are measured: the candidates include that much more.
+  const bool shaken_up = box.vibration.axis == VibrationAxis::vertical;
+  const double side_reach = reach + (shaken_up ? 0.0 : box.vibration.reach());
+  const double floor_reach = reach + (shaken_up ? box.vibration.reach() : 0.0);
   derived_.side_candidates.clear();
   derived_.floor_candidates.clear();
   // Work of each particle in a force evaluation, in rough units of a quarter pair: its pairs as
@@ -66,8 +74,8 @@ void Simulation::derive_from_list() {
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& x = xb.size() == n ? xb[i] : p_.x[i];
     const double gap = box.radius - std::sqrt(x.x * x.x + x.y * x.y);
-    const bool near_side = !kin[i] && box.radius > 0.0 && gap <= rad[i] + reach;
-    const bool near_floor = !kin[i] && box.has_floor && std::fabs(x.z - box.floor_z) <= rad[i] + reach;
+    const bool near_side = !kin[i] && box.radius > 0.0 && gap <= rad[i] + side_reach;
+    const bool near_floor = !kin[i] && box.has_floor && std::fabs(x.z - box.floor_z) <= rad[i] + floor_reach;
     if (near_side)
       derived_.side_candidates.push_back(static_cast<std::uint32_t>(i));
     else
@@ -94,6 +102,8 @@ void Simulation::derive_from_list() {
   derived_.ranges.clear();
   derived_.generation = nl_.generation();
   derived_.rule = cfg_.kinematic_mass;
+  derived_.vibration_reach = shaking.reach();
+  derived_.vibration_axis = shaking.axis;
 }
 
 void Simulation::rebalance_threads() {

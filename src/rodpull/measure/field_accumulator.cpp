@@ -49,8 +49,8 @@ NJamBySplit FieldAccumulator::n_jam_by_split(const Simulation& sim) const {
 
 NJamBySplit FieldAccumulator::n_jam_by_split(const ParticleStore& p, const Container& box,
                                              const ContactForces& c) const {
-  return {rod(p, particle_pressure(p, box, c, rod_only(StressSplit::contact_point))).n_jam,
-          rod(p, particle_pressure(p, box, c, rod_only(StressSplit::lammps))).n_jam};
+  return {rod(p, particle_pressure(p, box, box.home(), c, rod_only(StressSplit::contact_point))).n_jam,
+          rod(p, particle_pressure(p, box, box.home(), c, rod_only(StressSplit::lammps))).n_jam};
 }
 
 std::pair<double, NJamBySplit> FieldAccumulator::n_jam_all(const Simulation& sim) const {

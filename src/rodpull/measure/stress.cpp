@@ -36,8 +36,9 @@ namespace {
 /// The stress of Eq. (3) from any source of contacts: `for_each_pair(visit)` calls
 /// visit(i, j, f) with the force f on i, `side(i)` and `floor(i)` give each particle's wall forces.
 template <class Pairs, class Side, class Floor>
-std::vector<Tensor3> accumulate_stress(const ParticleStore& p, const Container& box, const StressOptions& o,
-                                       Pairs&& for_each_pair, bool walls, Side&& side, Floor&& floor) {
+std::vector<Tensor3> accumulate_stress(const ParticleStore& p, const Container& box, const ContainerPose& pose,
+                                       const StressOptions& o, Pairs&& for_each_pair, bool walls, Side&& side,
+                                       Floor&& floor) {
   std::vector<Tensor3> s(p.size());
   for_each_pair([&](std::size_t i, std::size_t j, const Vec3& f) {
     if (f.x == 0.0 && f.y == 0.0 && f.z == 0.0) return;  // not touching at the last evaluation
@@ -64,8 +65,8 @@ std::vector<Tensor3> accumulate_stress(const ParticleStore& p, const Container& 
   if (o.include_walls && walls && !o.rod_only) {
     for (std::size_t i = 0; i < p.size(); ++i) {
       if (p.kinematic[i]) continue;
-      if (box.radius > 0.0) add_wall(s[i], cylinder_contact(p.x[i], p.radius[i], box.radius), p.radius[i], side(i));
-      if (box.has_floor) add_wall(s[i], floor_contact(p.x[i], p.radius[i], box.floor_z), p.radius[i], floor(i));
+      if (box.radius > 0.0) add_wall(s[i], side_contact(p.x[i], p.radius[i], box, pose), p.radius[i], side(i));
+      if (box.has_floor) add_wall(s[i], floor_contact(p.x[i], p.radius[i], pose.floor_z), p.radius[i], floor(i));
     }
   }
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -91,7 +92,7 @@ std::vector<Tensor3> particle_stress(const Simulation& sim, const StressOptions&
   const auto& f_side = sim.wall_force_side();
   const auto& f_floor = sim.wall_force_floor();
   return accumulate_stress(
-      sim.particles(), sim.config().container, o,
+      sim.particles(), sim.config().container, sim.container_pose(), o,
       [&](auto&& visit) {
         for (std::size_t k = 0; k < pl.size(); ++k) visit(pl.first[k], pl.second[k], pl.force[k]);
       },
@@ -102,8 +103,8 @@ std::vector<double> particle_pressure(const Simulation& sim, const StressOptions
   return pressures(particle_stress(sim, o));
 }
 
-std::vector<Tensor3> particle_stress(const ParticleStore& p, const Container& box, const ContactForces& c,
-                                     const StressOptions& o) {
+std::vector<Tensor3> particle_stress(const ParticleStore& p, const Container& box, const ContainerPose& pose,
+                                     const ContactForces& c, const StressOptions& o) {
   const bool walls = !c.wall_side.empty() || !c.wall_floor.empty();
   if ((!c.wall_side.empty() && c.wall_side.size() != p.size()) ||
       (!c.wall_floor.empty() && c.wall_floor.size() != p.size()))
@@ -112,7 +113,7 @@ std::vector<Tensor3> particle_stress(const ParticleStore& p, const Container& bo
     if (f.first >= p.size() || f.second >= p.size()) throw RunError("particle_stress: a pair index is out of range");
   const Vec3 zero{};
   return accumulate_stress(
-      p, box, o,
+      p, box, pose, o,
       [&](auto&& visit) {
         for (const PairForce& f : c.pairs) visit(f.first, f.second, f.force);
       },
@@ -120,9 +121,9 @@ std::vector<Tensor3> particle_stress(const ParticleStore& p, const Container& bo
       [&](std::size_t i) { return c.wall_floor.empty() ? zero : c.wall_floor[i]; });
 }
 
-std::vector<double> particle_pressure(const ParticleStore& p, const Container& box, const ContactForces& c,
-                                      const StressOptions& o) {
-  return pressures(particle_stress(p, box, c, o));
+std::vector<double> particle_pressure(const ParticleStore& p, const Container& box, const ContainerPose& pose,
+                                      const ContactForces& c, const StressOptions& o) {
+  return pressures(particle_stress(p, box, pose, c, o));
 }
 
 const char* split_name(StressSplit s) {

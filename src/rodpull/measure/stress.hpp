@@ -71,14 +71,15 @@ struct ContactForces {
   std::vector<Vec3> wall_side, wall_floor;
 };
 
-/// sigma_i from explicit contact forces, by the same rule as for a Simulation: `box` gives the
-/// wall geometry (the lever of each wall contact); pairs with zero force and rod-rod pairs are
+/// sigma_i from explicit contact forces, by the same rule as for a Simulation: `box` where it
+/// stood (`pose`: a vibrated container moves) gives the wall geometry (the lever of each wall
+/// contact); pairs with zero force and rod-rod pairs are
 /// skipped.
-std::vector<Tensor3> particle_stress(const ParticleStore& p, const Container& box, const ContactForces& c,
-                                     const StressOptions& opts = {});
+std::vector<Tensor3> particle_stress(const ParticleStore& p, const Container& box, const ContainerPose& pose,
+                                     const ContactForces& c, const StressOptions& opts = {});
 /// P_i = -tr(sigma_i)/3 from explicit contact forces [Pa].
-std::vector<double> particle_pressure(const ParticleStore& p, const Container& box, const ContactForces& c,
-                                      const StressOptions& opts = {});
+std::vector<double> particle_pressure(const ParticleStore& p, const Container& box, const ContainerPose& pose,
+                                      const ContactForces& c, const StressOptions& opts = {});
 
 /// Name of a split as scenario keys and files spell it ("contact_point", "radical_plane", "lammps").
 const char* split_name(StressSplit s);

@@ -53,6 +53,12 @@ const std::array kColumns{
                      [](const Row& r) {
                        return r.sample.rod.sliding_known ? static_cast<double>(r.sample.rod.sliding) : std::nan("");
                      }},
+    TimeseriesColumn{"container_displacement_m", "m",
+                     "the vibrated container's displacement from home along `vibration.direction`, A (1 − cos 2πft); "
+                     "0 at rest",
+                     Kind::real, [](const Row& r) { return r.sample.container_displacement; }},
+    TimeseriesColumn{"container_phase_rad", "rad", "the phase 2πft of the vibration, modulo 2π; 0 at rest", Kind::real,
+                     [](const Row& r) { return r.sample.container_phase; }},
 };
 
 }  // namespace

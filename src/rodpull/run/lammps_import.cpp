@@ -12,6 +12,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <numbers>
 #include <sstream>
 #include <utility>
 
@@ -146,6 +147,12 @@ LammpsImport read_lammps_import(const std::string& dir_in) {
     x.force_y = r.fy;
     // The contact count comes as sum(dist)/ave(dist): an integer up to rounding.
     x.rod.contacts = static_cast<std::size_t>(std::max(0LL, std::llround(r.contacts)));
+    // The walls' wiggle: the scenario's vibration, its steps counted from the deck's step 0.
+    Container box;
+    box.vibration = s.vibration;
+    const ContainerPose pose = box.pose_at(step, run.dt);
+    x.container_displacement = s.vibration.axis == VibrationAxis::vertical ? pose.floor_z : pose.axis_x;
+    x.container_phase = std::fmod(pose.phase, 2.0 * std::numbers::pi);
     run.samples.push_back(x);
   }
   return run;
@@ -225,7 +232,7 @@ double stress_atom_deviation(const io::ContactFrame& f, const Container& box) {
   const ParticleStore& p = *f.particles;
   measure::ContactForces pairs_only;
   pairs_only.pairs = f.contacts.pairs;
-  const auto pl = measure::particle_pressure(p, box, pairs_only, as_lammps);
+  const auto pl = measure::particle_pressure(p, box, box.home(), pairs_only, as_lammps);  // no walls
   double scale = 0.0, dev = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     scale = std::max(scale, std::fabs(f.lammps_pressure[i]));
@@ -247,7 +254,11 @@ ImportedFields measure_fields(const LammpsImport& run) {
     throw InputError(run.dir + "/" + files::manifest + ": no rod_zone_radius_m; export and run it again");
   const double zone = run.manifest.at("rod_zone_radius_m").get<double>();
   const measure::FieldSetup setup = field_setup(s, run.bed);
-  const Container box = scenario::withdrawal_config(s).container;
+  Container box = scenario::withdrawal_config(s).container;
+  // The deck's walls wiggle from its step 0, the withdrawal's first, as the scenario's vibration
+  // (whose steps count from there).
+  box.vibration = s.vibration;
+  const auto pose_at = [&](std::uint64_t step) { return box.pose_at(step, run.dt); };
   const double mu = scenario::withdrawal_config(s).contact.mu;
   const io::LammpsContactLaw law{s.values.real("material.kn_pa"), s.values.real("material.gamma_n"), run.dt,
                                  s.mass_rule == KinematicMass::infinite};
@@ -268,7 +279,7 @@ ImportedFields measure_fields(const LammpsImport& run) {
                           run.dir, f.step, files::field_pairs, rel, kStressAtomTolerance));
         worst_stress = std::max(worst_stress, rel);
         worst_half_step = std::max(worst_half_step, f.max_half_step_effect);
-        const auto pressure = measure::particle_pressure(p, box, f.contacts, setup.stress);
+        const auto pressure = measure::particle_pressure(p, box, pose_at(f.step), f.contacts, setup.stress);
         full_rod_load[f.step] = measure::rod_load(p, f.contacts.pairs, mu);
         if (!out.acc) {
           if (f.step != 0)
@@ -303,7 +314,7 @@ ImportedFields measure_fields(const LammpsImport& run) {
       [&](const io::ContactFrame& f) {
         worst_half_step = std::max(worst_half_step, f.max_half_step_effect);
         const ParticleStore& p = *f.particles;
-        const auto pressure = measure::particle_pressure(p, box, f.contacts, setup.stress);
+        const auto pressure = measure::particle_pressure(p, box, pose_at(f.step), f.contacts, setup.stress);
         out.n_jam[f.step] = out.acc->rod(p, pressure).n_jam;
         out.n_jam_by_split[f.step] = out.acc->n_jam_by_split(p, box, f.contacts);
         // The normal load from the force pass's normal forces (the record's sum is pair single()'s,

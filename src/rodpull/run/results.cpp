@@ -171,6 +171,34 @@ json jamming_results(const Scenario& s, const fs::path& dir, const analysis::For
   return out;
 }
 
+/// The container's vibration and <F> over its whole periods inside the steady window.
+json vibration_results(const Scenario& s, const analysis::ForceRecord& rec, const analysis::SteadyForce& st) {
+  const Vibration& v = s.vibration;
+  json out = {{"vibration_frequency_hz", s.vibration_frequency},
+              {"vibration_gamma", s.vibration_gamma},
+              {"vibration_amplitude_m", v.amplitude},
+              {"vibration_direction", s.values.text("vibration.direction")},
+              {"vibration_start_s", nullptr},
+              {"vibration_end_s", nullptr},
+              {"force_mean_whole_periods_N", nullptr},
+              {"vibration_periods_averaged", 0},
+              {"vibration_samples_per_period", nullptr}};
+  if (!v.enabled()) return out;
+  // Times since the start of the withdrawal phase, as the timeseries'.
+  const double start = static_cast<double>(v.first_step) * s.dt;
+  const double end = static_cast<double>(std::min(v.end_step, s.withdrawal_steps)) * s.dt;
+  out["vibration_start_s"] = start;
+  out["vibration_end_s"] = end;
+  out["vibration_samples_per_period"] =
+      v.period / (static_cast<double>(s.values.integer("output.sample_every")) * s.dt);
+  const double t0 = std::max(st.steady_start_s, start), t1 = std::min(st.steady_end_s, end);
+  if (const auto pm = analysis::period_mean(rec, t0, t1, v.period)) {
+    out["force_mean_whole_periods_N"] = pm->force_mean_N;
+    out["vibration_periods_averaged"] = pm->periods;
+  }
+  return out;
+}
+
 }  // namespace
 
 json run_results(const Scenario& s, const ParticleStore& before, const fs::path& dir,
@@ -210,6 +238,7 @@ json run_results(const Scenario& s, const ParticleStore& before, const fs::path&
               {"mu_hydro", n_hydro > 0 ? st.force_mean_N / n_hydro : 0.0},
               {"force_mean_rho_g_d3", st.force_mean_N / (s.density * s.gravity * 1e-9)}};
   out.update(jamming_results(s, dir, rec, st, fields));
+  out.update(vibration_results(s, rec, st));
   // N_hydro over the buried depth from the measured surface, as the fields' depths.
   const double h0 = out["initial_depth_surface_m"].get<double>();
   out["N_hydro_N"] = std::numbers::pi * s.density * pf.phi_global * s.gravity * h0 * h0 * D / 2.0;

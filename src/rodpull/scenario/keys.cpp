@@ -193,10 +193,34 @@ std::vector<KeySpec> withdrawal_measure_output_keys() {
   };
 }
 
+// Perturbations during the withdrawal (issue 29): the paper's "air flow and/or vibration applied
+// during the withdrawing", which the experiment used only to prepare its beds.
+std::vector<KeySpec> perturbation_keys() {
+  return {
+      real("vibration.frequency_hz", 0.0, 0, 1e5, "Hz",
+           "frequency f of the container's vibration during the withdrawal (0: none). The side wall and the floor "
+           "move together as a rigid body, displaced A (1 - cos 2 pi f t) along vibration.direction (LAMMPS "
+           "fix wall/gran wiggle)"),
+      real("vibration.gamma", 0.0, 0, 100, "",
+           "peak acceleration Gamma = A (2 pi f)^2 / g; give it or vibration.amplitude_m (0 with f > 0: the "
+           "unshaken reference of a sweep)"),
+      real("vibration.amplitude_m", 0.0, 0, 0.1, "m", "amplitude A; give it or vibration.gamma"),
+      text("vibration.direction", "vertical", {"vertical", "horizontal"},
+           "vertical (the floor moves, the side wall slides along itself) or horizontal along x (the side wall "
+           "moves, the floor slides under the grains)"),
+      real("vibration.start_s", 0.0, -1e6, 1e6, "s",
+           "start relative to the start of the pull: 0 with it, < 0 before it (during withdrawal.rest_steps, "
+           "at least as long), > 0 during it"),
+      real("vibration.duration_s", 0.0, 0, 1e6, "s",
+           "how long it lasts, rounded up to whole periods so that the container stops at home at rest (0: to the "
+           "end of the withdrawal)"),
+  };
+}
+
 std::vector<KeySpec> build_table() {
   std::vector<KeySpec> t;
-  for (auto&& section :
-       {simulation_and_material_keys(), geometry_keys(), preparation_keys(), withdrawal_measure_output_keys()})
+  for (auto&& section : {simulation_and_material_keys(), geometry_keys(), preparation_keys(),
+                         withdrawal_measure_output_keys(), perturbation_keys()})
     t.insert(t.end(), section.begin(), section.end());
   return t;
 }

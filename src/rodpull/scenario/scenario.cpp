@@ -186,6 +186,71 @@ void read_withdrawal(Scenario& s, const Values& v) {
   }
 }
 
+/// The container's vibration: f and one of Gamma or A, its window in the withdrawal's steps.
+void read_vibration(Scenario& s, const Values& v) {
+  const double f = v.real("vibration.frequency_hz"), gamma = v.real("vibration.gamma");
+  const double amplitude = v.real("vibration.amplitude_m");
+  s.vibration_frequency = f;
+  if (f == 0.0) {
+    if (gamma > 0.0 || amplitude > 0.0)
+      refuse(s.source, fmt::format("keys 'vibration.gamma' = {:.6g}, 'vibration.amplitude_m' = {:.6g}: a vibration "
+                                   "needs 'vibration.frequency_hz' > 0 (it is 0); allowed: (0, 1e5] Hz",
+                                   gamma, amplitude));
+    return;
+  }
+  const double w = 2.0 * std::numbers::pi * f;
+  const double steps_per_period = 1.0 / (f * s.dt);
+  if (steps_per_period < kStepsPerPeriod)
+    refuse(s.source, fmt::format("key 'vibration.frequency_hz' = {:.6g}: a period of {:.3g} time steps; allowed: "
+                                 "(0, {:.6g}] Hz, at least {} steps a period",
+                                 f, steps_per_period, 1.0 / (kStepsPerPeriod * s.dt), kStepsPerPeriod));
+  double a = amplitude;
+  if (gamma > 0.0 && amplitude > 0.0) {
+    const double implied = gamma * s.gravity / (w * w);
+    if (std::fabs(implied - amplitude) > 1e-6 * implied)
+      refuse(s.source, fmt::format("keys 'vibration.gamma' = {:.6g} and 'vibration.amplitude_m' = {:.6g} disagree "
+                                   "at f = {:.6g} Hz (Gamma {:.6g} is A = {:.6g} m); give one of them",
+                                   gamma, amplitude, f, gamma, implied));
+  } else if (gamma > 0.0) {
+    a = gamma * s.gravity / (w * w);
+  }
+  s.vibration_gamma = a * w * w / s.gravity;
+  if (a == 0.0) return;  // f with Gamma 0: the unshaken reference
+  // The steady-force rule's last window must hold a whole period, or F_end is the mean of a
+  // part of the oscillation and the window ends wherever that part lands.
+  const double fraction = v.real("output.steady_window_fraction");
+  const double window = fraction * static_cast<double>(s.withdrawal_steps) * s.dt;
+  if (window < 1.0 / f)
+    refuse(s.source, fmt::format("key 'output.steady_window_fraction' = {:.6g}: its F_end window ({:.6g} s of the "
+                                 "{:.6g} s withdrawal) is shorter than one period of the vibration ({:.6g} s at "
+                                 "vibration.frequency_hz = {:.6g}); allowed: [{:.6g}, 1], or a longer withdrawal",
+                                 fraction, window, static_cast<double>(s.withdrawal_steps) * s.dt, 1.0 / f, f,
+                                 std::min(1.0, fraction * (1.0 / f) / window)));
+  const double start_s = v.real("vibration.start_s");
+  const double rest_s = static_cast<double>(s.rest_steps) * s.dt;
+  const double pull_s = static_cast<double>(s.withdrawal_steps - s.rest_steps) * s.dt;
+  const long long first = static_cast<long long>(s.rest_steps) + std::llround(start_s / s.dt);
+  if (first < 0 || first >= static_cast<long long>(s.withdrawal_steps))
+    refuse(s.source,
+           fmt::format("key 'vibration.start_s' = {:.6g}: outside the withdrawal phase (withdrawal.rest_steps "
+                       "= {} give {:.6g} s at rest before the pull, which lasts {:.6g} s); allowed: [{:.6g}, "
+                       "{:.6g}) s",
+                       start_s, s.rest_steps, rest_s, pull_s, -rest_s, pull_s));
+  s.vibration.amplitude = a;
+  s.vibration.period = 1.0 / f;
+  s.vibration.axis =
+      v.text("vibration.direction") == "horizontal" ? VibrationAxis::horizontal : VibrationAxis::vertical;
+  s.vibration.first_step = static_cast<std::uint64_t>(first);
+  const double duration = v.real("vibration.duration_s");
+  if (duration == 0.0) {
+    s.vibration.end_step = s.withdrawal_steps + 1;
+  } else {
+    // Whole periods: the (1 - cos) motion is back at home, at rest, when it stops.
+    const double periods = std::ceil(duration * f - 1e-9);
+    s.vibration.end_step = s.vibration.first_step + static_cast<std::uint64_t>(std::llround(periods / (f * s.dt)));
+  }
+}
+
 // Stability: at least kStepsPerContact steps per contact at the fastest impacts expected.
 void check_stability(const Scenario& s, const Values& v) {
   const double target = v.real("preparation.target_phi_core");
@@ -203,7 +268,10 @@ void check_stability(const Scenario& s, const Values& v) {
                        "{:.4g} s (v0 = preparation.tap_amplitude sqrt(g Dg) = {:.4g} m/s), so the next tap would "
                        "hit a bed in the air; allowed: ({:.4g}, 100] s",
                        v.real("preparation.tap_period_s"), 2.0 * v_tap / g, v_tap, 2.0 * v_tap / g));
-  const double v_pull = std::max({s.pull_speed, std::sqrt(g * s.grain_diameter), 1e-3});
+  // A vibrated container hits the grains at up to A w.
+  const double v_wall =
+      s.vibration.enabled() ? s.vibration.amplitude * 2.0 * std::numbers::pi / s.vibration.period : 0.0;
+  const double v_pull = std::max({s.pull_speed, std::sqrt(g * s.grain_diameter), v_wall, 1e-3});
   const double tc_pull = shortest_contact_time(s, v_pull);
   if (s.dt > tc_pull / kStepsPerContact)
     refuse(s.source,
@@ -231,6 +299,7 @@ Scenario resolve(const Values& v, const std::string& source) {
   check_rod(s);
   check_memory(s, v);
   read_withdrawal(s, v);
+  read_vibration(s, v);
   check_stability(s, v);
   return s;
 }

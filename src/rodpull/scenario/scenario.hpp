@@ -27,6 +27,11 @@ struct Scenario {
   double pull_speed = 0.0, travel = 0.0, force_rate = 0.0, duration = 0.0;
   std::uint64_t rest_steps = 0;
   std::uint64_t withdrawal_steps = 0;  ///< total steps of the withdrawal phase
+  /// The container's vibration (vibration.*), its first and end steps counted from the start of
+  /// the withdrawal phase; not enabled() when there is none.
+  Vibration vibration;
+  double vibration_gamma = 0.0;      ///< A (2 pi f)^2 / g
+  double vibration_frequency = 0.0;  ///< f [Hz]
 };
 
 /// Check every cross-key condition and derive the typed fields. Throws InputError that names
@@ -64,5 +69,7 @@ inline constexpr std::uint64_t kTapsMax = 20;
 
 /// Steps per contact required by the stability check.
 inline constexpr double kStepsPerContact = 10.0;
+/// Time steps per period of the container's vibration, at least.
+inline constexpr double kStepsPerPeriod = 20.0;
 
 }  // namespace rodpull::scenario

@@ -1,13 +1,20 @@
 #include "rodpull/scenario/withdraw.hpp"
 
 #include <cmath>
+#include <numbers>
 
 namespace rodpull::scenario {
 
 double withdrawal_force(const Simulation& sim) { return -sim.kinematic_force().z; }
 
 Withdrawal::Withdrawal(const Scenario& s, Simulation& sim, WithdrawalProgress progress)
-    : scenario_(s), sim_(sim), prog_(progress) {}
+    : scenario_(s), sim_(sim), prog_(progress) {
+  // The scenario counts the vibration's steps from the start of the phase, the engine from 0.
+  Vibration shaking = s.vibration;
+  shaking.first_step += prog_.start_step;
+  shaking.end_step += prog_.start_step;
+  sim_.config().container.vibration = shaking;
+}
 
 Sample Withdrawal::sample() const {
   Sample out;
@@ -20,6 +27,10 @@ Sample Withdrawal::sample() const {
   out.force_y = sim_.kinematic_force().y;
   out.rod = measure::rod_load(sim_);
   out.kinetic_energy = sim_.kinetic_energy_translational() + sim_.kinetic_energy_rotational();
+  const Container& box = sim_.config().container;
+  const ContainerPose pose = sim_.container_pose();
+  out.container_displacement = box.vibration.axis == VibrationAxis::vertical ? pose.floor_z - box.floor_z : pose.axis_x;
+  out.container_phase = std::fmod(pose.phase, 2.0 * std::numbers::pi);
   if (scenario_.force_control) {
     const double t_pull =
         static_cast<double>(prog_.done > scenario_.rest_steps ? prog_.done - scenario_.rest_steps : 0) *

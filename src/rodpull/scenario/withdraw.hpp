@@ -22,6 +22,8 @@ struct Sample {
   double commanded_force = 0.0;         ///< force mode: R t [N]; speed mode: 0
   double force_x = 0.0, force_y = 0.0;  ///< lateral force of the grains on the rod [N]
   measure::RodLoad rod;                 ///< the grain-rod contacts: their number, normal load, ...
+  double container_displacement = 0.0;  ///< of the vibrated container from home, along its axis [m]
+  double container_phase = 0.0;         ///< 2 pi f t of its vibration, modulo 2 pi; 0 at rest [rad]
 };
 
 /// Withdrawal force on the kinematic particles: minus the z force of the grains [N].

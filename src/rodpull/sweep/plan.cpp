@@ -20,7 +20,9 @@ namespace rodpull::sweep {
 namespace fs = std::filesystem;
 
 bool is_withdrawal_key(const std::string& key) {
-  return key.rfind("withdrawal.", 0) == 0 || key.rfind("output.", 0) == 0 || key == "simulation.threads";
+  // The vibration acts only during the withdrawal (vibration.*): a sweep over it shares one bed.
+  return key.rfind("withdrawal.", 0) == 0 || key.rfind("output.", 0) == 0 || key.rfind("vibration.", 0) == 0 ||
+         key == "simulation.threads";
 }
 
 namespace {

@@ -7,6 +7,8 @@
 #include <sstream>
 #include <string>
 
+#include <fmt/core.h>
+
 #include "rodpull/core/error.hpp"
 
 namespace rodpull {
@@ -53,6 +55,23 @@ std::string next_dump_expr(std::vector<std::uint64_t> steps) {
 
 }  // namespace
 
+std::string lammps_wiggle(const Vibration& v, std::uint64_t deck_first_step, std::uint64_t steps,
+                          const std::string& what) {
+  if (!v.enabled()) return {};
+  if (v.axis != VibrationAxis::vertical)
+    throw InputError(what +
+                     ": a horizontal vibration cannot be exported to LAMMPS: fix wall/gran moves a zcylinder "
+                     "wall only along its axis (wiggle z); allowed: vibration.direction = \"vertical\"");
+  if (v.first_step != deck_first_step || v.end_step < deck_first_step + steps)
+    throw InputError(fmt::format(
+        "{}: a vibration from step {} to {} cannot be exported to LAMMPS, whose deck runs steps {} to {}: fix "
+        "wall/gran wiggle starts when its fix is defined and goes on to the end, and defining the walls anew would "
+        "lose their contacts' history; allowed: a vibration over the whole withdrawal phase (vibration.start_s = "
+        "-(withdrawal.rest_steps x simulation.time_step_s), vibration.duration_s = 0)",
+        what, v.first_step, v.end_step, deck_first_step, deck_first_step + steps));
+  return " wiggle z " + num(v.amplitude) + " " + num(v.period);
+}
+
 std::string lammps_deck(const SimulationConfig& cfg, const LammpsDeckOptions& opt) {
   if (cfg.drag > 0.0)
     throw InputError(
@@ -79,10 +98,13 @@ std::string lammps_deck(const SimulationConfig& cfg, const LammpsDeckOptions& op
   d += "neigh_modify delay 0 every 1 check yes exclude type 2 2\n";
   d += "timestep " + num(cfg.dt) + "\n";
   const Container& box = cfg.container;
+  // A vibrated container: both walls wiggle together from step 0 (time origin: their definition).
+  const std::string wiggle = lammps_wiggle(box.vibration, 0, opt.default_steps, "LAMMPS export");
   if (box.radius > 0.0)
-    d += "fix walls grains wall/gran hertz/history " + law(box.wall) + " zcylinder " + num(box.radius) + "\n";
+    d += "fix walls grains wall/gran hertz/history " + law(box.wall) + " zcylinder " + num(box.radius) + wiggle + "\n";
   if (box.has_floor)
-    d += "fix floor grains wall/gran hertz/history " + law(box.wall) + " zplane " + num(box.floor_z) + " NULL\n";
+    d += "fix floor grains wall/gran hertz/history " + law(box.wall) + " zplane " + num(box.floor_z) + " NULL" +
+         wiggle + "\n";
   const double gmag = norm(cfg.gravity);
   if (gmag > 0.0)
     d += "fix grav grains gravity " + num(gmag) + " vector " + num(cfg.gravity.x) + " " + num(cfg.gravity.y) + " " +

@@ -30,10 +30,22 @@ struct LammpsDeckOptions {
   std::uint64_t thermo_every = 1000;  ///< thermo output interval
 };
 
+/// The `wiggle` keyword of fix wall/gran that moves the container as `v` does (" wiggle z A
+/// period", empty when v is not enabled), for a deck whose fixes are defined at the vibration's
+/// first step and that runs `steps` steps. Throws InputError, naming `what` (the scenario keys or
+/// the configuration) and why, where LAMMPS cannot express it:
+///   - a horizontal vibration: fix wall/gran wiggles a zcylinder only along its axis;
+///   - a vibration that starts after the deck's first step or stops before its last: wiggle
+///     starts when its fix is defined and never stops, and a fix defined anew loses the wall
+///     contacts' history.
+std::string lammps_wiggle(const Vibration& v, std::uint64_t deck_first_step, std::uint64_t steps,
+                          const std::string& what);
+
 /// The deck as text. Throws InputError for a configuration LAMMPS cannot reproduce:
 ///   - `drag` > 0: rodpull's drag is F = -drag m v (a rate); fix viscous applies F = -gamma v
 ///     with one gamma [kg/s] per type, which differs for polydisperse grains;
-///   - non-positive dt, negative skin, coefficients outside pair gran's accepted ranges.
+///   - non-positive dt, negative skin, coefficients outside pair gran's accepted ranges;
+///   - a vibration lammps_wiggle cannot write (its first step must be 0, the data file's).
 std::string lammps_deck(const SimulationConfig& config, const LammpsDeckOptions& options);
 
 /// Write lammps_deck() to `file`; throws RunError when it cannot be written.

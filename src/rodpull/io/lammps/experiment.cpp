@@ -9,6 +9,7 @@
 #include <fmt/core.h>
 
 #include "rodpull/core/error.hpp"
+#include "rodpull/io/lammps/deck.hpp"
 
 namespace rodpull::io {
 
@@ -30,7 +31,9 @@ std::string law(const scenario::Scenario& s, double mu) {
 }
 
 /// Physics shared by both variants, up to the integrator (the fixes before store/force and freeze).
-std::string interactions(const scenario::Scenario& s, double mu, double dt, double skin) {
+/// wiggle: the walls' `wiggle` keyword (lammps_wiggle), empty for walls at rest.
+std::string interactions(const scenario::Scenario& s, double mu, double dt, double skin,
+                         const std::string& wiggle = {}) {
   std::string d;
   d += "pair_style gran/hertz/history " + law(s, mu) + "\npair_coeff * *\n";
   d += "neighbor " + num(skin) + " bin\n";
@@ -40,8 +43,9 @@ std::string interactions(const scenario::Scenario& s, double mu, double dt, doub
   const std::string wall = law(s, s.wall.mu);
   // `contacts`: each grain's force from the wall, kept per atom (f_walls[2..4], f_floor[2..4]) for
   // the stress of Eq. (3); it changes nothing in the forces.
-  d += "fix walls grains wall/gran hertz/history " + wall + " zcylinder " + num(s.container_radius) + " contacts\n";
-  d += "fix floor grains wall/gran hertz/history " + wall + " zplane 0.0 NULL contacts\n";
+  d += "fix walls grains wall/gran hertz/history " + wall + " zcylinder " + num(s.container_radius) + wiggle +
+       " contacts\n";
+  d += "fix floor grains wall/gran hertz/history " + wall + " zplane 0.0 NULL" + wiggle + " contacts\n";
   d += "fix grav grains gravity " + num(s.gravity) + " vector 0 0 -1\n";
   d += "fix integ grains nve/sphere\n";
   return d;
@@ -249,6 +253,13 @@ std::string lammps_experiment_deck(const scenario::Scenario& s, bool prepare, do
         "rod only while the measured withdrawal force is below R t, so the rod's path depends on the force history, "
         "and LAMMPS's fix move prescribes the motion as a function of time only. Exporting a constant-speed pull "
         "instead would be a different experiment; use withdrawal.mode = \"speed\"");
+  if (prepare && s.vibration.enabled())
+    throw InputError(s.source +
+                     ": keys 'vibration.*' cannot be exported with the preparation: the walls of the prepared bed "
+                     "would have to be defined anew to wiggle from the withdrawal on, which loses their contacts' "
+                     "history; export the withdrawal from a prepared bed instead (export-lammps --bed)");
+  // A vibrated container: both walls wiggle from the deck's first step, the withdrawal's.
+  const std::string wiggle = lammps_wiggle(s.vibration, 0, s.withdrawal_steps, s.source + ": keys 'vibration.*'");
   std::string d;
   d += "# LAMMPS deck written by rodpull export-lammps: the scenario " + s.source + "\n";
   d += "# (physics: docs/physics.md §1, the same as rodpull's engine).\n";
@@ -268,7 +279,7 @@ std::string lammps_experiment_deck(const scenario::Scenario& s, bool prepare, do
   if (prepare) {
     d += preparation(s);
   } else {
-    d += interactions(s, s.contact.mu, s.dt, s.skin);
+    d += interactions(s, s.contact.mu, s.dt, s.skin, wiggle);
     d += rod_fixes(s);
   }
   d += withdrawal(s, rod_zone_radius);
