@@ -10,7 +10,8 @@ the standard deviation of its steady force, or for the jammed radius the spread 
 over the buried depths). Writes fig6a_force, fig6b_normal_force,
 fig6c_mu_jam and fig7c_jam_radius as PNG and PDF (and fig_vibration for a sweep over the
 container's vibration: <F>/<F>_0 and N_jam/N_jam,0 against Gamma at each frequency, the
-jammed radius beside), and OUT_DIR/index.html. A quantity the runs
+jammed radius beside; fig_gas for a sweep over the gas's flow: <F>/<F>_0 and N_jam/N_jam,0
+against U/U_mf), and OUT_DIR/index.html. A quantity the runs
 did not record is listed as missing on the index page rather than drawn.
 """
 import html
@@ -130,6 +131,40 @@ def draw_vibration(rows, axes, out, written, missing):
                 r"unshaken bed, and the jammed radius, against $\Gamma$", written)
 
 
+GAS_AXES = ("gas.superficial_velocity_m_s", "gas.velocity_over_umf", "simulation.seed")
+
+
+def draw_gas(rows, axes, out, written, missing):
+    """<F> and N_jam relative to the run without gas (U = 0) of the same other axes, against U/U_mf."""
+    base, blown = {}, {}
+    for r in rows:
+        key = tuple((a, r[a]) for a in axes if a not in GAS_AXES)
+        u = number(r, "gas_velocity_over_umf")
+        (base.setdefault(key, []) if u == 0.0 else blown.setdefault(key, {}).setdefault(round(u, 9), [])).append(r)
+    if not base:
+        missing.append("gas figure: no run without gas (U = 0) to normalise by")
+        return
+    fig, axs = plt.subplots(1, 2, figsize=(10, 4.2))
+    for ax, ykey, ylabel in ((axs[0], "force_mean_N", r"$\langle F\rangle / \langle F\rangle_0$"),
+                             (axs[1], "N_jam_N", r"$N_{jam} / N_{jam,0}$")):
+        for key, by_u in sorted(blown.items()):
+            if key not in base:
+                continue
+            ref = np.nanmean([number(r, ykey) for r in base[key]])
+            us = sorted(by_u)
+            ratios = [np.array([number(r, ykey) for r in by_u[u]]) / ref for u in us]
+            label = ", ".join(f"{a.split('.')[-1]} {v}" for a, v in key) or "all"
+            ax.errorbar([0.0] + us, [1.0] + [x.mean() for x in ratios],
+                        yerr=[0.0] + [x.std(ddof=1) if len(x) > 1 else 0.0 for x in ratios],
+                        fmt="o-", capsize=2, ms=5, label=label)
+        ax.axhline(1.0, color="0.6", lw=0.8)
+        ax.set_xlabel(r"$U / U_{mf}$")
+        ax.set_ylabel(ylabel)
+        ax.legend(fontsize=7)
+    save_figure(fig, out, "fig_gas", r"Gas blown up through the bed during the withdrawal: $\langle F\rangle$ and "
+                r"$N_{jam}$ relative to the bed without gas, against $U/U_{mf}$", written)
+
+
 def main(sweep_dir, out_dir):
     sweep_dir, out = pathlib.Path(sweep_dir), pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -196,6 +231,14 @@ def main(sweep_dir, out_dir):
             missing.append("vibration figure: " + ", ".join(absent))
         else:
             draw_vibration(rows, axes, out, written, missing)
+
+    # A sweep over the gas's flow: <F>/<F>_0 against U/U_mf.
+    if any(a.startswith("gas.") for a in axes):
+        absent = needs("gas_velocity_over_umf", "force_mean_N")
+        if absent:
+            missing.append("gas figure: " + ", ".join(absent))
+        else:
+            draw_gas(rows, axes, out, written, missing)
 
     items = "".join(f'<h2>{html.escape(t)}</h2><img src="{n}.png" alt="{n}"><p><a href="{n}.pdf">PDF</a></p>'
                     for n, t in written)

@@ -49,7 +49,8 @@ rodpull_test_tier(test_physics physics
   physics/test_tangential.cpp
   physics/test_rolling.cpp
   physics/test_conservation.cpp
-  physics/test_vibration.cpp)
+  physics/test_vibration.cpp
+  physics/test_gas.cpp)
 rodpull_test_tier(test_unit unit
   unit/test_neighbor.cpp
   unit/test_threads.cpp

@@ -209,3 +209,23 @@ def test_vibration_sweep_shares_one_bed_and_draws_force_against_gamma(tmp_path):
     subprocess.run(["/usr/bin/python3", str(pathlib.Path(__file__).resolve().parents[1] / "report_sweep.py"), str(tmp_path / "out"),
                     str(tmp_path / "report")], check=True)
     assert (tmp_path / "report" / "fig_vibration.png").stat().st_size > 10000
+
+
+def test_gas_sweep_shares_one_bed_and_draws_force_against_u_over_umf(tmp_path):
+    # Issue 29: the gas's flow as a sweep axis, U/U_mf 0 (the reference) and 0.8: both pulls from
+    # one bed, U recorded as 0.8 U_mf, the report's figure made.
+    from conftest import TINY
+    import pathlib
+    lines = ["[sweep]", "threads_per_run = 1", "[set]"]
+    lines += [f'"{k}" = {v!r}' for k, v in TINY.items()]
+    lines += ["[axes]", '"gas.velocity_over_umf" = [0.0, 0.8]']
+    (tmp_path / "gas.toml").write_text("\n".join(lines) + "\n")
+    sweep = rodpull.sweep(tmp_path / "gas.toml", tmp_path / "out", jobs=1)
+    rows = sweep.finished.sort_values("gas_velocity_over_umf").to_dict("records")
+    assert [r["gas_velocity_over_umf"] for r in rows] == pytest.approx([0.0, 0.8], rel=1e-12)
+    assert rows[1]["gas_superficial_velocity_m_s"] == pytest.approx(0.8 * rows[1]["gas_U_mf_m_s"], rel=1e-12)
+    assert len(list((tmp_path / "out" / "beds").iterdir())) == 1
+    assert rows[0]["force_mean_N"] != rows[1]["force_mean_N"]
+    subprocess.run(["/usr/bin/python3", str(pathlib.Path(__file__).resolve().parents[1] / "report_sweep.py"),
+                    str(tmp_path / "out"), str(tmp_path / "report")], check=True)
+    assert (tmp_path / "report" / "fig_gas.png").stat().st_size > 10000

@@ -74,6 +74,17 @@ Record read_timeseries(const fs::path& file) {
 
 json read_json(const fs::path& file) { return json::parse(std::ifstream(file)); }
 
+/// Largest |F_a - F_b| over the samples of two records of the same steps, relative to the
+/// largest |F_b|.
+double relative_force_deviation(const Record& a, const Record& b) {
+  double fmax = 0.0, max_df = 0.0;
+  for (std::size_t i = 0; i < b.step.size(); ++i) {
+    fmax = std::max(fmax, std::fabs(b.force[i]));
+    max_df = std::max(max_df, std::fabs(a.force[i] - b.force[i]));
+  }
+  return max_df / fmax;
+}
+
 /// Every dataset of an HDF5 file's root group, as doubles (flattened), by name.
 std::map<std::string, std::vector<double>> read_h5_datasets(const fs::path& file) {
   std::map<std::string, std::vector<double>> out;
@@ -416,11 +427,9 @@ TEST_F(PeerWithdrawal, ShakenWithdrawalFromTheSharedSmallBedAgrees) {
   const Record r = read_timeseries(dir / "rodpull_run" / "timeseries.csv");
   ASSERT_EQ(l.step.size(), r.step.size());
   ASSERT_GE(r.step.back() - r.step.front(), 2000.0);
-  double fmax = 0.0, max_df = 0.0;
-  for (std::size_t i = 0; i < r.step.size(); ++i) {
-    fmax = std::max(fmax, std::fabs(r.force[i]));
-    max_df = std::max(max_df, std::fabs(l.force[i] - r.force[i]));
-  }
+  double fmax = 0.0;
+  for (const double f : r.force) fmax = std::max(fmax, std::fabs(f));
+  const double dev = relative_force_deviation(l, r);
   const analysis::CsvTable lt = analysis::read_csv((dir / "lammps_run" / "timeseries.csv").string());
   const analysis::CsvTable rt = analysis::read_csv((dir / "rodpull_run" / "timeseries.csv").string());
   const std::size_t lc = lt.require_column("container_displacement_m"),
@@ -431,8 +440,8 @@ TEST_F(PeerWithdrawal, ShakenWithdrawalFromTheSharedSmallBedAgrees) {
     max_dc = std::max(max_dc, std::fabs(lt.number(i, lc) - rt.number(i, rc)));
   }
   std::printf("peer shaken withdrawal: %zu samples, max |dF| / max |F| = %.3e, container swing %.3g m, |d| %.3g\n",
-              r.step.size(), max_df / fmax, amplitude, max_dc);
-  EXPECT_LT(max_df / fmax, 1e-6);
+              r.step.size(), dev, amplitude, max_dc);
+  EXPECT_LT(dev, 1e-6);
   const double a = 10.0 * 9.8 / std::pow(2.0 * M_PI * 1000.0, 2.0);
   EXPECT_NEAR(amplitude, 2.0 * a, 0.01 * a) << "the container must swing 2 A";
   EXPECT_EQ(max_dc, 0.0);
@@ -441,6 +450,41 @@ TEST_F(PeerWithdrawal, ShakenWithdrawalFromTheSharedSmallBedAgrees) {
   EXPECT_NEAR(lr["force_mean_whole_periods_N"].get<double>(), rr["force_mean_whole_periods_N"].get<double>(),
               1e-6 * fmax);
   expect_same_fields(dir / "rodpull_run", dir / "lammps_run", kFieldTolerance);
+}
+
+// Gas blown up through the shared small bed during a 2,020-step withdrawal, for each drag law:
+// exported as atom-style variables and fix addforce (Di Felice with LAMMPS's log10, exp and
+// powers), run by lmp and imported, against rodpull's pull. U = 0.8 U_mf for Di Felice (the
+// drag carries ~0.8 of the weight); Stokes with a gas 1,000 times as viscous as air at 2 cm/s
+// (~0.26 of the weight). Both change the record: compared with the same pull without gas.
+TEST_F(PeerWithdrawal, GasFlowWithdrawalFromTheSharedSmallBedAgrees) {
+  const std::string pull = " --set withdrawal.travel_m=2e-6 --set output.sample_every=10";
+  const fs::path still = fresh("gas_none");
+  const auto pu = test::run_cli("pull --bed " + kBed + " --out " + still.string() + pull + " --threads 1");
+  ASSERT_EQ(pu.rc, 0) << pu.output;
+  const Record none = read_timeseries(still / "timeseries.csv");
+  const std::pair<const char*, const char*> cases[] = {
+      {"gas_di_felice", " --set gas.velocity_over_umf=0.8"},
+      {"gas_stokes",
+       " --set gas.drag_law=stokes --set gas.viscosity_pa_s=0.0181 --set gas.superficial_velocity_m_s=0.02"},
+  };
+  for (const auto& [name, gas] : cases) {
+    const fs::path dir = fresh(name);
+    const std::string sets = pull + gas;
+    withdraw_with_both(dir, sets);
+    if (HasFatalFailure()) return;
+    const Record l = read_timeseries(dir / "lammps_run" / "timeseries.csv");
+    const Record r = read_timeseries(dir / "rodpull_run" / "timeseries.csv");
+    ASSERT_EQ(l.step.size(), r.step.size());
+    ASSERT_GE(r.step.back() - r.step.front(), 2000.0);
+    const double dev = relative_force_deviation(l, r);
+    std::printf("peer %s withdrawal: %zu samples, max |dF| / max |F| = %.3e\n", name, r.step.size(), dev);
+    EXPECT_LT(dev, 1e-6) << name;
+    expect_same_fields(dir / "rodpull_run", dir / "lammps_run", kFieldTolerance);
+    const double off = relative_force_deviation(none, r);
+    std::printf("peer %s: max |F - F(no gas)| / max |F| = %.3g\n", name, off);
+    EXPECT_GT(off, 1e-2) << name << ": the gas must change the record";
+  }
 }
 
 TEST_F(PeerWithdrawal, OwnMassRodWithoutFixFreezeGivesTheSameRecord) {
@@ -455,13 +499,9 @@ TEST_F(PeerWithdrawal, OwnMassRodWithoutFixFreezeGivesTheSameRecord) {
   const Record l = read_timeseries(dir / "lammps_run" / "timeseries.csv");
   const Record r = read_timeseries(dir / "rodpull_run" / "timeseries.csv");
   ASSERT_EQ(l.step.size(), r.step.size());
-  double fmax = 0.0, max_df = 0.0;
-  for (std::size_t i = 0; i < r.step.size(); ++i) {
-    fmax = std::max(fmax, std::fabs(r.force[i]));
-    max_df = std::max(max_df, std::fabs(l.force[i] - r.force[i]));
-  }
-  std::printf("peer own-mass rod: %zu samples, max |dF| / max |F| = %.3e\n", r.step.size(), max_df / fmax);
-  EXPECT_LT(max_df / fmax, 1e-6);
+  const double dev = relative_force_deviation(l, r);
+  std::printf("peer own-mass rod: %zu samples, max |dF| / max |F| = %.3e\n", r.step.size(), dev);
+  EXPECT_LT(dev, 1e-6);
   // The half-step correction with m_eff = m_grain m_rod / (m_grain + m_rod) (no fix freeze).
   expect_same_fields(dir / "rodpull_run", dir / "lammps_run", kFieldTolerance);
 }

@@ -78,6 +78,9 @@ const BadCase kCases[] = {
      "vibration.start_s", "withdrawal.rest_steps"},
     {"vibration_too_fast", "[vibration]\nfrequency_hz = 100000.0\ngamma = 1.0\n", "", "vibration.frequency_hz",
      "steps a period"},
+    {"gas_velocity_twice", "[gas]\nsuperficial_velocity_m_s = 0.5\nvelocity_over_umf = 0.5\n", "",
+     "gas.velocity_over_umf", "give one of them"},
+    {"gas_porosity_zero", "[gas]\nporosity = 0.0\n", "", "gas.porosity", "(0, 1]"},
     {"vibration_longer_than_the_window", "[vibration]\nfrequency_hz = 5.0\ngamma = 1.0\n", "",
      "output.steady_window_fraction", "one period"},
 };

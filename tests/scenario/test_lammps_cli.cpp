@@ -80,6 +80,14 @@ TEST(LammpsCli, VibrationLammpsCannotExpressIsRefusedAndNothingWritten) {
     EXPECT_NE(o.output.find(c.says), std::string::npos) << c.name << ": " << o.output;
     EXPECT_FALSE(fs::exists(out)) << c.name;
   }
+  // Gas (issue 29) likewise: not with the preparation.
+  {
+    const fs::path out = fresh("gas_prepare");
+    const auto o = run_cli("export-lammps --out " + out.string() + kSmall + " --set gas.velocity_over_umf=0.5");
+    EXPECT_EQ(o.rc, 1) << o.output;
+    EXPECT_NE(o.output.find("gas.*"), std::string::npos) << o.output;
+    EXPECT_FALSE(fs::exists(out));
+  }
   // A vertical vibration over the whole withdrawal is written as wiggle on both walls.
   const fs::path out = fresh("vibration_vertical");
   const auto o = run_cli("export-lammps --out " + out.string() + kSmall + " --bed " + bed.string() + shake);

@@ -77,12 +77,14 @@ Deviation compare(const Simulation& sim, const ReferenceStepper& ref) {
 }
 
 /// Simulation and ReferenceStepper side by side for 8,000 steps (the rod at rest, then pulled
-/// up), on 1 and 2 threads, with the container shaken as `shaking` says (or at rest).
-void expect_step_does_what_the_written_out_step_does(const Vibration& shaking) {
+/// up), on 1 and 2 threads, with the container shaken as `shaking` says (or at rest) and gas
+/// flowing through it as `gas` says (or none).
+void expect_step_does_what_the_written_out_step_does(const Vibration& shaking, const GasFlow& gas = {}) {
   for (const int threads : {1, 2}) {
     SimulationConfig cfg;
     const ParticleStore p = cup_with_rod(cfg);
     cfg.container.vibration = shaking;
+    cfg.gas = gas;
     omp_set_num_threads(threads);
     Simulation sim(cfg, p);
     ReferenceStepper ref(cfg, p);
@@ -156,6 +158,15 @@ Vibration cup_shaking(VibrationAxis axis) {
 // the reference moves them in the plain law.
 TEST(ReferenceStepper, ShakenContainerVertically) {
   expect_step_does_what_the_written_out_step_does(cup_shaking(VibrationAxis::vertical));
+}
+
+// Air blown up through the cup at 2 m/s, twice the grains' U_mf (Di Felice at porosity 0.45):
+// the engine then finishes its grains in the scalar body, carried into the next step as usual.
+TEST(ReferenceStepper, GasFlowingUpThroughTheCup) {
+  GasFlow air;
+  air.superficial_velocity = 2.0;
+  air.porosity = 0.45;
+  expect_step_does_what_the_written_out_step_does(Vibration{}, air);
 }
 
 TEST(ReferenceStepper, ShakenContainerHorizontally) {

@@ -72,6 +72,12 @@ void register_experiment(CLI::App& app) {
     const auto s = load_scenario(a->scenario_file, a->sets);
     fmt::print("{}", scenario::render(s.values, false));
     fmt::print(stderr, "{}: valid; the withdrawal takes {} steps\n", s.source, s.withdrawal_steps);
+    // What a user of gas.* needs first: where fluidization begins for these grains.
+    fmt::print(stderr,
+               "{}: minimum fluidization velocity U_mf = {:.4g} m/s (Ergun; grains of {:.4g} m, porosity {:.3g}, "
+               "gas {:.4g} Pa s, {:.4g} kg/m^3); gas during the withdrawal: U = {:.4g} m/s, U/U_mf = {:.3g}\n",
+               s.source, s.gas_umf, s.grain_diameter, s.gas.porosity, s.gas.viscosity, s.gas.density,
+               s.gas.superficial_velocity, s.gas.superficial_velocity / s.gas_umf);
   });
 
   auto* cols = app.add_subcommand(

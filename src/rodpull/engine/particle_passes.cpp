@@ -492,7 +492,8 @@ double drift_particles_scalar(const DriftPass& pass, std::size_t begin, std::siz
 
 Moved finish_particles(const FinishPass& pass, std::size_t begin, std::size_t end) {
 #if defined(__x86_64__)
-  if (avx512::cpu_has_avx512()) return finish_avx512(pass, begin, end);
+  // The gas's drag (a log, an exp and a power per grain) is written only in the scalar body.
+  if (pass.gas == nullptr && avx512::cpu_has_avx512()) return finish_avx512(pass, begin, end);
 #endif
   return finish_scalar(pass, begin, end);
 }

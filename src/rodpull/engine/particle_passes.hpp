@@ -15,6 +15,7 @@
 
 #include "rodpull/core/vec3.hpp"
 #include "rodpull/engine/pair_forces.hpp"
+#include "rodpull/fluid/gas_drag.hpp"
 #include "rodpull/integrate/verlet.hpp"
 
 namespace rodpull {
@@ -85,6 +86,8 @@ struct FinishPass : ParticleArrays {
   WallResults side, floor;
   Vec3 gravity;
   double drag = 0.0;
+  /// Gas flowing through the bed (fluid/gas_drag.hpp); null: none. Only the scalar body adds it.
+  const GasFlow* gas = nullptr;
   bool second_kick = false;  ///< v and omega: the half-step values in, the full step's out
   /// The next step's kick and drift in the same pass, for a step that nobody observes
   /// (Simulation's `ahead_`); rows null: not. Each grain's x, v and omega (at the half step) come
@@ -122,6 +125,7 @@ template <class AddWalls>
     add_walls(f, torque);
     f += p.mass[i] * p.gravity;
     if (p.drag > 0.0) f -= (p.drag * p.mass[i]) * v;
+    if (p.gas != nullptr) f += gas_drag(*p.gas, p.radius[i], v);
   }
   return torque;
 }
@@ -167,7 +171,8 @@ template <class AddWalls>
   });
 }
 
-/// Particles [begin, end): F = (pair sums) + side wall + floor + m g - drag m v and
+/// Particles [begin, end): F = (pair sums) + side wall + floor + m g - drag m v (+ the gas's drag)
+/// and
 /// T = -R (sums of n x F_t) - R (the walls' n x F_t), in that order, the walls and gravity only
 /// on grains; then, with second_kick, a grain's v += dt/2m F and omega += dt/2I T. Uses the
 /// AVX-512 body where the CPU has it. With FinishPass::ahead, returns the largest squared

@@ -105,6 +105,7 @@ void ReferenceStepper::evaluate(bool update) {
       }
       force[i] += p_.mass[i] * cfg_.gravity;
       if (cfg_.drag > 0.0) force[i] -= (cfg_.drag * p_.mass[i]) * p_.v[i];
+      if (cfg_.gas.enabled()) force[i] += gas_drag(cfg_.gas, p_.radius[i], p_.v[i]);
     }
     p_.force[i] = force[i];
     p_.torque[i] = torque[i];

@@ -275,6 +275,7 @@ bool Simulation::compute_forces(Phase phase, const StepEvaluation& e) {
                      wall_ncf_floor_.data(), keep_walls ? wall_force_floor_.data() : nullptr};
   finishing.gravity = g;
   finishing.drag = drag;
+  finishing.gas = cfg_.gas.enabled() ? &cfg_.gas : nullptr;
   finishing.second_kick = second_kick;
   // The next step's first half in the finishing pass (FinishPass::ahead): the halos, whose pairs'
   // results are gathered, are kicked and drifted by the kick-drift pass's body after it.

@@ -48,6 +48,7 @@ struct SimulationConfig {
   bool sort_on_rebuild = true;   ///< reorder particles spatially at each rebuild
   KinematicMass kinematic_mass = KinematicMass::infinite;
   double drag = 0.0;  ///< viscous drag rate on grains, F = -drag m v [1/s] (preparation)
+  GasFlow gas;        ///< gas flowing up through the bed, its drag on each grain (off by default)
   /// Beds of at least this many particles have the pair pass form the per-particle pair sums
   /// (PairPass::sums), can skip storing the pairs' results and leave their grains in the next
   /// step (PairResults::skip); smaller ones gather the sums from the stored results, in the same

@@ -171,8 +171,9 @@ json jamming_results(const Scenario& s, const fs::path& dir, const analysis::For
   return out;
 }
 
-/// The container's vibration and <F> over its whole periods inside the steady window.
-json vibration_results(const Scenario& s, const analysis::ForceRecord& rec, const analysis::SteadyForce& st) {
+/// The perturbations: the container's vibration and <F> over its whole periods inside the steady
+/// window, and the gas's flow.
+json perturbation_results(const Scenario& s, const analysis::ForceRecord& rec, const analysis::SteadyForce& st) {
   const Vibration& v = s.vibration;
   json out = {{"vibration_frequency_hz", s.vibration_frequency},
               {"vibration_gamma", s.vibration_gamma},
@@ -183,6 +184,11 @@ json vibration_results(const Scenario& s, const analysis::ForceRecord& rec, cons
               {"force_mean_whole_periods_N", nullptr},
               {"vibration_periods_averaged", 0},
               {"vibration_samples_per_period", nullptr}};
+  out.update({{"gas_superficial_velocity_m_s", s.gas.superficial_velocity},
+              {"gas_U_mf_m_s", s.gas_umf},
+              {"gas_velocity_over_umf", s.gas.superficial_velocity / s.gas_umf},
+              {"gas_drag_law", s.values.text("gas.drag_law")},
+              {"gas_porosity", s.gas.porosity}});
   if (!v.enabled()) return out;
   // Times since the start of the withdrawal phase, as the timeseries'.
   const double start = static_cast<double>(v.first_step) * s.dt;
@@ -238,7 +244,7 @@ json run_results(const Scenario& s, const ParticleStore& before, const fs::path&
               {"mu_hydro", n_hydro > 0 ? st.force_mean_N / n_hydro : 0.0},
               {"force_mean_rho_g_d3", st.force_mean_N / (s.density * s.gravity * 1e-9)}};
   out.update(jamming_results(s, dir, rec, st, fields));
-  out.update(vibration_results(s, rec, st));
+  out.update(perturbation_results(s, rec, st));
   // N_hydro over the buried depth from the measured surface, as the fields' depths.
   const double h0 = out["initial_depth_surface_m"].get<double>();
   out["N_hydro_N"] = std::numbers::pi * s.density * pf.phi_global * s.gravity * h0 * h0 * D / 2.0;

@@ -214,6 +214,18 @@ std::vector<KeySpec> perturbation_keys() {
       real("vibration.duration_s", 0.0, 0, 1e6, "s",
            "how long it lasts, rounded up to whole periods so that the container stops at home at rest (0: to the "
            "end of the withdrawal)"),
+      real("gas.superficial_velocity_m_s", 0.0, 0, 100, "m/s",
+           "gas flowing up through the bed during the withdrawal, superficial velocity U (0: none); one-way "
+           "coupled, a drag on each grain (docs/perturbations.md)"),
+      real("gas.velocity_over_umf", 0.0, 0, 100, "",
+           "U in units of the bed's minimum fluidization velocity U_mf (Ergun, grains.diameter_m, gas.porosity; "
+           "`rodpull check` prints it); give it or gas.superficial_velocity_m_s"),
+      text("gas.drag_law", "di_felice", {"di_felice", "stokes"},
+           "drag on a grain: Di Felice (1994) at gas.porosity, or Stokes 3 pi mu d (u - v)"),
+      real("gas.porosity", 0.4, 0, 1, "", "porosity eps of the bed the gas flows through (the gas moves at U/eps)",
+           true),
+      real("gas.viscosity_pa_s", 1.81e-5, 0, 1, "Pa s", "dynamic viscosity of the gas (air at 20 C)", true),
+      real("gas.density_kg_m3", 1.204, 0, 1e4, "kg/m^3", "density of the gas (air at 20 C)"),
   };
 }
 

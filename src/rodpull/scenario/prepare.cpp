@@ -58,6 +58,7 @@ Simulation initial_state(const Scenario& s, PreparationReport* report) {
   report->grains_created = fill.count;
 
   SimulationConfig cfg = withdrawal_config(s);
+  cfg.gas = {};  // the gas flows only during the withdrawal
   return Simulation(cfg, std::move(p));
 }
 

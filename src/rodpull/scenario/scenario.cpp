@@ -251,6 +251,22 @@ void read_vibration(Scenario& s, const Values& v) {
   }
 }
 
+/// The gas's flow: U given, or as a multiple of the bed's U_mf.
+void read_gas(Scenario& s, const Values& v) {
+  GasFlow& g = s.gas;
+  g.viscosity = v.real("gas.viscosity_pa_s");
+  g.density = v.real("gas.density_kg_m3");
+  g.porosity = v.real("gas.porosity");
+  g.law = v.text("gas.drag_law") == "stokes" ? DragLaw::stokes : DragLaw::di_felice;
+  s.gas_umf = minimum_fluidization_velocity(g, s.grain_diameter, s.density, s.gravity);
+  const double u = v.real("gas.superficial_velocity_m_s"), ratio = v.real("gas.velocity_over_umf");
+  if (u > 0.0 && ratio > 0.0)
+    refuse(s.source, fmt::format("keys 'gas.superficial_velocity_m_s' = {:.6g} and 'gas.velocity_over_umf' = {:.6g}: "
+                                 "give one of them (U_mf = {:.4g} m/s here)",
+                                 u, ratio, s.gas_umf));
+  g.superficial_velocity = ratio > 0.0 ? ratio * s.gas_umf : u;
+}
+
 // Stability: at least kStepsPerContact steps per contact at the fastest impacts expected.
 void check_stability(const Scenario& s, const Values& v) {
   const double target = v.real("preparation.target_phi_core");
@@ -300,6 +316,7 @@ Scenario resolve(const Values& v, const std::string& source) {
   check_memory(s, v);
   read_withdrawal(s, v);
   read_vibration(s, v);
+  read_gas(s, v);
   check_stability(s, v);
   return s;
 }
@@ -322,6 +339,7 @@ SimulationConfig withdrawal_config(const Scenario& s) {
   c.dt = s.dt;
   c.skin = s.skin;
   c.kinematic_mass = s.mass_rule;
+  c.gas = s.gas;
   return c;
 }
 

@@ -32,6 +32,8 @@ struct Scenario {
   Vibration vibration;
   double vibration_gamma = 0.0;      ///< A (2 pi f)^2 / g
   double vibration_frequency = 0.0;  ///< f [Hz]
+  GasFlow gas;                       ///< gas.*: the gas's flow through the bed (not enabled(): none)
+  double gas_umf = 0.0;              ///< U_mf of the bed's grains at gas.porosity [m/s]
 };
 
 /// Check every cross-key condition and derive the typed fields. Throws InputError that names

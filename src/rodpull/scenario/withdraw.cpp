@@ -14,6 +14,11 @@ Withdrawal::Withdrawal(const Scenario& s, Simulation& sim, WithdrawalProgress pr
   shaking.first_step += prog_.start_step;
   shaking.end_step += prog_.start_step;
   sim_.config().container.vibration = shaking;
+  // The gas flows from the first step of the phase: a bed that comes straight from its
+  // preparation (without gas) gets its forces anew, as one restored for the withdrawal has them.
+  const bool refresh = s.gas.enabled() && !(sim_.config().gas == s.gas);
+  sim_.config().gas = s.gas;
+  if (refresh) sim_.refresh_forces();
 }
 
 Sample Withdrawal::sample() const {

@@ -20,9 +20,10 @@ namespace rodpull::sweep {
 namespace fs = std::filesystem;
 
 bool is_withdrawal_key(const std::string& key) {
-  // The vibration acts only during the withdrawal (vibration.*): a sweep over it shares one bed.
+  // The perturbations act only during the withdrawal (vibration.*, gas.*): a sweep over them
+  // shares one bed.
   return key.rfind("withdrawal.", 0) == 0 || key.rfind("output.", 0) == 0 || key.rfind("vibration.", 0) == 0 ||
-         key == "simulation.threads";
+         key.rfind("gas.", 0) == 0 || key == "simulation.threads";
 }
 
 namespace {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <numbers>
 #include <string>
 
 #include <fmt/core.h>
@@ -183,6 +184,31 @@ std::string contact_output(const scenario::Scenario& s, double rod_zone_radius) 
   return d;
 }
 
+/// The gas's drag on each grain (fluid/gas_drag.hpp) as atom-style variables and fix addforce,
+/// evaluated, like rodpull's, at the half-step velocity. LAMMPS's log() is base 10.
+std::string gas_drag_fixes(const GasFlow& g) {
+  const std::string u = num(g.interstitial_velocity());
+  // This LAMMPS's atom-style variables know no `radius`: it comes from property/atom.
+  std::string d = "compute grad all property/atom radius\n";
+  d += "variable gwx atom -vx\nvariable gwy atom -vy\nvariable gwz atom " + u + "-vz\n";
+  if (g.law == DragLaw::stokes) {
+    // 3 pi mu d = 6 pi mu R.
+    const std::string c = num(6.0 * std::numbers::pi * g.viscosity);
+    d += "variable gfx atom " + c + "*c_grad*v_gwx\nvariable gfy atom " + c + "*c_grad*v_gwy\n";
+    d += "variable gfz atom " + c + "*c_grad*v_gwz\n";
+  } else {
+    // Re = rho_g eps |w| 2R / mu; F = C_d rho_g (pi R^2 / 2) eps^2 |w| w eps^-chi.
+    d += "variable gslip atom sqrt(v_gwx*v_gwx+v_gwy*v_gwy+v_gwz*v_gwz)\n";
+    d += "variable gre atom " + num(2.0 * g.density * g.porosity / g.viscosity) + "*v_gslip*c_grad\n";
+    d += "variable gcd atom (0.63+4.8/sqrt(v_gre))^2\n";
+    d += "variable gchi atom 3.7-0.65*exp(-0.5*(1.5-log(v_gre))^2)\n";
+    d += "variable gk atom v_gcd*" + num(g.density * std::numbers::pi / 2.0 * g.porosity * g.porosity) +
+         "*c_grad*c_grad*v_gslip*" + num(g.porosity) + "^(-v_gchi)\n";
+    d += "variable gfx atom v_gk*v_gwx\nvariable gfy atom v_gk*v_gwy\nvariable gfz atom v_gk*v_gwz\n";
+  }
+  return d + "fix gas grains addforce v_gfx v_gfy v_gfz\n";
+}
+
 std::string withdrawal(const scenario::Scenario& s, double rod_zone_radius) {
   const scenario::Values& v = s.values;
   const auto rest = static_cast<std::uint64_t>(s.rest_steps);
@@ -253,6 +279,11 @@ std::string lammps_experiment_deck(const scenario::Scenario& s, bool prepare, do
         "rod only while the measured withdrawal force is below R t, so the rod's path depends on the force history, "
         "and LAMMPS's fix move prescribes the motion as a function of time only. Exporting a constant-speed pull "
         "instead would be a different experiment; use withdrawal.mode = \"speed\"");
+  if (prepare && s.gas.enabled())
+    throw InputError(s.source +
+                     ": keys 'gas.*' cannot be exported with the preparation (the gas flows only during the "
+                     "withdrawal, whose fixes the deck defines with the preparation's); export the withdrawal from a "
+                     "prepared bed instead (export-lammps --bed)");
   if (prepare && s.vibration.enabled())
     throw InputError(s.source +
                      ": keys 'vibration.*' cannot be exported with the preparation: the walls of the prepared bed "
@@ -280,6 +311,8 @@ std::string lammps_experiment_deck(const scenario::Scenario& s, bool prepare, do
     d += preparation(s);
   } else {
     d += interactions(s, s.contact.mu, s.dt, s.skin, wiggle);
+    // After the walls and gravity, before store/force: the rod's recorded force is unchanged.
+    if (s.gas.enabled()) d += gas_drag_fixes(s.gas);
     d += rod_fixes(s);
   }
   d += withdrawal(s, rod_zone_radius);
