@@ -11,7 +11,7 @@ over the buried depths). Writes fig6a_force, fig6b_normal_force,
 fig6c_mu_jam and fig7c_jam_radius as PNG and PDF (and fig_vibration for a sweep over the
 container's vibration: <F>/<F>_0 and N_jam/N_jam,0 against Gamma at each frequency, the
 jammed radius beside; fig_gas for a sweep over the gas's flow: <F>/<F>_0 and N_jam/N_jam,0
-against U/U_mf), and OUT_DIR/index.html. A quantity the runs
+against U/U_mf, the jammed radius beside), and OUT_DIR/index.html. A quantity the runs
 did not record is listed as missing on the index page rather than drawn.
 """
 import html
@@ -103,6 +103,17 @@ def vibration_series(rows, axes, value):
     return out
 
 
+def draw_jam_radius(ax, rows, xkey, xlabel):
+    """Each run's jammed radius (mean over the depths with a crossing) against xkey."""
+    for r in rows:
+        y = number(r, "jam_radius_found_mean_m") / number(r, "grain_diameter_m")
+        if np.isfinite(y):
+            ax.plot(number(r, xkey), y, "o" if r.get("jam_radius_status", "") == "measured" else "x", color="C0")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(r"jammed radius / $D_g$")
+    ax.set_title("o: measured, x: not a headline value", fontsize=8)
+
+
 def draw_vibration(rows, axes, out, written, missing):
     if not any(number(r, "vibration_gamma") == 0.0 for r in rows):
         missing.append("vibration figure: no unshaken run (vibration.gamma = 0) to normalise by")
@@ -117,15 +128,7 @@ def draw_vibration(rows, axes, out, written, missing):
         ax.set_xlabel(r"$\Gamma = A (2\pi f)^2 / g$")
         ax.set_ylabel(ylabel)
         ax.legend(fontsize=7)
-    ax = axs[2]
-    for r in rows:
-        status = r.get("jam_radius_status", "")
-        y = number(r, "jam_radius_found_mean_m") / number(r, "grain_diameter_m")
-        if np.isfinite(y):
-            ax.plot(number(r, "vibration_gamma"), y, "o" if status == "measured" else "x", color="C0")
-    ax.set_xlabel(r"$\Gamma$")
-    ax.set_ylabel(r"jammed radius / $D_g$")
-    ax.set_title("o: measured, x: not a headline value", fontsize=8)
+    draw_jam_radius(axs[2], rows, "vibration_gamma", r"$\Gamma$")
     save_figure(fig, out, "fig_vibration",
                 r"The container vibrated during the withdrawal: $\langle F\rangle$ and $N_{jam}$ relative to the "
                 r"unshaken bed, and the jammed radius, against $\Gamma$", written)
@@ -144,7 +147,7 @@ def draw_gas(rows, axes, out, written, missing):
     if not base:
         missing.append("gas figure: no run without gas (U = 0) to normalise by")
         return
-    fig, axs = plt.subplots(1, 2, figsize=(10, 4.2))
+    fig, axs = plt.subplots(1, 3, figsize=(13, 4.2))
     for ax, ykey, ylabel in ((axs[0], "force_mean_N", r"$\langle F\rangle / \langle F\rangle_0$"),
                              (axs[1], "N_jam_N", r"$N_{jam} / N_{jam,0}$")):
         for key, by_u in sorted(blown.items()):
@@ -161,6 +164,7 @@ def draw_gas(rows, axes, out, written, missing):
         ax.set_xlabel(r"$U / U_{mf}$")
         ax.set_ylabel(ylabel)
         ax.legend(fontsize=7)
+    draw_jam_radius(axs[2], rows, "gas_velocity_over_umf", r"$U / U_{mf}$")
     save_figure(fig, out, "fig_gas", r"Gas blown up through the bed during the withdrawal: $\langle F\rangle$ and "
                 r"$N_{jam}$ relative to the bed without gas, against $U/U_{mf}$", written)
 

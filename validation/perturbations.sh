@@ -5,6 +5,11 @@
 # 2 cores; rerun the same command to continue an interrupted one.
 #
 #   validation/perturbations.sh [vibration] [gas]      # default: both
+#   validation/perturbations.sh paper                  # the paper-scale pieces (below)
+#
+# `paper`: the pieces of validation/paper_scale_perturbed.tsv, run by validation/paper_scale.sh
+# from the shortcut study's reference bed (its results to validation/results/perturbations/
+# paper_scale/PIECE), each with its perturbation: ~15-20 min each on 2 cores.
 #
 # The sweeps (beds, runs) go to $RUNS (default runs/validation/perturbations, git-ignored). The
 # small results go to validation/results/perturbations/STUDY: summary.csv, the figure, and the
@@ -17,10 +22,22 @@ runs=${RUNS:-runs/validation/perturbations}
 jobs=${JOBS:-2}
 studies=("$@")
 [[ ${#studies[@]} -gt 0 ]] || studies=(vibration gas)
+declare -A paper_set=(
+  [shaken_g0.5_f50_phi0.620]="--set vibration.frequency_hz=50 --set vibration.gamma=0.5"
+  [shaken_g1.0_f50_phi0.620]="--set vibration.frequency_hz=50 --set vibration.gamma=1.0"
+  [gas_u0.5_phi0.620]="--set gas.velocity_over_umf=0.5 --set gas.porosity=0.381"
+)
 for study in "${studies[@]}"; do
   case $study in
     vibration | gas) ;;
-    *) echo "perturbations: unknown study '$study' (vibration, gas)" >&2; exit 1 ;;
+    paper)
+      for piece in shaken_g0.5_f50_phi0.620 shaken_g1.0_f50_phi0.620 gas_u0.5_phi0.620; do
+        RODPULL=$rodpull TABLE=validation/paper_scale_perturbed.tsv SET="${paper_set[$piece]}" \
+          RESULTS=validation/results/perturbations/paper_scale validation/paper_scale.sh "$piece"
+      done
+      continue
+      ;;
+    *) echo "perturbations: unknown study '$study' (vibration, gas, paper)" >&2; exit 1 ;;
   esac
   out=validation/results/perturbations/$study
   mkdir -p "$out" "$runs"

@@ -3,6 +3,7 @@
 // peer tier runs the exported decks).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -100,6 +101,27 @@ TEST(LammpsCli, VibrationLammpsCannotExpressIsRefusedAndNothingWritten) {
   EXPECT_EQ(wiggles, 2u) << text;
   fs::remove_all(out);
   fs::remove_all(bed.parent_path());
+}
+
+// `check --bed` prints the bed's packing and U_mf at its porosity: Ergun's balance,
+// 150 (1 - eps)/eps^3 Re + 1.75/eps^3 Re^2 = Ar, solved here again from the printed porosity.
+TEST(LammpsCli, CheckWithABedPrintsItsMinimumFluidizationVelocity) {
+  const fs::path dir = exported_scenario("check_bed");
+  const auto o = run_cli("check" + kSmall + " --bed " + (dir / "initial.data").string());
+  ASSERT_EQ(o.rc, 0) << o.output;
+  const auto at = o.output.find("at its porosity ");
+  ASSERT_NE(at, std::string::npos) << o.output;
+  const double eps = std::stod(o.output.substr(at + 16));
+  const auto u_at = o.output.find("U_mf = ", at);
+  ASSERT_NE(u_at, std::string::npos) << o.output;
+  const double printed = std::stod(o.output.substr(u_at + 7));
+  const double mu = 1.81e-5, rho_g = 1.204, d = 1.6e-3, ar = rho_g * (2500.0 - rho_g) * 9.8 * d * d * d / (mu * mu);
+  const double a = 1.75 / (eps * eps * eps), b = 150.0 * (1.0 - eps) / (eps * eps * eps);
+  const double re = (-b + std::sqrt(b * b + 4.0 * a * ar)) / (2.0 * a);
+  EXPECT_GT(eps, 0.2);
+  EXPECT_LT(eps, 1.0);
+  EXPECT_NEAR(printed, re * mu / (rho_g * d), 1e-3 * printed) << o.output;
+  fs::remove_all(dir);
 }
 
 TEST(LammpsCli, ExistingOutputDirectoryIsNeverTouched) {

@@ -6,8 +6,10 @@
 #include <fmt/core.h>
 
 #include "rodpull/app/commands.hpp"
+#include "rodpull/measure/packing.hpp"
 #include "rodpull/run/columns.hpp"
 #include "rodpull/run/experiment.hpp"
+#include "rodpull/run/lammps_interop.hpp"
 #include "rodpull/run/result_keys.hpp"
 #include "rodpull/scenario/keys.hpp"
 
@@ -68,6 +70,9 @@ void register_experiment(CLI::App& app) {
 
   auto* check = app.add_subcommand("check", "Validate a scenario and print it resolved (every default filled in)");
   add_common(check, *a, false);
+  check->add_option("--bed", a->bed,
+                    "A prepared bed (bed.h5 or a LAMMPS data file): also print its packing and the minimum "
+                    "fluidization velocity at its porosity");
   check->callback([a] {
     const auto s = load_scenario(a->scenario_file, a->sets);
     fmt::print("{}", scenario::render(s.values, false));
@@ -78,6 +83,19 @@ void register_experiment(CLI::App& app) {
                "gas {:.4g} Pa s, {:.4g} kg/m^3); gas during the withdrawal: U = {:.4g} m/s, U/U_mf = {:.3g}\n",
                s.source, s.gas_umf, s.grain_diameter, s.gas.porosity, s.gas.viscosity, s.gas.density,
                s.gas.superficial_velocity, s.gas.superficial_velocity / s.gas_umf);
+    if (!a->bed.empty()) {
+      const Simulation bed = run::load_bed(s, a->bed);
+      const auto pf =
+          measure::packing_fractions(bed.particles(), s.container_radius, s.rod.effective_diameter(), s.grain_diameter);
+      GasFlow at_bed = s.gas;
+      at_bed.porosity = 1.0 - pf.phi_core;
+      fmt::print(
+          stderr,
+          "{}: phi_core {:.4f}, phi_global {:.4f}; at its porosity {:.4f} (set gas.porosity to it) U_mf = {:.4g} "
+          "m/s\n",
+          a->bed, pf.phi_core, pf.phi_global, at_bed.porosity,
+          minimum_fluidization_velocity(at_bed, s.grain_diameter, s.density, s.gravity));
+    }
   });
 
   auto* cols = app.add_subcommand(

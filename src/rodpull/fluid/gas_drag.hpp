@@ -45,8 +45,8 @@ inline Vec3 gas_drag(const GasFlow& g, double radius, const Vec3& v) {
   const double cd_root = 0.63 + 4.8 / std::sqrt(re);
   const double l = 1.5 - std::log10(re);
   const double chi = 3.7 - 0.65 * std::exp(-0.5 * l * l);
-  const double coefficient = cd_root * cd_root * g.density * std::numbers::pi * d * d / 8.0 * g.porosity *
-                             g.porosity * slip * std::pow(g.porosity, -chi);
+  const double coefficient = cd_root * cd_root * g.density * std::numbers::pi * d * d / 8.0 * g.porosity * g.porosity *
+                             slip * std::pow(g.porosity, -chi);
   return coefficient * w;
 }
 
