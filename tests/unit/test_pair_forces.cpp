@@ -1,7 +1,10 @@
 // The vectorised pair pass (engine/pair_forces) gives, pair by pair, the same bits as the scalar
-// law hertz_history on which the physics tests and the LAMMPS comparison rest: contacts in
+// call hertz_history on which the physics tests and the LAMMPS comparison rest: contacts in
 // sticking and sliding (Coulomb-capped) states, a capped contact without history, pairs out of
-// contact, and the setup evaluation that neither accumulates nor projects history.
+// contact, and the setup evaluation that neither accumulates nor projects history. Both run the
+// law's one body (hertz_lane); what this checks is the pass around it: the staging of the rows
+// into lanes, the selects of lanes out of contact, the stored and summed results, each
+// instruction set's clone (AVX-512, AVX2, baseline).
 #include <gtest/gtest.h>
 
 #include <array>

@@ -2,9 +2,9 @@
 /// \file The paper's contact law, Eqs. (1)-(2): LAMMPS `gran/hertz/history` (physics.md §1.2-1.5),
 /// for sphere-sphere pairs and for the container walls (physics.md §1.8).
 ///
-/// Kept as pure inline functions of the contact's kinematics: the walls, the tests and the
-/// vectorised pair pass (engine/pair_forces.cpp, which repeats this body branch-free and is
-/// tested against it bit for bit) rest on this one. The arithmetic follows the
+/// Kept as pure inline functions of the contact's kinematics, written once (hertz_lane): the
+/// walls, the tests, the LAMMPS import (its normal part) and the vectorised pair and wall
+/// passes (engine/pair_forces.cpp) all call it. The arithmetic follows the
 /// order of docs/physics.md §1's formulas (ccel = h (Kn delta/r - m_eff gamma_n v_nn/r^2), force = del*ccel)
 /// so that comparisons with LAMMPS hold to rounding.
 #include <cmath>
@@ -39,7 +39,83 @@ inline double hertz_normal_ccel(double rinv, double rsqinv, double overlap, doub
   return (p.k_n * overlap * rinv - damp) * polyhertz;
 }
 
-/// Core of the law, shared by pairs and walls.
+/// One contact's kinematics for hertz_lane: del = (dx, dy, dz) with |del| = r, the overlap, R_eff,
+/// v_rel = (vrx, vry, vrz), w_sum = (wsx, wsy, wsz) and m_eff, as hertz_history takes them.
+struct LaneContact {
+  double dx, dy, dz, r, overlap, r_eff, vrx, vry, vrz, wsx, wsy, wsz, m_eff;
+};
+/// Its results: the history s (in and out), the force on i and n x F_t.
+struct LaneResult {
+  double sx, sy, sz, fx, fy, fz, tx, ty, tz;
+};
+
+/// The law, written once: branch-free, one contact per call, so that the same statements serve a
+/// scalar call (hertz_history, the walls) and the vector lanes of engine/pair_forces.cpp, which
+/// call it inside `omp simd` loops where the compiler turns its selects into blends. Update
+/// false: a setup evaluation (history neither accumulated nor projected, as LAMMPS). History in
+/// and out through o.sx..sz.
+template <bool Update>
+[[gnu::always_inline]] inline void hertz_lane(const LaneContact& c, const ContactParams& p, double dt, LaneResult& o) {
+  const double dx = c.dx, dy = c.dy, dz = c.dz, r = c.r;
+  const double rinv = 1.0 / r;
+  const double rsqinv = rinv * rinv;
+  const double vnnr = c.vrx * dx + c.vry * dy + c.vrz * dz;
+  const double vn_scale = vnnr * rsqinv;
+  const double vtx = c.vrx - dx * vn_scale, vty = c.vry - dy * vn_scale, vtz = c.vrz - dz * vn_scale;
+  const double wrx = c.wsx * rinv, wry = c.wsy * rinv, wrz = c.wsz * rinv;
+
+  const double polyhertz = std::sqrt(c.overlap * c.r_eff);
+  const double ccel = hertz_normal_ccel(rinv, rsqinv, c.overlap, c.r_eff, vnnr, c.m_eff, p);
+
+  const double vtrx = vtx - (wry * dz - wrz * dy);
+  const double vtry = vty - (wrz * dx - wrx * dz);
+  const double vtrz = vtz - (wrx * dy - wry * dx);
+
+  double sx = o.sx, sy = o.sy, sz = o.sz;
+  if constexpr (Update) {
+    sx += vtrx * dt;
+    sy += vtry * dt;
+    sz += vtrz * dt;
+  }
+  // hertz_history tests |s| != 0; the squared length is zero exactly when its square root is, so
+  // the test needs no square root.
+  const double shrmag2 = sx * sx + sy * sy + sz * sz;
+  if constexpr (Update) {
+    const double rsht = (sx * dx + sy * dy + sz * dz) * rsqinv;
+    sx -= dx * rsht;
+    sy -= dy * rsht;
+    sz -= dz * rsht;
+  }
+
+  const double damp_t = c.m_eff * p.gamma_t;
+  const double minus_ph = -polyhertz;
+  double fsx = (sx * p.k_t + vtrx * damp_t) * minus_ph;
+  double fsy = (sy * p.k_t + vtry * damp_t) * minus_ph;
+  double fsz = (sz * p.k_t + vtrz * damp_t) * minus_ph;
+
+  const double fs_mag = std::sqrt(fsx * fsx + fsy * fsy + fsz * fsz);
+  const double fn_cap = p.mu * std::fabs(ccel * r);
+  const bool slide = fs_mag > fn_cap;
+  const bool rescale = slide && shrmag2 != 0.0;
+  const double ratio = fn_cap / fs_mag;
+  const double dash_scale = damp_t / p.k_t;
+  const double dashx = vtrx * dash_scale, dashy = vtry * dash_scale, dashz = vtrz * dash_scale;
+  o.sx = rescale ? (sx + dashx) * ratio - dashx : sx;
+  o.sy = rescale ? (sy + dashy) * ratio - dashy : sy;
+  o.sz = rescale ? (sz + dashz) * ratio - dashz : sz;
+  fsx = slide ? (rescale ? fsx * ratio : 0.0) : fsx;
+  fsy = slide ? (rescale ? fsy * ratio : 0.0) : fsy;
+  fsz = slide ? (rescale ? fsz * ratio : 0.0) : fsz;
+
+  o.fx = dx * ccel + fsx;
+  o.fy = dy * ccel + fsy;
+  o.fz = dz * ccel + fsz;
+  o.tx = (dy * fsz - dz * fsy) * rinv;
+  o.ty = (dz * fsx - dx * fsz) * rinv;
+  o.tz = (dx * fsy - dy * fsx) * rinv;
+}
+
+/// The law for one contact in vectors, shared by pairs and walls (hertz_lane's statements).
 ///   del      x_i - x_partner(contact point for a wall), |del| = r > 0
 ///   overlap  delta > 0
 ///   r_eff    effective radius in the sqrt(delta R_eff) prefactor
@@ -50,44 +126,15 @@ inline double hertz_normal_ccel(double rinv, double rsqinv, double overlap, doub
 inline ContactForce hertz_history(const Vec3& del, double r, double overlap, double r_eff, const Vec3& v_rel,
                                   const Vec3& w_sum, double m_eff, Vec3& shear, const ContactParams& p, double dt,
                                   bool update) {
-  const double rinv = 1.0 / r;
-  const double rsqinv = rinv * rinv;
-
-  const double vnnr = dot(v_rel, del);
-  const Vec3 vt = v_rel - (vnnr * rsqinv) * del;
-  const Vec3 wr = rinv * w_sum;
-
-  const double polyhertz = std::sqrt(overlap * r_eff);
-  const double ccel = hertz_normal_ccel(rinv, rsqinv, overlap, r_eff, vnnr, m_eff, p);
-
-  // Contact-point tangential velocity; lever arms are the full radii (physics.md §1.3).
-  const Vec3 vtr = vt - cross(wr, del);
-
-  if (update) shear += dt * vtr;
-  const double shrmag = norm(shear);
-  if (update) {
-    // A projection, not a rotation: |s| shrinks when the normal turns (physics.md §1.4 step 3).
-    const double rsht = dot(shear, del) * rsqinv;
-    shear -= rsht * del;
-  }
-
-  const double damp_t = m_eff * p.gamma_t;
-  Vec3 fs = -polyhertz * (p.k_t * shear + damp_t * vtr);
-
-  const double fs_mag = norm(fs);
-  const double fn_cap = p.mu * std::fabs(ccel * r);  // |F_n| with damping included
-  if (fs_mag > fn_cap) {
-    if (shrmag != 0.0) {
-      const double ratio = fn_cap / fs_mag;
-      const Vec3 dash = (damp_t / p.k_t) * vtr;
-      shear = ratio * (shear + dash) - dash;
-      fs *= ratio;
-    } else {
-      fs = {};
-    }
-  }
-
-  return {ccel * del + fs, rinv * cross(del, fs)};
+  const LaneContact c{del.x,   del.y,   del.z,   r,       overlap, r_eff, v_rel.x,
+                      v_rel.y, v_rel.z, w_sum.x, w_sum.y, w_sum.z, m_eff};
+  LaneResult o{shear.x, shear.y, shear.z, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+  if (update)
+    hertz_lane<true>(c, p, dt, o);
+  else
+    hertz_lane<false>(c, p, dt, o);
+  shear = {o.sx, o.sy, o.sz};
+  return {{o.fx, o.fy, o.fz}, {o.tx, o.ty, o.tz}};
 }
 
 /// Effective mass of a pair (physics.md §1.6). A kinematic partner counted as infinitely heavy

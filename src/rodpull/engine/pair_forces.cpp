@@ -182,80 +182,8 @@ struct Block : StagedLaw {
 #endif
 
 /// One contact's kinematics, as hertz_history takes them.
-struct LaneIn {
-  double dx, dy, dz, r, overlap, r_eff, vrx, vry, vrz, wsx, wsy, wsz, m_eff;
-};
-struct LaneOut {
-  double sx, sy, sz, fx, fy, fz, tx, ty, tz;
-};
-
-/// hertz_history for one lane, branch-free: each statement mirrors it term by term (same
-/// operands, same order of operations) and its branches become selects. History in and out
-/// through o.sx..sz.
-template <bool Update>
-[[gnu::always_inline]] inline void contact_lane(const LaneIn& c, const ContactParams& p, double dt, LaneOut& o) {
-  const double dx = c.dx, dy = c.dy, dz = c.dz, r = c.r;
-  const double rinv = 1.0 / r;
-  const double rsqinv = rinv * rinv;
-  const double vnnr = c.vrx * dx + c.vry * dy + c.vrz * dz;
-  const double vn_scale = vnnr * rsqinv;
-  const double vtx = c.vrx - dx * vn_scale, vty = c.vry - dy * vn_scale, vtz = c.vrz - dz * vn_scale;
-  const double wrx = c.wsx * rinv, wry = c.wsy * rinv, wrz = c.wsz * rinv;
-
-  const double damp = c.m_eff * p.gamma_n * vnnr * rsqinv;
-  const double polyhertz = std::sqrt(c.overlap * c.r_eff);
-  const double ccel = (p.k_n * c.overlap * rinv - damp) * polyhertz;
-
-  const double vtrx = vtx - (wry * dz - wrz * dy);
-  const double vtry = vty - (wrz * dx - wrx * dz);
-  const double vtrz = vtz - (wrx * dy - wry * dx);
-
-  double sx = o.sx, sy = o.sy, sz = o.sz;
-  if constexpr (Update) {
-    sx += vtrx * dt;
-    sy += vtry * dt;
-    sz += vtrz * dt;
-  }
-  // hertz_history tests |s| != 0; the squared length is zero exactly when its square root is, so
-  // the test needs no square root.
-  const double shrmag2 = sx * sx + sy * sy + sz * sz;
-  if constexpr (Update) {
-    const double rsht = (sx * dx + sy * dy + sz * dz) * rsqinv;
-    sx -= dx * rsht;
-    sy -= dy * rsht;
-    sz -= dz * rsht;
-  }
-
-  const double damp_t = c.m_eff * p.gamma_t;
-  const double minus_ph = -polyhertz;
-  double fsx = (sx * p.k_t + vtrx * damp_t) * minus_ph;
-  double fsy = (sy * p.k_t + vtry * damp_t) * minus_ph;
-  double fsz = (sz * p.k_t + vtrz * damp_t) * minus_ph;
-
-  const double fs_mag = std::sqrt(fsx * fsx + fsy * fsy + fsz * fsz);
-  const double fn_cap = p.mu * std::fabs(ccel * r);
-  const bool slide = fs_mag > fn_cap;
-  const bool rescale = slide && shrmag2 != 0.0;
-  const double ratio = fn_cap / fs_mag;
-  const double dash_scale = damp_t / p.k_t;
-  const double dashx = vtrx * dash_scale, dashy = vtry * dash_scale, dashz = vtrz * dash_scale;
-  o.sx = rescale ? (sx + dashx) * ratio - dashx : sx;
-  o.sy = rescale ? (sy + dashy) * ratio - dashy : sy;
-  o.sz = rescale ? (sz + dashz) * ratio - dashz : sz;
-  fsx = slide ? (rescale ? fsx * ratio : 0.0) : fsx;
-  fsy = slide ? (rescale ? fsy * ratio : 0.0) : fsy;
-  fsz = slide ? (rescale ? fsz * ratio : 0.0) : fsz;
-
-  o.fx = dx * ccel + fsx;
-  o.fy = dy * ccel + fsy;
-  o.fz = dz * ccel + fsz;
-  o.tx = (dy * fsz - dz * fsy) * rinv;
-  o.ty = (dz * fsx - dx * fsz) * rinv;
-  o.tz = (dx * fsy - dy * fsx) * rinv;
-}
-
 /// A lane out of contact: no force, and the history a lost contact leaves.
-[[gnu::always_inline]] inline void keep_if(bool touching, LaneOut& o) {
+[[gnu::always_inline]] inline void keep_if(bool touching, LaneResult& o) {
   o.sx = touching ? o.sx : 0.0;
   o.sy = touching ? o.sy : 0.0;
   o.sz = touching ? o.sz : 0.0;
@@ -270,7 +198,7 @@ template <bool Update>
 /// The law on lane b of a staged block (the pairs' or the walls'), c's geometry and mass already
 /// set: history in from the block, history and results out to it, zero off contact.
 template <bool Update>
-[[gnu::always_inline]] inline void law_on_lane(LaneIn& c, bool touching, const ContactParams& law, double dt,
+[[gnu::always_inline]] inline void law_on_lane(LaneContact& c, bool touching, const ContactParams& law, double dt,
                                                StagedLaw& blk, std::size_t b) {
   c.vrx = blk.vx[b];
   c.vry = blk.vy[b];
@@ -278,11 +206,11 @@ template <bool Update>
   c.wsx = blk.wx[b];
   c.wsy = blk.wy[b];
   c.wsz = blk.wz[b];
-  LaneOut o;
+  LaneResult o;
   o.sx = blk.sx[b];
   o.sy = blk.sy[b];
   o.sz = blk.sz[b];
-  contact_lane<Update>(c, law, dt, o);
+  hertz_lane<Update>(c, law, dt, o);
   keep_if(touching, o);
   blk.sx[b] = o.sx;
   blk.sy[b] = o.sy;
@@ -297,7 +225,7 @@ template <bool Update>
 
 template <bool Update>
 [[gnu::always_inline]] inline void pair_body(const PairPass& pp, std::size_t k, Block& blk, std::size_t b) {
-  LaneIn c;
+  LaneContact c;
   c.dx = blk.dx[b];
   c.dy = blk.dy[b];
   c.dz = blk.dz[b];
@@ -473,7 +401,7 @@ struct WallBlock : StagedLaw {
 template <bool Update, WallKind Wall>
 [[gnu::always_inline]] inline void wall_body(const WallPass& wp, double where, WallBlock& blk, std::size_t b) {
   const double radius = blk.rad[b];
-  LaneIn c;
+  LaneContact c;
   bool touching = false;
   if constexpr (Wall == WallKind::cylinder) {
     const double cyl_radius = where;

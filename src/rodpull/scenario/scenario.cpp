@@ -220,12 +220,18 @@ void read_vibration(Scenario& s, const Values& v) {
   // part of the oscillation and the window ends wherever that part lands.
   const double fraction = v.real("output.steady_window_fraction");
   const double window = fraction * static_cast<double>(s.withdrawal_steps) * s.dt;
+  const double record_s = static_cast<double>(s.withdrawal_steps) * s.dt;
   if (window < 1.0 / f)
-    refuse(s.source, fmt::format("key 'output.steady_window_fraction' = {:.6g}: its F_end window ({:.6g} s of the "
-                                 "{:.6g} s withdrawal) is shorter than one period of the vibration ({:.6g} s at "
-                                 "vibration.frequency_hz = {:.6g}); allowed: [{:.6g}, 1], or a longer withdrawal",
-                                 fraction, window, static_cast<double>(s.withdrawal_steps) * s.dt, 1.0 / f, f,
-                                 std::min(1.0, fraction * (1.0 / f) / window)));
+    refuse(s.source,
+           fmt::format("key 'output.steady_window_fraction' = {:.6g}: its F_end window ({:.6g} s of the {:.6g} s "
+                       "withdrawal) is shorter than one period of the vibration ({:.6g} s at vibration.frequency_hz "
+                       "= {:.6g}); allowed: {}",
+                       fraction, window, record_s, 1.0 / f, f,
+                       record_s >= 1.0 / f ? fmt::format("[{:.6g}, 1]", (1.0 / f) / record_s)
+                                           : fmt::format("none at this length: the withdrawal must last at least one "
+                                                         "period ({:.6g} s) or vibration.frequency_hz be at least "
+                                                         "{:.6g}",
+                                                         1.0 / f, 1.0 / window)));
   const double start_s = v.real("vibration.start_s");
   const double rest_s = static_cast<double>(s.rest_steps) * s.dt;
   const double pull_s = static_cast<double>(s.withdrawal_steps - s.rest_steps) * s.dt;
