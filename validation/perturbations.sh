@@ -25,7 +25,7 @@ studies=("$@")
 declare -A paper_set=(
   [shaken_g0.5_f50_phi0.620]="--set vibration.frequency_hz=50 --set vibration.gamma=0.5"
   [shaken_g1.0_f50_phi0.620]="--set vibration.frequency_hz=50 --set vibration.gamma=1.0"
-  [gas_u0.5_phi0.620]="--set gas.velocity_over_umf=0.5 --set gas.porosity=0.381"
+  [gas_u0.5_phi0.620]="--set gas.superficial_velocity_m_s=0.397528 --set gas.porosity=0.381"
 )
 for study in "${studies[@]}"; do
   case $study in

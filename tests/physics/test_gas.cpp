@@ -53,6 +53,23 @@ TEST(GasDrag, MinimumFluidizationVelocityOfThePapersGrains) {
   measured("U_mf of 1.6 mm glass in air (Ergun, eps 0.4; reference Wen-Yu)", ergun, wen_yu, "m/s");
 }
 
+// The model's U_mf is where the drag law carries a grain at rest: for Stokes eps m g / (3 pi mu d)
+// in closed form; for Di Felice the drag at that U equals the weight. Di Felice carries 0.39 of
+// the weight at Ergun's U_mf (1.6 mm glass in air, eps 0.4), hence the model's U_mf.
+TEST(GasDrag, FluidizationVelocityIsWhereTheDragCarriesAGrain) {
+  const double d = 1.6e-3, rho = 2500.0, g = 9.8, weight = rho * std::numbers::pi * d * d * d / 6.0 * g;
+  GasFlow air;
+  air.law = DragLaw::stokes;
+  const double stokes = fluidization_velocity(air, d, rho, g);
+  EXPECT_NEAR(stokes, air.porosity * weight / (3.0 * std::numbers::pi * air.viscosity * d), 1e-12 * stokes);
+  air.law = DragLaw::di_felice;
+  GasFlow at = air;
+  at.superficial_velocity = fluidization_velocity(air, d, rho, g);
+  EXPECT_NEAR(gas_drag(at, 0.5 * d, {}).z, weight, 1e-12 * weight);
+  at.superficial_velocity = minimum_fluidization_velocity(air, d, rho, g);
+  EXPECT_NEAR(gas_drag(at, 0.5 * d, {}).z / weight, 0.39, 0.01);
+}
+
 /// One grain, no walls, falling against an upward flow until its weight and the drag balance.
 double terminal_velocity_in_the_engine(const GasFlow& gas, std::uint64_t steps) {
   SimulationConfig cfg = bare_config();

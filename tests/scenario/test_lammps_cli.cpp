@@ -103,8 +103,9 @@ TEST(LammpsCli, VibrationLammpsCannotExpressIsRefusedAndNothingWritten) {
   fs::remove_all(bed.parent_path());
 }
 
-// `check --bed` prints the bed's packing and U_mf at its porosity: Ergun's balance,
-// 150 (1 - eps)/eps^3 Re + 1.75/eps^3 Re^2 = Ar, solved here again from the printed porosity.
+// `check --bed` prints the bed's packing and U_mf at its porosity, the model's and Ergun's; the
+// latter's balance, 150 (1 - eps)/eps^3 Re + 1.75/eps^3 Re^2 = Ar, is solved here again from the
+// printed porosity (the model's is checked in tests/physics/test_gas.cpp).
 TEST(LammpsCli, CheckWithABedPrintsItsMinimumFluidizationVelocity) {
   const fs::path dir = exported_scenario("check_bed");
   const auto o = run_cli("check" + kSmall + " --bed " + (dir / "initial.data").string());
@@ -112,9 +113,9 @@ TEST(LammpsCli, CheckWithABedPrintsItsMinimumFluidizationVelocity) {
   const auto at = o.output.find("at its porosity ");
   ASSERT_NE(at, std::string::npos) << o.output;
   const double eps = std::stod(o.output.substr(at + 16));
-  const auto u_at = o.output.find("U_mf = ", at);
+  const auto u_at = o.output.find("(Ergun's: ", at);
   ASSERT_NE(u_at, std::string::npos) << o.output;
-  const double printed = std::stod(o.output.substr(u_at + 7));
+  const double printed = std::stod(o.output.substr(u_at + 10));
   const double mu = 1.81e-5, rho_g = 1.204, d = 1.6e-3, ar = rho_g * (2500.0 - rho_g) * 9.8 * d * d * d / (mu * mu);
   const double a = 1.75 / (eps * eps * eps), b = 150.0 * (1.0 - eps) / (eps * eps * eps);
   const double re = (-b + std::sqrt(b * b + 4.0 * a * ar)) / (2.0 * a);

@@ -160,7 +160,7 @@ TEST(ReferenceStepper, ShakenContainerVertically) {
   expect_step_does_what_the_written_out_step_does(cup_shaking(VibrationAxis::vertical));
 }
 
-// Air blown up through the cup at 2 m/s, twice the grains' U_mf (Di Felice at porosity 0.45):
+// Air blown up through the cup at 2 m/s, above the grains' U_mf (Di Felice at porosity 0.45: 1.87 m/s):
 // the engine then finishes its grains in the scalar body, carried into the next step as usual.
 TEST(ReferenceStepper, GasFlowingUpThroughTheCup) {
   GasFlow air;

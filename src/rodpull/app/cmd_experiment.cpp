@@ -79,10 +79,11 @@ void register_experiment(CLI::App& app) {
     fmt::print(stderr, "{}: valid; the withdrawal takes {} steps\n", s.source, s.withdrawal_steps);
     // What a user of gas.* needs first: where fluidization begins for these grains.
     fmt::print(stderr,
-               "{}: minimum fluidization velocity U_mf = {:.4g} m/s (Ergun; grains of {:.4g} m, porosity {:.3g}, "
-               "gas {:.4g} Pa s, {:.4g} kg/m^3); gas during the withdrawal: U = {:.4g} m/s, U/U_mf = {:.3g}\n",
-               s.source, s.gas_umf, s.grain_diameter, s.gas.porosity, s.gas.viscosity, s.gas.density,
-               s.gas.superficial_velocity, s.gas.superficial_velocity / s.gas_umf);
+               "{}: minimum fluidization velocity U_mf = {:.4g} m/s (where the {} drag carries a grain at rest; "
+               "Ergun's: {:.4g} m/s; grains of {:.4g} m, porosity {:.3g}, gas {:.4g} Pa s, {:.4g} kg/m^3); gas during "
+               "the withdrawal: U = {:.4g} m/s, U/U_mf = {:.3g}\n",
+               s.source, s.gas_umf, s.values.text("gas.drag_law"), s.gas_umf_ergun, s.grain_diameter, s.gas.porosity,
+               s.gas.viscosity, s.gas.density, s.gas.superficial_velocity, s.gas.superficial_velocity / s.gas_umf);
     if (!a->bed.empty()) {
       const Simulation bed = run::load_bed(s, a->bed);
       const auto pf =
@@ -92,8 +93,9 @@ void register_experiment(CLI::App& app) {
       fmt::print(
           stderr,
           "{}: phi_core {:.4f}, phi_global {:.4f}; at its porosity {:.4f} (set gas.porosity to it) U_mf = {:.4g} "
-          "m/s\n",
+          "m/s (Ergun's: {:.4g} m/s)\n",
           a->bed, pf.phi_core, pf.phi_global, at_bed.porosity,
+          fluidization_velocity(at_bed, s.grain_diameter, s.density, s.gravity),
           minimum_fluidization_velocity(at_bed, s.grain_diameter, s.density, s.gravity));
     }
   });

@@ -50,6 +50,24 @@ inline Vec3 gas_drag(const GasFlow& g, double radius, const Vec3& v) {
   return coefficient * w;
 }
 
+/// The superficial velocity at which this drag law carries a grain of diameter d and density
+/// rho_p at rest, its drag equal to its weight [m/s]: the bed's minimum fluidization velocity
+/// in this model, where the drag is the gas's only force on the grains. Di Felice's
+/// correlation, fitted on suspensions, carries less than Ergun's packed-bed pressure drop at
+/// porosities near 0.4 (0.39 of the weight at Ergun's U_mf for 1.6 mm glass in air at 0.4), so
+/// this U_mf is the one that says when the model's bed lifts.
+inline double fluidization_velocity(GasFlow g, double d, double rho_p, double gravity) {
+  const double weight = rho_p * std::numbers::pi * d * d * d / 6.0 * gravity;
+  const auto drag = [&](double u) {
+    g.superficial_velocity = u;
+    return gas_drag(g, 0.5 * d, {}).z;
+  };
+  double lo = 0.0, hi = 1e-3;
+  while (drag(hi) < weight && hi < 1e6) hi *= 2.0;
+  for (int k = 0; k < 200 && hi - lo > 1e-15 * hi; ++k) (drag(0.5 * (lo + hi)) < weight ? lo : hi) = 0.5 * (lo + hi);
+  return 0.5 * (lo + hi);
+}
+
 /// Minimum fluidization velocity U_mf [m/s] of a bed of spheres of diameter d and density
 /// rho_p at porosity eps (Ergun): the U at which the pressure drop carries the bed's weight,
 ///   150 (1 - eps) / eps^3 Re + 1.75 / eps^3 Re^2 = Ar,   Re = rho_g U d / mu,

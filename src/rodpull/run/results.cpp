@@ -186,6 +186,7 @@ json perturbation_results(const Scenario& s, const analysis::ForceRecord& rec, c
               {"vibration_samples_per_period", nullptr}};
   out.update({{"gas_superficial_velocity_m_s", s.gas.superficial_velocity},
               {"gas_U_mf_m_s", s.gas_umf},
+              {"gas_U_mf_ergun_m_s", s.gas_umf_ergun},
               {"gas_velocity_over_umf", s.gas.superficial_velocity / s.gas_umf},
               {"gas_drag_law", s.values.text("gas.drag_law")},
               {"gas_porosity", s.gas.porosity}});

@@ -218,8 +218,9 @@ std::vector<KeySpec> perturbation_keys() {
            "gas flowing up through the bed during the withdrawal, superficial velocity U (0: none); one-way "
            "coupled, a drag on each grain (docs/perturbations.md)"),
       real("gas.velocity_over_umf", 0.0, 0, 100, "",
-           "U in units of the bed's minimum fluidization velocity U_mf (Ergun, grains.diameter_m, gas.porosity; "
-           "`rodpull check` prints it); give it or gas.superficial_velocity_m_s"),
+           "U in units of the bed's minimum fluidization velocity U_mf in this model (where gas.drag_law carries a "
+           "grain of grains.diameter_m at rest at gas.porosity; `rodpull check` prints it, and Ergun's); give it or "
+           "gas.superficial_velocity_m_s"),
       text("gas.drag_law", "di_felice", {"di_felice", "stokes"},
            "drag on a grain: Di Felice (1994) at gas.porosity, or Stokes 3 pi mu d (u - v)"),
       real("gas.porosity", 0.4, 0, 1, "", "porosity eps of the bed the gas flows through (the gas moves at U/eps)",

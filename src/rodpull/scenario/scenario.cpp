@@ -264,7 +264,8 @@ void read_gas(Scenario& s, const Values& v) {
   g.density = v.real("gas.density_kg_m3");
   g.porosity = v.real("gas.porosity");
   g.law = v.text("gas.drag_law") == "stokes" ? DragLaw::stokes : DragLaw::di_felice;
-  s.gas_umf = minimum_fluidization_velocity(g, s.grain_diameter, s.density, s.gravity);
+  s.gas_umf = fluidization_velocity(g, s.grain_diameter, s.density, s.gravity);
+  s.gas_umf_ergun = minimum_fluidization_velocity(g, s.grain_diameter, s.density, s.gravity);
   const double u = v.real("gas.superficial_velocity_m_s"), ratio = v.real("gas.velocity_over_umf");
   if (u > 0.0 && ratio > 0.0)
     refuse(s.source, fmt::format("keys 'gas.superficial_velocity_m_s' = {:.6g} and 'gas.velocity_over_umf' = {:.6g}: "

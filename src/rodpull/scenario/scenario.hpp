@@ -33,7 +33,8 @@ struct Scenario {
   double vibration_gamma = 0.0;      ///< A (2 pi f)^2 / g
   double vibration_frequency = 0.0;  ///< f [Hz]
   GasFlow gas;                       ///< gas.*: the gas's flow through the bed (not enabled(): none)
-  double gas_umf = 0.0;              ///< U_mf of the bed's grains at gas.porosity [m/s]
+  double gas_umf = 0.0;              ///< U_mf of the model: the drag law carries a grain [m/s]
+  double gas_umf_ergun = 0.0;        ///< Ergun's U_mf at gas.porosity, for reference [m/s]
 };
 
 /// Check every cross-key condition and derive the typed fields. Throws InputError that names
