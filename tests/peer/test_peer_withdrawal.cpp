@@ -191,108 +191,31 @@ double block_error(const Record& r, double t0, double t1) {
   return std::sqrt(var / kBlocks);
 }
 
-class PeerWithdrawal : public ::testing::Test {
- protected:
-  void SetUp() override {
-    if (!peer::lammps_available()) FAIL() << peer::kMissingLammps;
+/// The native run counts its grain-rod contacts that slide (at most the contacts, some while
+/// the rod moves); the import leaves the column empty (its contact dumps give normal forces only).
+void expect_sliding_counted_natively(const fs::path& dir, const Record& r) {
+  const auto cells = [](const fs::path& file, const std::string& name) {
+    const analysis::CsvTable t = analysis::read_csv(file.string());
+    const std::size_t col = t.require_column(name);
+    std::vector<std::string> out;
+    for (const auto& row : t.rows) out.push_back(row.at(col));
+    return out;
+  };
+  const auto native = cells(dir / "rodpull_run" / "timeseries.csv", "rod_sliding_contacts");
+  const auto imported = cells(dir / "lammps_run" / "timeseries.csv", "rod_sliding_contacts");
+  ASSERT_EQ(native.size(), r.step.size());
+  std::size_t sliding_rows = 0;
+  for (std::size_t i = 0; i < native.size(); ++i) {
+    const double n = std::stod(native[i]);
+    EXPECT_LE(n, r.contacts[i]) << "row " << i;
+    sliding_rows += n > 0 ? 1 : 0;
+    EXPECT_EQ(imported.at(i), "") << "row " << i;
   }
-  static fs::path fresh(const std::string& name) {
-    const fs::path dir = fs::path(RODPULL_PEER_WORKDIR) / name;
-    fs::remove_all(dir);
-    fs::create_directories(dir.parent_path());
-    return dir;
-  }
-  /// The same withdrawal from the shared small bed by both engines: export, lmp, import
-  /// (DIR/lammps_run) and rodpull's pull --bed (DIR/rodpull_run).
-  static void withdraw_with_both(const fs::path& dir, const std::string& sets) {
-    const auto ex = test::run_cli("export-lammps --bed " + kBed + " --out " + (dir / "lammps").string() + sets);
-    ASSERT_EQ(ex.rc, 0) << ex.output;
-    ASSERT_EQ(peer::run_lammps(dir / "lammps", "in.rodpull"), 0) << "see " << (dir / "lammps" / "log.lammps");
-    const auto im =
-        test::run_cli("import-lammps " + (dir / "lammps").string() + " --out " + (dir / "lammps_run").string());
-    ASSERT_EQ(im.rc, 0) << im.output;
-    const auto pu =
-        test::run_cli("pull --bed " + kBed + " --out " + (dir / "rodpull_run").string() + sets + " --threads 1");
-    ASSERT_EQ(pu.rc, 0) << pu.output;
-  }
-};
+  EXPECT_GT(sliding_rows, 0u) << "the pulled rod's contacts slide";
+}
 
-TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedError) {
-  const fs::path dir = fresh("withdrawal");
-  fs::create_directories(dir);
-  // 20,000 steps of 1.0101525e-6 s at 9.8995e-4 m/s.
-  const std::string sets =
-      " --set withdrawal.rest_steps=500 --set withdrawal.travel_m=2.0e-5 --set output.sample_every=100";
-  withdraw_with_both(dir, sets);
-  if (HasFatalFailure()) return;
-
-  const Record l = read_timeseries(dir / "lammps_run" / "timeseries.csv");
-  const Record r = read_timeseries(dir / "rodpull_run" / "timeseries.csv");
-  ASSERT_EQ(l.step.size(), r.step.size());
-  ASSERT_GT(r.step.size(), 200u);
-  double fmax = 0.0, max_df = 0.0, max_ddz = 0.0, max_dn = 0.0, max_dj = 0.0;
-  for (std::size_t i = 0; i < r.step.size(); ++i) {
-    ASSERT_EQ(l.step[i], r.step[i]) << "row " << i;
-    EXPECT_EQ(l.contacts[i], r.contacts[i]) << "grain-rod contacts, row " << i;
-    // The import sums the force pass's grain-rod normal forces from its rod-zone dumps
-    // (io/lammps/contacts.hpp), as rodpull sums its own.
-    max_dn = std::max(max_dn, std::fabs(l.normal[i] - r.normal[i]) / r.normal[i]);
-    max_dj = std::max(max_dj, std::fabs(l.n_jam[i] - r.n_jam[i]) / r.n_jam[i]);
-    EXPECT_NEAR(l.time[i], r.time[i], 1e-12 * r.time.back()) << "row " << i;
-    fmax = std::max(fmax, std::fabs(r.force[i]));
-    max_df = std::max(max_df, std::fabs(l.force[i] - r.force[i]));
-    max_ddz = std::max(max_ddz, std::fabs(l.dz[i] - r.dz[i]));
-  }
-  EXPECT_EQ(r.dz[5], 0.0) << "the rod rests for the first 500 steps";
-  // Sliding contacts: counted in a native run (at most the contacts, some while the rod moves);
-  // empty in the import, whose contact dumps give normal forces only.
-  {
-    const auto cells = [](const fs::path& file, const std::string& name) {
-      const analysis::CsvTable t = analysis::read_csv(file.string());
-      const std::size_t col = t.require_column(name);
-      std::vector<std::string> out;
-      for (const auto& row : t.rows) out.push_back(row.at(col));
-      return out;
-    };
-    const auto native = cells(dir / "rodpull_run" / "timeseries.csv", "rod_sliding_contacts");
-    const auto imported = cells(dir / "lammps_run" / "timeseries.csv", "rod_sliding_contacts");
-    ASSERT_EQ(native.size(), r.step.size());
-    std::size_t sliding_rows = 0;
-    for (std::size_t i = 0; i < native.size(); ++i) {
-      const double n = std::stod(native[i]);
-      EXPECT_LE(n, r.contacts[i]) << "row " << i;
-      sliding_rows += n > 0 ? 1 : 0;
-      EXPECT_EQ(imported.at(i), "") << "row " << i;
-    }
-    EXPECT_GT(sliding_rows, 0u) << "the pulled rod's contacts slide";
-  }
-  EXPECT_LT(max_ddz, 1e-15) << "the rod's path [m]";
-
-  const json jl = read_json(dir / "lammps_run" / "result.json");
-  const json jr = read_json(dir / "rodpull_run" / "result.json");
-  for (const auto& [key, value] : jr.items()) EXPECT_TRUE(jl.contains(key)) << "result.json key " << key;
-  const double fl = jl["force_mean_N"].get<double>(), fr = jr["force_mean_N"].get<double>();
-  const double el = block_error(l, jl["steady_start_s"].get<double>(), jl["steady_end_s"].get<double>());
-  const double er = block_error(r, jr["steady_start_s"].get<double>(), jr["steady_end_s"].get<double>());
-  const double combined = std::hypot(el, er);
-  std::printf(
-      "peer withdrawal: <F> rodpull %.9e N, LAMMPS %.9e N, |diff| %.3e N (%.3e relative); block errors "
-      "%.3e / %.3e N, combined %.3e N\n",
-      fr, fl, std::fabs(fl - fr), std::fabs(fl - fr) / fr, er, el, combined);
-  std::printf(
-      "peer withdrawal: samples %zu, max |dF| %.3e N (%.3e of max |F| %.4e N); normal load: max relative "
-      "deviation %.3e; N_jam: %.3e\n",
-      r.step.size(), max_df, max_df / fmax, fmax, max_dn, max_dj);
-  EXPECT_LT(max_dn, kFieldTolerance);
-  EXPECT_LT(max_dj, kFieldTolerance);
-  ASSERT_TRUE(std::isfinite(combined));
-  EXPECT_GT(fr, 0.0);
-  EXPECT_LE(std::fabs(fl - fr), 2.0 * combined);
-  // Same bed, same physics, same arithmetic up to rounding: the records themselves agree.
-  EXPECT_LT(max_df / fmax, 1e-3);
-  EXPECT_EQ(jl["n_grains"], jr["n_grains"]);
-  EXPECT_DOUBLE_EQ(jl["phi_global"].get<double>(), jr["phi_global"].get<double>());
-
+/// The particle dumps of both runs of `dir`, frame by frame (both in rodpull's layout).
+void expect_same_dumps(const fs::path& dir) {
   // The dumps, frame by frame (both in rodpull's layout): same steps, ids and
   // types; positions to 1e-8 d; forces (rod spheres included: LAMMPS's come from store/force
   // before fix freeze) to 1e-5 of the frame's largest force (the dumps print 7 digits).
@@ -324,22 +247,12 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
   std::printf("peer withdrawal dumps: max |dx| %.3e d, max |dF_i| / max |F_i| %.3e\n", max_dx, max_dfi);
   EXPECT_LT(max_dx, 1e-8);
   EXPECT_LT(max_dfi, 1e-5);
+}
 
-  // The fields (paper §3.3) of the same withdrawal, by rodpull's measurement code in both.
-  expect_same_fields(dir / "rodpull_run", dir / "lammps_run", kFieldTolerance);
-  const json check = read_json(dir / "lammps_run" / "run.json")["contact_forces"];
-  std::printf(
-      "peer fields: import check: %d field frames, %d rod frames, pressure vs LAMMPS stress/atom %.3e, "
-      "end-of-step velocities would change normal forces by up to %.3e of the largest\n",
-      check["field_frames"].get<int>(), check["rod_frames"].get<int>(),
-      check["pressure_vs_stress_atom_max_relative"].get<double>(),
-      check["half_step_effect_max_relative"].get<double>());
-  EXPECT_EQ(check["field_frames"].get<int>(), 21);  // step 0 and every 1,000 steps
-  EXPECT_EQ(check["rod_frames"].get<int>(), static_cast<int>(r.step.size()));
-  EXPECT_LE(check["pressure_vs_stress_atom_max_relative"].get<double>(), 1e-9);
-  // The force pass's velocities matter at the tolerance above (end-of-step ones: ~1e-4).
-  EXPECT_GT(check["half_step_effect_max_relative"].get<double>(), 100 * kFieldTolerance);
-
+/// Import-lammps refuses, with exit 1 and nothing written, a broken copy of the LAMMPS run of
+/// `dir`: a contact missing, a dump cut short or holding a NaN, an older deck's outputs, a run too
+/// short for the steady-force rule.
+void expect_broken_imports_refused(const fs::path& dir) {
   // A contact missing from the pair dump is caught by the stress/atom check: exit 1, nothing written.
   const fs::path broken = dir / "lammps_broken";
   fs::copy(dir / "lammps", broken, fs::copy_options::recursive);
@@ -408,6 +321,107 @@ TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedErro
   EXPECT_NE(short_run.output.find("3 sample(s)"), std::string::npos) << short_run.output;
   EXPECT_FALSE(fs::exists(dir / "broken_run"));
   fs::remove_all(broken);
+}
+
+class PeerWithdrawal : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!peer::lammps_available()) FAIL() << peer::kMissingLammps;
+  }
+  static fs::path fresh(const std::string& name) {
+    const fs::path dir = fs::path(RODPULL_PEER_WORKDIR) / name;
+    fs::remove_all(dir);
+    fs::create_directories(dir.parent_path());
+    return dir;
+  }
+  /// The same withdrawal from the shared small bed by both engines: export, lmp, import
+  /// (DIR/lammps_run) and rodpull's pull --bed (DIR/rodpull_run).
+  static void withdraw_with_both(const fs::path& dir, const std::string& sets) {
+    const auto ex = test::run_cli("export-lammps --bed " + kBed + " --out " + (dir / "lammps").string() + sets);
+    ASSERT_EQ(ex.rc, 0) << ex.output;
+    ASSERT_EQ(peer::run_lammps(dir / "lammps", "in.rodpull"), 0) << "see " << (dir / "lammps" / "log.lammps");
+    const auto im =
+        test::run_cli("import-lammps " + (dir / "lammps").string() + " --out " + (dir / "lammps_run").string());
+    ASSERT_EQ(im.rc, 0) << im.output;
+    const auto pu =
+        test::run_cli("pull --bed " + kBed + " --out " + (dir / "rodpull_run").string() + sets + " --threads 1");
+    ASSERT_EQ(pu.rc, 0) << pu.output;
+  }
+};
+
+TEST_F(PeerWithdrawal, MeanForceFromTheSharedSmallBedAgreesWithinTheCombinedError) {
+  const fs::path dir = fresh("withdrawal");
+  fs::create_directories(dir);
+  // 20,000 steps of 1.0101525e-6 s at 9.8995e-4 m/s.
+  const std::string sets =
+      " --set withdrawal.rest_steps=500 --set withdrawal.travel_m=2.0e-5 --set output.sample_every=100";
+  withdraw_with_both(dir, sets);
+  if (HasFatalFailure()) return;
+
+  const Record l = read_timeseries(dir / "lammps_run" / "timeseries.csv");
+  const Record r = read_timeseries(dir / "rodpull_run" / "timeseries.csv");
+  ASSERT_EQ(l.step.size(), r.step.size());
+  ASSERT_GT(r.step.size(), 200u);
+  double fmax = 0.0, max_df = 0.0, max_ddz = 0.0, max_dn = 0.0, max_dj = 0.0;
+  for (std::size_t i = 0; i < r.step.size(); ++i) {
+    ASSERT_EQ(l.step[i], r.step[i]) << "row " << i;
+    EXPECT_EQ(l.contacts[i], r.contacts[i]) << "grain-rod contacts, row " << i;
+    // The import sums the force pass's grain-rod normal forces from its rod-zone dumps
+    // (io/lammps/contacts.hpp), as rodpull sums its own.
+    max_dn = std::max(max_dn, std::fabs(l.normal[i] - r.normal[i]) / r.normal[i]);
+    max_dj = std::max(max_dj, std::fabs(l.n_jam[i] - r.n_jam[i]) / r.n_jam[i]);
+    EXPECT_NEAR(l.time[i], r.time[i], 1e-12 * r.time.back()) << "row " << i;
+    fmax = std::max(fmax, std::fabs(r.force[i]));
+    max_df = std::max(max_df, std::fabs(l.force[i] - r.force[i]));
+    max_ddz = std::max(max_ddz, std::fabs(l.dz[i] - r.dz[i]));
+  }
+  EXPECT_EQ(r.dz[5], 0.0) << "the rod rests for the first 500 steps";
+  expect_sliding_counted_natively(dir, r);
+  EXPECT_LT(max_ddz, 1e-15) << "the rod's path [m]";
+
+  const json jl = read_json(dir / "lammps_run" / "result.json");
+  const json jr = read_json(dir / "rodpull_run" / "result.json");
+  for (const auto& [key, value] : jr.items()) EXPECT_TRUE(jl.contains(key)) << "result.json key " << key;
+  const double fl = jl["force_mean_N"].get<double>(), fr = jr["force_mean_N"].get<double>();
+  const double el = block_error(l, jl["steady_start_s"].get<double>(), jl["steady_end_s"].get<double>());
+  const double er = block_error(r, jr["steady_start_s"].get<double>(), jr["steady_end_s"].get<double>());
+  const double combined = std::hypot(el, er);
+  std::printf(
+      "peer withdrawal: <F> rodpull %.9e N, LAMMPS %.9e N, |diff| %.3e N (%.3e relative); block errors "
+      "%.3e / %.3e N, combined %.3e N\n",
+      fr, fl, std::fabs(fl - fr), std::fabs(fl - fr) / fr, er, el, combined);
+  std::printf(
+      "peer withdrawal: samples %zu, max |dF| %.3e N (%.3e of max |F| %.4e N); normal load: max relative "
+      "deviation %.3e; N_jam: %.3e\n",
+      r.step.size(), max_df, max_df / fmax, fmax, max_dn, max_dj);
+  EXPECT_LT(max_dn, kFieldTolerance);
+  EXPECT_LT(max_dj, kFieldTolerance);
+  ASSERT_TRUE(std::isfinite(combined));
+  EXPECT_GT(fr, 0.0);
+  EXPECT_LE(std::fabs(fl - fr), 2.0 * combined);
+  // Same bed, same physics, same arithmetic up to rounding: the records themselves agree.
+  EXPECT_LT(max_df / fmax, 1e-3);
+  EXPECT_EQ(jl["n_grains"], jr["n_grains"]);
+  EXPECT_DOUBLE_EQ(jl["phi_global"].get<double>(), jr["phi_global"].get<double>());
+
+  expect_same_dumps(dir);
+
+  // The fields (paper §3.3) of the same withdrawal, by rodpull's measurement code in both.
+  expect_same_fields(dir / "rodpull_run", dir / "lammps_run", kFieldTolerance);
+  const json check = read_json(dir / "lammps_run" / "run.json")["contact_forces"];
+  std::printf(
+      "peer fields: import check: %d field frames, %d rod frames, pressure vs LAMMPS stress/atom %.3e, "
+      "end-of-step velocities would change normal forces by up to %.3e of the largest\n",
+      check["field_frames"].get<int>(), check["rod_frames"].get<int>(),
+      check["pressure_vs_stress_atom_max_relative"].get<double>(),
+      check["half_step_effect_max_relative"].get<double>());
+  EXPECT_EQ(check["field_frames"].get<int>(), 21);  // step 0 and every 1,000 steps
+  EXPECT_EQ(check["rod_frames"].get<int>(), static_cast<int>(r.step.size()));
+  EXPECT_LE(check["pressure_vs_stress_atom_max_relative"].get<double>(), 1e-9);
+  // The force pass's velocities matter at the tolerance above (end-of-step ones: ~1e-4).
+  EXPECT_GT(check["half_step_effect_max_relative"].get<double>(), 100 * kFieldTolerance);
+
+  expect_broken_imports_refused(dir);
 }
 
 // The container shaken vertically through the whole withdrawal (vibration.*: Gamma 10 at 1 kHz,

@@ -162,33 +162,10 @@ TEST_F(SmallBed, ForceControlFollowsTheRampThenSlips) {
 using test::run_cli;
 using Outcome = test::CliOutcome;
 
-TEST(Experiment, ShortenedDefaultRunsEndToEndWithFiniteResults) {
-  const fs::path out = test::scratch_path("rodpull_e2e_run");
-  fs::remove_all(out);
-  std::string args = "run --out " + out.string();
-  for (const auto& s : kSmallBed) args += " --set " + s;
-  args += " --set withdrawal.travel_m=2e-5 --set output.checkpoint_every=5000";
-  const Outcome o = run_cli(args);
-  ASSERT_EQ(o.rc, 0) << o.output;
-  for (const char* f : {"scenario.toml", "run.json", "timeseries.csv", "result.json", "bed.h5", "preparation.json",
-                        "dumps/withdrawal.dump", "checkpoints/latest.h5", "checkpoints/fields_final.h5", "final.h5"})
-    EXPECT_TRUE(fs::exists(out / f)) << f;
-  std::ifstream ts(out / "timeseries.csv");
-  std::string header;
-  std::getline(ts, header);
-  EXPECT_EQ(header.rfind("step,time_s,rod_displacement_m,buried_depth_m,force_N,normal_force_N,kinetic_energy_J", 0),
-            0u);
-  const auto result = nlohmann::json::parse(std::ifstream(out / "result.json"));
-  for (const char* k :
-       {"n_grains", "grain_diameter_m", "rod_diameter_m", "initial_depth_m", "phi_global", "phi_core", "pull_speed_m_s",
-        "steady_start_s", "steady_end_s", "force_mean_N", "force_std_N", "N_hydro_N", "mu_hydro"}) {
-    ASSERT_TRUE(result.contains(k)) << k;
-    EXPECT_TRUE(std::isfinite(result[k].get<double>())) << k;
-  }
-  EXPECT_GT(result["force_mean_N"].get<double>(), 0.0);
-  EXPECT_GT(result["phi_core"].get<double>(), 0.5);
-  // Shear-jamming measurements (paper §3.3-3.4): loads on the rod over the steady window, the
-  // drift verdict and the jammed radius (null only where no depth shows a crossing).
+/// The shear-jamming measurements of a run's result.json (paper §3.3-3.4): loads on the rod over
+/// the steady window, the drift verdict and the jammed radius (null only where no depth shows a
+/// crossing), consistent with one another.
+void expect_jamming_results(const nlohmann::json& result) {
   for (const char* k : {"N_jam_N", "N_direct_N", "mu_jam", "mu_direct", "N_jam_static_N"}) {
     ASSERT_TRUE(result.contains(k)) << k;
     EXPECT_GT(result[k].get<double>(), 0.0) << k;
@@ -222,51 +199,83 @@ TEST(Experiment, ShortenedDefaultRunsEndToEndWithFiniteResults) {
       << "the default split is the contact point";
   EXPECT_GT(result["N_jam_lammps_N"].get<double>(), 2.0 * result["N_jam_contact_point_N"].get<double>())
       << "LAMMPS's half-distance lever of a rod sphere is 3.7-5.3 times the contact point's";
-  {
-    // h at the measurement (D7): from the measured surface, less the mean displacement over the
-    // steady window, recomputed here from timeseries.csv.
-    std::ifstream t(out / "timeseries.csv");
-    std::string line;
-    std::getline(t, line);
-    double sum = 0.0;
-    std::size_t n = 0;
-    const double t0 = result["steady_start_s"].get<double>();
-    while (std::getline(t, line)) {
-      std::istringstream in(line);
-      std::string step, time, dz;
-      std::getline(in, step, ',');
-      std::getline(in, time, ',');
-      std::getline(in, dz, ',');
-      if (std::stod(time) >= t0 - 1e-15) sum += std::stod(dz), ++n;
-    }
-    ASSERT_GT(n, 0u);
-    const double surface = result["surface_height_m"].get<double>();
-    const double h0 = result["initial_depth_m"].get<double>() + (surface - 0.02);  // kSmallBed fill 20 mm
-    EXPECT_NEAR(result["initial_depth_surface_m"].get<double>(), h0, 1e-12);
-    EXPECT_NEAR(result["measured_depth_m"].get<double>(), h0 - sum / static_cast<double>(n), 1e-12);
-    EXPECT_LT(result["measured_depth_m"].get<double>(), h0);
+}
+
+/// h at the measurement (D7): from the measured surface, less the mean displacement over the
+/// steady window, recomputed here from timeseries.csv.
+void expect_measured_depth_from_the_timeseries(const fs::path& out, const nlohmann::json& result) {
+  std::ifstream t(out / "timeseries.csv");
+  std::string line;
+  std::getline(t, line);
+  double sum = 0.0;
+  std::size_t n = 0;
+  const double t0 = result["steady_start_s"].get<double>();
+  while (std::getline(t, line)) {
+    std::istringstream in(line);
+    std::string step, time, dz;
+    std::getline(in, step, ',');
+    std::getline(in, time, ',');
+    std::getline(in, dz, ',');
+    if (std::stod(time) >= t0 - 1e-15) sum += std::stod(dz), ++n;
   }
+  ASSERT_GT(n, 0u);
+  const double surface = result["surface_height_m"].get<double>();
+  const double h0 = result["initial_depth_m"].get<double>() + (surface - 0.02);  // kSmallBed fill 20 mm
+  EXPECT_NEAR(result["initial_depth_surface_m"].get<double>(), h0, 1e-12);
+  EXPECT_NEAR(result["measured_depth_m"].get<double>(), h0 - sum / static_cast<double>(n), 1e-12);
+  EXPECT_LT(result["measured_depth_m"].get<double>(), h0);
+}
+
+/// The pressure column of the dump is the Eq. (3) pressure: positive inside the loaded bed.
+void expect_positive_pressure_in_the_dump(const fs::path& out) {
+  std::ifstream dump(out / "dumps/withdrawal.dump");
+  std::string line;
+  while (std::getline(dump, line) && line.rfind("ITEM: ATOMS", 0) != 0) {
+  }
+  EXPECT_EQ(line, "ITEM: ATOMS id type radius x y z vx vy vz fx fy fz pressure omegax omegay omegaz tqx tqy tqz");
+  std::size_t positive = 0, rows = 0;
+  while (std::getline(dump, line) && line.rfind("ITEM", 0) != 0) {
+    std::istringstream in(line);
+    std::array<double, 19> c{};
+    for (double& v : c) in >> v;
+    positive += c[12] > 0 ? 1 : 0;
+    ++rows;
+  }
+  EXPECT_GT(positive, rows / 2);
+}
+
+TEST(Experiment, ShortenedDefaultRunsEndToEndWithFiniteResults) {
+  const fs::path out = test::scratch_path("rodpull_e2e_run");
+  fs::remove_all(out);
+  std::string args = "run --out " + out.string();
+  for (const auto& s : kSmallBed) args += " --set " + s;
+  args += " --set withdrawal.travel_m=2e-5 --set output.checkpoint_every=5000";
+  const Outcome o = run_cli(args);
+  ASSERT_EQ(o.rc, 0) << o.output;
+  for (const char* f : {"scenario.toml", "run.json", "timeseries.csv", "result.json", "bed.h5", "preparation.json",
+                        "dumps/withdrawal.dump", "checkpoints/latest.h5", "checkpoints/fields_final.h5", "final.h5"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  std::ifstream ts(out / "timeseries.csv");
+  std::string header;
+  std::getline(ts, header);
+  EXPECT_EQ(header.rfind("step,time_s,rod_displacement_m,buried_depth_m,force_N,normal_force_N,kinetic_energy_J", 0),
+            0u);
+  const auto result = nlohmann::json::parse(std::ifstream(out / "result.json"));
+  for (const char* k :
+       {"n_grains", "grain_diameter_m", "rod_diameter_m", "initial_depth_m", "phi_global", "phi_core", "pull_speed_m_s",
+        "steady_start_s", "steady_end_s", "force_mean_N", "force_std_N", "N_hydro_N", "mu_hydro"}) {
+    ASSERT_TRUE(result.contains(k)) << k;
+    EXPECT_TRUE(std::isfinite(result[k].get<double>())) << k;
+  }
+  EXPECT_GT(result["force_mean_N"].get<double>(), 0.0);
+  EXPECT_GT(result["phi_core"].get<double>(), 0.5);
+  expect_jamming_results(result);
+  expect_measured_depth_from_the_timeseries(out, result);
   const std::string verdict = result["steady_verdict"].get<std::string>();
   EXPECT_TRUE(verdict == "stationary" || verdict == "drifting" || verdict == "too short") << verdict;
   EXPECT_EQ(result["steady_stationary"].get<bool>(), verdict == "stationary");
   EXPECT_TRUE(fs::exists(out / "fields.h5"));
-  {
-    // The pressure column of the dump is the Eq. (3) pressure: positive inside the loaded bed.
-    std::ifstream dump(out / "dumps/withdrawal.dump");
-    std::string line;
-    while (std::getline(dump, line) && line.rfind("ITEM: ATOMS", 0) != 0) {
-    }
-    EXPECT_EQ(line, "ITEM: ATOMS id type radius x y z vx vy vz fx fy fz pressure omegax omegay omegaz tqx tqy tqz");
-    std::size_t positive = 0, rows = 0;
-    while (std::getline(dump, line) && line.rfind("ITEM", 0) != 0) {
-      std::istringstream in(line);
-      std::array<double, 19> c{};
-      for (double& v : c) in >> v;
-      positive += c[12] > 0 ? 1 : 0;
-      ++rows;
-    }
-    EXPECT_GT(positive, rows / 2);
-  }
+  expect_positive_pressure_in_the_dump(out);
   // The run report draws its four figures from these files.
   const Outcome rep = run_cli("report " + out.string());
   ASSERT_EQ(rep.rc, 0) << rep.output;
