@@ -26,12 +26,15 @@ declare -A paper_set=(
   [shaken_g0.5_f50_phi0.620]="--set vibration.frequency_hz=50 --set vibration.gamma=0.5"
   [shaken_g1.0_f50_phi0.620]="--set vibration.frequency_hz=50 --set vibration.gamma=1.0"
   [gas_u0.5_phi0.620]="--set gas.superficial_velocity_m_s=0.397528 --set gas.porosity=0.381"
+  [shaken_g0.25_f50_phi0.620]="--set vibration.frequency_hz=50 --set vibration.gamma=0.25"
+  [shaken_g0.5_f100_phi0.620]="--set vibration.frequency_hz=100 --set vibration.gamma=0.5"
 )
 for study in "${studies[@]}"; do
   case $study in
     vibration | gas) ;;
     paper)
-      for piece in shaken_g0.5_f50_phi0.620 shaken_g1.0_f50_phi0.620 gas_u0.5_phi0.620; do
+      for piece in shaken_g0.5_f50_phi0.620 shaken_g1.0_f50_phi0.620 gas_u0.5_phi0.620 shaken_g0.25_f50_phi0.620 \
+        shaken_g0.5_f100_phi0.620; do
         RODPULL=$rodpull TABLE=validation/paper_scale_perturbed.tsv SET="${paper_set[$piece]}" \
           RESULTS=validation/results/perturbations/paper_scale validation/paper_scale.sh "$piece"
       done
