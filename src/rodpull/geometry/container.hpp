@@ -34,10 +34,11 @@ struct Vibration {
 
   [[nodiscard]] bool enabled() const { return amplitude > 0.0 && period > 0.0; }
   [[nodiscard]] bool active_at(std::uint64_t step) const { return enabled() && step >= first_step && step < end_step; }
+  /// w = 2 pi / period, as LAMMPS forms it.
+  [[nodiscard]] double angular_frequency() const { return 2.0 * std::numbers::pi / period; }
   /// w t at `step`, as LAMMPS forms it: (w * steps since the origin) * dt.
   [[nodiscard]] double phase_at(std::uint64_t step, double dt) const {
-    const double omega = 2.0 * std::numbers::pi / period;
-    return omega * static_cast<double>(step - first_step) * dt;
+    return angular_frequency() * static_cast<double>(step - first_step) * dt;
   }
   /// The farthest the container gets from home along its axis [m].
   [[nodiscard]] double reach() const { return enabled() ? 2.0 * amplitude : 0.0; }
@@ -70,9 +71,8 @@ struct Container {
     if (!vibration.active_at(step)) return p;
     const double a = vibration.amplitude;
     const double arg = vibration.phase_at(step, dt);
-    const double omega = 2.0 * std::numbers::pi / vibration.period;
     // LAMMPS: lo + A - A cos(arg) for the wall whose own axis it is, A w sin(arg) for all.
-    const double speed = a * omega * std::sin(arg);
+    const double speed = a * vibration.angular_frequency() * std::sin(arg);
     if (vibration.axis == VibrationAxis::vertical) {
       p.floor_z = floor_z + a - a * std::cos(arg);
       p.velocity.z = speed;
@@ -82,6 +82,14 @@ struct Container {
     }
     p.phase = arg;
     return p;
+  }
+  /// How far `pose` is from home along the vibration's axis [m] (the timeseries' column).
+  [[nodiscard]] double displacement(const ContainerPose& pose) const {
+    return vibration.axis == VibrationAxis::vertical ? pose.floor_z - floor_z : pose.axis_x;
+  }
+  /// The vibration's phase at `pose`, modulo 2 pi [rad]; 0 at rest.
+  [[nodiscard]] static double phase_in_period(const ContainerPose& pose) {
+    return std::fmod(pose.phase, 2.0 * std::numbers::pi);
   }
 };
 

@@ -12,7 +12,6 @@
 #include <limits>
 #include <map>
 #include <memory>
-#include <numbers>
 #include <sstream>
 #include <utility>
 
@@ -134,6 +133,9 @@ LammpsImport read_lammps_import(const std::string& dir_in) {
   if (rows.empty() || rows.begin()->first != 0 || rows.rbegin()->first != run.steps)
     throw InputError(fmt::format("{}: the record must run from step 0 to step {} (the withdrawal's length)",
                                  (dir / files::record).string(), run.steps));
+  // The walls' wiggle: the scenario's vibration, its steps counted from the deck's step 0.
+  Container box = scenario::withdrawal_config(s).container;
+  box.vibration = s.vibration;
   for (const auto& [step, r] : rows) {
     scenario::Sample x;
     x.step = run.start_step + step;
@@ -147,12 +149,9 @@ LammpsImport read_lammps_import(const std::string& dir_in) {
     x.force_y = r.fy;
     // The contact count comes as sum(dist)/ave(dist): an integer up to rounding.
     x.rod.contacts = static_cast<std::size_t>(std::max(0LL, std::llround(r.contacts)));
-    // The walls' wiggle: the scenario's vibration, its steps counted from the deck's step 0.
-    Container box;
-    box.vibration = s.vibration;
     const ContainerPose pose = box.pose_at(step, run.dt);
-    x.container_displacement = s.vibration.axis == VibrationAxis::vertical ? pose.floor_z : pose.axis_x;
-    x.container_phase = std::fmod(pose.phase, 2.0 * std::numbers::pi);
+    x.container_displacement = box.displacement(pose);
+    x.container_phase = Container::phase_in_period(pose);
     run.samples.push_back(x);
   }
   return run;

@@ -292,8 +292,7 @@ void check_stability(const Scenario& s, const Values& v) {
                        "hit a bed in the air; allowed: ({:.4g}, 100] s",
                        v.real("preparation.tap_period_s"), 2.0 * v_tap / g, v_tap, 2.0 * v_tap / g));
   // A vibrated container hits the grains at up to A w.
-  const double v_wall =
-      s.vibration.enabled() ? s.vibration.amplitude * 2.0 * std::numbers::pi / s.vibration.period : 0.0;
+  const double v_wall = s.vibration.enabled() ? s.vibration.amplitude * s.vibration.angular_frequency() : 0.0;
   const double v_pull = std::max({s.pull_speed, std::sqrt(g * s.grain_diameter), v_wall, 1e-3});
   const double tc_pull = shortest_contact_time(s, v_pull);
   if (s.dt > tc_pull / kStepsPerContact)

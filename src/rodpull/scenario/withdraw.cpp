@@ -1,7 +1,6 @@
 #include "rodpull/scenario/withdraw.hpp"
 
 #include <cmath>
-#include <numbers>
 
 namespace rodpull::scenario {
 
@@ -34,8 +33,8 @@ Sample Withdrawal::sample() const {
   out.kinetic_energy = sim_.kinetic_energy_translational() + sim_.kinetic_energy_rotational();
   const Container& box = sim_.config().container;
   const ContainerPose pose = sim_.container_pose();
-  out.container_displacement = box.vibration.axis == VibrationAxis::vertical ? pose.floor_z - box.floor_z : pose.axis_x;
-  out.container_phase = std::fmod(pose.phase, 2.0 * std::numbers::pi);
+  out.container_displacement = box.displacement(pose);
+  out.container_phase = Container::phase_in_period(pose);
   if (scenario_.force_control) {
     const double t_pull =
         static_cast<double>(prog_.done > scenario_.rest_steps ? prog_.done - scenario_.rest_steps : 0) *
