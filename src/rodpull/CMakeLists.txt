@@ -16,7 +16,8 @@ target_link_libraries(rodpull_geometry PUBLIC rodpull_core)
 add_library(rodpull_neighbor neighbor/pair_list.cpp)
 target_link_libraries(rodpull_neighbor PUBLIC rodpull_core)
 
-add_library(rodpull_engine engine/simulation.cpp engine/simulation_plan.cpp engine/simulation_state.cpp engine/reference_stepper.cpp engine/settling_bed.cpp engine/pair_forces.cpp
+add_library(rodpull_engine engine/simulation.cpp engine/simulation_state.cpp engine/fused_forces.cpp
+            engine/fused_forces_plan.cpp engine/reference_stepper.cpp engine/settling_bed.cpp engine/pair_forces.cpp
             engine/particle_passes.cpp)
 target_link_libraries(rodpull_engine PUBLIC rodpull_neighbor rodpull_geometry)
 # The vectorised pair pass must round exactly as the scalar law (no fused multiply-add in any of

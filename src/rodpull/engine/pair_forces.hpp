@@ -77,7 +77,7 @@ struct PairPass {
   /// are asked for a block ahead too (measured: bench/ENGINE.md, "Measured choices", prefetch).
   bool prefetch = false;
   /// Per-particle sums formed in the pass, where the pair's results are still in registers
-  /// (Simulation::compute_forces): for each pair in pair order, -F and n x F_t are added to the
+  /// (FusedForces::evaluate): for each pair in pair order, -F and n x F_t are added to the
   /// sums of its second partner, then F and n x F_t to those of its first partner, each only for
   /// a partner in [sum_lo, sum_hi). A particle's second-partner pairs all come before its
   /// first-partner pairs, so its sums are formed in the order of the gather over PairList

@@ -144,7 +144,7 @@ template <class AddWalls>
 
 /// Particle i of the finishing pass from its pair sums f and t (n x F_t), in the order whose
 /// bits the AVX-512 body reproduces; add_walls(f, torque) adds a grain's wall contacts. Shared
-/// with the passes that gather the sums (Simulation::compute_forces).
+/// with the passes that gather the sums (FusedForces::evaluate).
 template <class AddWalls>
 [[gnu::always_inline]] inline void finish_one_particle(const FinishPass& p, std::size_t i, Vec3 f, const Vec3& t,
                                                        AddWalls&& add_walls) {

@@ -23,63 +23,13 @@
 #include <utility>
 #include <vector>
 
-#include "rodpull/contact/hertz_history.hpp"
-#include "rodpull/core/parallel.hpp"
 #include "rodpull/core/particles.hpp"
-#include "rodpull/engine/pair_forces.hpp"
-#include "rodpull/engine/particle_passes.hpp"
+#include "rodpull/engine/fused_forces.hpp"
+#include "rodpull/engine/simulation_config.hpp"
 #include "rodpull/geometry/container.hpp"
 #include "rodpull/neighbor/pair_list.hpp"
 
 namespace rodpull {
-
-/// How a kinematic partner enters the contact's effective mass (physics.md §1.6).
-enum class KinematicMass {
-  infinite,  ///< m_eff = m_grain (LAMMPS fix freeze on the rod): the default
-  own,       ///< m_eff from the rod sphere's own mass (a plain LAMMPS fix move)
-};
-
-struct SimulationConfig {
-  ContactParams contact;         ///< grain-grain and grain-rod law
-  Container container;           ///< walls (grains only)
-  Vec3 gravity{0.0, 0.0, -9.8};  ///< acceleration on grains [m/s^2]
-  double dt = 0.0;               ///< time step [s]
-  double skin = 0.0;             ///< neighbour skin [m]
-  bool sort_on_rebuild = true;   ///< reorder particles spatially at each rebuild
-  KinematicMass kinematic_mass = KinematicMass::infinite;
-  double drag = 0.0;  ///< viscous drag rate on grains, F = -drag m v [1/s] (preparation)
-  GasFlow gas;        ///< gas flowing up through the bed, its drag on each grain (off by default)
-  /// Beds of at least this many particles have the pair pass form the per-particle pair sums
-  /// (PairPass::sums), can skip storing the pairs' results and leave their grains in the next
-  /// step (PairResults::skip); smaller ones gather the sums from the stored results, in the same
-  /// order, so with the same bits. Every bed by default: with the next step's kick and drift in
-  /// the finishing pass, the sums in the pass are faster even where the results are in cache
-  /// (measured: bench/ENGINE.md, "Measured choices", pair_sums_from).
-  std::size_t pair_sums_from = 0;
-};
-
-/// Whether a step stores each pair's force and n x F_t (PairList::force, n_cross_ft). The step
-/// itself needs only their sums; the pairs' results are for observers of the state after it
-/// (stresses, the rod's normal load, contact counts, checkpoints). Storing them was a seventh of
-/// the full bed's step (51,546 particles, 1 thread), so the steps that nobody observes skip it.
-///
-/// A step that skips them may also leave its grains half-kicked and drifted into the next step
-/// (in a bed whose pair pass forms the sums, Simulation::ahead_): until the next step, only the
-/// rod's force and motion, the step count and the configuration may be read, the rod's motion
-/// and the configuration set (a changed time step then makes step() throw), and particles()
-/// throws.
-enum class PairResults {
-  store,  ///< every pair's results, as observers read them
-  skip,   ///< no observer before the next step: the pairs' slots keep stale values
-};
-
-/// Prescribed motion of all kinematic particles: x = x_ref + offset, with offset advancing as
-/// base + velocity (t - t_origin) (LAMMPS fix move linear, not an accumulated sum).
-struct KinematicMotion {
-  Vec3 base{};
-  Vec3 velocity{};
-  std::uint64_t origin_step = 0;
-};
 
 class Simulation {
  public:
@@ -125,14 +75,10 @@ class Simulation {
   [[nodiscard]] NeighborList& neighbors() { return nl_; }
 
   /// History of each particle with the side wall and with the floor (same index as particles),
-  /// from the one wall history, which the wall candidates keep in their order (wall_shear_cand_):
+  /// from the one wall history, which the wall candidates keep in their order (FusedForces):
   /// every other grain's is zero (it cannot touch the wall before the next rebuild).
-  [[nodiscard]] std::vector<Vec3> wall_shear_side() const {
-    return wall_shear_by_particle(derived_.side_candidates, wall_shear_cand_side_, pending_side_);
-  }
-  [[nodiscard]] std::vector<Vec3> wall_shear_floor() const {
-    return wall_shear_by_particle(derived_.floor_candidates, wall_shear_cand_floor_, pending_floor_);
-  }
+  [[nodiscard]] std::vector<Vec3> wall_shear_side() const { return forces_.wall_shear_side(p_.size()); }
+  [[nodiscard]] std::vector<Vec3> wall_shear_floor() const { return forces_.wall_shear_floor(p_.size()); }
   /// Each particle's wall histories (a restored state); the candidates take them up at the next
   /// force evaluation.
   void set_wall_shear(std::vector<Vec3> side, std::vector<Vec3> floor);
@@ -212,141 +158,48 @@ class Simulation {
 
  private:
   void place_kinematic();
-  /// One wall's history by particle: `pending` where it is set, else the candidates' scattered.
-  [[nodiscard]] std::vector<Vec3> wall_shear_by_particle(const std::vector<std::uint32_t>& candidates,
-                                                         const std::vector<Vec3>& by_candidate,
-                                                         const std::vector<Vec3>& pending) const;
   void rebuild_neighbors();
   void apply_permutation(const std::vector<std::uint32_t>& perm);
-  /// The first half of a step, done by compute_forces in the same parallel region as the force
-  /// evaluation: each thread's half-kick and drift of its own particles (and the rod's
-  /// placement) need no barrier before the packing of the same particles, so a step without a
-  /// rebuild pays one region start and its barriers once.
-  struct Drift {
-    Vec3 rod_offset, rod_velocity;  ///< where the rod is at the new step, and its velocity
-  };
-  /// A step's force evaluation, besides the forces (compute_forces).
-  struct StepEvaluation {
-    /// With it, first the half-kick and drift in the same region; compute_forces returns false,
-    /// without evaluating, if some particle then moved beyond half the skin (the caller rebuilds
-    /// and evaluates again).
-    const Drift* drift = nullptr;
-    PairResults results = PairResults::store;
-    /// (No drift) the rows already hold this step's drifted grains and placed rod, left by the
-    /// last step (ahead_).
-    bool rows_ready = false;
-    /// The finishing pass also half-kicks and drifts the grains into the next step and places
-    /// the rod there (ahead_ after it).
-    bool carry = false;
-  };
+  /// The state as the force evaluation takes it.
+  [[nodiscard]] EngineState state() {
+    return {cfg_, p_, nl_, x_ref_, wall_force_side_, wall_force_floor_, particle_edits_};
+  }
+  /// Where the rod is at step `step` with the present motion.
+  [[nodiscard]] RodPlacement rod_at(std::uint64_t step) const { return {kinematic_offset_at(step), motion_.velocity}; }
   /// The forces of the current state in a step: the history accumulated and projected, and the
-  /// second half-kick done in the finishing pass.
-  bool compute_forces(const StepEvaluation& e) { return compute_forces(Phase::step, e); }
+  /// second half-kick done in the finishing pass. With `drift`, the first half-kick and drift in
+  /// the same region first; false, without evaluating, if some particle then moved beyond half
+  /// the skin (the caller rebuilds and evaluates again). With `rows_ready`, the rows already
+  /// hold this step's grains, left by the last step. With `carry`, the grains are left in the
+  /// next step (ahead_).
+  bool evaluate_in_step(const RodPlacement* drift, PairResults results, bool rows_ready, bool carry);
   /// The forces of the current state outside a step (setup, a refresh after an edit): the
   /// history neither accumulated nor projected (LAMMPS setup), no kick, every grain checked
   /// against the walls.
-  void evaluate_outside_step() { compute_forces(Phase::outside_step, StepEvaluation{}); }
-  enum class Phase { outside_step, step };
-  /// The fused kernel of the step (one parallel region: kick-drift, pairs and walls in chunks,
-  /// the finishing pass; bench/ENGINE.md). Its scalar oracle is the whole step written plainly,
-  /// ReferenceStepper (tests/unit/test_reference_stepper.cpp).
-  bool compute_forces(Phase phase, const StepEvaluation& e);
-  /// The rod's total force from its spheres' forces, in fixed blocks (kinematic_force_).
-  void sum_kinematic_force();
-  /// The kick-drift pass's inputs for the current state.
-  [[nodiscard]] DriftPass drift_pass(const Drift& drift);
-  /// With ahead_, at the new step: the rod's rows placed anew if its motion changed since the
-  /// last step placed it (carried_rod_); returns the largest squared displacement since the
-  /// list's build over the grains and the rod spheres.
-  double place_rod_after_carry();
-  /// Thread `thread`'s maxima of what its passes drifted ahead (thread_moved_ahead_).
-  void add_moved_ahead(std::size_t thread, const Moved& moved);
+  void evaluate_outside_step();
+  /// What an evaluation leaves besides the forces: which results are current, whether the
+  /// grains are ahead, the rod's total force.
+  void after_evaluation(const FusedForces::Outcome& outcome, PairResults results);
   /// With ahead_: x, v and omega from the rows into the store, which the next evaluation then
   /// reads as after a kick-drift pass (a rebuild, a step that stores).
   void settle_rows();
-  /// x, v and omega of particles [begin, end) from the rows into the store.
-  void rows_to_store(std::size_t begin, std::size_t end);
+  /// The rod's total force from its spheres' forces, in fixed blocks (kinematic_force_).
+  void sum_kinematic_force();
   void require_settled(const char* reader) const;
-  /// The first half of a step for particles [lo, hi): half-kick and drift of the grains, the
-  /// rod at its new position, and their rows for the pair pass. Returns the largest squared
-  /// displacement since the list's build (0 if the list has no positions). Not inlined, so that
-  /// a profile tells it from the per-particle pass of the same region.
-  [[gnu::noinline]] double drift_range(const Drift& drift, std::size_t lo, std::size_t hi);
-  /// The particles' arrays as the per-particle passes (particle_passes.hpp) take them.
-  ParticleArrays particle_arrays();
-  /// Per-pair constants and wall candidates for the current pair list (see derived_).
-  void derive_from_list();
-  /// The half-kick factors of every particle for the current time step (see kick_).
-  void derive_kick_factors();
-  /// Particle ranges of equal estimated work, one per thread of the next parallel region.
-  void plan_thread_ranges();
-  /// Shift the threads' shares of the work towards their measured speeds.
-  void rebalance_threads();
-  /// Thread t's range in a team of nt: the planned one, or an even split if the team differs.
-  [[nodiscard]] std::pair<std::size_t, std::size_t> thread_particles(std::size_t t, std::size_t nt) const;
 
   SimulationConfig cfg_;
   ParticleStore p_;
   NeighborList nl_;
   std::vector<Vec3> x_ref_;
-  /// The wall history: each wall candidate's, in the candidates' order (Derived::side_candidates,
-  /// floor_candidates), which the wall pass reads in sequence (kept per particle, each was a miss
-  /// from memory in a large bed: half of the wall pass at 394,100 particles).
-  std::vector<Vec3> wall_shear_cand_side_, wall_shear_cand_floor_;
-  /// Per particle, only between a restored state or a reordering and the next derive_from_list,
-  /// whose new candidates take the histories up; empty otherwise.
-  std::vector<Vec3> pending_side_, pending_floor_;
   std::vector<Vec3> wall_force_side_, wall_force_floor_;
-  /// Force and n x F_t of each wall candidate (Derived::side_candidates, floor_candidates) in the
-  /// step being evaluated, in candidate order: the per-particle pass reads them in its order,
-  /// where the per-particle arrays cost a cache miss each.
-  std::vector<Vec3> wall_cf_side_, wall_ncf_side_, wall_cf_floor_, wall_ncf_floor_;
-  /// Derived from the pair list at its build, valid until the next one: m_eff of each
-  /// pair (constant while the list lasts), and which grains can reach a wall before the next
-  /// rebuild (no particle moves more than skin/2 until then). A grain far from both walls skips
-  /// the wall contacts, most of the per-particle work.
-  struct Derived {
-    std::uint64_t generation = ~std::uint64_t{0};
-    KinematicMass rule = KinematicMass::infinite;
-    /// The container's excursion the wall candidates allow for (Vibration::reach, its axis).
-    double vibration_reach = 0.0;
-    VibrationAxis vibration_axis = VibrationAxis::vertical;
-    std::vector<double> m_eff;
-    /// The wall candidates of each wall, ascending (the wall pass, evaluate_walls).
-    std::vector<std::uint32_t> side_candidates, floor_candidates;
-    std::vector<std::uint32_t> kinematic;  ///< indices of the kinematic particles, ascending
-    /// Largest second - first over the pairs: a particle p is second partner only in pairs whose
-    /// first partner is at least p - reach.
-    std::uint32_t reach = 0;
-    std::vector<std::uint64_t> work_prefix;  ///< estimated work of particles [0, i)
-    std::vector<std::size_t> ranges;         ///< thread t owns particles [ranges[t], ranges[t+1])
-  } derived_;
-  /// dt/2m and dt/2I of each particle, the factors of both half-kicks, derived once per time step
-  /// and particle set: the four divisions of a particle's two half-kicks were a few per cent of a
-  /// step. The same quotients as dividing in place, so the same bits.
-  struct KickFactors {
-    double dt = 0.0;
-    std::uint64_t edits = ~std::uint64_t{0};
-    std::vector<double> v, omega;
-  } kick_;
   std::uint64_t particle_edits_ = 0;  ///< write accesses to the particles and reorderings
-  /// Positions, radii, velocities and spins in the layout of the pair pass.
-  PackedParticles packed_;
-  /// Each particle's pair sums, formed by the pair pass for the particles above the threads'
-  /// halos (PairPass::sums), zero outside a force evaluation.
-  std::vector<PairSums> pair_sums_;
+  /// The execution of the force evaluations: rows, sums, threads, wall candidates and history.
+  FusedForces forces_;
   bool pair_results_stale_ = false;  ///< the last evaluation skipped the pairs' results
-  /// The last step left its grains half-kicked and drifted into the next step, in packed_ only
-  /// (FinishPass::ahead): the store's grains are stale (their x, v, omega, F and T), the rod's
-  /// F and T current, its placement to come. Only in beds whose pair pass forms the sums.
+  /// The last step left its grains half-kicked and drifted into the next step, in the rows of
+  /// forces_ only (FinishPass::ahead): the store's grains are stale (their x, v, omega, F and T),
+  /// the rod's F and T current, its placement to come. Only in beds whose pair pass forms the sums.
   bool ahead_ = false;
-  /// As thread_moved_, for what was drifted ahead: per thread the grains' and the rod's maxima.
-  std::vector<double> thread_moved_ahead_;
-  Drift carried_rod_;                 ///< where the step that left the grains ahead placed the rod
-  std::vector<double> thread_moved_;  ///< per thread (a cache line apart): largest squared drift since the build
-  std::vector<double> thread_busy_;   ///< seconds each thread worked in force passes since the last rebalance
-  std::vector<double> thread_share_;  ///< each thread's share of the estimated work (sums to 1)
-  SpinBarrier barrier_;               ///< the barriers inside the force evaluation's region
   KinematicMotion motion_;
   Vec3 kinematic_force_{};
   std::uint64_t step_ = 0;
