@@ -3,6 +3,17 @@ add_executable(rodpull_pull_bench cases/pull_bench.cpp)
 target_link_libraries(rodpull_pull_bench PRIVATE rodpull_io)
 set_target_properties(rodpull_pull_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
+# The Highway trial (issue 26; bench/ENGINE.md, "Highway"): built where libhwy-dev is installed.
+find_package(hwy QUIET)
+if(hwy_FOUND)
+  add_executable(rodpull_hwy_drift_bench cases/hwy_drift_bench.cpp)
+  target_include_directories(rodpull_hwy_drift_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cases)
+  target_link_libraries(rodpull_hwy_drift_bench PRIVATE rodpull_engine hwy::hwy)
+  # Rounded as the engine's passes: no multiply-add contraction in any target's copy.
+  target_compile_options(rodpull_hwy_drift_bench PRIVATE -ffp-contract=off)
+  set_target_properties(rodpull_hwy_drift_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+endif()
+
 # Smoke run of the side-by-side script (a few hundred steps on the small bed) so it cannot rot.
 # Never a performance gate: it only checks that both engines run and the table is written.
 if(RODPULL_TESTS)
