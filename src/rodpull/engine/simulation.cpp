@@ -100,13 +100,14 @@ void Simulation::require_settled(const char* reader) const {
                            "PairResults::store first");
 }
 
-bool Simulation::evaluate_in_step(const RodPlacement* drift, PairResults results, bool rows_ready, bool carry) {
+bool Simulation::evaluate_in_step(StepStart start, PairResults results) {
+  const RodPlacement drift = rod_at(step_);
   FusedForces::Request r;
   r.phase = FusedForces::Phase::step;
-  r.drift = drift;
+  r.drift = start == StepStart::kick_and_drift ? &drift : nullptr;
   r.results = results;
-  r.rows_ready = rows_ready;
-  r.carry = carry;
+  r.rows_ready = start == StepStart::rows_ready;
+  r.carry = results == PairResults::skip;
   // Where the next step puts the rod if its motion stays as it is (FusedForces::place_rod_after_carry).
   r.next = rod_at(step_ + 1);
   r.pose = container_pose();
@@ -167,20 +168,18 @@ void Simulation::step(PairResults results) {
   // beyond half the skin rebuilds the list and evaluates the forces at the drifted positions.
   // A step that nobody observes leaves its grains in the next step, in a bed whose pair pass
   // forms the sums (ahead_); one that is observed, or that rebuilds, finds them in the store.
-  const bool carry = results == PairResults::skip;
   if (ahead_) {
     const double moved = forces_.place_rod_after_carry(state(), rod_at(step_));
     const bool rebuild = nl_.positions_at_build().size() != p_.size() || nl_.moved_beyond_half_skin(moved);
     // A bed whose sums are gathered (pair_sums_from raised since) reads its state from the store.
-    if (rebuild || !carry || p_.size() < cfg_.pair_sums_from) settle_rows();
+    if (rebuild || results == PairResults::store || p_.size() < cfg_.pair_sums_from) settle_rows();
     if (rebuild) rebuild_neighbors();
-    evaluate_in_step(nullptr, results, !rebuild, carry);
+    evaluate_in_step(rebuild ? StepStart::store_ready : StepStart::rows_ready, results);
     return;
   }
-  const RodPlacement drift = rod_at(step_);
-  if (evaluate_in_step(&drift, results, false, carry)) return;
+  if (evaluate_in_step(StepStart::kick_and_drift, results)) return;
   rebuild_neighbors();
-  evaluate_in_step(nullptr, results, false, carry);
+  evaluate_in_step(StepStart::store_ready, results);
 }
 
 void Simulation::run(std::uint64_t nsteps) {

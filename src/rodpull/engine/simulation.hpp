@@ -166,13 +166,18 @@ class Simulation {
   }
   /// Where the rod is at step `step` with the present motion.
   [[nodiscard]] RodPlacement rod_at(std::uint64_t step) const { return {kinematic_offset_at(step), motion_.velocity}; }
+  /// Where a step's evaluation finds the grains' state of this step.
+  enum class StepStart {
+    kick_and_drift,  ///< in the store at the last step: the first half-kick and drift come first, in the region
+    rows_ready,      ///< in the rows, left there by the last step (ahead_)
+    store_ready,     ///< in the store, already kicked and drifted (after a rebuild)
+  };
   /// The forces of the current state in a step: the history accumulated and projected, and the
-  /// second half-kick done in the finishing pass. With `drift`, the first half-kick and drift in
-  /// the same region first; false, without evaluating, if some particle then moved beyond half
-  /// the skin (the caller rebuilds and evaluates again). With `rows_ready`, the rows already
-  /// hold this step's grains, left by the last step. With `carry`, the grains are left in the
-  /// next step (ahead_).
-  bool evaluate_in_step(const RodPlacement* drift, PairResults results, bool rows_ready, bool carry);
+  /// second half-kick done in the finishing pass. A step whose results nobody reads
+  /// (PairResults::skip) leaves its grains in the next step (ahead_). With
+  /// StepStart::kick_and_drift, false, without evaluating, if some particle moved beyond half
+  /// the skin (the caller rebuilds and evaluates again).
+  bool evaluate_in_step(StepStart start, PairResults results);
   /// The forces of the current state outside a step (setup, a refresh after an edit): the
   /// history neither accumulated nor projected (LAMMPS setup), no kick, every grain checked
   /// against the walls.
