@@ -11,7 +11,9 @@ OUT_DIR (default RESULTS_DIR):
 - fig7a_hydro.png, fig7b_rjam.png, fig7c_radius.png, pressure_map.png (the reference piece);
 - claims.md: each of the paper's DEM claims, reproduced or not, with the numbers and the rule
   that decided it (the rules are in this file, stated beside each claim);
-- pieces.md: every piece and its cost; shortcuts.md: each shortcut against the reference.
+- pieces.md: every piece and its cost; shortcuts.md: each shortcut against the reference;
+- the same figures and claims.md with the suffix _5d for the paper-length pulls (long5d_*: 5 d
+  of travel), and paper_length.md: each beside the 0.6 d piece of its bed.
 With --docs=FILE the three tables also replace their marked blocks in FILE.
 Derived files: they are replaced on every call (the results they come from never are).
 """
@@ -106,8 +108,14 @@ def write_summary(pieces, out):
 
 
 def is_study(p):
-    """A packing of the study (r<ratio>_phi<target>_s<replica>), not a shortcut or travel point."""
-    return not p["piece"].startswith(("short_", "travel_"))
+    """A packing of the study (r<ratio>_phi<target>_s<replica>), not a shortcut, travel or
+    paper-length point."""
+    return not p["piece"].startswith(("short_", "travel_", "long5d_"))
+
+
+def is_paper_length(p):
+    """A paper-length pull (long5d_phi<target>_s<replica>: 5 d at 30x and 2 dt) of a study bed."""
+    return p["piece"].startswith("long5d_")
 
 
 def by_ratio(pieces):
@@ -144,7 +152,7 @@ def reference(pieces):
     return min(cands, key=lambda p: abs(p["phi"] - PAPER_PHI)) if cands else None
 
 
-def fig6(pieces, out):
+def fig6(pieces, out, suffix=""):
     fig, axes = plt.subplots(1, 3, figsize=(14, 4.2))
     for i, (ratio, g) in enumerate(sorted(by_ratio(pieces).items())):
         c = f"C{i}"
@@ -170,7 +178,7 @@ def fig6(pieces, out):
         ax.set_title(t, fontsize=9)
         ax.legend(fontsize=6)
     fig.tight_layout()
-    fig.savefig(out / "fig6_force_njam_mu.png", dpi=120)
+    fig.savefig(out / f"fig6_force_njam_mu{suffix}.png", dpi=120)
     plt.close(fig)
 
 
@@ -185,7 +193,7 @@ def finish(fig, ax, xlabel, ylabel, title, path):
     plt.close(fig)
 
 
-def fig_force_records(pieces, out):
+def fig_force_records(pieces, out, suffix=""):
     """F against the rod's displacement for every piece, with each one's steady window (Fig. 3)."""
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for i, p in enumerate(sorted(pieces, key=lambda p: (p["ratio"], p["phi"]))):
@@ -198,7 +206,29 @@ def fig_force_records(pieces, out):
         w = t >= num(p["res"], "steady_start_s") - 1e-12
         ax.plot(dz[w], np.full(w.sum(), p["F"] * MN), "--", color=f"C{i}", lw=1.2)
     finish(fig, ax, r"rod displacement $\delta z$ [d = mm]", "withdrawal force F [mN]",
-           "Force records (dashed: <F> over each steady window)", out / "fig3_force_records.png")
+           "Force records (dashed: <F> over each steady window)", out / f"fig3_force_records{suffix}.png")
+
+
+def fig_speed_records(pieces, out):
+    """The shortcut study's speed points on the reference bed: F against the rod's displacement at
+    each pull speed (its inertial number in the label). Quasi-static if the records coincide."""
+    speed = [p for p in pieces if p["piece"] == "r1.42_phi0.620_s1" or
+             (p["piece"].startswith("short_v") or p["piece"] == "short_dt2_phi0.620")]
+    if len(speed) < 2:
+        return
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for i, p in enumerate(sorted(speed, key=lambda q: -num(q["res"], "pull_speed_m_s"))):
+        ts = p["ts"]
+        if not ts:
+            continue
+        sim = p["scenario"].get("simulation", {})
+        dtf = sim.get("time_step_s", 1.0101525445522107e-06) / 1.0101525445522107e-06
+        v = num(p["res"], "pull_speed_m_s") / 9.899494937e-05
+        ax.plot(ts["rod_displacement_m"] * MM, ts["force_N"] * MN, lw=0.7, color=f"C{i}",
+                label=f"{v:.3g}x the paper's speed, {dtf:.2g} dt (I = {num(p['res'], 'inertial_number'):.2g}): "
+                      f"{p['piece']}")
+    finish(fig, ax, r"rod displacement $\delta z$ [d = mm]", "withdrawal force F [mN]",
+           "Pull speed on one bed (phi_core 0.619, Dg/D 1.422)", out / "fig_speed_records.png")
 
 
 def hydro_fit(rj, buried):
@@ -221,7 +251,7 @@ def hydro_fit(rj, buried):
     return out
 
 
-def fig7(ref, pieces, out):
+def fig7(ref, pieces, out, suffix=""):
     d = ref["dir"]
     rj = read_csv(d / "rjam.csv")
     res = ref["res"]
@@ -240,7 +270,7 @@ def fig7(ref, pieces, out):
     ax.set_title(f"Fig. 7a: {ref['piece']} ($\\phi_{{core}}$ {ref['phi']:.4f})", fontsize=9)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(out / "fig7a_hydro.png", dpi=120)
+    fig.savefig(out / f"fig7a_hydro{suffix}.png", dpi=120)
     plt.close(fig)
 
     depths = np.unique(rj["depth_m"])
@@ -261,7 +291,7 @@ def fig7(ref, pieces, out):
     status = res.get("jam_radius_status")
     fig.suptitle(f"Fig. 7b: {ref['piece']} ($\\phi_{{core}}$ {ref['phi']:.4f}); radius status: {status}", fontsize=9)
     fig.tight_layout()
-    fig.savefig(out / "fig7b_rjam.png", dpi=120)
+    fig.savefig(out / f"fig7b_rjam{suffix}.png", dpi=120)
     plt.close(fig)
 
     fig, ax = plt.subplots(figsize=(6, 4.5))
@@ -291,7 +321,7 @@ def fig7(ref, pieces, out):
             ax.plot([], [], "D", color=f"C{i}", label=f"{ratio:g}: depth-averaged excess crossing (open, at 0: none)")
     ax.plot([PAPER_PHI], [PAPER_CROSSING_M * MM], "r*", ms=12, label="paper, Fig. 7b")
     finish(fig, ax, r"$\phi_{core}$", "jammed radius r' from the axis [d = mm]",
-           "Fig. 7c (open: <3 depths, not a headline; arrows: lower bounds)", out / "fig7c_radius.png")
+           "Fig. 7c (open: <3 depths, not a headline; arrows: lower bounds)", out / f"fig7c_radius{suffix}.png")
 
     rad, dep = np.unique(rj["radius_m"]), depths
     grid = rj["R_jam_excess"].reshape(len(dep), len(rad))
@@ -308,7 +338,7 @@ def fig7(ref, pieces, out):
     axes[0].set_ylabel("depth z [mm]")
     fig.suptitle(f"Pressure around the rod over the steady window, {ref['piece']}", fontsize=9)
     fig.tight_layout()
-    fig.savefig(out / "pressure_map.png", dpi=120)
+    fig.savefig(out / f"pressure_map{suffix}.png", dpi=120)
     plt.close(fig)
     return h
 
@@ -339,7 +369,7 @@ def verdict(ok, undecided=False):
     return "undecided" if undecided else ("reproduced" if ok else "not reproduced")
 
 
-def claims(pieces, ref, h, out):
+def claims(pieces, ref, h, out, suffix=""):
     lines = ["| # | the paper's claim | rule (decides the verdict) | rodpull, numbers | verdict |", "|---|---|---|---|---|"]
     steady = [p for p in pieces if p["res"].get("steady_verdict") == "stationary"]
     lines.append("| 0 | (premise) the force is measured in a steady slipping state | the steady window's verdict is "
@@ -436,7 +466,7 @@ def claims(pieces, ref, h, out):
                      f"crossing (0 where the excess is negative next to the rod) never falls with phi and is larger at "
                      f"the densest than at the loosest packing, >= 3 packings | {txt} | "
                      f"{verdict(rising, len(sizes) < 3)} |")
-    (out / "claims.md").write_text("\n".join(lines) + "\n")
+    (out / f"claims{suffix}.md").write_text("\n".join(lines) + "\n")
     return lines
 
 
@@ -463,23 +493,33 @@ def shortcuts(pieces, ref, out):
     """shortcuts.md: each cheaper setting against the reference piece (same bed), with the rule
     that makes it safe: <F> within the combined standard error of the two records (block means)
     and the depth-averaged excess crossing within 1 d (d = 1 mm)."""
-    lines = ["| piece | setting | inertial number | <F> [mN] | d<F>/<F> | rms dF(dz) / <F> | N_jam (LAMMPS split) [mN] | "
-             "excess crossing [d] | withdrawal wall time [s] | fewer steps | safe |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| piece | setting | inertial number | <F> [mN] | d<F>/<F> | rms dF(dz) / <F> | d(mean F) over the shared travel | "
+             "N_jam (LAMMPS split) [mN] | excess crossing [d] | withdrawal wall time [s] | fewer steps | safe |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     if ref is None:
         (out / "shortcuts.md").write_text("no reference piece\n")
         return lines
 
-    def record_difference(p):
-        """rms of F(dz) - F_ref(dz) over the travel both records cover, over <F>_ref."""
+    def shared_records(p):
+        """Both records F(dz) at the reference's samples over the travel both cover."""
         a, b = p["ts"], ref["ts"]
         if not a or not b:
-            return math.nan
+            return None
         top = min(a["rod_displacement_m"].max(), b["rod_displacement_m"].max())
         x = b["rod_displacement_m"][b["rod_displacement_m"] <= top]
-        fa = np.interp(x, a["rod_displacement_m"], a["force_N"])
-        fb = np.interp(x, b["rod_displacement_m"], b["force_N"])
-        return float(np.sqrt(np.mean((fa - fb) ** 2)) / ref["F"])
+        return np.interp(x, a["rod_displacement_m"], a["force_N"]), np.interp(x, b["rod_displacement_m"], b["force_N"])
+
+    def record_difference(p):
+        """rms of F(dz) - F_ref(dz) over the travel both records cover, over <F>_ref."""
+        both = shared_records(p)
+        return math.nan if both is None else float(np.sqrt(np.mean((both[0] - both[1]) ** 2)) / ref["F"])
+
+    def shared_mean_difference(p):
+        """Mean F over the travel both records cover against the reference's over the same travel:
+        the comparison of <F> for a piece pulled less far (1x over 0.3 d), whose steady window
+        lies elsewhere in the record than the reference's."""
+        both = shared_records(p)
+        return math.nan if both is None else float(np.mean(both[0]) / np.mean(both[1]) - 1)
 
     def row(p, setting):
         dF = (p["F"] - ref["F"]) / ref["F"]
@@ -490,6 +530,7 @@ def shortcuts(pieces, ref, out):
         cheaper = ref["steps"] / p["steps"] if p["steps"] > 0 else math.nan
         return (f"| {p['piece']} | {setting} | {num(p['res'], 'inertial_number'):.2g} | {p['F'] * MN:.4g} | "
                 f"{100 * dF:+.2g} % (2 sigma {200 * err / ref['F']:.2g} %) | {100 * record_difference(p):.2g} % | "
+                f"{100 * shared_mean_difference(p):+.2g} % | "
                 f"{num(p['res'], 'N_jam_lammps_N') * MN:.4g} | {c * MM:.3g} | {p['pull_wall_s']:.0f} | {cheaper:.2g}x | "
                 f"{'yes' if same_f and same_c else 'no'} |")
 
@@ -506,6 +547,29 @@ def shortcuts(pieces, ref, out):
             setting += f", container {cd * MM:.3g} d"
         lines.append(row(p, setting))
     (out / "shortcuts.md").write_text("\n".join(lines) + "\n")
+    return lines
+
+
+def paper_length_table(pieces, out):
+    """paper_length.md: each paper-length pull (5 d) beside the 0.6 d study piece of the same bed:
+    <F>, the steady window's verdict, N_jam and mu_direct, so that the bias of the short pulls
+    and whether 5 d reach a steady state can be read off."""
+    lines = ["| bed (phi_core) | piece | travel [d] | <F> [mN] | steady window | N_jam (LAMMPS split) [mN] | "
+             "mu_direct | jammed radius [d] (status) | excess next to the rod | withdrawal wall time [min] |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    study = {(p["target"], p["piece"].rsplit("_", 1)[-1]): p for p in pieces if is_study(p) and abs(p["ratio"] - 1.422) < 0.05}
+    for q in sorted((p for p in pieces if is_paper_length(p)), key=lambda p: p["phi"]):
+        short = study.get((q["target"], q["piece"].rsplit("_", 1)[-1]))
+        for p in ([short] if short else []) + [q]:
+            r = p["res"]
+            w = p["scenario"].get("withdrawal", {})
+            exc = p["profiles"].get("R_jam_excess", (math.nan, math.nan, math.nan))
+            lines.append(f"| {q['phi']:.4f} | {p['piece']} | {w.get('travel_m', math.nan) * MM:.2g} | "
+                         f"{p['F'] * MN:.3g} +- {p['F_err'] * MN:.2g} | {r.get('steady_verdict')} "
+                         f"({100 * num(r, 'steady_relative_change'):.0f} %) | {num(r, 'N_jam_lammps_N') * MN:.3g} | "
+                         f"{num(r, 'mu_direct'):.3f} | {num(r, 'jam_radius_found_mean_m') * MM:.3g} "
+                         f"({r.get('jam_radius_status')}) | {exc[0]:+.3f} +- {exc[1]:.3f} | {p['pull_wall_s'] / 60:.1f} |")
+    (out / "paper_length.md").write_text("\n".join(lines) + "\n")
     return lines
 
 
@@ -543,6 +607,7 @@ def main(results, out):
     write_summary(pieces, out)
     pieces_table(pieces, out)
     fig_force_records(pieces, out)
+    fig_speed_records(pieces, out)
     fig6(study, out)
     ref = reference(study)
     h = fig7(ref, study, out)
@@ -555,6 +620,16 @@ def main(results, out):
         print(line)
     for line in replicas(study, out):
         print(line)
+    # The paper-length series: the same figures and rules over 5 d of travel (suffix _5d).
+    long = [p for p in pieces if is_paper_length(p)]
+    if long:
+        fig_force_records(long, out, "_5d")
+        fig6(long, out, "_5d")
+        ref5 = reference(long)
+        h5 = fig7(ref5, long, out, "_5d")
+        for line in claims(long, ref5, h5, out, "_5d"):
+            print(line)
+        paper_length_table(pieces, out)
 
 
 def update_docs(doc, out):
@@ -563,7 +638,9 @@ def update_docs(doc, out):
     committed results give."""
     doc = pathlib.Path(doc)
     text = doc.read_text()
-    for name in ("pieces.md", "claims.md", "shortcuts.md", "replicas.md"):
+    for name in ("pieces.md", "claims.md", "shortcuts.md", "replicas.md", "claims_5d.md", "paper_length.md"):
+        if not (out / name).exists():
+            continue
         begin, end = f"<!-- begin {name} -->", f"<!-- end {name} -->"
         if begin not in text or end not in text:
             sys.exit(f"paper_scale_report: {doc} has no {begin} ... {end} block")
