@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "rodpull/core/error.hpp"
@@ -228,6 +229,40 @@ TEST(PackingControl, BedFeedbackStaysInsideTheBracketAndTheRange) {
   // No slope from the curve: the default one.
   EXPECT_EQ(curve_slope(cal, 0.2), kDefaultSlope);
   EXPECT_NEAR(std::log(next_mu_prep({{0.2, 0, 0.600, 0}}, 0.597, cal)), std::log(0.2) + 0.003 / 0.015, 1e-9);
+}
+
+// Replicas (the same scenario with another seed) share seed_sibling_identity; another geometry
+// does not. With the first seed's beds at the paper's geometry (measured, docs/validation.md:
+// mu_prep 0.05 -> 0.6272, 0.0807 -> 0.6226, 0.0923 -> 0.6191, 0.1056 -> 0.6174), the first
+// setting for target 0.62 lands inside the tolerance of the second seed's measured curve
+// (0.0817 -> 0.6219, 0.0826 -> 0.6211, 0.179 -> 0.6081, interpolated in log mu_prep), where the
+// calibration bed's setting needed two and three beds.
+TEST(PackingControl, ReplicasSteerTheFirstBed) {
+  auto scenario_with = [](std::vector<std::string> o) { return resolve(parse("", "test", o), "test"); };
+  const std::string a = bed_identity(scenario_with({"simulation.seed=4928459"}));
+  const std::string b = bed_identity(scenario_with({"simulation.seed=20190213"}));
+  const std::string c = bed_identity(scenario_with({"simulation.seed=4928459", "container.diameter_m=0.03"}));
+  EXPECT_NE(a, b);
+  EXPECT_EQ(seed_sibling_identity(a), seed_sibling_identity(b));
+  EXPECT_NE(seed_sibling_identity(a), seed_sibling_identity(c));
+  EXPECT_EQ(seed_sibling_identity(a).find("simulation.seed"), std::string::npos);
+  EXPECT_EQ(seed_sibling_identity(seed_sibling_identity(a)), seed_sibling_identity(a));
+
+  const std::vector<BedPoint> first_seed{
+      {0.05, 0, 0.6272, 0}, {0.0807, 0, 0.6226, 0}, {0.0923, 0, 0.6191, 0}, {0.1056, 0, 0.6174, 0}};
+  const std::vector<std::pair<double, double>> second_seed{{0.0817, 0.6219}, {0.0826, 0.6211}, {0.179, 0.6081}};
+  auto second = [&](double mu) {
+    for (std::size_t k = 0; k + 1 < second_seed.size(); ++k) {
+      const auto [m0, p0] = second_seed[k];
+      const auto [m1, p1] = second_seed[k + 1];
+      if (mu >= m0 && mu <= m1) return p0 + (p1 - p0) * std::log(mu / m0) / std::log(m1 / m0);
+    }
+    return std::nan("");
+  };
+  const double mu = next_mu_prep(first_seed, 0.62, {});
+  EXPECT_GT(mu, 0.0817);
+  EXPECT_LT(mu, 0.179);
+  EXPECT_NEAR(second(mu), 0.62, 0.003) << mu;
 }
 
 }  // namespace

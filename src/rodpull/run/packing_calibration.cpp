@@ -261,6 +261,12 @@ scenario::Scenario with_setting(const scenario::Scenario& s, double mu, std::uin
   return scenario::resolve(v, s.source);
 }
 
+/// Beds of at least this many grains take their first setting from their replicas' beds (other
+/// seeds) when they have none of their own. At equal mu_prep two seeds of the paper's bed (51 d,
+/// ~51,000 grains) differed by at most 0.0008 in phi_core; three seeds of a 16 mm bed (~1,000
+/// grains) by up to 0.008, more than the tolerance, where the calibration beds steer better.
+constexpr double kSiblingMinGrains = 16000;
+
 /// The search for a bed at the target on the bed itself: friction first (mu_prep steered by
 /// the beds made so far and the calibration curve), then taps after a deposition at the densest
 /// friction. Every bed made is cached at once and the closest kept.
@@ -291,13 +297,25 @@ class TargetSearch {
     bool ok = true;
     const json cache = load_cache(path_, &ok);
     if (!ok) return;
-    for (const json& bed : cache["beds"])
-      if (bed.value("identity", "") == identity_)
-        for (const json& p : bed["points"]) {
-          const BedAttempt b{p.at(0).get<double>(), static_cast<std::uint64_t>(p.at(2).get<double>()),
-                             p.at(1).get<double>(), 0.0};
-          if (b.taps == 0) known_friction_.push_back(b);
-        }
+    // And those of the same scenario with another seed (replicas): they steer the first bed
+    // when this one has none (first_setting). Not where the scenario is its own calibration bed,
+    // whose setting is then exact for its seed, nor where it is so small that seeds scatter
+    // more than the tolerance (kSiblingMinGrains; the grains it holds at phi 0.6).
+    const double grains =
+        0.6 * s0_.container_radius * s0_.container_radius * s0_.fill_height / (std::pow(s0_.grain_diameter, 3) / 6.0);
+    const bool use_siblings =
+        grains >= kSiblingMinGrains && !is_own_calibration_bed(s0_, scenario::knob_for_target(target_));
+    const std::string siblings = use_siblings ? scenario::seed_sibling_identity(identity_) : std::string("(none)");
+    for (const json& bed : cache["beds"]) {
+      const std::string id = bed.value("identity", "");
+      const bool own = id == identity_;
+      if (!own && scenario::seed_sibling_identity(id) != siblings) continue;
+      for (const json& p : bed["points"]) {
+        const BedAttempt b{p.at(0).get<double>(), static_cast<std::uint64_t>(p.at(2).get<double>()),
+                           p.at(1).get<double>(), 0.0};
+        if (b.taps == 0) (own ? known_friction_ : sibling_friction_).push_back(b);
+      }
+    }
   }
 
   void consider(const scenario::Scenario& s, Simulation&& sim, const scenario::PreparationReport& rep,
@@ -314,27 +332,31 @@ class TargetSearch {
   }
 
   /// The first mu_prep, or taps straight away.
-  std::pair<double, bool> first_setting() const {
+  std::pair<double, bool> first_setting() {
     const bool tapped = s0_.values.integer("preparation.taps") > 0 ||
                         (cal_.record.is_object() && cal_.record.value("knob", "") == "preparation.taps");
     double mu = s0_.values.real("preparation.mu_prep");
     bool to_taps = tapped;
-    if (!known_friction_.empty()) {
+    // This bed's own cached beds, else its replicas' (other seeds): a replica's bed at the same
+    // mu_prep is not this one, so even one within the tolerance only steers the first step.
+    const bool own = !known_friction_.empty();
+    const std::vector<BedAttempt>& known = own ? known_friction_ : sibling_friction_;
+    if (!known.empty()) {
       // The closest known bed when it is within the tolerance (it is prepared again identically),
       // else a step from the known beds.
       const BedAttempt* closest = nullptr;
-      for (const BedAttempt& b : known_friction_)
+      for (const BedAttempt& b : known)
         if (!closest || std::fabs(b.phi_core - target_) < std::fabs(closest->phi_core - target_)) closest = &b;
-      const bool densest_too_loose =
-          std::any_of(known_friction_.begin(), known_friction_.end(), [&](const BedAttempt& b) {
-            return b.mu_prep <= scenario::kMuPrepMin * (1 + 1e-9) && b.phi_core < target_ - kBedTolerance;
-          });
-      if (std::fabs(closest->phi_core - target_) <= kBedTolerance)
+      const bool densest_too_loose = std::any_of(known.begin(), known.end(), [&](const BedAttempt& b) {
+        return b.mu_prep <= scenario::kMuPrepMin * (1 + 1e-9) && b.phi_core < target_ - kBedTolerance;
+      });
+      if (own && std::fabs(closest->phi_core - target_) <= kBedTolerance)
         mu = closest->mu_prep, to_taps = false;
       else if (densest_too_loose)
         to_taps = true;
       else
-        mu = scenario::next_mu_prep(known_friction_, target_, cal_.friction_curve), to_taps = false;
+        mu = scenario::next_mu_prep(known, target_, cal_.friction_curve), to_taps = false;
+      first_from_ = own ? "beds of this scenario" : "beds of this scenario with other seeds";
     }
     return {mu, to_taps};
   }
@@ -408,6 +430,8 @@ class TargetSearch {
     out.record["bed_attempts"] = beds;
     out.record["bed_attempts_wall_s"] = total;
     out.record["bed_tolerance"] = kBedTolerance;
+    out.record["first_bed_setting_from"] = first_from_;
+    out.record["seed_sibling_beds"] = sibling_friction_.size();
     out.record["target_reached"] = out.reached;
     out.record["mu_prep"] = out.scenario.values.real("preparation.mu_prep");
     out.record["taps"] = out.scenario.values.integer("preparation.taps");
@@ -421,8 +445,10 @@ class TargetSearch {
   const double target_;
   const scenario::PreparationProgress& progress_;
   const std::string path_, identity_;
-  std::vector<BedAttempt> known_friction_;  ///< cached beds of this scenario, taps = 0
-  std::vector<BedAttempt> friction_beds_;   ///< beds of this search, taps = 0
+  std::vector<BedAttempt> known_friction_;       ///< cached beds of this scenario, taps = 0
+  std::vector<BedAttempt> sibling_friction_;     ///< cached beds of its replicas (other seeds), taps = 0
+  std::string first_from_ = "calibration beds";  ///< what set the first bed's setting
+  std::vector<BedAttempt> friction_beds_;        ///< beds of this search, taps = 0
   std::vector<BedAttempt> all_;
   std::optional<TargetBed> best_;
 };

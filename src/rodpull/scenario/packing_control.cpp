@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <initializer_list>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -168,6 +169,18 @@ std::string calibration_identity(const Scenario& s, PackingKnob knob) {
 
 std::string bed_identity(const Scenario& s) {
   return "bed=scenario\n" + identity_text(s, {"preparation.mu_prep", "preparation.taps"});
+}
+
+std::string seed_sibling_identity(const std::string& bed_identity) {
+  std::string out;
+  std::size_t at = 0;
+  while (at < bed_identity.size()) {
+    const std::size_t end = std::min(bed_identity.find('\n', at), bed_identity.size());
+    const std::string_view line(bed_identity.data() + at, end - at);
+    if (!line.starts_with("simulation.seed=")) (out += line) += '\n';
+    at = end + 1;
+  }
+  return out;
 }
 
 double curve_slope(const std::vector<std::pair<double, double>>& curve, double mu) {

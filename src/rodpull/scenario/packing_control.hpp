@@ -98,6 +98,13 @@ std::string calibration_identity(const Scenario& s, PackingKnob knob = PackingKn
 /// cached as (mu_prep, taps, phi_core).
 std::string bed_identity(const Scenario& s);
 
+/// bed_identity without its seed: the beds of two scenarios that differ only in
+/// simulation.seed (replicas) share it. Their phi_core(mu_prep) curves agree far better than a
+/// calibration bed's with the bed's: at the paper's geometry (51 d, Dg/D 1.422) two seeds gave
+/// 0.6272 and 0.6274 at mu_prep 0.05, 0.6226 at 0.0807 and 0.6219 at 0.0817, where the 7.5 Dg
+/// calibration bed is 0.009-0.019 looser (docs/scenario.md).
+std::string seed_sibling_identity(const std::string& bed_identity);
+
 /// A bed of the scenario itself (not a calibration bed) and the phi_core it reached.
 struct BedPoint {
   double mu_prep = 0.0;
