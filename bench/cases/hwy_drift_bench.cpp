@@ -188,8 +188,8 @@ int main(int argc, char** argv) {
   const double ma = rodpull::drift_particles(a.pass(), 0, n);
   const double mb = hwy_drift(b.pass(), 0, n).grains;
   const bool same = std::memcmp(&ma, &mb, sizeof ma) == 0 && same_bytes(a.x, b.x) && same_bytes(a.v, b.v) &&
-                    same_bytes(a.omega, b.omega) && same_bytes(a.rows_x, b.rows_x) &&
-                    same_bytes(a.rows_v, b.rows_v) && same_bytes(a.rows_w, b.rows_w);
+                    same_bytes(a.omega, b.omega) && same_bytes(a.rows_x, b.rows_x) && same_bytes(a.rows_v, b.rows_v) &&
+                    same_bytes(a.rows_w, b.rows_w);
   std::printf("Highway target: %s; %zu particles; same bits as the engine's pass: %s\n",
               hwy::TargetName(HWY_DYNAMIC_DISPATCH(rodpull::TargetHere)()), n, same ? "yes" : "NO");
   if (!same) return 1;
