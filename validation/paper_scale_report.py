@@ -528,11 +528,17 @@ def shortcuts(pieces, ref, out):
         same_f = abs(p["F"] - ref["F"]) <= 2 * err if math.isfinite(err) else False
         same_c = abs(c - c0) <= 1e-3 if math.isfinite(c) and math.isfinite(c0) else False
         cheaper = ref["steps"] / p["steps"] if p["steps"] > 0 else math.nan
+        # Another travel puts the steady window elsewhere in the record: <F> and the edge are then
+        # not the reference's quantities, and the records over the shared travel decide.
+        travel = p["scenario"].get("withdrawal", {}).get("travel_m", math.nan)
+        ref_travel = ref["scenario"].get("withdrawal", {}).get("travel_m", math.nan)
+        verdict_text = ("n/a (other travel: compare the records)" if abs(travel - ref_travel) > 1e-12 else
+                        ("yes" if same_f and same_c else "no"))
         return (f"| {p['piece']} | {setting} | {num(p['res'], 'inertial_number'):.2g} | {p['F'] * MN:.4g} | "
                 f"{100 * dF:+.2g} % (2 sigma {200 * err / ref['F']:.2g} %) | {100 * record_difference(p):.2g} % | "
                 f"{100 * shared_mean_difference(p):+.2g} % | "
                 f"{num(p['res'], 'N_jam_lammps_N') * MN:.4g} | {c * MM:.3g} | {p['pull_wall_s']:.0f} | {cheaper:.2g}x | "
-                f"{'yes' if same_f and same_c else 'no'} |")
+                f"{verdict_text} |")
 
     lines.append(row(ref, "reference: 10x the paper's speed, dt, 51 d container, 0.6 d"))
     for p in sorted((q for q in pieces if not is_study(q)), key=lambda q: q["piece"]):
