@@ -47,6 +47,41 @@ def read_csv(path):
     return {k: table[k].to_numpy(dtype=float) for k in table.columns} if len(table) else {}
 
 
+def depth_corrected_drift(ts, res, scenario):
+    """The steady window's relative change with F scaled to the depth at the window's start:
+    F (h_1 / h)^2 with h = h0 - dz. Both the hydrostatic friction and the paper's jammed-zone
+    law make F grow as h^2, so over a long pull F falls with the depth it loses (5 d of 35 d:
+    -26 %) even in a steady state; this is the change that is left. Returns the mean of the
+    first and last thirds' difference over the window's mean (like steady_relative_change)."""
+    if not ts or "rod_displacement_m" not in ts:
+        return {"drift_depth_corrected": math.nan}
+    h0 = scenario.get("rod", {}).get("depth_m", 0.035)
+    t0 = num(res, "steady_start_s")
+    w = ts["time_s"] >= t0 - 1e-12
+    h = h0 - ts["rod_displacement_m"][w]
+    if w.sum() < 6 or np.any(h <= 0):
+        return {"drift_depth_corrected": math.nan}
+    fc = ts["force_N"][w] * (h[0] / h) ** 2
+    third = len(fc) // 3
+    return {"drift_depth_corrected": float((fc[-third:].mean() - fc[:third].mean()) / fc.mean())}
+
+
+def dominant_period(ts):
+    """The strongest period of F(dz) beyond the first 1 d (the approach to the first peak), from
+    the spectrum of the detrended record; nan for records shorter than 2 d."""
+    if not ts or "rod_displacement_m" not in ts:
+        return math.nan
+    z, f = ts["rod_displacement_m"], ts["force_N"]
+    if z.max() < 2e-3:
+        return math.nan
+    zz = np.linspace(1e-3, z.max(), 4096)
+    ff = np.interp(zz, z, f)
+    ff = ff - np.polyval(np.polyfit(zz, ff, 1), zz)
+    amp = np.abs(np.fft.rfft(ff * np.hanning(len(ff))))
+    k = np.fft.rfftfreq(len(zz), zz[1] - zz[0])
+    return float(1.0 / k[1 + int(np.argmax(amp[1:]))])
+
+
 def load(results):
     pieces = []
     for d in sorted(p for p in results.iterdir() if (p / "result.json").exists()):
@@ -79,7 +114,8 @@ def load(results):
                        "target": num(cal, "target_phi_core"),
                        "prep_wall_s": num(prun, "wall_s") + num(cal, "calibration_wall_s") if cal else num(prun, "wall_s"),
                        "pull_wall_s": num(run, "withdrawal_wall_s"), "particles": num(run, "particles"),
-                       "profiles": profiles})
+                       "profiles": profiles, **depth_corrected_drift(ts, res, piece.scenario or {}),
+                       "period_m": dominant_period(ts)})
     return pieces
 
 
@@ -377,6 +413,12 @@ def claims(pieces, ref, h, out, suffix=""):
                  "; ".join(f"{p['piece']}: {p['res'].get('steady_verdict')} ({p['res'].get('steady_verdict_basis')}, "
                            f"change {100 * num(p['res'], 'steady_relative_change'):.0f} %)" for p in pieces) +
                  f" | {verdict(len(steady) == len(pieces))} |")
+    corrected = [p for p in pieces if math.isfinite(p["drift_depth_corrected"])]
+    lines.append("| 0b | (premise, with the depth the rod loses) the force is steady once F is scaled by (h_1/h)^2 "
+                 "(F grows as h^2) | the relative change of F (h_1/h)^2 between the steady window's first and last "
+                 "thirds <= 10 % | " +
+                 "; ".join(f"{p['piece']}: {100 * p['drift_depth_corrected']:+.0f} %" for p in corrected) +
+                 f" | {verdict(all(abs(p['drift_depth_corrected']) <= 0.1 for p in corrected), not corrected)} |")
     groups = by_ratio(pieces)
     g142 = groups.get(min(groups, key=lambda r: abs(r - 1.422)), []) if pieces else []
     for ratio, g in sorted(groups.items()):
@@ -560,9 +602,10 @@ def paper_length_table(pieces, out):
     """paper_length.md: each paper-length pull (5 d) beside the 0.6 d study piece of the same bed:
     <F>, the steady window's verdict, N_jam and mu_direct, so that the bias of the short pulls
     and whether 5 d reach a steady state can be read off."""
-    lines = ["| bed (phi_core) | piece | travel [d] | <F> [mN] | steady window | N_jam (LAMMPS split) [mN] | "
-             "mu_direct | jammed radius [d] (status) | excess next to the rod | withdrawal wall time [min] |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| bed (phi_core) | piece | travel [d] | <F> [mN] | steady window | change of F (h_1/h)^2 | "
+             "period of F(dz) [d] | measured depth [d] | N_jam (LAMMPS split) [mN] | mu_direct | "
+             "jammed radius [d] (status) | excess next to the rod | withdrawal wall time [min] |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     study = {(p["target"], p["piece"].rsplit("_", 1)[-1]): p for p in pieces if is_study(p) and abs(p["ratio"] - 1.422) < 0.05}
     for q in sorted((p for p in pieces if is_paper_length(p)), key=lambda p: p["phi"]):
         short = study.get((q["target"], q["piece"].rsplit("_", 1)[-1]))
@@ -572,7 +615,9 @@ def paper_length_table(pieces, out):
             exc = p["profiles"].get("R_jam_excess", (math.nan, math.nan, math.nan))
             lines.append(f"| {q['phi']:.4f} | {p['piece']} | {w.get('travel_m', math.nan) * MM:.2g} | "
                          f"{p['F'] * MN:.3g} +- {p['F_err'] * MN:.2g} | {r.get('steady_verdict')} "
-                         f"({100 * num(r, 'steady_relative_change'):.0f} %) | {num(r, 'N_jam_lammps_N') * MN:.3g} | "
+                         f"({100 * num(r, 'steady_relative_change'):.0f} %) | {100 * p['drift_depth_corrected']:+.0f} % | "
+                         f"{p['period_m'] * MM:.3g} | {num(r, 'measured_depth_m') * MM:.3g} | "
+                         f"{num(r, 'N_jam_lammps_N') * MN:.3g} | "
                          f"{num(r, 'mu_direct'):.3f} | {num(r, 'jam_radius_found_mean_m') * MM:.3g} "
                          f"({r.get('jam_radius_status')}) | {exc[0]:+.3f} +- {exc[1]:.3f} | {p['pull_wall_s'] / 60:.1f} |")
     (out / "paper_length.md").write_text("\n".join(lines) + "\n")
