@@ -261,24 +261,21 @@ FusedForces::Outcome FusedForces::evaluate(const EngineState& s, const Request& 
           no_history = {};
           return no_history;
         };
-        if (box.radius > 0.0) {
-          const WallContact c = side_contact(x[i], rad[i], box, pose);
-          const ContactForce cf =
-              wall_force(c, rad[i], mass[i], v[i], om[i], history(plan_.side_candidates, shear_side_, side_slot),
-                         box.wall, dt, false, pose.velocity);
-          s.wall_force_side[i] = cf.force;
+        // One wall's contact: its force kept for the stress measurement, added with its torque.
+        const auto add_wall = [&](const WallContact& c, const std::vector<std::uint32_t>& candidates,
+                                  std::vector<Vec3>& by_candidate, std::size_t& slot, std::vector<Vec3>& kept) {
+          const ContactForce cf = wall_force(c, rad[i], mass[i], v[i], om[i], history(candidates, by_candidate, slot),
+                                             box.wall, dt, false, pose.velocity);
+          kept[i] = cf.force;
           force += cf.force;
           torque -= rad[i] * cf.n_cross_ft;
-        }
-        if (box.has_floor) {
-          const WallContact c = floor_contact(x[i], rad[i], pose.floor_z);
-          const ContactForce cf =
-              wall_force(c, rad[i], mass[i], v[i], om[i], history(plan_.floor_candidates, shear_floor_, floor_slot),
-                         box.wall, dt, false, pose.velocity);
-          s.wall_force_floor[i] = cf.force;
-          force += cf.force;
-          torque -= rad[i] * cf.n_cross_ft;
-        }
+        };
+        if (box.radius > 0.0)
+          add_wall(side_contact(x[i], rad[i], box, pose), plan_.side_candidates, shear_side_, side_slot,
+                   s.wall_force_side);
+        if (box.has_floor)
+          add_wall(floor_contact(x[i], rad[i], pose.floor_z), plan_.floor_candidates, shear_floor_, floor_slot,
+                   s.wall_force_floor);
       });
     }
   };
