@@ -95,6 +95,7 @@ rodpull_test_tier(test_scenario scenario
   scenario/test_resume.cpp
   scenario/test_packing_control.cpp
   scenario/test_tapping.cpp
+  scenario/test_gas_preparation.cpp
   scenario/test_bad_beds.cpp)
 target_link_libraries(test_scenario PRIVATE rodpull_scenario rodpull_measure rodpull_io nlohmann_json::nlohmann_json fmt::fmt
                       HDF5::HDF5)

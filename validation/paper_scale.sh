@@ -64,7 +64,7 @@ for piece in "$@"; do
     echo "paper_scale: no piece '$piece' in $table (pieces: $(pieces | tr '\n' ' '))" >&2
     exit 1
   fi
-  read -r _ phi dg seed factor travel container dt_factor <<<"$line"
+  read -r _ phi dg seed factor travel container dt_factor prep <<<"$line"
   container=${container:-0.051}
   dt_factor=${dt_factor:-1}
   speed=$(awk -v f="$factor" 'BEGIN {printf "%.10g", f * 9.899494937e-05}')
@@ -74,10 +74,21 @@ for piece in "$@"; do
   out=$results/$piece
   mkdir -p "$dir" "$out"
   log=$out/commands.txt
+  # The bed: prepared at the target phi_core (the target search), or with the preparation keys of
+  # the prep column as given (a protocol the search does not steer, e.g. the preparation gas).
+  if [[ -n ${prep:-} && $prep != - ]]; then
+    knob=()
+    IFS=, read -ra kv <<<"$prep"
+    for k in "${kv[@]}"; do knob+=(--set "$k"); done
+    tag=_$(tr -d '=' <<<"${prep//preparation./}" | tr ',' '_')
+  else
+    knob=(--set "preparation.target_phi_core=$phi")
+    tag=
+  fi
   # shellcheck disable=SC2206
-  common=(--set "preparation.target_phi_core=$phi" --set "grains.diameter_m=$dg" --set "simulation.seed=$seed"
+  common=("${knob[@]}" --set "grains.diameter_m=$dg" --set "simulation.seed=$seed"
           --set "container.diameter_m=$container" $extra)
-  bed=$runs/beds/phi${phi}_dg${dg}_s${seed}_c${container}
+  bed=$runs/beds/phi${phi}_dg${dg}_s${seed}_c${container}${tag}
   [[ -f $dir/bed/bed.h5 ]] && bed=$dir/bed  # the first piece's bed, prepared before beds were shared
   if [[ ! -f $bed/bed.h5 ]]; then
     rm -rf "$bed"  # an interrupted preparation: prepared again from the start

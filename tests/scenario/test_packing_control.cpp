@@ -192,6 +192,16 @@ TEST(PackingControl, CalibrationBedIsTheScenarioWhenItIsSmall) {
             {"container.diameter_m=0.012", "container.fill_height_m=0.02", "rod.depth_m=0.008", "simulation.seed=5"}),
       "test");
   EXPECT_NE(calibration_identity(s), calibration_identity(seed));
+  // The preparation gas splits the key when it flows, and leaves the keys of beds cached before
+  // it existed as they were when it does not.
+  const Scenario gas = resolve(parse("", "test",
+                                     {"container.diameter_m=0.012", "container.fill_height_m=0.02", "rod.depth_m=0.008",
+                                      "preparation.gas_velocity_over_umf=0.8"}),
+                               "test");
+  EXPECT_EQ(calibration_identity(s).find("gas_velocity_over_umf"), std::string::npos);
+  EXPECT_EQ(bed_identity(s).find("gas_velocity_over_umf"), std::string::npos);
+  EXPECT_NE(calibration_identity(gas).find("preparation.gas_velocity_over_umf=0.8"), std::string::npos);
+  EXPECT_NE(bed_identity(gas), bed_identity(s));
 }
 
 // The feedback on the bed itself (run/packing_calibration.hpp): a bed that is denser than its

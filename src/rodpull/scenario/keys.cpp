@@ -126,6 +126,12 @@ std::vector<KeySpec> preparation_keys() {
            "deposition and relaxation use this multiple of the time step"),
       real("preparation.terminal_velocity_m_s", 2.0 * std::sqrt(g * d), 0, 100, "m/s",
            "drag-limited sedimentation: terminal velocity of the viscous drag (0 = free fall)"),
+      real("preparation.gas_velocity_over_umf", 0.0, 0, 0.95, "",
+           "gas flowing up through the bed while it is deposited, superficial velocity in units of U_mf (the "
+           "gas.* drag law, porosity, viscosity and density; see gas.velocity_over_umf); 0: none. The gas carries "
+           "part of each grain's weight while the bed builds up, so it locks in a looser packing (the apparatus' "
+           "fluidized preparation); it is switched off before the trim, and the bed relaxes under its full weight",
+           false, "docs/scenario.md, Loose beds"),
       real("preparation.overfill", 1.15, 1, 3, "", "grains created / grains needed; the excess is trimmed"),
       real("preparation.phi_estimate", 0.60, 0.3, 0.74, "", "packing fraction assumed to size the initial lattice"),
       real("preparation.ke_sediment", 1e-5, 0, 1, "", "sedimentation ends when KE/(M g d) falls below this", true),

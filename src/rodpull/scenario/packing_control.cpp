@@ -152,6 +152,8 @@ std::string identity_text(const Scenario& c, std::initializer_list<const char*> 
     bool skipped = section == "withdrawal" || section == "output" || path == "simulation.threads" ||
                    path == "preparation.target_phi_core";
     for (const char* k : skip) skipped = skipped || path == k;
+    // A key added after beds were cached, at its default (off), leaves their identity as it was.
+    skipped = skipped || (path == "preparation.gas_velocity_over_umf" && c.values.real(path) == 0.0);
     if (!skipped) id += path + "=" + render_value(value) + "\n";
   }
   return id;

@@ -77,6 +77,12 @@ Simulation deposit_bed(const Scenario& s, PreparationReport* report, const Prepa
   cfg.contact.mu = v.real("preparation.mu_prep");
   const double vt = v.real("preparation.terminal_velocity_m_s");
   cfg.drag = vt > 0.0 ? g / vt : 0.0;
+  // An upward gas below U_mf lightens the grains while the pile builds up; contacts then lock in
+  // at a lower confining stress, so the bed stays looser than friction alone leaves it.
+  if (const double over_umf = v.real("preparation.gas_velocity_over_umf"); over_umf > 0.0) {
+    cfg.gas = s.gas;
+    cfg.gas.superficial_velocity = over_umf * s.gas_umf;
+  }
   sim.setup();
   const auto max_sed = static_cast<std::uint64_t>(v.integer("preparation.max_sediment_steps"));
   const double ke_sed = v.real("preparation.ke_sediment");
@@ -90,6 +96,7 @@ Simulation deposit_bed(const Scenario& s, PreparationReport* report, const Prepa
     if (ke / energy_unit < ke_sed) break;
   }
   report->sediment_s += seconds_since(t0);
+  cfg.gas = {};  // off once the bed is deposited: taps and relaxation act on its full weight
   return sim;
 }
 
