@@ -47,6 +47,6 @@ if(RODPULL_TESTS)
            COMMAND sh -c "rm -rf \"$0\" && \"$1\" && ! \"$1\" && ls \"$0\" && echo run_all refused to overwrite"
                    ${all_dir} ${CMAKE_CURRENT_SOURCE_DIR}/run_all.sh)
   set_tests_properties(bench.run_all_smoke PROPERTIES LABELS bench TIMEOUT 300
-                       ENVIRONMENT "RODPULL_BUILD_DIR=${CMAKE_BINARY_DIR};RODPULL_SHARED=${RODPULL_REFERENCE_DIR};RESULTS=${all_dir};BEDS=small;SMALL_STEPS=300;SMALL_REPS=1;SCALING_REPS=1;COPIES=1 2;PS=1e5;LAMMPS_SCALING_PS=1e5;LAMMPS_SCALING_REPS=1;PROFILES=0"
-                       PASS_REGULAR_EXPRESSION "pull_small.md[^\n]*\nscaling.md[^\n]*\nscaling_2t.md[^\n]*\nscaling_lammps.md[^\n]*\nscaling_lammps_2t.md[^\n]*\nrun_all refused to overwrite")
+                       ENVIRONMENT "RODPULL_BUILD_DIR=${CMAKE_BINARY_DIR};RODPULL_SHARED=${RODPULL_REFERENCE_DIR};RESULTS=${all_dir};BEDS=small;SMALL_STEPS=300;SMALL_REPS=1;SCALING_REPS=1;COPIES=1 2;PS=1e5;LAMMPS_SCALING_PS=1e5;LAMMPS_SCALING_REPS=1;PROFILES=0;EXPORT_STEPS=300;EXPORT_REPS=1"
+                       PASS_REGULAR_EXPRESSION "export_deck_small.md[^\n]*\npull_small.md[^\n]*\nscaling.md[^\n]*\nscaling_2t.md[^\n]*\nscaling_lammps.md[^\n]*\nscaling_lammps_2t.md[^\n]*\nrun_all refused to overwrite")
 endif()

@@ -6,14 +6,15 @@
 # In order: the side-by-side withdrawal tables of the small and the full bed (run_pull_bench.sh),
 # the cost scaling on 1 and 2 threads (run_scaling_bench.sh), the same beside LAMMPS's on 1 and 2
 # cores (run_scaling_bench.sh with LAMMPS=1: fewer particle-steps and repeats, LAMMPS being the
-# slow part), and the profiles of both beds on 1 and 2 threads (run_profile.sh). $RESULTS
+# slow part), the profiles of both beds on 1 and 2 threads (run_profile.sh), and the cost of the
+# export-lammps deck over the minimal deck on the small bed (run_export_deck.sh). $RESULTS
 # (default bench/results) must hold none of the files it writes: move last round's tables first (we keep them under bench/results/<engine commit>/), so
 # that no result on disk is overwritten. The settings are those of the published round; each can
 # be changed: SMALL_STEPS (20000), SMALL_REPS (8), FULL_STEPS (10000), FULL_REPS (5),
 # SCALING_REPS (5), COPIES ("1 2 10 30 100 127"), LAMMPS_SCALING (1; 0: none),
 # LAMMPS_SCALING_PS (1e8 particle-steps a run), LAMMPS_SCALING_REPS (3), PROFILE_SMALL_STEPS
 # (20000), PROFILE_FULL_STEPS (3000); BEDS ("small full"), PROFILES (1; 0: none, where perf is
-# missing).
+# missing); EXPORT_DECK (1; 0: none), EXPORT_STEPS (20000), EXPORT_REPS (5).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 RESULTS=${RESULTS:-$ROOT/bench/results}
@@ -24,6 +25,7 @@ LAMMPS_SCALING=${LAMMPS_SCALING:-1}; LAMMPS_SCALING_PS=${LAMMPS_SCALING_PS:-1e8}
 LAMMPS_SCALING_REPS=${LAMMPS_SCALING_REPS:-3}
 PROFILE_SMALL_STEPS=${PROFILE_SMALL_STEPS:-20000}; PROFILE_FULL_STEPS=${PROFILE_FULL_STEPS:-3000}
 BEDS=${BEDS:-"small full"}; PROFILES=${PROFILES:-1}
+EXPORT_DECK=${EXPORT_DECK:-1}; EXPORT_STEPS=${EXPORT_STEPS:-20000}; EXPORT_REPS=${EXPORT_REPS:-5}
 
 read -r -a beds <<< "$BEDS"
 read -r -a copies <<< "$COPIES"
@@ -31,11 +33,13 @@ for bed in "${beds[@]}"; do
   [[ $bed == small || $bed == full ]] || { echo "run_all: BEDS holds '$bed'; allowed: small, full" >&2; exit 2; }
 done
 [[ $PROFILES == 0 || $PROFILES == 1 ]] || { echo "run_all: PROFILES is '$PROFILES'; allowed: 0 or 1" >&2; exit 2; }
+[[ $EXPORT_DECK == 0 || $EXPORT_DECK == 1 ]] || { echo "run_all: EXPORT_DECK is '$EXPORT_DECK'; allowed: 0 or 1" >&2; exit 2; }
 [[ $LAMMPS_SCALING == 0 || $LAMMPS_SCALING == 1 ]] ||
   { echo "run_all: LAMMPS_SCALING is '$LAMMPS_SCALING'; allowed: 0 or 1" >&2; exit 2; }
 
 targets=("$RESULTS/scaling.md" "$RESULTS/scaling_2t.md")
 [[ $LAMMPS_SCALING == 1 ]] && targets+=("$RESULTS/scaling_lammps.md" "$RESULTS/scaling_lammps_2t.md")
+[[ $EXPORT_DECK == 1 ]] && targets+=("$RESULTS/export_deck_small.md")
 for bed in "${beds[@]}"; do
   targets+=("$RESULTS/pull_$bed.md")
   [[ $PROFILES == 1 ]] && targets+=("$RESULTS/profile_${bed}_1t.md" "$RESULTS/profile_${bed}_2t.md")
@@ -70,5 +74,8 @@ if [[ $PROFILES == 1 ]]; then
       OUT=$RESULTS/profile_${bed}_${threads}t.md "$ROOT/bench/run_profile.sh" "$bed" "$(profile_steps_of "$bed")" "$threads"
     done
   done
+fi
+if [[ $EXPORT_DECK == 1 ]]; then
+  OUT=$RESULTS/export_deck_small.md "$ROOT/bench/run_export_deck.sh" small "$EXPORT_STEPS" "$EXPORT_REPS"
 fi
 echo "run_all: wrote ${targets[*]}"

@@ -335,9 +335,11 @@ class PeerWithdrawal : public ::testing::Test {
     return dir;
   }
   /// The same withdrawal from the shared small bed by both engines: export, lmp, import
-  /// (DIR/lammps_run) and rodpull's pull --bed (DIR/rodpull_run).
+  /// (DIR/lammps_run) and rodpull's pull --bed (DIR/rodpull_run). The deck's full diagnostics:
+  /// a field frame at each of rodpull's own field steps, so the fields compare frame for frame.
   static void withdraw_with_both(const fs::path& dir, const std::string& sets) {
-    const auto ex = test::run_cli("export-lammps --bed " + kBed + " --out " + (dir / "lammps").string() + sets);
+    const auto ex =
+        test::run_cli("export-lammps --diagnostics full --bed " + kBed + " --out " + (dir / "lammps").string() + sets);
     ASSERT_EQ(ex.rc, 0) << ex.output;
     ASSERT_EQ(peer::run_lammps(dir / "lammps", "in.rodpull"), 0) << "see " << (dir / "lammps" / "log.lammps");
     const auto im =
@@ -570,6 +572,9 @@ TEST_F(PeerWithdrawal, ExportedDeckGivesTheSameRecordWithTwoMpiRanks) {
   }
   EXPECT_EQ(read_json(dir / "np2_run" / "run.json")["mpi_ranks"], 2);
   EXPECT_EQ(read_json(dir / "np2_run" / "run.json")["contact_forces"]["field_frames"], 4);
+  // The standard diagnostics: the rod zone updated every 10 steps (the rows), each row's contacts
+  // checked by the import against the record's count over all pairs.
+  EXPECT_EQ(read_json(dir / "np2" / "export.json")["rod_zone_update_every"], 10);
   const Record a = read_timeseries(dir / "np1_run" / "timeseries.csv");
   const Record b = read_timeseries(dir / "np2_run" / "timeseries.csv");
   ASSERT_EQ(a.step.size(), b.step.size());

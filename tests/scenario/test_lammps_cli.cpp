@@ -89,6 +89,18 @@ TEST(LammpsCli, VibrationLammpsCannotExpressIsRefusedAndNothingWritten) {
     EXPECT_NE(o.output.find("gas.*"), std::string::npos) << o.output;
     EXPECT_FALSE(fs::exists(out));
   }
+  // Nor the preparation gas, which the deck's deposition lacks; a bed made with it exports.
+  {
+    const fs::path out = fresh("gas_preparation");
+    const std::string gas = " --set preparation.gas_velocity_over_umf=0.8";
+    const auto o = run_cli("export-lammps --out " + out.string() + kSmall + gas);
+    EXPECT_EQ(o.rc, 1) << o.output;
+    EXPECT_NE(o.output.find("'preparation.gas_velocity_over_umf' = 0.8"), std::string::npos) << o.output;
+    EXPECT_NE(o.output.find("export-lammps --bed"), std::string::npos) << o.output;
+    EXPECT_FALSE(fs::exists(out));
+    EXPECT_EQ(run_cli("export-lammps --out " + out.string() + kSmall + gas + " --bed " + bed.string()).rc, 0);
+    fs::remove_all(out);
+  }
   // A vertical vibration over the whole withdrawal is written as wiggle on both walls.
   const fs::path out = fresh("vibration_vertical");
   const auto o = run_cli("export-lammps --out " + out.string() + kSmall + " --bed " + bed.string() + shake);

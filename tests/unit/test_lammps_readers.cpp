@@ -105,22 +105,49 @@ scenario::Scenario scenario_with(const std::vector<std::string>& sets) {
 
 TEST(LammpsExperimentDeck, RefusesForceControlledWithdrawal) {
   try {
-    (void)io::lammps_experiment_deck(scenario_with({"withdrawal.mode=force"}), false, 2e-3);
+    (void)io::lammps_experiment_deck(scenario_with({"withdrawal.mode=force"}), false, 2e-3, {});
     FAIL() << "force control was exported";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("withdrawal.mode"), std::string::npos) << e.what();
   }
 }
 
+// The standard outputs keep the deck near a bare withdrawal's cost on a long pull: at most 20 field
+// frames, on multiples of measure.field_every, and the rod zone updated on the record's rows; full
+// keeps rodpull's own schedule.
+TEST(LammpsExperimentDeck, StandardDiagnosticsThinTheFieldFramesAndTheZoneUpdates) {
+  // The paper's 5 d at 1e-3 sqrt(g d) and its time step: 5e7 steps.
+  const scenario::Scenario paper = scenario_with({"withdrawal.travel_m=5e-3", "withdrawal.speed_m_s=9.899494937e-05",
+                                                  "measure.field_every=1000", "output.sample_every=100"});
+  ASSERT_GT(paper.withdrawal_steps, 49000000u);
+  const io::DeckOutputs standard = io::deck_outputs(paper, io::DeckDiagnostics::standard);
+  EXPECT_EQ(standard.field_every % 1000, 0u);
+  EXPECT_LE(paper.withdrawal_steps / standard.field_every, io::kStandardFieldFrames);
+  EXPECT_GT(paper.withdrawal_steps / standard.field_every, io::kStandardFieldFrames - 2);
+  EXPECT_EQ(standard.zone_every, 100u);
+  const io::DeckOutputs full = io::deck_outputs(paper, io::DeckDiagnostics::full);
+  EXPECT_EQ(full.field_every, 1000u);
+  EXPECT_EQ(full.zone_every, 1u);
+  // A withdrawal shorter than 20 field intervals keeps every one.
+  const scenario::Scenario short_pull = scenario_with({"withdrawal.travel_m=2e-6", "measure.field_every=500"});
+  EXPECT_EQ(io::deck_outputs(short_pull, io::DeckDiagnostics::standard).field_every, 500u);
+  const std::string deck = io::lammps_experiment_deck(paper, false, 2e-3, standard);
+  EXPECT_NE(deck.find("group rodzone dynamic all region rodzone every 100\n"), std::string::npos);
+  EXPECT_NE(deck.find("floor(step/" + std::to_string(standard.field_every) + ")"), std::string::npos);
+  const std::string heavy = io::lammps_experiment_deck(paper, false, 2e-3, full);
+  EXPECT_NE(heavy.find("group rodzone dynamic all region rodzone every 1\n"), std::string::npos);
+  EXPECT_NE(heavy.find("floor(step/1000)"), std::string::npos);
+}
+
 TEST(LammpsExperimentDeck, MassRuleSelectsFixFreeze) {
-  const std::string heavy = io::lammps_experiment_deck(scenario_with({}), false, 2e-3);
+  const std::string heavy = io::lammps_experiment_deck(scenario_with({}), false, 2e-3, {});
   const std::string own = io::lammps_experiment_deck(
-      scenario_with({"rod.mass_rule=own_mass", "preparation.time_step_factor=1"}), false, 2e-3);
+      scenario_with({"rod.mass_rule=own_mass", "preparation.time_step_factor=1"}), false, 2e-3, {});
   EXPECT_NE(heavy.find("fix frz rod freeze"), std::string::npos);
   EXPECT_EQ(own.find("freeze"), std::string::npos);
   // Preparation: mu_prep while sedimenting, mu afterwards; drag c = g / v_t per unit mass.
   const std::string prep = io::lammps_experiment_deck(
-      scenario_with({"preparation.mu_prep=0.05", "preparation.terminal_velocity_m_s=0.05"}), true, 2e-3);
+      scenario_with({"preparation.mu_prep=0.05", "preparation.terminal_velocity_m_s=0.05"}), true, 2e-3, {});
   const auto first = prep.find("pair_style gran/hertz/history");
   const auto second = prep.find("pair_style gran/hertz/history", first + 1);
   ASSERT_NE(second, std::string::npos);
@@ -132,7 +159,8 @@ TEST(LammpsExperimentDeck, MassRuleSelectsFixFreeze) {
 
 TEST(LammpsExperimentDeck, TapsAreALoopOfVelocityKicksBetweenSedimentAndTrim) {
   const std::string d = io::lammps_experiment_deck(
-      scenario_with({"preparation.taps=3", "preparation.tap_amplitude=0.5", "preparation.tap_mu=0.01"}), true, 2e-3);
+      scenario_with({"preparation.taps=3", "preparation.tap_amplitude=0.5", "preparation.tap_mu=0.01"}), true, 2e-3,
+      {});
   const auto sed = d.find("RODPULL: sedimented"), tap = d.find("label tap"), trim = d.find("delete_atoms group trim");
   ASSERT_NE(tap, std::string::npos) << d;
   EXPECT_LT(sed, tap);

@@ -233,7 +233,12 @@ void export_lammps(const ExportRequest& rq) {
   }
   const bool prepare = variant == "scenario";
   const double rod_zone = rod_zone_radius(particles, s.skin);
-  const std::string deck = io::lammps_experiment_deck(s, prepare, rod_zone);  // throws for what LAMMPS cannot express
+  if (rq.diagnostics != "standard" && rq.diagnostics != "full")
+    throw InputError(fmt::format("option '--diagnostics' = '{}': allowed: standard, full", rq.diagnostics));
+  const io::DeckOutputs outputs =
+      io::deck_outputs(s, rq.diagnostics == "full" ? io::DeckDiagnostics::full : io::DeckDiagnostics::standard);
+  // Throws for what LAMMPS cannot express.
+  const std::string deck = io::lammps_experiment_deck(s, prepare, rod_zone, outputs);
   const LammpsBox box = export_box(s, particles);
   if (prepare) {
     not_carried.push_back(
@@ -269,6 +274,9 @@ void export_lammps(const ExportRequest& rq) {
                          {"time_step_s", s.dt},
                          {"rod_mass_rule", s.values.text("rod.mass_rule")},
                          {"rod_zone_radius_m", rod_zone},
+                         {"diagnostics", rq.diagnostics},
+                         {"field_frame_every", outputs.field_every},
+                         {"rod_zone_update_every", outputs.zone_every},
                          {"not_carried", not_carried},
                          {"run",
                           {fmt::format("cd {} && lmp -in {}", rq.out, files::deck),

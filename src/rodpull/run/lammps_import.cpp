@@ -333,6 +333,16 @@ ImportedFields measure_fields(const LammpsImport& run) {
     if (!out.n_jam.contains(step))
       throw InputError(fmt::format("{}: no frame at step {}, a row of the rod-force record",
                                    (dir / files::rod_atoms).string(), step));
+  // The rod zone is a dynamic group updated every rod_zone_update_every steps: each row's frame
+  // must hold every grain-rod contact that LAMMPS counted over all pairs at that step.
+  for (const scenario::Sample& x : run.samples) {
+    const std::size_t in_zone = out.rod_load.at(x.step - run.start_step).contacts;
+    if (in_zone != x.rod.contacts)
+      throw InputError(fmt::format(
+          "{}: at step {} the rod-zone dumps hold {} grain-rod contacts, the rod-force record {}: a grain reached "
+          "the rod between two updates of the deck's rod zone (every {} steps); export again with --diagnostics full",
+          run.dir, x.step - run.start_step, in_zone, x.rod.contacts, run.manifest.value("rod_zone_update_every", 1)));
+  }
   out.check = {{"field_frames", field_frames},
                {"rod_frames", rod_frames},
                {"pressure_vs_stress_atom_max_relative", worst_stress},

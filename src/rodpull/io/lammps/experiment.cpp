@@ -152,13 +152,14 @@ std::string next_multiple(std::uint64_t every) {
 ///    (the pressure map), with the trace of stress/atom to check the import against;
 ///  - at every timeseries row: the grains within reach of the rod and the pairs among the rod
 ///    and those grains (N_jam and the normal load of the row).
-std::string contact_output(const scenario::Scenario& s, double rod_zone_radius) {
+std::string contact_output(const scenario::Scenario& s, double rod_zone_radius, const DeckOutputs& outputs) {
   const scenario::Values& v = s.values;
   std::string d;
   d += "# ---- per-contact output for rodpull's field measurements (import-lammps) ----\n";
   d += "variable strace atom c_stress[1]+c_stress[2]+c_stress[3]\n";
   d += "compute fpid all property/local patom1 patom2 cutoff radius\n";
-  d += "variable fieldnext equal " + next_multiple(static_cast<std::uint64_t>(v.integer("measure.field_every"))) + "\n";
+  d += "variable fieldnext equal " + (outputs.field_every > 0 ? next_multiple(outputs.field_every) : next_dump(0)) +
+       "\n";
   d += "dump fatoms all custom 1 " + std::string(lammps_files::field_atoms) +
        " id type radius x y z vx vy vz f_fall[1] f_fall[2] f_fall[3] f_walls[2] f_walls[3] f_walls[4] f_floor[2] "
        "f_floor[3] f_floor[4] v_strace\n";
@@ -167,13 +168,16 @@ std::string contact_output(const scenario::Scenario& s, double rod_zone_radius) 
   d += "dump_modify fpairs every v_fieldnext first yes format float %.17g\n";  // exact ids beyond 1e6
   // Every grain that can touch the rod has its centre within the rod's reach plus its radius.
   d += "region rodzone cylinder z 0 0 " + num(rod_zone_radius) + " INF INF units box\n";
-  d += "group rodnear dynamic grains region rodzone every 1\n";
+  // The zone is dumped only on the record's rows: updated on those steps (outputs.zone_every
+  // divides output.sample_every) it is exact there; import-lammps checks each row's contacts.
+  const std::string zone_every = std::to_string(outputs.zone_every);
+  d += "group rodnear dynamic grains region rodzone every " + zone_every + "\n";
   // property/local tests the group of ghost atoms too, and a dynamic group updates only owned
   // atoms: ghosts take their masks at each reneighbouring (a grain that entered the zone since
   // cannot touch the rod yet: the zone's margin exceeds the skin) and, at the setup, from this
   // static assignment, made before the run creates them.
   d += "group rodzone region rodzone\n";
-  d += "group rodzone dynamic all region rodzone every 1\n";
+  d += "group rodzone dynamic all region rodzone every " + zone_every + "\n";
   d += "compute rpid rodzone property/local patom1 patom2 cutoff radius\n";
   d += "variable rodnext equal " + next_dump(static_cast<std::uint64_t>(v.integer("output.sample_every"))) + "\n";
   d += "dump ratoms rodnear custom 1 " + std::string(lammps_files::rod_atoms) +
@@ -209,7 +213,7 @@ std::string gas_drag_fixes(const GasFlow& g) {
   return d + "fix gas grains addforce v_gfx v_gfy v_gfz\n";
 }
 
-std::string withdrawal(const scenario::Scenario& s, double rod_zone_radius) {
+std::string withdrawal(const scenario::Scenario& s, double rod_zone_radius, const DeckOutputs& outputs) {
   const scenario::Values& v = s.values;
   const auto rest = static_cast<std::uint64_t>(s.rest_steps);
   const std::string vp = num(s.pull_speed);
@@ -260,7 +264,7 @@ std::string withdrawal(const scenario::Scenario& s, double rod_zone_radius) {
        " id type radius x y z vx vy vz f_fall[1] f_fall[2] f_fall[3] c_stress[1] c_stress[2] c_stress[3] "
        "c_stress[4] c_stress[5] c_stress[6]\n";
   d += "dump_modify traj every v_dumpnext first yes sort id format float %.17g\n";
-  d += contact_output(s, rod_zone_radius);
+  d += contact_output(s, rod_zone_radius, outputs);
   d += "thermo " + std::to_string(std::max<long long>(1000, v.integer("output.sample_every"))) + "\n";
   d += "thermo_style custom step atoms v_dz v_rfz v_ke cpu\nthermo_modify norm no flush yes\n";
   d += "print \"RODPULL: withdrawal_start ${steps} $(count(grains)) $(count(rod))\"\n";
@@ -271,7 +275,20 @@ std::string withdrawal(const scenario::Scenario& s, double rod_zone_radius) {
 
 }  // namespace
 
-std::string lammps_experiment_deck(const scenario::Scenario& s, bool prepare, double rod_zone_radius) {
+DeckOutputs deck_outputs(const scenario::Scenario& s, DeckDiagnostics diagnostics) {
+  const auto field_every = static_cast<std::uint64_t>(s.values.integer("measure.field_every"));
+  const auto sample_every = static_cast<std::uint64_t>(s.values.integer("output.sample_every"));
+  if (diagnostics == DeckDiagnostics::full) return {field_every, 1};
+  // A field frame (every atom and pair, as text) costs about 60 time steps (measured on the
+  // shared 3,248-grain bed, bench/run_export_deck.sh): at most kStandardFieldFrames of them, on
+  // rodpull's own field steps.
+  const std::uint64_t per_frame = (s.withdrawal_steps + kStandardFieldFrames - 1) / kStandardFieldFrames;
+  const std::uint64_t multiple = std::max<std::uint64_t>(1, (per_frame + field_every - 1) / field_every);
+  return {multiple * field_every, std::max<std::uint64_t>(1, sample_every)};
+}
+
+std::string lammps_experiment_deck(const scenario::Scenario& s, bool prepare, double rod_zone_radius,
+                                   const DeckOutputs& outputs) {
   if (s.force_control)
     throw InputError(
         s.source +
@@ -284,6 +301,12 @@ std::string lammps_experiment_deck(const scenario::Scenario& s, bool prepare, do
                      ": keys 'gas.*' cannot be exported with the preparation (the gas flows only during the "
                      "withdrawal, whose fixes the deck defines with the preparation's); export the withdrawal from a "
                      "prepared bed instead (export-lammps --bed)");
+  if (prepare && s.values.real("preparation.gas_velocity_over_umf") > 0.0)
+    throw InputError(fmt::format(
+        "{}: key 'preparation.gas_velocity_over_umf' = {:.6g} cannot be exported with the preparation: the deck's "
+        "deposition has no gas; prepare the bed with rodpull and export the withdrawal from it (export-lammps --bed), "
+        "or set it to 0",
+        s.source, s.values.real("preparation.gas_velocity_over_umf")));
   if (prepare && s.vibration.enabled())
     throw InputError(s.source +
                      ": keys 'vibration.*' cannot be exported with the preparation: the walls of the prepared bed "
@@ -315,7 +338,7 @@ std::string lammps_experiment_deck(const scenario::Scenario& s, bool prepare, do
     if (s.gas.enabled()) d += gas_drag_fixes(s.gas);
     d += rod_fixes(s);
   }
-  d += withdrawal(s, rod_zone_radius);
+  d += withdrawal(s, rod_zone_radius, outputs);
   return d;
 }
 

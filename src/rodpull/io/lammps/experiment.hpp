@@ -24,6 +24,7 @@
 /// NULL pair), the per-contact dumps of the field measurements (field_atoms, field_pairs, rod_atoms, rod_pairs: see
 /// contacts.hpp) and `RODPULL:` lines in the log that `import-lammps` reads. The withdrawal's step counter
 /// starts at 0 (steps are counted from the start of the withdrawal).
+#include <cstdint>
 #include <string>
 
 #include "rodpull/scenario/scenario.hpp"
@@ -47,6 +48,24 @@ inline constexpr const char* rod_pairs = "rod_pairs.dump";      ///< pairs near 
 inline constexpr const char* log = "log.lammps";
 }  // namespace lammps_files
 
+/// What the deck writes besides the rod-force record, and how often (`export-lammps --diagnostics`).
+/// Full per-contact output is what makes the exported deck dearer than a bare withdrawal deck:
+/// every atom and every touching pair each measure.field_every steps, and the rod zone's dynamic
+/// group updated every step.
+struct DeckOutputs {
+  std::uint64_t field_every = 0;  ///< steps between field frames (every atom and pair); 0: first and last only
+  std::uint64_t zone_every = 1;   ///< steps between updates of the rod zone's dynamic group
+};
+
+/// `standard` (the default): the rod zone updated on the record's own rows (every
+/// output.sample_every steps: its frames come at those steps, and import-lammps checks every
+/// row's contact count against the record's), field frames at most kStandardFieldFrames per
+/// withdrawal on multiples of measure.field_every. `full`: the zone every step, a field frame
+/// every measure.field_every steps, as rodpull's own withdrawal measures its fields.
+enum class DeckDiagnostics { standard, full };
+inline constexpr std::uint64_t kStandardFieldFrames = 20;
+DeckOutputs deck_outputs(const scenario::Scenario& s, DeckDiagnostics diagnostics);
+
 /// The deck as text. `prepare`: the scenario variant (reads lammps_files::initial), otherwise
 /// the bed variant (reads lammps_files::bed). `rod_zone_radius` [m]: the distance from the axis
 /// within which every grain that touches the rod has its centre (the rod's reach plus the largest
@@ -55,6 +74,7 @@ inline constexpr const char* log = "log.lammps";
 ///   - withdrawal.mode = force (the creep meter advances the rod only while the measured force
 ///     is below R t: the rod's path depends on the force history, and fix move prescribes the
 ///     motion as a function of time only).
-std::string lammps_experiment_deck(const scenario::Scenario& s, bool prepare, double rod_zone_radius);
+std::string lammps_experiment_deck(const scenario::Scenario& s, bool prepare, double rod_zone_radius,
+                                   const DeckOutputs& outputs);
 
 }  // namespace rodpull::io
