@@ -20,6 +20,7 @@ Derived files: they are replaced on every call (the results they come from never
 import csv
 import json
 import math
+import re
 import pathlib
 import sys
 
@@ -82,6 +83,13 @@ def dominant_period(ts):
     return float(1.0 / k[1 + int(np.argmax(amp[1:]))])
 
 
+def target_from_name(piece):
+    """The point a piece stands for (phi<target> in its name), for a bed prepared with preparation
+    keys as given (validation/paper_scale.tsv's prep column) rather than by the target search."""
+    m = re.search(r"phi(\d\.\d+)", piece)
+    return float(m.group(1)) if m else math.nan
+
+
 def load(results):
     pieces = []
     for d in sorted(p for p in results.iterdir() if (p / "result.json").exists()):
@@ -111,7 +119,7 @@ def load(results):
                        "scenario": piece.scenario or {}, "steps": num(run, "steps"), "ts": ts, "run": run,
                        "prep_run": prun,
                        "phi": num(res, "phi_core"), "F": num(res, "force_mean_N"), "F_err": err,
-                       "target": num(cal, "target_phi_core"),
+                       "target": num(cal, "target_phi_core") if cal else target_from_name(d.name),
                        "prep_wall_s": num(prun, "wall_s") + num(cal, "calibration_wall_s") if cal else num(prun, "wall_s"),
                        "pull_wall_s": num(run, "withdrawal_wall_s"), "particles": num(run, "particles"),
                        "profiles": profiles, **depth_corrected_drift(ts, res, piece.scenario or {}),
@@ -519,7 +527,10 @@ def pieces_table(pieces, out):
     for p in sorted(pieces, key=lambda q: (not is_study(q), q["ratio"], q["target"], q["piece"])):
         cal = p["prep"].get("calibration", {})
         beds = len(cal.get("bed_attempts", [])) or 1
-        prep = f"{beds} bed{'s' if beds > 1 else ''}, {p['prep_wall_s'] / 60:.1f} min" if is_study(p) else "shared"
+        # The piece that prepared its bed logged the `prepare` command (validation/paper_scale.sh).
+        log = p["dir"] / "commands.txt"
+        made = log.exists() and " prepare " in log.read_text()
+        prep = f"{beds} bed{'s' if beds > 1 else ''}, {p['prep_wall_s'] / 60:.1f} min" if made else "shared"
         run = p["run"]
         pull = (f"{num(run, 'steps'):.3g} steps, {num(run, 'withdrawal_wall_s') / 60:.1f} min, "
                 f"{num(run, 'particle_steps_per_s'):.3g} p-steps/s")

@@ -272,6 +272,30 @@ void expect_broken_imports_refused(const fs::path& dir) {
   EXPECT_EQ(bad.rc, 1) << bad.output;
   EXPECT_NE(bad.output.find("stress/atom"), std::string::npos) << bad.output;
   EXPECT_FALSE(fs::exists(dir / "broken_run"));
+  // A grain-rod contact the rod-zone dumps lack at a row (a grain that reached the rod between two
+  // updates of the zone): the record's count over all pairs says so, and the import refuses.
+  {
+    fs::remove_all(broken);
+    fs::copy(dir / "lammps", broken, fs::copy_options::recursive);
+    const fs::path record = broken / "rodforce.txt";
+    std::ifstream in(record);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    in.close();
+    // The third data row's last column (rod_contacts) one higher.
+    std::size_t row = 0;
+    for (int data_rows = 0; data_rows < 3;) {
+      if (text[row] != '#') ++data_rows;
+      if (data_rows < 3) row = text.find('\n', row) + 1;
+    }
+    const std::size_t end = text.find('\n', row), last = text.rfind(' ', end) + 1;
+    const long contacts = std::lround(std::stod(text.substr(last, end - last)));
+    text.replace(last, end - last, std::to_string(contacts + 1));
+    std::ofstream(record, std::ios::trunc) << text;
+    const auto missed = test::run_cli("import-lammps " + broken.string() + " --out " + (dir / "broken_run").string());
+    EXPECT_EQ(missed.rc, 1) << missed.output;
+    EXPECT_NE(missed.output.find("--diagnostics full"), std::string::npos) << missed.output;
+    EXPECT_FALSE(fs::exists(dir / "broken_run"));
+  }
   // A particle dump cut short (a LAMMPS run killed while writing it), or with a NaN in it: refused
   // before anything is written (it wrote result.json and fields.h5, then exited 1).
   {
