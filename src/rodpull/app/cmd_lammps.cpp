@@ -18,13 +18,17 @@ void register_lammps(CLI::App& app) {
   ex->add_option("--bed", rq->bed, "Bed to withdraw from (bed.h5 or a LAMMPS data file) with the scenario given");
   ex->add_option("--set", rq->sets, "Override a scenario key, e.g. --set withdrawal.travel_m=2e-5 (repeatable)");
   ex->add_option("--out", rq->out, "Directory to create (never overwritten)")->required();
-  ex->add_option("--diagnostics", rq->diagnostics,
+  auto diagnostics = std::make_shared<std::string>("standard");
+  ex->add_option("--diagnostics", *diagnostics,
                  "Per-contact output of the deck: standard (field frames at most 20 per withdrawal, the rod zone "
                  "updated on the record's rows; within 10 % of a bare withdrawal deck's cost) or full (a field frame "
                  "every measure.field_every steps and the zone every step, as rodpull's own withdrawal)")
       ->check(CLI::IsMember({"standard", "full"}))
       ->capture_default_str();
-  ex->callback([rq] { export_lammps(*rq); });
+  ex->callback([rq, diagnostics] {
+    rq->diagnostics = *diagnostics == "full" ? io::DeckDiagnostics::full : io::DeckDiagnostics::standard;
+    export_lammps(*rq);
+  });
 
   struct ImportArgs {
     std::string dir, out;

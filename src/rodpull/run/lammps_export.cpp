@@ -233,10 +233,7 @@ void export_lammps(const ExportRequest& rq) {
   }
   const bool prepare = variant == "scenario";
   const double rod_zone = rod_zone_radius(particles, s.skin);
-  if (rq.diagnostics != "standard" && rq.diagnostics != "full")
-    throw InputError(fmt::format("option '--diagnostics' = '{}': allowed: standard, full", rq.diagnostics));
-  const io::DeckOutputs outputs =
-      io::deck_outputs(s, rq.diagnostics == "full" ? io::DeckDiagnostics::full : io::DeckDiagnostics::standard);
+  const io::DeckOutputs outputs = io::deck_outputs(s, rq.diagnostics);
   // Throws for what LAMMPS cannot express.
   const std::string deck = io::lammps_experiment_deck(s, prepare, rod_zone, outputs);
   const LammpsBox box = export_box(s, particles);
@@ -274,7 +271,7 @@ void export_lammps(const ExportRequest& rq) {
                          {"time_step_s", s.dt},
                          {"rod_mass_rule", s.values.text("rod.mass_rule")},
                          {"rod_zone_radius_m", rod_zone},
-                         {"diagnostics", rq.diagnostics},
+                         {"diagnostics", rq.diagnostics == io::DeckDiagnostics::full ? "full" : "standard"},
                          {"field_frame_every", outputs.field_every},
                          {"rod_zone_update_every", outputs.zone_every},
                          {"not_carried", not_carried},

@@ -11,6 +11,7 @@
 
 #include "rodpull/engine/simulation.hpp"
 #include "rodpull/io/lammps/dump.hpp"
+#include "rodpull/io/lammps/experiment.hpp"
 #include "rodpull/io/lammps/log.hpp"
 #include "rodpull/scenario/scenario.hpp"
 #include "rodpull/scenario/withdraw.hpp"
@@ -34,11 +35,11 @@ Simulation load_bed(const scenario::Scenario& s, const std::string& path);
 Simulation load_deposited_bed(const scenario::Scenario& s, const std::string& path);
 
 struct ExportRequest {
-  std::string input;                     ///< SCENARIO.toml, BED.h5 (its own scenario), or empty (default scenario)
-  std::string bed;                       ///< optional bed (bed.h5 or LAMMPS data file) for the scenario
-  std::vector<std::string> sets;         ///< --set overrides
-  std::string out;                       ///< directory to create (never overwritten)
-  std::string diagnostics = "standard";  ///< the deck's per-contact output: "standard" or "full" (io::DeckDiagnostics)
+  std::string input;              ///< SCENARIO.toml, BED.h5 (its own scenario), or empty (default scenario)
+  std::string bed;                ///< optional bed (bed.h5 or LAMMPS data file) for the scenario
+  std::vector<std::string> sets;  ///< --set overrides
+  std::string out;                ///< directory to create (never overwritten)
+  io::DeckDiagnostics diagnostics = io::DeckDiagnostics::standard;  ///< the deck's per-contact output
 };
 
 /// `export-lammps`: writes OUT/in.rodpull, the data file, scenario.toml and export.json. Exit 1
