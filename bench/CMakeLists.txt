@@ -40,13 +40,14 @@ if(RODPULL_TESTS)
   set_tests_properties(bench.scaling_smoke PROPERTIES LABELS bench TIMEOUT 300
                        PASS_REGULAR_EXPRESSION "\\| 2 \\| 7,882 \\|")
   # And for the one command of a whole round: the small bed only, a few steps, no profiles
-  # (LAMMPS's scaling on the bed and a stack of two included);
+  # (LAMMPS's scaling on the bed and a stack of two included; the preparation bench on a 12 mm
+  # bed at one target);
   # then the same again, which must refuse to overwrite the first run's tables.
   set(all_dir ${CMAKE_BINARY_DIR}/bench_smoke/all)
   add_test(NAME bench.run_all_smoke
            COMMAND sh -c "rm -rf \"$0\" && \"$1\" && ! \"$1\" && ls \"$0\" && echo run_all refused to overwrite"
                    ${all_dir} ${CMAKE_CURRENT_SOURCE_DIR}/run_all.sh)
   set_tests_properties(bench.run_all_smoke PROPERTIES LABELS bench TIMEOUT 300
-                       ENVIRONMENT "RODPULL_BUILD_DIR=${CMAKE_BINARY_DIR};RODPULL_SHARED=${RODPULL_REFERENCE_DIR};RESULTS=${all_dir};BEDS=small;SMALL_STEPS=300;SMALL_REPS=1;SCALING_REPS=1;COPIES=1 2;PS=1e5;LAMMPS_SCALING_PS=1e5;LAMMPS_SCALING_REPS=1;PROFILES=0;EXPORT_STEPS=300;EXPORT_REPS=1"
-                       PASS_REGULAR_EXPRESSION "export_deck_small.md[^\n]*\npull_small.md[^\n]*\nscaling.md[^\n]*\nscaling_2t.md[^\n]*\nscaling_lammps.md[^\n]*\nscaling_lammps_2t.md[^\n]*\nrun_all refused to overwrite")
+                       ENVIRONMENT "RODPULL_BUILD_DIR=${CMAKE_BINARY_DIR};RODPULL_SHARED=${RODPULL_REFERENCE_DIR};RESULTS=${all_dir};BEDS=small;SMALL_STEPS=300;SMALL_REPS=1;SCALING_REPS=1;COPIES=1 2;PS=1e5;LAMMPS_SCALING_PS=1e5;LAMMPS_SCALING_REPS=1;PROFILES=0;EXPORT_STEPS=300;EXPORT_REPS=1;PREPARE_TARGETS=0.60;PREPARE_SET=--set container.diameter_m=0.012 --set container.fill_height_m=0.02 --set rod.depth_m=0.008 --set rod.above_m=0.004"
+                       PASS_REGULAR_EXPRESSION "export_deck_small.md[^\n]*\nprepare_default.md[^\n]*\npull_small.md[^\n]*\nscaling.md[^\n]*\nscaling_2t.md[^\n]*\nscaling_lammps.md[^\n]*\nscaling_lammps_2t.md[^\n]*\nrun_all refused to overwrite")
 endif()

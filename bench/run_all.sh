@@ -7,14 +7,18 @@
 # the cost scaling on 1 and 2 threads (run_scaling_bench.sh), the same beside LAMMPS's on 1 and 2
 # cores (run_scaling_bench.sh with LAMMPS=1: fewer particle-steps and repeats, LAMMPS being the
 # slow part), the profiles of both beds on 1 and 2 threads (run_profile.sh), and the cost of the
-# export-lammps deck over the minimal deck on the small bed (run_export_deck.sh). $RESULTS
+# export-lammps deck over the minimal deck on the small bed (run_export_deck.sh), and the
+# preparation at the five targets 0.59-0.63 with fresh calibration caches (run_prepare_bench.sh):
+# the default bed (~7 min) and, with PREPARE_PAPER=1, the paper's bed (1-3 h more). $RESULTS
 # (default bench/results) must hold none of the files it writes: move last round's tables first (we keep them under bench/results/<engine commit>/), so
 # that no result on disk is overwritten. The settings are those of the published round; each can
 # be changed: SMALL_STEPS (20000), SMALL_REPS (8), FULL_STEPS (10000), FULL_REPS (5),
 # SCALING_REPS (5), COPIES ("1 2 10 30 100 127"), LAMMPS_SCALING (1; 0: none),
 # LAMMPS_SCALING_PS (1e8 particle-steps a run), LAMMPS_SCALING_REPS (3), PROFILE_SMALL_STEPS
 # (20000), PROFILE_FULL_STEPS (3000); BEDS ("small full"), PROFILES (1; 0: none, where perf is
-# missing); EXPORT_DECK (1; 0: none), EXPORT_STEPS (20000), EXPORT_REPS (5).
+# missing); EXPORT_DECK (1; 0: none), EXPORT_STEPS (20000), EXPORT_REPS (5); PREPARE (1; 0: none),
+# PREPARE_PAPER (0; 1: the paper's bed too), PREPARE_TARGETS ("0.59 0.60 0.61 0.62 0.63"), PREPARE_SET
+# (extra --set arguments of the preparation bench; the smoke test shrinks the bed with it).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 RESULTS=${RESULTS:-$ROOT/bench/results}
@@ -26,20 +30,28 @@ LAMMPS_SCALING_REPS=${LAMMPS_SCALING_REPS:-3}
 PROFILE_SMALL_STEPS=${PROFILE_SMALL_STEPS:-20000}; PROFILE_FULL_STEPS=${PROFILE_FULL_STEPS:-3000}
 BEDS=${BEDS:-"small full"}; PROFILES=${PROFILES:-1}
 EXPORT_DECK=${EXPORT_DECK:-1}; EXPORT_STEPS=${EXPORT_STEPS:-20000}; EXPORT_REPS=${EXPORT_REPS:-5}
+PREPARE=${PREPARE:-1}; PREPARE_PAPER=${PREPARE_PAPER:-0}
+PREPARE_TARGETS=${PREPARE_TARGETS:-"0.59 0.60 0.61 0.62 0.63"}; PREPARE_SET=${PREPARE_SET:-}
 
 read -r -a beds <<< "$BEDS"
 read -r -a copies <<< "$COPIES"
+read -r -a prepare_targets <<< "$PREPARE_TARGETS"
 for bed in "${beds[@]}"; do
   [[ $bed == small || $bed == full ]] || { echo "run_all: BEDS holds '$bed'; allowed: small, full" >&2; exit 2; }
 done
 [[ $PROFILES == 0 || $PROFILES == 1 ]] || { echo "run_all: PROFILES is '$PROFILES'; allowed: 0 or 1" >&2; exit 2; }
 [[ $EXPORT_DECK == 0 || $EXPORT_DECK == 1 ]] || { echo "run_all: EXPORT_DECK is '$EXPORT_DECK'; allowed: 0 or 1" >&2; exit 2; }
+[[ $PREPARE == 0 || $PREPARE == 1 ]] || { echo "run_all: PREPARE is '$PREPARE'; allowed: 0 or 1" >&2; exit 2; }
+[[ $PREPARE_PAPER == 0 || $PREPARE_PAPER == 1 ]] ||
+  { echo "run_all: PREPARE_PAPER is '$PREPARE_PAPER'; allowed: 0 or 1" >&2; exit 2; }
 [[ $LAMMPS_SCALING == 0 || $LAMMPS_SCALING == 1 ]] ||
   { echo "run_all: LAMMPS_SCALING is '$LAMMPS_SCALING'; allowed: 0 or 1" >&2; exit 2; }
 
 targets=("$RESULTS/scaling.md" "$RESULTS/scaling_2t.md")
 [[ $LAMMPS_SCALING == 1 ]] && targets+=("$RESULTS/scaling_lammps.md" "$RESULTS/scaling_lammps_2t.md")
 [[ $EXPORT_DECK == 1 ]] && targets+=("$RESULTS/export_deck_small.md")
+[[ $PREPARE == 1 ]] && targets+=("$RESULTS/prepare_default.md")
+[[ $PREPARE_PAPER == 1 ]] && targets+=("$RESULTS/prepare_paper.md")
 for bed in "${beds[@]}"; do
   targets+=("$RESULTS/pull_$bed.md")
   [[ $PROFILES == 1 ]] && targets+=("$RESULTS/profile_${bed}_1t.md" "$RESULTS/profile_${bed}_2t.md")
@@ -77,5 +89,11 @@ if [[ $PROFILES == 1 ]]; then
 fi
 if [[ $EXPORT_DECK == 1 ]]; then
   OUT=$RESULTS/export_deck_small.md "$ROOT/bench/run_export_deck.sh" small "$EXPORT_STEPS" "$EXPORT_REPS"
+fi
+if [[ $PREPARE == 1 ]]; then
+  SET=$PREPARE_SET OUT=$RESULTS/prepare_default.md "$ROOT/bench/run_prepare_bench.sh" default "${prepare_targets[@]}"
+fi
+if [[ $PREPARE_PAPER == 1 ]]; then
+  SET=$PREPARE_SET OUT=$RESULTS/prepare_paper.md "$ROOT/bench/run_prepare_bench.sh" paper "${prepare_targets[@]}"
 fi
 echo "run_all: wrote ${targets[*]}"

@@ -9,7 +9,9 @@
 # default: the embedded default scenario (20 mm container, ~4,400 grains); paper:
 # examples/paper.toml (51 mm, ~50,000 grains; 10-40 min a target here).
 # Environment: RODPULL (default <build>/rodpull), RODPULL_BUILD_DIR, THREADS (default 2), OUT
-# (default bench/results/prepare_<bed>.md; never overwritten), SET (extra "--set KEY=VALUE"
+# (default bench/results/prepare_<bed>.md; never overwritten; the table of the targets done so far
+# is rewritten to OUT.partial after each target, so a long paper-bed round keeps what it measured
+# if it is stopped), SET (extra "--set KEY=VALUE"
 # arguments, e.g. a smaller container for a quick check).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
@@ -30,19 +32,12 @@ OUT=${OUT:-$ROOT/bench/results/prepare_$bed.md}
 work=$(mktemp -d "${TMPDIR:-/tmp}/prepare_bench.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 read -r -a extra <<<"${SET:-}"
-for t in "${targets[@]}"; do
-  mkdir -p "$work/cache_$t"
-  t0=$(date +%s.%N)
-  rc=0
-  RODPULL_CACHE_DIR=$work/cache_$t "$RODPULL" -q prepare "${scenario[@]}" --out "$work/bed_$t" --threads "$THREADS" \
-    --set preparation.target_phi_core="$t" "${extra[@]}" >"$work/log_$t" 2>&1 || rc=$?
-  echo "$t $rc $(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b - a}')" >>"$work/runs.txt"
-  echo "[$(date +%T)] target $t: exit $rc, $(tail -1 "$work/runs.txt" | cut -d' ' -f3) s" >&2
-done
 commit=$(git -C "$ROOT" describe --always --dirty --abbrev=7 2>/dev/null || echo unknown)
 cpu=$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')
 mkdir -p "$(dirname "$OUT")"
-/usr/bin/python3 - "$work" "$bed" "$commit" "$cpu" "$THREADS" "$*" >"$OUT" <<'PY'
+given="$*"
+table() {
+  /usr/bin/python3 - "$work" "$bed" "$commit" "$cpu" "$THREADS" "$given" >"$OUT.partial" <<'PY'
 import json, sys, datetime, pathlib
 work, bed, commit, cpu, threads, args = sys.argv[1:]
 work = pathlib.Path(work)
@@ -69,4 +64,16 @@ for line in open(work / "runs.txt"):
           f"{ph.get('sedimentation', 0):.0f} | {ph.get('taps', 0):.0f} | "
           f"{ph.get('relaxation', 0):.0f} | {ph.get('final_steps', 0):.0f} | {float(wall):.0f} |")
 PY
+}
+for t in "${targets[@]}"; do
+  mkdir -p "$work/cache_$t"
+  t0=$(date +%s.%N)
+  rc=0
+  RODPULL_CACHE_DIR=$work/cache_$t "$RODPULL" -q prepare "${scenario[@]}" --out "$work/bed_$t" --threads "$THREADS" \
+    --set preparation.target_phi_core="$t" "${extra[@]}" >"$work/log_$t" 2>&1 || rc=$?
+  echo "$t $rc $(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN{printf "%.1f", b - a}')" >>"$work/runs.txt"
+  echo "[$(date +%T)] target $t: exit $rc, $(tail -1 "$work/runs.txt" | cut -d' ' -f3) s" >&2
+  table
+done
+mv "$OUT.partial" "$OUT"
 cat "$OUT"

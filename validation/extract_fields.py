@@ -4,15 +4,19 @@
     extract_fields.py RUNDIR OUTDIR
 
 Writes to OUTDIR:
-- rjam.csv: one row per (depth, radius) window: depth_m, radius_m, P_hydro_Pa, P_static_Pa,
+- rjam.csv.gz: one row per (depth, radius) window: depth_m, radius_m, P_hydro_Pa, P_static_Pa,
   P_steady_Pa, R_jam, R_jam_static, R_jam_excess and the grain counts of fields.h5;
 - crossings.csv: per depth window the crossing r' and its status for R_jam, the static bed and
   the pull-induced excess (0 found, 1 no excess, 2 beyond the last window, 3 depth not used);
 - rod.csv: the pressure on the rod by depth bin, static and over the steady window;
-- timeseries.csv: every k-th row of the run's timeseries (at most ~2,000 rows), columns as is.
+- timeseries.csv.gz: every k-th row of the run's timeseries (at most ~2,000 rows), columns as is.
+The two large tables are gzip-compressed (4x smaller; pandas and `zcat` read them as they are):
+the study's ~50 pieces must fit the committed results' ~30 MB.
 Units are SI, as in the run directory (docs/outputs.md).
 """
 import csv
+import gzip
+import io
 import pathlib
 import sys
 
@@ -22,8 +26,16 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "python"))
 import rodpull  # noqa: E402
 
 
+def open_text(path):
+    """A text file for writing; a name ending in .gz is gzip-compressed with no time stamp in its
+    header, so the same table gives the same bytes (the committed copies diff cleanly)."""
+    if str(path).endswith(".gz"):
+        return io.TextIOWrapper(gzip.GzipFile(path, "wb", compresslevel=9, mtime=0), newline="")
+    return open(path, "w", newline="")
+
+
 def write(path, header, rows):
-    with open(path, "w", newline="") as f:
+    with open_text(path) as f:
         w = csv.writer(f)
         w.writerow(header)
         for r in rows:
@@ -48,7 +60,7 @@ def main(run, out):
                         [float(cols[k][i, j]) for k in ("P_static_Pa", "P_steady_Pa", "R_jam", "R_jam_static",
                                                         "R_jam_excess")] +
                         [int(hydro_n[i]), int(cols["P_static_count"][i, j]), int(cols["P_steady_count"][i, j])])
-    write(out / "rjam.csv", ["depth_m", "radius_m", "P_hydro_Pa", "P_static_Pa", "P_steady_Pa", "R_jam",
+    write(out / "rjam.csv.gz", ["depth_m", "radius_m", "P_hydro_Pa", "P_static_Pa", "P_steady_Pa", "R_jam",
                              "R_jam_static", "R_jam_excess", "hydro_count", "static_count", "steady_count"], rows)
     names = [("jam", "jam_crossing"), ("static", "jam_static_crossing"), ("excess", "jam_excess_crossing")]
     rows = []
@@ -71,7 +83,8 @@ def main(run, out):
     keep = [lines[0]] + lines[1::step]
     if keep[-1] != lines[-1]:
         keep.append(lines[-1])
-    (out / "timeseries.csv").write_text("".join(keep))
+    with open_text(out / "timeseries.csv.gz") as f:
+        f.write("".join(keep))
 
 
 if __name__ == "__main__":

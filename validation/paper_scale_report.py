@@ -44,6 +44,11 @@ def num(d, k):
 
 
 def read_csv(path):
+    """A piece's table; its compressed copy (name.gz, as validation/extract_fields.py writes the
+    large ones) when there is one."""
+    path = pathlib.Path(path)
+    if not path.exists() and path.with_name(path.name + ".gz").exists():
+        path = path.with_name(path.name + ".gz")
     table = rodpull.read_table(path)
     return {k: table[k].to_numpy(dtype=float) for k in table.columns} if len(table) else {}
 
@@ -110,7 +115,7 @@ def load(results):
         ratio = num(res, "grain_diameter_m") / num(res, "rod_diameter_m")
         cal = prep.get("calibration", {})
         profiles = {}
-        if (d / "rjam.csv").exists():
+        if (d / "rjam.csv").exists() or (d / "rjam.csv.gz").exists():
             rj = read_csv(d / "rjam.csv")
             for key in ("R_jam", "R_jam_excess"):
                 _, m, e, c = depth_averaged(rj, key, num(res, "measured_depth_m"))
@@ -594,7 +599,9 @@ def shortcuts(pieces, ref, out):
                 f"{verdict_text} |")
 
     lines.append(row(ref, "reference: 10x the paper's speed, dt, 51 d container, 0.6 d"))
-    for p in sorted((q for q in pieces if not is_study(q)), key=lambda q: q["piece"]):
+    # Only the reference's grain size: a piece of another is not a shortcut of this bed.
+    for p in sorted((q for q in pieces if not is_study(q) and abs(q["ratio"] - ref["ratio"]) < 0.05),
+                    key=lambda q: q["piece"]):
         w = p["scenario"].get("withdrawal", {})
         sim = p["scenario"].get("simulation", {})
         setting = (f"{w.get('speed_m_s', math.nan) / 9.899494937e-05:.3g}x the paper's speed, "
@@ -613,18 +620,24 @@ def paper_length_table(pieces, out):
     """paper_length.md: each paper-length pull (5 d) beside the 0.6 d study piece of the same bed:
     <F>, the steady window's verdict, N_jam and mu_direct, so that the bias of the short pulls
     and whether 5 d reach a steady state can be read off."""
-    lines = ["| bed (phi_core) | piece | travel [d] | <F> [mN] | steady window | change of F (h_1/h)^2 | "
+    lines = ["| bed: Dg/D, phi_core | piece | travel [d] | <F> [mN] | steady window | change of F (h_1/h)^2 | "
              "period of F(dz) [d] | measured depth [d] | N_jam (LAMMPS split) [mN] | mu_direct | "
              "jammed radius [d] (status) | excess next to the rod | withdrawal wall time [min] |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    study = {(p["target"], p["piece"].rsplit("_", 1)[-1]): p for p in pieces if is_study(p) and abs(p["ratio"] - 1.422) < 0.05}
-    for q in sorted((p for p in pieces if is_paper_length(p)), key=lambda p: p["phi"]):
-        short = study.get((q["target"], q["piece"].rsplit("_", 1)[-1]))
+    # The same bed, not the same name: pieces that withdraw one bed copy its preparation.json, so
+    # the grain size, phi_core and grain count together name it (a target and a seed do not: the
+    # gas bed and the plain bed at 0.59 share both, and so do the three grain sizes).
+    def bed(p):
+        return (p["ratio"], p["prep"].get("phi_core"), p["prep"].get("grains_kept"))
+
+    study = {bed(p): p for p in pieces if is_study(p)}
+    for q in sorted((p for p in pieces if is_paper_length(p)), key=lambda p: (p["ratio"], p["phi"])):
+        short = study.get(bed(q))
         for p in ([short] if short else []) + [q]:
             r = p["res"]
             w = p["scenario"].get("withdrawal", {})
             exc = p["profiles"].get("R_jam_excess", (math.nan, math.nan, math.nan))
-            lines.append(f"| {q['phi']:.4f} | {p['piece']} | {w.get('travel_m', math.nan) * MM:.2g} | "
+            lines.append(f"| {q['ratio']:.3g}, {q['phi']:.4f} | {p['piece']} | {w.get('travel_m', math.nan) * MM:.2g} | "
                          f"{p['F'] * MN:.3g} +- {p['F_err'] * MN:.2g} | {r.get('steady_verdict')} "
                          f"({100 * num(r, 'steady_relative_change'):.0f} %) | {100 * p['drift_depth_corrected']:+.0f} % | "
                          f"{p['period_m'] * MM:.3g} | {num(r, 'measured_depth_m') * MM:.3g} | "

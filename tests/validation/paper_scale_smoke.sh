@@ -19,8 +19,8 @@ export RODPULL_CACHE_DIR=$work/cache
 export SET="--set container.diameter_m=0.012 --set container.fill_height_m=0.02 --set rod.depth_m=0.008 \
 --set rod.above_m=0.004 --set preparation.relax_block_steps=5000 --set preparation.final_steps=5000"
 "$src/validation/paper_scale.sh" smoke
-for f in result.json preparation.json prepare_run.json pull_run.json scenario.toml rjam.csv crossings.csv rod.csv \
-  timeseries.csv commands.txt; do
+for f in result.json preparation.json prepare_run.json pull_run.json scenario.toml rjam.csv.gz crossings.csv rod.csv \
+  timeseries.csv.gz commands.txt; do
   test -s "$work/results/smoke/$f" || { echo "missing $f"; exit 1; }
 done
 cmp "$work/runs/smoke/pull/result.json" "$work/results/smoke/result.json"
