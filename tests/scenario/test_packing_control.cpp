@@ -241,6 +241,29 @@ TEST(PackingControl, BedFeedbackStaysInsideTheBracketAndTheRange) {
   EXPECT_NEAR(std::log(next_mu_prep({{0.2, 0, 0.600, 0}}, 0.597, cal)), std::log(0.2) + 0.003 / 0.015, 1e-9);
 }
 
+// The paper's bed at target 0.59 (bench/results/prepare_paper.md): friction saturates near
+// 0.597, so the search stops at the first bed of saturated friction instead of two more.
+TEST(PackingControl, SaturatedFrictionStillTooDenseStopsTheSearch) {
+  const std::vector<BedPoint> measured{{0.2892, 0, 0.5994, 0}, {0.5411, 0, 0.5968, 0}};
+  EXPECT_FALSE(loosest_friction_too_dense(measured, 0.59, 0.003));  // 0.94 was still worth a bed
+  std::vector<BedPoint> more = measured;
+  more.push_back({0.9404, 0, 0.5973, 0});
+  EXPECT_TRUE(loosest_friction_too_dense(more, 0.59, 0.003));
+  EXPECT_FALSE(loosest_friction_too_dense(more, 0.595, 0.003));  // 0.5973 is within 0.003 of 0.595
+  // The default bed at target 0.58 (measured: 0.2274 -> 0.5970, 0.8624 -> 0.5858, then 0.9853
+  // -> 0.5818, within the tolerance): a bed at 0.92 still 0.0035 too dense, on a secant that
+  // falls 0.036 per unit log(mu), is worth the last tenth of the range; at 0.5868 it is not.
+  EXPECT_FALSE(loosest_friction_too_dense({{0.2274, 0, 0.5970, 0}, {0.8624, 0, 0.5858, 0}}, 0.58, 0.003));
+  EXPECT_FALSE(loosest_friction_too_dense({{0.8624, 0, 0.5858, 0}, {0.92, 0, 0.5835, 0}}, 0.58, 0.003));
+  EXPECT_TRUE(loosest_friction_too_dense({{0.8624, 0, 0.5858, 0}, {0.92, 0, 0.5868, 0}}, 0.58, 0.003));
+  // A tapped bed is another protocol; one bed gives no secant; a bed loose enough says nothing.
+  EXPECT_FALSE(loosest_friction_too_dense({{0.5, 3, 0.60, 0}, {0.95, 3, 0.60, 0}}, 0.59, 0.003));
+  EXPECT_FALSE(loosest_friction_too_dense({{0.95, 0, 0.60, 0}}, 0.59, 0.003));
+  EXPECT_FALSE(loosest_friction_too_dense({{0.5, 0, 0.60, 0}, {0.95, 0, 0.588, 0}}, 0.59, 0.003));
+  // And next_mu_prep alone would have asked for a bed closer still to kMuPrepMax.
+  EXPECT_GT(next_mu_prep(more, 0.59, {}), 0.9404);
+}
+
 // Replicas (the same scenario with another seed) share seed_sibling_identity; another geometry
 // does not. With the first seed's beds at the paper's geometry (measured, docs/validation.md:
 // mu_prep 0.05 -> 0.6272, 0.0807 -> 0.6226, 0.0923 -> 0.6191, 0.1056 -> 0.6174), the first

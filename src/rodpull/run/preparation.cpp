@@ -93,10 +93,14 @@ json prepare_into(const Scenario& given, const fs::path& dir, Simulation* out_si
   if (!reached)
     throw RunError(fmt::format(
         "preparation.target_phi_core = {}: no bed within +-{} after {} preparations of this bed (closest phi_core "
-        "{:.4f} at mu_prep {:.4g}, {} taps, kept in {}; see preparation.json)",
+        "{:.4f} at mu_prep {:.4g}, {} taps, kept in {}; see preparation.json){}",
         s.values.real("preparation.target_phi_core"), kBedTolerance, calibration["bed_attempts"].size(),
         j["phi_core"].get<double>(), s.values.real("preparation.mu_prep"), s.values.integer("preparation.taps"),
-        (dir / "bed.h5").string()));
+        (dir / "bed.h5").string(),
+        calibration.is_object() && calibration.value("friction_saturated", false)
+            ? "; a bed at mu_prep >= 0.9 is still too dense and friction packs no looser: an upward gas while "
+              "the bed is deposited (preparation.gas_velocity_over_umf) loosens it further"
+            : ""));
   return j;
 }
 

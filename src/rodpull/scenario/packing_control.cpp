@@ -227,4 +227,27 @@ double next_mu_prep(const std::vector<BedPoint>& beds, double target,
   return std::exp(std::clamp(x, std::log(kMuPrepMin), std::log(kMuPrepMax)));
 }
 
+bool loosest_friction_too_dense(const std::vector<BedPoint>& beds, double target, double tolerance) {
+  // The untapped bed of the largest friction, and the one below it.
+  const BedPoint* top = nullptr;
+  const BedPoint* below = nullptr;
+  for (const BedPoint& b : beds) {
+    if (b.taps != 0) continue;
+    if (!top || b.mu_prep > top->mu_prep) {
+      below = top;
+      top = &b;
+    } else if (b.mu_prep < top->mu_prep && (!below || b.mu_prep > below->mu_prep)) {
+      below = &b;
+    }
+  }
+  if (!top || !below || top->mu_prep < kMuPrepSaturated * (1 - 1e-9) || top->phi_core <= target + tolerance)
+    return false;
+  // What the rest of the range can still give: the secant of the two extended to kMuPrepMax
+  // (a short way: at most a tenth of the friction). On the default bed phi_core still falls
+  // there (0.5858 at 0.86, 0.5818 at 0.99); on the paper's bed it has stopped falling.
+  const double secant = (top->phi_core - below->phi_core) / std::log(top->mu_prep / below->mu_prep);
+  const double gain = std::max(0.0, -secant * std::log(kMuPrepMax / top->mu_prep));
+  return top->phi_core - gain > target + tolerance;
+}
+
 }  // namespace rodpull::scenario
