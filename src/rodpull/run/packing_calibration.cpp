@@ -375,10 +375,11 @@ class TargetSearch {
       if (best_->reached) return false;
       // The densest friction too loose: taps from here on.
       if (a.phi_core < target_ && mu <= scenario::kMuPrepMin * (1 + 1e-9)) return true;
-      // A saturated friction still too dense: no bed of this protocol is looser; keep the closest.
-      if (scenario::loosest_friction_too_dense(friction_beds_, target_, kBedTolerance)) return false;
       std::vector<BedAttempt> steer = friction_beds_;
       steer.insert(steer.end(), known_friction_.begin(), known_friction_.end());
+      // A saturated friction still too dense (this search's beds or the cached ones): no bed of
+      // this protocol is looser; keep the closest.
+      if (scenario::loosest_friction_too_dense(steer, target_, kBedTolerance)) return false;
       const double next = scenario::next_mu_prep(steer, target_, cal_.friction_curve);
       bool seen = false;
       for (const BedAttempt& b : steer) seen = seen || std::fabs(std::log(b.mu_prep / next)) < 1e-4;
@@ -435,8 +436,10 @@ class TargetSearch {
     out.record["first_bed_setting_from"] = first_from_;
     out.record["seed_sibling_beds"] = sibling_friction_.size();
     out.record["target_reached"] = out.reached;
+    std::vector<BedAttempt> untapped = friction_beds_;
+    untapped.insert(untapped.end(), known_friction_.begin(), known_friction_.end());
     out.record["friction_saturated"] =
-        !out.reached && scenario::loosest_friction_too_dense(friction_beds_, target_, kBedTolerance);
+        !out.reached && scenario::loosest_friction_too_dense(untapped, target_, kBedTolerance);
     out.record["mu_prep"] = out.scenario.values.real("preparation.mu_prep");
     out.record["taps"] = out.scenario.values.integer("preparation.taps");
     out.record["knob"] =
