@@ -361,6 +361,13 @@ class TargetSearch {
     return {mu, to_taps};
   }
 
+  /// The untapped beds of this search and the cached ones of this bed: what steers the friction.
+  std::vector<BedAttempt> untapped_beds() const {
+    std::vector<BedAttempt> all = friction_beds_;
+    all.insert(all.end(), known_friction_.begin(), known_friction_.end());
+    return all;
+  }
+
   /// Beds at one friction after another; true when the densest friction is too loose (taps).
   bool search_friction(double mu, int& attempts) {
     while (attempts < kMaxBedAttempts) {
@@ -375,8 +382,7 @@ class TargetSearch {
       if (best_->reached) return false;
       // The densest friction too loose: taps from here on.
       if (a.phi_core < target_ && mu <= scenario::kMuPrepMin * (1 + 1e-9)) return true;
-      std::vector<BedAttempt> steer = friction_beds_;
-      steer.insert(steer.end(), known_friction_.begin(), known_friction_.end());
+      const std::vector<BedAttempt> steer = untapped_beds();
       // A saturated friction still too dense (this search's beds or the cached ones): no bed of
       // this protocol is looser; keep the closest.
       if (scenario::loosest_friction_too_dense(steer, target_, kBedTolerance)) return false;
@@ -436,10 +442,8 @@ class TargetSearch {
     out.record["first_bed_setting_from"] = first_from_;
     out.record["seed_sibling_beds"] = sibling_friction_.size();
     out.record["target_reached"] = out.reached;
-    std::vector<BedAttempt> untapped = friction_beds_;
-    untapped.insert(untapped.end(), known_friction_.begin(), known_friction_.end());
     out.record["friction_saturated"] =
-        !out.reached && scenario::loosest_friction_too_dense(untapped, target_, kBedTolerance);
+        !out.reached && scenario::loosest_friction_too_dense(untapped_beds(), target_, kBedTolerance);
     out.record["mu_prep"] = out.scenario.values.real("preparation.mu_prep");
     out.record["taps"] = out.scenario.values.integer("preparation.taps");
     out.record["knob"] =
