@@ -23,7 +23,16 @@ if(RODPULL_TESTS)
                    OUT=${CMAKE_BINARY_DIR}/bench_smoke/pull_small.md
                    ${CMAKE_CURRENT_SOURCE_DIR}/run_pull_bench.sh small 300 1)
   set_tests_properties(bench.pull_smoke PROPERTIES LABELS bench TIMEOUT 300
-                       PASS_REGULAR_EXPRESSION "Fw_max_rel_dev")
+                       PASS_REGULAR_EXPRESSION "rows \\+ field frames \\+ checkpoints(.|\n)*Fw_max_rel_dev")
+  # The default scenario's bed: prepared, exported as a data file and pulled by all three engines
+  # (1 thread and rank, a few hundred steps).
+  add_test(NAME bench.pull_default_smoke
+           COMMAND ${CMAKE_COMMAND} -E env RODPULL_BUILD_DIR=${CMAKE_BINARY_DIR}
+                   RODPULL_CACHE_DIR=${CMAKE_BINARY_DIR}/bench_smoke/cache NPS=1
+                   OUT=${CMAKE_BINARY_DIR}/bench_smoke/pull_default.md
+                   ${CMAKE_CURRENT_SOURCE_DIR}/run_pull_bench.sh default 300 1)
+  set_tests_properties(bench.pull_default_smoke PROPERTIES LABELS bench TIMEOUT 600
+                       PASS_REGULAR_EXPRESSION "\\| 1 \\| bare engine \\| 0.02 d \\|[^\n]*\\| 0.02 d \\(equal\\)(.|\n)*\\| 1 \\| 0.02 d \\| [0-9.]+ M \\| [0-9.]+ M")
   # The same for the A/B script: one repeat of the build against itself.
   add_test(NAME bench.ab_solo_smoke
            COMMAND ${CMAKE_COMMAND} -E env RODPULL_SHARED=${RODPULL_REFERENCE_DIR}

@@ -63,7 +63,8 @@ rodpull_test_tier(test_unit unit
   unit/test_pair_forces.cpp
   unit/test_particle_passes.cpp
   unit/test_lammps_contacts.cpp
-  unit/test_reference_stepper.cpp)
+  unit/test_reference_stepper.cpp
+  unit/test_text_rows.cpp)
 target_link_libraries(test_unit PRIVATE rodpull_io rodpull_measure)
 add_test(NAME cli.version COMMAND rodpull --version)
 set_tests_properties(cli.version PROPERTIES LABELS cli PASS_REGULAR_EXPRESSION "rodpull [0-9]+\\.[0-9]+\\.[0-9]+ \\(commit")

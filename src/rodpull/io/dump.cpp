@@ -1,5 +1,6 @@
 #include "rodpull/io/dump.hpp"
 #include "rodpull/io/files.hpp"
+#include "rodpull/io/text_rows.hpp"
 
 #include <algorithm>
 
@@ -17,17 +18,30 @@ void write_dump_frame(AppendFile& out, std::uint64_t step, const ParticleStore& 
   const bool spin = rotation == DumpRotation::with;
   out.write(spin ? "ITEM: ATOMS id type radius x y z vx vy vz fx fy fz pressure omegax omegay omegaz tqx tqy tqz\n"
                  : "ITEM: ATOMS id type radius x y z vx vy vz fx fy fz pressure\n");
-  std::string line;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    line = fmt::format("{} {} {:.9e} {:.12e} {:.12e} {:.12e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e}",
-                       p.id[i] + 1, p.species[i] == Species::rod ? 2 : 1, p.radius[i], p.x[i].x, p.x[i].y, p.x[i].z,
-                       p.v[i].x, p.v[i].y, p.v[i].z, p.force[i].x, p.force[i].y, p.force[i].z, pressure[i]);
-    if (spin)
-      line += fmt::format(" {:.6e} {:.6e} {:.6e} {:.6e} {:.6e} {:.6e}", p.omega[i].x, p.omega[i].y, p.omega[i].z,
-                          p.torque[i].x, p.torque[i].y, p.torque[i].z);
-    line += '\n';
-    out.write(line);
-  }
+  const auto rows = [&](std::size_t begin, std::size_t end, std::string& text) {
+    for (std::size_t i = begin; i < end; ++i) {
+      // "{} {} {:.9e} {:.12e} x3 {:.6e} x7 [{:.6e} x6]": the columns of the ITEM line above.
+      append_integer(text, p.id[i] + 1);
+      text += p.species[i] == Species::rod ? " 2 " : " 1 ";
+      append_scientific(text, p.radius[i], 9);
+      for (const double c : {p.x[i].x, p.x[i].y, p.x[i].z}) {
+        text += ' ';
+        append_scientific(text, c, 12);
+      }
+      for (const double c : {p.v[i].x, p.v[i].y, p.v[i].z, p.force[i].x, p.force[i].y, p.force[i].z, pressure[i]}) {
+        text += ' ';
+        append_scientific(text, c, 6);
+      }
+      if (spin)
+        for (const double c : {p.omega[i].x, p.omega[i].y, p.omega[i].z, p.torque[i].x, p.torque[i].y, p.torque[i].z}) {
+          text += ' ';
+          append_scientific(text, c, 6);
+        }
+      text += '\n';
+    }
+    return end - begin;
+  };
+  out.write(rows_in_parallel(p.size(), rows).text);
 }
 
 }  // namespace rodpull::io

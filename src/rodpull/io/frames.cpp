@@ -13,6 +13,7 @@
 #include "rodpull/io/dump.hpp"
 #include "rodpull/io/files.hpp"
 #include "rodpull/io/h5_attributes.hpp"
+#include "rodpull/io/text_rows.hpp"
 
 namespace fs = std::filesystem;
 
@@ -72,27 +73,38 @@ constexpr const char* kXdmfTail = "  </Domain>\n</Xdmf>\n";
 std::string contact_frame(const Simulation& sim, double container_radius) {
   const ParticleStore& p = sim.particles();
   const PairList& pl = sim.neighbors().pairs();
-  std::string rows;
-  std::size_t n = 0;
   double zmax = 0.0;
   for (const Vec3& x : p.x) zmax = std::max(zmax, x.z);
-  for (std::size_t k = 0; k < pl.size(); ++k) {
-    const std::uint32_t i = pl.first[k], j = pl.second[k];
-    if (p.kinematic[i] && p.kinematic[j]) continue;  // the rigid rod's own spheres
-    const Vec3 d = p.x[i] - p.x[j];
-    const double r = norm(d), overlap = p.radius[i] + p.radius[j] - r;
-    if (overlap <= 0.0 || r == 0.0) continue;  // listed within the skin, not touching
-    const Vec3 nrm = (1.0 / r) * d, f = pl.force[k];
-    const Vec3 fn = dot(f, nrm) * nrm, ft = f - fn;
-    rows += fmt::format("{} {} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e} {:.9e}\n", p.id[i] + 1,
-                        p.id[j] + 1, f.x, f.y, f.z, fn.x, fn.y, fn.z, ft.x, ft.y, ft.z, overlap);
-    ++n;
-  }
+  const auto rows = [&](std::size_t begin, std::size_t end, std::string& out) {
+    std::size_t written = 0;
+    for (std::size_t k = begin; k < end; ++k) {
+      const std::uint32_t i = pl.first[k], j = pl.second[k];
+      if (p.kinematic[i] && p.kinematic[j]) continue;  // the rigid rod's own spheres
+      const Vec3 d = p.x[i] - p.x[j];
+      const double r = norm(d), overlap = p.radius[i] + p.radius[j] - r;
+      if (overlap <= 0.0 || r == 0.0) continue;  // listed within the skin, not touching
+      const Vec3 nrm = (1.0 / r) * d, f = pl.force[k];
+      const Vec3 fn = dot(f, nrm) * nrm, ft = f - fn;
+      // "{} {} {:.9e} x10": the columns of the ITEM line below.
+      append_integer(out, p.id[i] + 1);
+      out += ' ';
+      append_integer(out, p.id[j] + 1);
+      for (const double c : {f.x, f.y, f.z, fn.x, fn.y, fn.z, ft.x, ft.y, ft.z, overlap}) {
+        out += ' ';
+        append_scientific(out, c, 9);
+      }
+      out += '\n';
+      ++written;
+    }
+    return written;
+  };
+  const Rows all = rows_in_parallel(pl.size(), rows);
+  const std::size_t n = all.count;
   std::string head =
       fmt::format("ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ENTRIES\n{}\nITEM: BOX BOUNDS ff ff ff\n", sim.step_count(), n);
   head += fmt::format("{:.9e} {:.9e}\n{:.9e} {:.9e}\n{:.9e} {:.9e}\n", -container_radius, container_radius,
                       -container_radius, container_radius, 0.0, zmax + 1e-3);
-  return head + "ITEM: ENTRIES id1 id2 fx fy fz fnx fny fnz ftx fty ftz overlap\n" + rows;
+  return head + "ITEM: ENTRIES id1 id2 fx fy fz fnx fny fnz ftx fty ftz overlap\n" + all.text;
 }
 
 }  // namespace

@@ -86,6 +86,9 @@ Simulation saved_bed_with_forces(const Scenario& s, const fs::path& dir) {
 
 struct PullOutcome {
   double wall_s = 0.0;
+  /// Of wall_s: the steps, then each observer's share, in the loop's order (run.json
+  /// "withdrawal_phases_s"), so that the cost of the outputs is measured in the user's run.
+  std::vector<std::pair<std::string, double>> phases;
   std::uint64_t steps = 0;  ///< steps of the phase done by this process
   std::unique_ptr<measure::FieldAccumulator> fields;
 };
@@ -186,14 +189,25 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, co
     return stop_signal() != 0 || std::any_of(observers.begin(), observers.end(),
                                              [&](const Observer& o) { return o.reads_pairs && o.due(d); });
   };
+  std::vector<double> observer_s(observers.size(), 0.0);
+  double step_s = 0.0;
   while (!w.finished()) {
+    auto tick = Clock::now();
     w.step(pairs_needed(w.progress().done + 1) ? PairResults::store : PairResults::skip);
     const std::uint64_t done = w.progress().done;
     // A signal during a step that skipped the pairs' forces stops after the next one, which
     // stores them for the checkpoint.
     stop = stop_signal() != 0 && sim.pair_results_current();
-    for (const Observer& o : observers)
-      if (o.due(done)) o.observe(done);
+    const auto stepped = Clock::now();
+    step_s += std::chrono::duration<double>(stepped - tick).count();
+    tick = stepped;
+    for (std::size_t k = 0; k < observers.size(); ++k) {
+      if (!observers[k].due(done)) continue;
+      observers[k].observe(done);
+      const auto now = Clock::now();
+      observer_s[k] += std::chrono::duration<double>(now - tick).count();
+      tick = now;
+    }
     if (stop)
       throw RunError(
           fmt::format("interrupted by signal {} at step {}; checkpoint written to {} (continue with "
@@ -202,6 +216,8 @@ PullOutcome withdraw(const Scenario& s, Simulation& sim, const fs::path& dir, co
   }
   PullOutcome out;
   out.wall_s = seconds_since(t0);
+  out.phases.emplace_back("steps", step_s);
+  for (std::size_t k = 0; k < observers.size(); ++k) out.phases.emplace_back(observers[k].name, observer_s[k]);
   out.steps = w.progress().done - done_at_start;
   if (dump_every == 0 || w.progress().done % dump_every != 0) frames.write(sim);
   ts.close();
@@ -222,6 +238,8 @@ void finish(const Scenario& s, const Simulation& final_sim, const fs::path& dir,
   const double ps = po.wall_s > 0
                         ? static_cast<double>(final_sim.particles().size()) * static_cast<double>(po.steps) / po.wall_s
                         : 0.0;
+  json phases = json::object();
+  for (const auto& [name, seconds] : po.phases) phases[name] = seconds;
   json resumes = json::array();
   if (fs::exists(dir / "run.json")) {
     const json old = json::parse(std::ifstream(dir / "run.json"), nullptr, false);
@@ -234,6 +252,7 @@ void finish(const Scenario& s, const Simulation& final_sim, const fs::path& dir,
               {"finished", io::utc_now()},
               {"wall_s", start.prep_wall_s + po.wall_s},
               {"withdrawal_wall_s", po.wall_s},
+              {"withdrawal_phases_s", phases},
               {"steps", final_sim.step_count() - start_step},
               {"total_steps", final_sim.step_count()},
               {"particles", final_sim.particles().size()},
