@@ -52,6 +52,13 @@ dt=1.0101525445522107e-06
 vp=9.899494936611666e-05
 cli_set=(--set "withdrawal.speed_m_s=$vp"
          --set "withdrawal.travel_m=$(awk -v n="$steps" -v dt="$dt" -v v="$vp" 'BEGIN {printf "%.17g", n * dt * v}')")
+# Particle and contact frames are a fixed number per run (output.dump_frames, 20, plus the first),
+# not per step: at the bench's few 10,000 steps 21 frames would weigh ~15 times what they weigh in
+# a default run (20 frames over its 300,000 steps). The user's command therefore writes its frames
+# at a default run's rate, CLI_FRAMES_PER_STEP (20 / 300,000); every other output at its default
+# interval. The table gives the frames' cost, per frame, on its own.
+CLI_FRAMES_PER_STEP=${CLI_FRAMES_PER_STEP:-6.6666666666666667e-05}
+cli_set+=(--set "output.dump_frames=$(awk -v n="$steps" -v r="$CLI_FRAMES_PER_STEP" 'BEGIN {f = int(n * r + 0.5); print f < 1 ? 1 : f}')")
 # A run shorter than 6 timeseries rows (600 steps; a smoke test's) is refused by the scenario
 # check: it gets rows more often than the default's 100 steps.
 (( steps < 600 )) && cli_set+=(--set "output.sample_every=$(( steps >= 6 ? steps / 6 : 1 ))")
@@ -183,8 +190,9 @@ if ph:
     print("\nThe user's command against the bare engine (same skin, threads and repeat; medians over the repeats): "
           "the loop with every default output, its steps alone, the outputs that recur with the run's length "
           "(timeseries rows, field frames, checkpoints) as a share of the steps' time, and the particle and "
-          "contact frames, a fixed number per run (output.dump_frames + the first):\n")
-    print("| cores | skin | bare engine | `rodpull pull` loop | its steps | loop / bare | steps / bare | rows + field frames + checkpoints | particle frames: count, s each | share of the loop |")
+          "contact frames: a fixed number per run (output.dump_frames + the first), written here at a default "
+          "run's rate (20 frames over its 300,000 steps), and their cost per frame:\n")
+    print("| cores | skin | bare engine | `rodpull pull` loop | its steps | loop / bare | steps / bare | rows + field frames + checkpoints | particle frames: count, s each | their share of the loop |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for np in nps:
         for s in sorted({p[0] for p in ph}):
