@@ -44,12 +44,13 @@ report, out, bed, steps, threads, commit, skin = sys.argv[1:]
 info = dict(l.split(None, 1) for l in open(out) if " " in l.strip())
 # Phase of each symbol. The first half of the step (half-kick, drift, packing the rows) is its own
 # function (drift_avx512 or drift_scalar of engine/particle_passes, called by drift_range from
-# compute_forces' region); the per-particle pass is a lambda of compute_forces, or finish_avx512
-# and finish_scalar where the pair pass formed the sums (those sums, sum_rows, are counted with
-# the pair pass), which in a step that nobody observes also do the next step's half-kick and
-# drift (FinishPass::ahead), so that drift_avx512 is left with the steps that store or rebuild;
-# what is left in compute_forces' own symbol is mostly the threads spinning at the region's two
-# barriers (SpinBarrier, inlined there).
+# the region of FusedForces::evaluate); the per-particle pass is a lambda of FusedForces::evaluate,
+# or finish_avx512 and finish_scalar where the pair pass formed the sums (those sums, sum_rows,
+# are counted with the pair pass), which in a step that nobody observes also do the next step's
+# half-kick and drift (FinishPass::ahead), so that drift_avx512 is left with the steps that store
+# or rebuild; what is left in FusedForces::evaluate's own symbol is mostly the threads spinning at
+# the region's barriers (SpinBarrier, inlined there). Before 1d2e28b the region was
+# Simulation::compute_forces; both names are matched, so older engines profile alike.
 phases = [
     ("pair pass: contact law", r"pairs_avx512|pairs_portable"),
     ("pair pass: the pair sums (AVX-512 rows)", r"sum_rows"),
@@ -57,13 +58,14 @@ phases = [
     ("wall pass (contacts of the wall candidates)", r"walls_any"),
     ("per-particle pass (pair sums, wall results, gravity, 2nd half-kick; in a step nobody "
      "observes, the next step's half-kick and drift too, the halos' included)",
-     r"Simulation::compute_forces\(.*\)::\{lambda|finish_avx512|finish_scalar|drift_apart|drift_particles_apart"),
+     r"(FusedForces::evaluate|Simulation::compute_forces)\(.*\)::\{lambda|finish_avx512|finish_scalar|drift_apart|"
+     r"drift_particles_apart"),
     ("the region outside the passes (waits at its spin barriers, one in a step whose rows are ready, two otherwise; rod total)",
-     r"Simulation::compute_forces"),
+     r"FusedForces::evaluate|Simulation::compute_forces"),
     ("kick-drift pass (1st half-kick, drift, rod placement, row packing)",
-     r"Simulation::drift_range|drift_avx512|drift_scalar"),
+     r"drift_range|drift_avx512|drift_scalar"),
     ("step() outside the passes (thread rebalancing, the rod placed anew after a change of its "
-     "motion, the rows copied back before a rebuild)", r"Simulation::step|place_rod_after_carry|settle_rows"),
+     "motion, the rows copied back before a rebuild)", r"Simulation::step|Simulation::evaluate|place_rod_after_carry|settle_rows"),
     ("neighbour list build and spatial sort", r"NeighborList|permute|spatial_order"),
     ("OpenMP runtime (region starts and ends)", r"libgomp|GOMP_|gomp_"),
     ("kernel", r"\[k\]|kernel"),
