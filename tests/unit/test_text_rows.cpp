@@ -28,8 +28,18 @@ std::string printf_e(double x, int precision) {
 }
 
 TEST(TextRows, ScientificIsPrintfs) {
-  std::vector<double> values{0.0, -0.0, 1.0, -1.0, 0.5, 9.9999999995e-5, 1.5e-323, 2.2250738585072014e-308,
-                             std::numeric_limits<double>::max(), 1e300, -7.25e-17, 123456789.0};
+  std::vector<double> values{0.0,
+                             -0.0,
+                             1.0,
+                             -1.0,
+                             0.5,
+                             9.9999999995e-5,
+                             1.5e-323,
+                             2.2250738585072014e-308,
+                             std::numeric_limits<double>::max(),
+                             1e300,
+                             -7.25e-17,
+                             123456789.0};
   std::mt19937_64 gen(7);
   std::uniform_real_distribution<double> mantissa(-10.0, 10.0);
   std::uniform_int_distribution<int> exponent(-40, 40);

@@ -98,8 +98,10 @@ json prepare_into(const Scenario& given, const fs::path& dir, Simulation* out_si
         j["phi_core"].get<double>(), s.values.real("preparation.mu_prep"), s.values.integer("preparation.taps"),
         (dir / "bed.h5").string(),
         calibration.is_object() && calibration.value("friction_saturated", false)
-            ? "; a bed at mu_prep >= 0.9 is still too dense and friction packs no looser: an upward gas while "
-              "the bed is deposited (preparation.gas_velocity_over_umf) loosens it further"
+            ? "; a bed at mu_prep >= 0.9 is still too dense and friction packs no looser with this relaxation: "
+              "quenching it every 1000 steps (preparation.relax_block_steps = 1000, preparation.max_relax_blocks "
+              "= 600) keeps the deposit looser (docs/scenario.md, Loose beds), and an upward gas while the bed is "
+              "deposited (preparation.gas_velocity_over_umf) loosens it a little"
             : ""));
   return j;
 }
