@@ -197,7 +197,7 @@ if ph:
     for np in nps:
         for s in sorted({p[0] for p in ph}):
             rows = [p for p in ph if p[0] == s and int(p[1]) == np]
-            if not rows or ("rodpull@" + s, np, int(rows[0][2])) not in byrep: continue
+            if not rows: continue
             loop, stp, bar, rec, fr, nfr, share = [], [], [], [], [], [], []
             for p in rows:
                 n, k = int(p[3]), int(p[4])

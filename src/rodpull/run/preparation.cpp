@@ -8,6 +8,7 @@
 #include "rodpull/io/state_h5.hpp"
 #include "rodpull/measure/packing.hpp"
 #include "rodpull/run/run_dir.hpp"
+#include "rodpull/scenario/packing_control.hpp"
 #include "rodpull/scenario/prepare.hpp"
 #include "rodpull/scenario/withdraw.hpp"
 
@@ -90,19 +91,24 @@ json prepare_into(const Scenario& given, const fs::path& dir, Simulation* out_si
   write_json(dir / "preparation.json", j);
   io::write_state((dir / "bed.h5").string(), sim, resolved_toml(s));
   *out_sim = std::move(sim);
+  // Where friction saturated (the target search's stop rule), the error names what loosens further.
+  const std::string remedy =
+      calibration.is_object() && calibration.value("friction_saturated", false)
+          ? fmt::format(
+                "; a bed at mu_prep >= {} is still too dense and friction packs no looser with this "
+                "relaxation: quenching it every 1000 steps (preparation.relax_block_steps = 1000, "
+                "preparation.max_relax_blocks = 600) keeps the deposit looser (docs/scenario.md, Loose "
+                "beds), and an upward gas while the bed is deposited (preparation.gas_velocity_over_umf) "
+                "loosens it a little",
+                scenario::kMuPrepSaturated)
+          : "";
   if (!reached)
     throw RunError(fmt::format(
         "preparation.target_phi_core = {}: no bed within +-{} after {} preparations of this bed (closest phi_core "
         "{:.4f} at mu_prep {:.4g}, {} taps, kept in {}; see preparation.json){}",
         s.values.real("preparation.target_phi_core"), kBedTolerance, calibration["bed_attempts"].size(),
         j["phi_core"].get<double>(), s.values.real("preparation.mu_prep"), s.values.integer("preparation.taps"),
-        (dir / "bed.h5").string(),
-        calibration.is_object() && calibration.value("friction_saturated", false)
-            ? "; a bed at mu_prep >= 0.9 is still too dense and friction packs no looser with this relaxation: "
-              "quenching it every 1000 steps (preparation.relax_block_steps = 1000, preparation.max_relax_blocks "
-              "= 600) keeps the deposit looser (docs/scenario.md, Loose beds), and an upward gas while the bed is "
-              "deposited (preparation.gas_velocity_over_umf) loosens it a little"
-            : ""));
+        (dir / "bed.h5").string(), remedy));
   return j;
 }
 
