@@ -226,6 +226,75 @@ TEST(PackingControl, BedFeedbackCorrectsTheCalibrationBedsOffset) {
   }
 }
 
+// Pooled adjacent violators, by hand: (0.1, 0.600) and (0.2, 0.610) violate the fall and pool to
+// 0.605 at their mean log(mu); (0.4, 0.580) stays. Linear between, flat beyond, and inverted.
+TEST(PackingControl, MonotoneCurvePoolsTheNoiseAndInvertsTheTrend) {
+  const MonotoneCurve c({{0.4, 0.580}, {0.1, 0.600}, {0.2, 0.610}});
+  ASSERT_TRUE(c.usable());
+  const double x0 = 0.5 * (std::log(0.1) + std::log(0.2)), x1 = std::log(0.4);
+  EXPECT_NEAR(c.phi_at(std::exp(x0)), 0.605, 1e-12);
+  EXPECT_NEAR(c.phi_at(0.4), 0.580, 1e-12);
+  EXPECT_NEAR(c.phi_at(0.05), 0.605, 1e-12);
+  EXPECT_NEAR(c.phi_at(0.9), 0.580, 1e-12);
+  EXPECT_NEAR(c.phi_at(std::exp(0.5 * (x0 + x1))), 0.5925, 1e-12);
+  EXPECT_NEAR(c.log_mu_at(0.5925), 0.5 * (x0 + x1), 1e-12);
+  EXPECT_NEAR(c.log_mu_at(0.575), x1 + 0.005 / -kDefaultSlope, 1e-12);
+  EXPECT_NEAR(c.log_mu_at(0.608), x0 - 0.003 / -kDefaultSlope, 1e-12);
+  EXPECT_FALSE(MonotoneCurve({{0.1, 0.60}, {0.2, 0.61}}).usable());  // one pooled point: no trend
+}
+
+// A bed denser than its calibration bed by a constant amount: from the first bed, the next is
+// on the target (analytically, the curve is linear in log mu between its points).
+TEST(PackingControl, OneBedMovesTheCalibrationCurveByItsOffset) {
+  std::vector<std::pair<double, double>> cal;
+  for (double mu : {0.05, 0.1, 0.2, 0.4, 1.0}) cal.emplace_back(mu, curve(mu));
+  for (double target : {0.595, 0.60, 0.61}) {
+    const double mu0 = inverse(target);  // the calibration's answer, 0.017 too dense
+    const double mu1 = next_mu_prep({{mu0, 0, curve(mu0) + 0.017, 0}}, target, cal);
+    EXPECT_NEAR(curve(mu1) + 0.017, target, 1e-12) << target;
+  }
+}
+
+// The paper's bed at target 0.59 with the quasi-static relaxation (preparation.relax_block_steps
+// 1000; measured, docs/scenario.md "Loose beds"): eleven calibration beds, then the first bed at
+// their setting 0.1769 came out at 0.6080. The local slope asked next for 0.264 (0.6003), then
+// 0.449 (0.5938), then 0.617 (0.5916, within the tolerance). The moved curve asks at once for a
+// friction beyond 0.6, where the beds at 0.617 and 1 (0.5909) are within the tolerance.
+TEST(PackingControl, PaperBedAtTheLooseEndTakesOneStep) {
+  const std::vector<std::pair<double, double>> cal{
+      {0.05, 0.6109},    {1.0, 0.5722},     {0.25142, 0.5793}, {0.14520, 0.6028}, {0.19574, 0.5849}, {0.17972, 0.5807},
+      {0.16154, 0.5987}, {0.17006, 0.5929}, {0.17229, 0.5975}, {0.17596, 0.5932}, {0.17692, 0.5880}};
+  const double mu = next_mu_prep({{0.17692, 0, 0.6080, 0}}, 0.59, cal);
+  EXPECT_GT(mu, 0.6);
+  EXPECT_LE(mu, kMuPrepMax);
+  // The local slope alone (the two closest beds' secant takes over from the second bed on).
+  EXPECT_LT(std::exp(std::log(0.17692) + (0.59 - 0.6080) / curve_slope(cal, 0.17692)), 0.3);
+}
+
+// The paper's bed at target 0.59, default scenario (measured, bench/results/prepare_paper.md):
+// calibration beds 0.05 -> 0.6109, 1 -> 0.5752, 0.28918 -> 0.5881; the first bed at 0.28918
+// came out at 0.5994. The curve moved by +0.0113 reaches 0.59 at 0.714 (linear in log mu
+// between its points), above kQuasiStaticFromMuPrep: the second bed is relaxed quasi-statically.
+TEST(PackingControl, SecondBedOfTheLooseTargetRelaxesQuasiStatically) {
+  const std::vector<std::pair<double, double>> cal{{0.05, 0.6109}, {1.0, 0.5752}, {0.28918, 0.5881}};
+  const double mu = next_mu_prep({{0.28918, 0, 0.5994, 0}}, 0.59, cal);
+  const double x0 = std::log(0.28918);
+  EXPECT_NEAR(std::log(mu), x0 - x0 * (0.5881 - (0.59 - 0.0113)) / (0.5881 - 0.5752), 1e-9);
+  EXPECT_GE(mu, kQuasiStaticFromMuPrep);
+
+  const Scenario s = resolve(parse("", "test", {}), "test");
+  const Scenario q = quasi_static_relaxation(s);
+  EXPECT_FALSE(relaxes_quasi_statically(s));
+  EXPECT_TRUE(relaxes_quasi_statically(q));
+  EXPECT_EQ(q.values.integer("preparation.relax_block_steps"), static_cast<long long>(kQuasiStaticBlockSteps));
+  EXPECT_EQ(q.values.integer("preparation.max_relax_blocks"), static_cast<long long>(kQuasiStaticMaxBlocks));
+  EXPECT_NE(bed_identity(q), bed_identity(s));  // its beds are cached apart
+  // A larger cap of the user's is kept.
+  const Scenario more =
+      quasi_static_relaxation(resolve(parse("", "test", {"preparation.max_relax_blocks=2000"}), "test"));
+  EXPECT_EQ(more.values.integer("preparation.max_relax_blocks"), 2000);
+}
+
 TEST(PackingControl, BedFeedbackStaysInsideTheBracketAndTheRange) {
   // Two beds on either side of the target: the next friction lies between them; a bed far too
   // loose at the lowest friction cannot ask for less.

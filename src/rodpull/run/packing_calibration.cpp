@@ -278,7 +278,10 @@ class TargetSearch {
         target_(s0_.values.real("preparation.target_phi_core")),
         progress_(progress),
         path_(calibration_cache_path()),
-        identity_(scenario::bed_identity(s0_)) {
+        identity_(scenario::bed_identity(s0_)),
+        s_quasi_(scenario::quasi_static_relaxation(s0_)),
+        quasi_identity_(scenario::bed_identity(s_quasi_)),
+        can_switch_(!scenario::relaxes_quasi_statically(s0_)) {
     load_known_beds();
   }
 
@@ -306,16 +309,28 @@ class TargetSearch {
     const bool use_siblings =
         grains >= kSiblingMinGrains && !is_own_calibration_bed(s0_, scenario::knob_for_target(target_));
     const std::string siblings = use_siblings ? scenario::seed_sibling_identity(identity_) : std::string("(none)");
+    // This bed's beds relaxed quasi-statically by an earlier search count as its own.
     for (const json& bed : cache["beds"]) {
       const std::string id = bed.value("identity", "");
-      const bool own = id == identity_;
+      const bool quasi = can_switch_ && id == quasi_identity_;
+      const bool own = id == identity_ || quasi;
       if (!own && scenario::seed_sibling_identity(id) != siblings) continue;
       for (const json& p : bed["points"]) {
         const BedAttempt b{p.at(0).get<double>(), static_cast<std::uint64_t>(p.at(2).get<double>()),
-                           p.at(1).get<double>(), 0.0};
-        if (b.taps == 0) (own ? known_friction_ : sibling_friction_).push_back(b);
+                           p.at(1).get<double>(), 0.0, quasi};
+        // Only beds relaxed as this search relaxes at their friction (quasi_at): a bed of the
+        // default relaxation at a large friction (cached before the rule) would say that friction
+        // no longer loosens the bed.
+        if (b.taps == 0 && b.quasi_static == quasi_at(b.mu_prep))
+          (own ? known_friction_ : sibling_friction_).push_back(b);
       }
     }
+  }
+
+  /// Whether a bed of this search at friction mu is relaxed quasi-statically
+  /// (scenario::kQuasiStaticFromMuPrep): only where the scenario relaxes with longer blocks.
+  [[nodiscard]] bool quasi_at(double mu) const {
+    return can_switch_ && mu >= scenario::kQuasiStaticFromMuPrep * (1 - 1e-9);
   }
 
   void consider(const scenario::Scenario& s, Simulation&& sim, const scenario::PreparationReport& rep,
@@ -323,9 +338,10 @@ class TargetSearch {
     all_.push_back(a);
     // Cached at once: a search interrupted later (each bed of the paper's size takes minutes)
     // starts again from every bed it had.
-    save_points(path_, identity_, "bed", s0_, {json{a.mu_prep, a.phi_core, static_cast<double>(a.taps)}});
-    log::info(fmt::format("bed: mu_prep {:.5g}, {} taps -> phi_core {:.4f} (target {}; {:.0f} s)", a.mu_prep, a.taps,
-                          a.phi_core, target_, a.wall_s));
+    save_points(path_, a.quasi_static ? quasi_identity_ : identity_, "bed", s0_,
+                {json{a.mu_prep, a.phi_core, static_cast<double>(a.taps)}});
+    log::info(fmt::format("bed: mu_prep {:.5g}, {} taps{} -> phi_core {:.4f} (target {}; {:.0f} s)", a.mu_prep, a.taps,
+                          a.quasi_static ? ", quasi-static relaxation" : "", a.phi_core, target_, a.wall_s));
     if (!best_ || std::fabs(a.phi_core - target_) < std::fabs(best_->phi_core - target_))
       best_.emplace(TargetBed{s, std::move(sim), rep, nlohmann::json(), false, a.phi_core});
     best_->reached = std::fabs(best_->phi_core - target_) <= kBedTolerance;
@@ -371,11 +387,12 @@ class TargetSearch {
   /// Beds at one friction after another; true when the densest friction is too loose (taps).
   bool search_friction(double mu, int& attempts) {
     while (attempts < kMaxBedAttempts) {
-      const scenario::Scenario s = with_setting(s0_, mu, 0);
+      const bool quasi = quasi_at(mu);
+      const scenario::Scenario s = with_setting(quasi ? s_quasi_ : s0_, mu, 0);
       const auto t0 = Clock::now();
       scenario::PreparationReport rep;
       Simulation sim = scenario::prepare_bed(s, &rep, progress_);
-      const BedAttempt a{mu, 0, phi_core_of(s, sim), seconds_since(t0)};
+      const BedAttempt a{mu, 0, phi_core_of(s, sim), seconds_since(t0), quasi};
       ++attempts;
       friction_beds_.push_back(a);
       consider(s, std::move(sim), rep, a);
@@ -432,7 +449,11 @@ class TargetSearch {
     nlohmann::json beds = nlohmann::json::array();
     double total = 0.0;
     for (const BedAttempt& a : all_) {
-      beds.push_back({{"mu_prep", a.mu_prep}, {"taps", a.taps}, {"phi_core", a.phi_core}, {"wall_s", a.wall_s}});
+      beds.push_back({{"mu_prep", a.mu_prep},
+                      {"taps", a.taps},
+                      {"phi_core", a.phi_core},
+                      {"wall_s", a.wall_s},
+                      {"quasi_static_relaxation", a.quasi_static}});
       total += a.wall_s;
     }
     out.record = cal_.record.is_null() ? nlohmann::json::object() : cal_.record;
@@ -444,6 +465,8 @@ class TargetSearch {
     out.record["target_reached"] = out.reached;
     out.record["friction_saturated"] =
         !out.reached && scenario::loosest_friction_too_dense(untapped_beds(), target_, kBedTolerance);
+    out.record["quasi_static_relaxation"] = can_switch_ && scenario::relaxes_quasi_statically(out.scenario);
+    out.record["relax_block_steps"] = out.scenario.values.integer("preparation.relax_block_steps");
     out.record["mu_prep"] = out.scenario.values.real("preparation.mu_prep");
     out.record["taps"] = out.scenario.values.integer("preparation.taps");
     out.record["knob"] =
@@ -456,6 +479,9 @@ class TargetSearch {
   const double target_;
   const scenario::PreparationProgress& progress_;
   const std::string path_, identity_;
+  const scenario::Scenario s_quasi_;             ///< s0_ relaxed quasi-statically
+  const std::string quasi_identity_;             ///< its beds' cache key
+  const bool can_switch_;                        ///< s0_ does not relax quasi-statically already
   std::vector<BedAttempt> known_friction_;       ///< cached beds of this scenario, taps = 0
   std::vector<BedAttempt> sibling_friction_;     ///< cached beds of its replicas (other seeds), taps = 0
   std::string first_from_ = "calibration beds";  ///< what set the first bed's setting

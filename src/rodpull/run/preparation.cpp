@@ -92,16 +92,26 @@ json prepare_into(const Scenario& given, const fs::path& dir, Simulation* out_si
   io::write_state((dir / "bed.h5").string(), sim, resolved_toml(s));
   *out_sim = std::move(sim);
   // Where friction saturated (the target search's stop rule), the error names what loosens further.
+  // (The search relaxes quasi-statically by itself once friction alone is too dense, so the
+  // quasi-static relaxation is named only where it was not tried.)
+  const bool saturated = calibration.is_object() && calibration.value("friction_saturated", false);
+  const std::string gas =
+      "an upward gas while the bed is deposited (preparation.gas_velocity_over_umf) loosens it a little";
+  bool tried_quasi = scenario::relaxes_quasi_statically(s);
+  if (calibration.is_object() && calibration.contains("bed_attempts"))
+    for (const json& b : calibration["bed_attempts"])
+      tried_quasi = tried_quasi || b.value("quasi_static_relaxation", false);
   const std::string remedy =
-      calibration.is_object() && calibration.value("friction_saturated", false)
-          ? fmt::format(
-                "; a bed at mu_prep >= {} is still too dense and friction packs no looser with this "
-                "relaxation: quenching it every 1000 steps (preparation.relax_block_steps = 1000, "
-                "preparation.max_relax_blocks = 600) keeps the deposit looser (docs/scenario.md, Loose "
-                "beds), and an upward gas while the bed is deposited (preparation.gas_velocity_over_umf) "
-                "loosens it a little",
-                scenario::kMuPrepSaturated)
-          : "";
+      !saturated    ? ""
+      : tried_quasi ? fmt::format("; a bed at mu_prep >= {} relaxed quasi-statically is still too dense: {}",
+                                  scenario::kMuPrepSaturated, gas)
+                    : fmt::format(
+                          "; a bed at mu_prep >= {} is still too dense and friction packs no looser with this "
+                          "relaxation: quenching it every {} steps (preparation.relax_block_steps = {}, "
+                          "preparation.max_relax_blocks = {}) keeps the deposit looser (docs/scenario.md, Loose "
+                          "beds), and {}",
+                          scenario::kMuPrepSaturated, scenario::kQuasiStaticBlockSteps,
+                          scenario::kQuasiStaticBlockSteps, scenario::kQuasiStaticMaxBlocks, gas);
   if (!reached)
     throw RunError(fmt::format(
         "preparation.target_phi_core = {}: no bed within +-{} after {} preparations of this bed (closest phi_core "

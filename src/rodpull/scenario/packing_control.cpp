@@ -198,6 +198,55 @@ double curve_slope(const std::vector<std::pair<double, double>>& curve, double m
   return b < -1e-4 ? b : kDefaultSlope;
 }
 
+MonotoneCurve::MonotoneCurve(const std::vector<std::pair<double, double>>& curve) {
+  std::vector<std::pair<double, double>> pts;
+  for (const auto& [mu, phi] : curve)
+    if (mu > 0.0) pts.emplace_back(std::log(mu), phi);
+  std::sort(pts.begin(), pts.end());
+  // Pool adjacent violators: blocks of (sum x, sum phi, count), merged while a block is denser
+  // than the one before it.
+  struct Block {
+    double sx, sy, n;
+  };
+  std::vector<Block> blocks;
+  for (const auto& [x, y] : pts) {
+    blocks.push_back({x, y, 1.0});
+    while (blocks.size() > 1) {
+      const Block& b = blocks.back();
+      const Block& a = blocks[blocks.size() - 2];
+      if (b.sy / b.n <= a.sy / a.n) break;
+      const Block merged{a.sx + b.sx, a.sy + b.sy, a.n + b.n};
+      blocks.pop_back();
+      blocks.back() = merged;
+    }
+  }
+  for (const Block& b : blocks) knots_.emplace_back(b.sx / b.n, b.sy / b.n);
+}
+
+double MonotoneCurve::phi_at(double mu) const {
+  const double x = std::log(mu);
+  if (knots_.empty()) return 0.0;
+  if (x <= knots_.front().first) return knots_.front().second;
+  if (x >= knots_.back().first) return knots_.back().second;
+  std::size_t k = 1;
+  while (knots_[k].first < x) ++k;
+  const auto& [x0, y0] = knots_[k - 1];
+  const auto& [x1, y1] = knots_[k];
+  return y0 + (y1 - y0) * (x - x0) / (x1 - x0);
+}
+
+double MonotoneCurve::log_mu_at(double phi) const {
+  const auto& [xf, yf] = knots_.front();
+  const auto& [xl, yl] = knots_.back();
+  if (phi >= yf) return xf + (phi - yf) / kDefaultSlope;
+  if (phi <= yl) return xl + (phi - yl) / kDefaultSlope;
+  std::size_t k = 1;
+  while (knots_[k].second > phi) ++k;
+  const auto& [x0, y0] = knots_[k - 1];
+  const auto& [x1, y1] = knots_[k];
+  return x0 + (x1 - x0) * (y0 - phi) / (y0 - y1);
+}
+
 double next_mu_prep(const std::vector<BedPoint>& beds, double target,
                     const std::vector<std::pair<double, double>>& curve) {
   std::vector<BedPoint> by_error = beds;
@@ -206,25 +255,45 @@ double next_mu_prep(const std::vector<BedPoint>& beds, double target,
   });
   const BedPoint& best = by_error.front();
   double slope = curve_slope(curve, best.mu_prep);
+  double x = std::log(best.mu_prep) + (target - best.phi_core) / slope;
   if (by_error.size() > 1) {
     const BedPoint& other = by_error[1];
     const double ds = std::log(other.mu_prep) - std::log(best.mu_prep);
     if (std::fabs(ds) > 1e-6) {
       const double secant = (other.phi_core - best.phi_core) / ds;
-      if (secant < -1e-4) slope = secant;
+      if (secant < -1e-4) x = std::log(best.mu_prep) + (target - best.phi_core) / secant;
     }
+  } else if (const MonotoneCurve shifted(curve); shifted.usable()) {
+    // One bed: the calibration curve moved by the bed's offset from it. A larger bed is denser
+    // than its calibration bed by a nearly constant amount (paper bed: +0.020 at mu_prep 0.18
+    // and +0.019 at 1, bench/results/prepare_paper.md), so the whole curve transfers where its
+    // local slope, in a 7.5 Dg bed a trend plus a few 1e-3 of noise, sent the paper's bed at
+    // target 0.59 to its goal in three more beds of seven minutes each.
+    x = shifted.log_mu_at(target - (best.phi_core - shifted.phi_at(best.mu_prep)));
   }
   double lo = std::log(kMuPrepMin), hi = std::log(kMuPrepMax);
   for (const BedPoint& b : beds) {
-    const double x = std::log(b.mu_prep);
+    const double xb = std::log(b.mu_prep);
     if (b.phi_core > target)
-      lo = std::max(lo, x);  // too dense: more friction
+      lo = std::max(lo, xb);  // too dense: more friction
     else
-      hi = std::min(hi, x);
+      hi = std::min(hi, xb);
   }
-  double x = std::log(best.mu_prep) + (target - best.phi_core) / slope;
   if (lo < hi) x = std::clamp(x, lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo));
   return std::exp(std::clamp(x, std::log(kMuPrepMin), std::log(kMuPrepMax)));
+}
+
+Scenario quasi_static_relaxation(const Scenario& s) {
+  Values v = s.values;
+  const std::string origin = "target search (quasi-static relaxation)";
+  v.set("preparation.relax_block_steps", static_cast<long long>(kQuasiStaticBlockSteps), origin);
+  v.set("preparation.max_relax_blocks",
+        std::max<long long>(s.values.integer("preparation.max_relax_blocks"), kQuasiStaticMaxBlocks), origin);
+  return resolve(v, s.source);
+}
+
+bool relaxes_quasi_statically(const Scenario& s) {
+  return s.values.integer("preparation.relax_block_steps") <= static_cast<long long>(kQuasiStaticBlockSteps);
 }
 
 bool loosest_friction_too_dense(const std::vector<BedPoint>& beds, double target, double tolerance) {

@@ -110,7 +110,8 @@ struct BedPoint {
   double mu_prep = 0.0;
   std::uint64_t taps = 0;
   double phi_core = 0.0;
-  double wall_s = 0.0;  ///< what preparing it cost [s]
+  double wall_s = 0.0;        ///< what preparing it cost [s]
+  bool quasi_static = false;  ///< relaxed quasi-statically (quasi_static_relaxation)
 };
 
 /// phi_core falls with log(mu_prep): about -0.015 per unit from 0.618 at 0.05 to 0.573 at 1 on
@@ -122,12 +123,49 @@ inline constexpr double kDefaultSlope = -0.015;
 /// kDefaultSlope where they do not give a falling one.
 double curve_slope(const std::vector<std::pair<double, double>>& curve, double mu);
 
-/// The next mu_prep for a bed from its beds prepared so far (all untapped): a Newton step in
-/// log(mu) from the closest bed, with the secant of the two closest beds when it falls, else
-/// the slope of the calibration beds' `curve` there; kept inside the bracket the beds give
-/// (10 % in from its ends) and inside [kMuPrepMin, kMuPrepMax].
+/// A (mu_prep, phi_core) curve made non-increasing in log(mu_prep) by pooling adjacent points
+/// that violate it (isotonic least squares), linear between the pooled points: the trend of
+/// calibration beds whose phi_core scatters by a few 1e-3 from bed to bed.
+class MonotoneCurve {
+ public:
+  explicit MonotoneCurve(const std::vector<std::pair<double, double>>& curve);
+  /// Two pooled points at least: a trend to move and invert.
+  [[nodiscard]] bool usable() const { return knots_.size() >= 2; }
+  /// phi_core at mu (the end values beyond the points).
+  [[nodiscard]] double phi_at(double mu) const;
+  /// log(mu_prep) where the curve reaches phi; beyond its ends, kDefaultSlope from the end point.
+  [[nodiscard]] double log_mu_at(double phi) const;
+
+ private:
+  std::vector<std::pair<double, double>> knots_;  ///< (log mu, phi), strictly rising x
+};
+
+/// The next mu_prep for a bed from its beds prepared so far (all untapped): from two beds or
+/// more, a Newton step in log(mu) from the closest bed on the secant of the two closest when it
+/// falls, else on the slope of the calibration beds' `curve` there; from one bed, where the
+/// calibration curve (MonotoneCurve) moved by that bed's offset from it reaches the target.
+/// Kept inside the bracket the beds give (10 % in from its ends) and inside
+/// [kMuPrepMin, kMuPrepMax].
 double next_mu_prep(const std::vector<BedPoint>& beds, double target,
                     const std::vector<std::pair<double, double>>& curve);
+
+/// The quasi-static relaxation of loose beds (docs/scenario.md, "Loose beds"): quenched every
+/// kQuasiStaticBlockSteps steps, at most kQuasiStaticMaxBlocks blocks. A deposit at a large
+/// mu_prep, left to move 10,000 steps (the default block) between quenches after the friction
+/// is restored, slumps and packs: the paper's bed never fell below 0.597 that way, and stays at
+/// 0.591 quenched every 1,000 steps (docs/scenario.md). At smaller friction the two relaxations
+/// differ little: 0.6003 at mu_prep 0.264 quasi-statically, 0.5994 at 0.289 with the default.
+inline constexpr std::uint64_t kQuasiStaticBlockSteps = 1000;
+inline constexpr std::uint64_t kQuasiStaticMaxBlocks = 600;
+/// A target search (run/packing_calibration.hpp) relaxes its beds of at least this mu_prep
+/// quasi-statically. Measured on the paper's bed with the default blocks: 0.5994 at mu_prep
+/// 0.29, then 0.5968, 0.5973 and 0.5972 at 0.54, 0.94 and 0.99, so friction above ~0.5 buys
+/// nothing there; quasi-statically 0.5938, 0.5916, 0.5913 and 0.5909 at 0.45, 0.62, 0.84 and 1.
+inline constexpr double kQuasiStaticFromMuPrep = 0.5;
+/// `s` with the quasi-static relaxation.
+Scenario quasi_static_relaxation(const Scenario& s);
+/// Whether `s` relaxes with blocks no longer than the quasi-static one.
+bool relaxes_quasi_statically(const Scenario& s);
 
 /// The friction above which the rest of the range is short enough to extrapolate into.
 inline constexpr double kMuPrepSaturated = 0.9;
