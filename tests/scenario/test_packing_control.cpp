@@ -243,16 +243,18 @@ TEST(PackingControl, MonotoneCurvePoolsTheNoiseAndInvertsTheTrend) {
   EXPECT_FALSE(MonotoneCurve({{0.1, 0.60}, {0.2, 0.61}}).usable());  // one pooled point: no trend
 }
 
-// A bed denser than its calibration bed by a constant amount: from the first bed, the next is
-// on the target (analytically, the curve is linear in log mu between its points).
-TEST(PackingControl, OneBedMovesTheCalibrationCurveByItsOffset) {
+// A bed denser than its calibration bed by 0.017, calibrated up to mu_prep 0.4 only: from the
+// first bed, a target that the move puts beyond the loosest calibration bed is sought on the
+// curve's end moved (kDefaultSlope beyond it); one within the curve's range by the local slope.
+TEST(PackingControl, OneBedMovesTheCalibrationCurveByItsOffsetBeyondItsEnd) {
   std::vector<std::pair<double, double>> cal;
-  for (double mu : {0.05, 0.1, 0.2, 0.4, 1.0}) cal.emplace_back(mu, curve(mu));
-  for (double target : {0.595, 0.60, 0.61}) {
-    const double mu0 = inverse(target);  // the calibration's answer, 0.017 too dense
-    const double mu1 = next_mu_prep({{mu0, 0, curve(mu0) + 0.017, 0}}, target, cal);
-    EXPECT_NEAR(curve(mu1) + 0.017, target, 1e-12) << target;
-  }
+  for (double mu : {0.05, 0.1, 0.2, 0.4}) cal.emplace_back(mu, curve(mu));
+  const double mu0 = inverse(0.60);
+  const double beyond = next_mu_prep({{mu0, 0, curve(mu0) + 0.017, 0}}, 0.60, cal);
+  EXPECT_NEAR(std::log(beyond), std::log(0.4) + (0.60 - 0.017 - curve(0.4)) / kDefaultSlope, 1e-12);
+  const double mu1 = inverse(0.61);
+  const double within = next_mu_prep({{mu1, 0, curve(mu1) + 0.017, 0}}, 0.61, cal);
+  EXPECT_NEAR(std::log(within), std::log(mu1) - 0.017 / curve_slope(cal, mu1), 1e-12);
 }
 
 // The paper's bed at target 0.59 with the quasi-static relaxation (preparation.relax_block_steps
@@ -273,13 +275,13 @@ TEST(PackingControl, PaperBedAtTheLooseEndTakesOneStep) {
 
 // The paper's bed at target 0.59, default scenario (measured, bench/results/prepare_paper.md):
 // calibration beds 0.05 -> 0.6109, 1 -> 0.5752, 0.28918 -> 0.5881; the first bed at 0.28918
-// came out at 0.5994. The curve moved by +0.0113 reaches 0.59 at 0.714 (linear in log mu
-// between its points), above kQuasiStaticFromMuPrep: the second bed is relaxed quasi-statically.
+// came out at 0.5994. Moved by +0.0113 the target stays inside the curve's range, and no other
+// calibration bed lies within a factor 3: a step at kDefaultSlope, to 0.541, above
+// kQuasiStaticFromMuPrep, so the second bed is relaxed quasi-statically.
 TEST(PackingControl, SecondBedOfTheLooseTargetRelaxesQuasiStatically) {
   const std::vector<std::pair<double, double>> cal{{0.05, 0.6109}, {1.0, 0.5752}, {0.28918, 0.5881}};
   const double mu = next_mu_prep({{0.28918, 0, 0.5994, 0}}, 0.59, cal);
-  const double x0 = std::log(0.28918);
-  EXPECT_NEAR(std::log(mu), x0 - x0 * (0.5881 - (0.59 - 0.0113)) / (0.5881 - 0.5752), 1e-9);
+  EXPECT_NEAR(std::log(mu), std::log(0.28918) + (0.59 - 0.5994) / kDefaultSlope, 1e-12);
   EXPECT_GE(mu, kQuasiStaticFromMuPrep);
 
   const Scenario s = resolve(parse("", "test", {}), "test");

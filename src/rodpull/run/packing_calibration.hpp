@@ -64,11 +64,13 @@ inline constexpr int kMaxBedAttempts = 5;
 /// A calibration bed is smaller than the bed it stands for, and the two differ by a few 1e-3 to
 /// 2e-2 in phi_core (the small bed's core is closer to its walls; measured: 0.598 on the default
 /// bed against 0.589 on its calibration bed, 0.615 against 0.598 on the paper's bed). So the bed
-/// itself is measured and the setting corrected: the deposition friction by Newton steps in
-/// log(mu_prep), with the slope of the calibration beds' curve until two beds give a secant; the
-/// densest friction too loose, the bed is tapped one tap at a time (each count finished on a
-/// copy). At most kMaxBedAttempts beds; without one within kBedTolerance the closest is
-/// returned with reached = false.
+/// itself is measured and the setting corrected: the deposition friction where the calibration
+/// curve moved by the first bed's offset reaches the target, then by Newton steps in
+/// log(mu_prep) on the secant of the two closest beds (scenario::next_mu_prep); the densest
+/// friction too loose, the bed is tapped one tap at a time (each count finished on a copy).
+/// Beds at mu_prep >= scenario::kQuasiStaticFromMuPrep are relaxed quasi-statically (unless the
+/// scenario already relaxes so). At most kMaxBedAttempts beds; without one within kBedTolerance
+/// the closest is returned with reached = false.
 TargetBed prepare_bed_at_target(const CalibratedScenario& cal, const scenario::PreparationProgress& progress = {});
 
 /// Where the cache lives (see above); empty when no location is known.

@@ -264,12 +264,17 @@ double next_mu_prep(const std::vector<BedPoint>& beds, double target,
       if (secant < -1e-4) x = std::log(best.mu_prep) + (target - best.phi_core) / secant;
     }
   } else if (const MonotoneCurve shifted(curve); shifted.usable()) {
-    // One bed: the calibration curve moved by the bed's offset from it. A larger bed is denser
-    // than its calibration bed by a nearly constant amount (paper bed: +0.020 at mu_prep 0.18
-    // and +0.019 at 1, bench/results/prepare_paper.md), so the whole curve transfers where its
-    // local slope, in a 7.5 Dg bed a trend plus a few 1e-3 of noise, sent the paper's bed at
-    // target 0.59 to its goal in three more beds of seven minutes each.
-    x = shifted.log_mu_at(target - (best.phi_core - shifted.phi_at(best.mu_prep)));
+    // One bed whose offset from the calibration curve puts the target beyond the loosest
+    // calibration bed: the curve's end moved by that offset, where the local slope (in a 7.5 Dg
+    // bed a trend plus a few 1e-3 of noise) sends it in small steps. A larger bed is denser than
+    // its calibration bed by a nearly constant amount (paper bed: +0.020 at mu_prep 0.18 and
+    // +0.019 at 1); with the quasi-static relaxation given, target 0.59 went from 0.6080 at 0.18
+    // to 0.5913 at 0.84 in one step, where the slope took three (0.264, 0.449, 0.617). Within
+    // the curve's range the slope step stays: a curve of three points (the calibration's ends
+    // and its answer) moved and interpolated over a factor 8 in mu_prep overshot (target 0.60:
+    // 0.6154 at 0.125, then 0.5932 at 0.52).
+    const double goal = target - (best.phi_core - shifted.phi_at(best.mu_prep));
+    if (goal < shifted.loosest()) x = shifted.log_mu_at(goal);
   }
   double lo = std::log(kMuPrepMin), hi = std::log(kMuPrepMax);
   for (const BedPoint& b : beds) {

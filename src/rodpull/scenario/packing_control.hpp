@@ -133,6 +133,8 @@ class MonotoneCurve {
   [[nodiscard]] bool usable() const { return knots_.size() >= 2; }
   /// phi_core at mu (the end values beyond the points).
   [[nodiscard]] double phi_at(double mu) const;
+  /// phi_core of its loosest pooled point (at the largest mu_prep).
+  [[nodiscard]] double loosest() const { return knots_.back().second; }
   /// log(mu_prep) where the curve reaches phi; beyond its ends, kDefaultSlope from the end point.
   [[nodiscard]] double log_mu_at(double phi) const;
 
@@ -142,8 +144,9 @@ class MonotoneCurve {
 
 /// The next mu_prep for a bed from its beds prepared so far (all untapped): from two beds or
 /// more, a Newton step in log(mu) from the closest bed on the secant of the two closest when it
-/// falls, else on the slope of the calibration beds' `curve` there; from one bed, where the
-/// calibration curve (MonotoneCurve) moved by that bed's offset from it reaches the target.
+/// falls, else on the slope of the calibration beds' `curve` there; from one bed whose offset
+/// from the calibration curve (MonotoneCurve) puts the target beyond the loosest calibration
+/// bed, where the curve moved by that offset reaches it.
 /// Kept inside the bracket the beds give (10 % in from its ends) and inside
 /// [kMuPrepMin, kMuPrepMax].
 double next_mu_prep(const std::vector<BedPoint>& beds, double target,
