@@ -258,7 +258,7 @@ TEST(PackingControl, OneBedMovesTheCalibrationCurveByItsOffsetBeyondItsEnd) {
 }
 
 // The paper's bed at target 0.59 with the quasi-static relaxation (preparation.relax_block_steps
-// 1000; measured, docs/scenario.md "Loose beds"): eleven calibration beds, then the first bed at
+// 1000; measured, bench/README.md "Preparation"): eleven calibration beds, then the first bed at
 // their setting 0.1769 came out at 0.6080. The local slope asked next for 0.264 (0.6003), then
 // 0.449 (0.5938), then 0.617 (0.5916, within the tolerance). The moved curve asks at once for a
 // friction beyond 0.6, where the beds at 0.617 and 1 (0.5909) are within the tolerance.
@@ -273,7 +273,7 @@ TEST(PackingControl, PaperBedAtTheLooseEndTakesOneStep) {
   EXPECT_LT(std::exp(std::log(0.17692) + (0.59 - 0.6080) / curve_slope(cal, 0.17692)), 0.3);
 }
 
-// The paper's bed at target 0.59, default scenario (measured, bench/results/prepare_paper.md):
+// The paper's bed at target 0.59, default scenario (measured, bench/README.md, "Preparation"):
 // calibration beds 0.05 -> 0.6109, 1 -> 0.5752, 0.28918 -> 0.5881; the first bed at 0.28918
 // came out at 0.5994. Moved by +0.0113 the target stays inside the curve's range, and no other
 // calibration bed lies within a factor 3: a step at kDefaultSlope, to 0.541, above
@@ -312,7 +312,7 @@ TEST(PackingControl, BedFeedbackStaysInsideTheBracketAndTheRange) {
   EXPECT_NEAR(std::log(next_mu_prep({{0.2, 0, 0.600, 0}}, 0.597, cal)), std::log(0.2) + 0.003 / 0.015, 1e-9);
 }
 
-// The paper's bed at target 0.59 (bench/results/prepare_paper.md): friction saturates near
+// The paper's bed at target 0.59 (bench/results/d219e2e/prepare_paper.md): friction saturates near
 // 0.597, so the search stops at the first bed of saturated friction instead of two more.
 TEST(PackingControl, SaturatedFrictionStillTooDenseStopsTheSearch) {
   const std::vector<BedPoint> measured{{0.2892, 0, 0.5994, 0}, {0.5411, 0, 0.5968, 0}};

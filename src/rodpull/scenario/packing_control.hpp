@@ -176,7 +176,7 @@ inline constexpr double kMuPrepSaturated = 0.9;
 /// Whether the friction cannot make this bed loose enough: its untapped bed of the largest
 /// mu_prep (>= kMuPrepSaturated) is denser than target + tolerance, and stays so at kMuPrepMax
 /// on the secant through it and the bed of the next lower friction. Friction saturates on the
-/// paper's bed (bench/results/prepare_paper.md: phi_core 0.5968, 0.5973 and 0.5972 at mu_prep
+/// paper's bed (bench/results/d219e2e/prepare_paper.md: phi_core 0.5968, 0.5973 and 0.5972 at mu_prep
 /// 0.54, 0.94 and 0.99 for target 0.59); the bracket of next_mu_prep would otherwise creep
 /// toward kMuPrepMax one bed (minutes, at the paper's size) at a time.
 bool loosest_friction_too_dense(const std::vector<BedPoint>& beds, double target, double tolerance);
