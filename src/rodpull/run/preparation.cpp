@@ -92,8 +92,8 @@ json prepare_into(const Scenario& given, const fs::path& dir, Simulation* out_si
   io::write_state((dir / "bed.h5").string(), sim, resolved_toml(s));
   *out_sim = std::move(sim);
   // Where friction saturated (the target search's stop rule), the error names what loosens further.
-  // (The search relaxes quasi-statically by itself once friction alone is too dense, so the
-  // quasi-static relaxation is named only where it was not tried.)
+  // The search relaxes its beds at mu_prep >= kQuasiStaticFromMuPrep quasi-statically by itself,
+  // so the quasi-static relaxation is named only where no bed was relaxed so.
   const bool saturated = calibration.is_object() && calibration.value("friction_saturated", false);
   const std::string gas =
       "an upward gas while the bed is deposited (preparation.gas_velocity_over_umf) loosens it a little";
