@@ -259,6 +259,18 @@ struct RunningSum {
   return pp.store_results || i < pp.sum_lo || j >= pp.sum_hi;
 }
 
+/// Whether any pair of block [k0, k0 + nb) keeps its results (keeps_results). A pass that forms
+/// the sums of all but its halo keeps only the halo's pairs and those reaching above its range:
+/// pairs come sorted by first partner, so the block's first pair and its largest second partner
+/// decide, and most blocks skip the per-pair test (1 thread: every block; it was ~3 % of the full
+/// bed's step).
+[[gnu::always_inline]] inline bool block_keeps_results(const PairPass& pp, std::size_t k0, std::size_t nb) {
+  if (pp.store_results || pp.first[k0] < pp.sum_lo) return true;
+  std::uint32_t top = 0;
+  for (std::size_t b = 0; b < nb; ++b) top = std::max(top, pp.second[k0 + b]);
+  return top >= pp.sum_hi;
+}
+
 /// The block's results into the per-particle sums, in pair order, and into the pairs' slots
 /// where they are kept (PairPass::sums, keeps_results).
 [[gnu::always_inline]] inline void sum_block(const PairPass& pp, std::size_t k0, std::size_t nb, const Block& blk,
@@ -287,22 +299,51 @@ struct RunningSum {
   }
 }
 
+/// The leading edge of the second partners' rows that a pair pass has asked for (pair_loop).
+struct PrefetchEdge {
+  std::size_t next = 0;  ///< the first particle not asked for
+  /// Starts at the first block's largest second partner: the rows below it were asked for by
+  /// the pass over the chunk before, whose edge reached past it.
+  void start(const PairPass& pp, std::size_t begin, std::size_t end) {
+    std::uint32_t top = 0;
+    for (std::size_t k = begin; k < std::min(end, begin + kBlock); ++k) top = std::max(top, pp.second[k]);
+    next = std::size_t{top} + 1;
+  }
+  [[gnu::always_inline]] void advance_to(const PairPass& pp, std::uint32_t top) {
+    // Rows are 32 bytes, two a line; a particle's sums fill one.
+    constexpr std::size_t kRowsPerLine = kCacheLine / sizeof(PackedRow);
+    for (std::size_t j = next; j <= top; ++j) {
+      if (j % kRowsPerLine == 0 || j == next) {
+        __builtin_prefetch(&pp.position_radius[j], 0, 3);
+        __builtin_prefetch(&pp.velocity[j], 0, 3);
+        __builtin_prefetch(&pp.spin[j], 0, 3);
+      }
+      if (pp.sums != nullptr) __builtin_prefetch(&pp.sums[j], 1, 3);
+    }
+    next = std::max(next, std::size_t{top} + 1);
+  }
+};
+
 template <bool Update, bool Avx512, bool Prefetch>
 [[gnu::always_inline]] inline void pair_loop(const PairPass& pp, std::size_t begin, std::size_t end) {
   Block blk;
   RunningSum run;
+  PrefetchEdge edge;
+  if constexpr (Prefetch) edge.start(pp, begin, end);
   for (std::size_t k0 = begin; k0 < end; k0 += kBlock) {
     const std::size_t nb = end - k0 < kBlock ? end - k0 : kBlock;
     if constexpr (Prefetch) {
-      // The rows of the second partners a block ahead (PairPass::prefetch).
-      const std::size_t p1 = std::min(end, k0 + kPrefetch + kBlock);
-      for (std::size_t k = k0 + kPrefetch; k < p1; ++k) {
-        const std::uint32_t j = pp.second[k];
-        __builtin_prefetch(&pp.position_radius[j], 0, 3);
-        __builtin_prefetch(&pp.velocity[j], 0, 3);
-        __builtin_prefetch(&pp.spin[j], 0, 3);
-        if (pp.sums != nullptr) __builtin_prefetch(&pp.sums[j], 1, 3);
-      }
+      // The rows of the second partners a block ahead (PairPass::prefetch), asked for along
+      // their leading edge: every particle up to the largest second partner of the block
+      // ahead, each line once. Pairs come sorted by first partner, so the edge only moves up,
+      // and a second partner below it was asked for when the edge passed it (the window
+      // between the first partners and the edge, ~reach rows and sums, stays in L2). Where
+      // each pair asked for its partner's lines, four requests a pair, the requests were a
+      // seventh of the full bed's pair pass.
+      const std::size_t p0 = std::min(end, k0 + kPrefetch), p1 = std::min(end, k0 + kPrefetch + kBlock);
+      std::uint32_t top = 0;
+      for (std::size_t k = p0; k < p1; ++k) top = std::max(top, pp.second[k]);
+      if (p0 < p1) edge.advance_to(pp, top);
       // The block's history and effective masses, also a block ahead. They are read in
       // sequence, but the profile put a fifth of the law's samples on the first loads of the
       // history's lines: with the rows' requests and the results' stores the hardware does not
@@ -348,8 +389,9 @@ template <bool Update, bool Avx512, bool Prefetch>
     if (pp.sums != nullptr) {
       if constexpr (Avx512) {
 #if defined(__x86_64__)
-        for (std::size_t b = 0; b < nb; ++b) {
-          if (keeps_results(pp, pp.first[k0 + b], pp.second[k0 + b])) {
+        if (block_keeps_results(pp, k0, nb)) {
+          for (std::size_t b = 0; b < nb; ++b) {
+            if (!keeps_results(pp, pp.first[k0 + b], pp.second[k0 + b])) continue;
             pp.force[k0 + b] = {blk.fx[b], blk.fy[b], blk.fz[b]};
             pp.n_cross_ft[k0 + b] = {blk.tx[b], blk.ty[b], blk.tz[b]};
           }
