@@ -32,11 +32,15 @@ struct ContactForce {
 /// The normal part of the law as LAMMPS forms it: F_n = ccel del, with
 ///   ccel = (k_n delta / r - m_eff gamma_n v_n.del / r^2) sqrt(delta R_eff),
 /// damping included (physics.md §1.2). rinv = 1/r, rsqinv = 1/r^2; vnnr = v_rel . del.
+/// The same from polyhertz = sqrt(delta R_eff).
+inline double hertz_normal_ccel_from(double rinv, double rsqinv, double overlap, double polyhertz, double vnnr,
+                                     double m_eff, const ContactParams& p) {
+  const double damp = m_eff * p.gamma_n * vnnr * rsqinv;
+  return (p.k_n * overlap * rinv - damp) * polyhertz;
+}
 inline double hertz_normal_ccel(double rinv, double rsqinv, double overlap, double r_eff, double vnnr, double m_eff,
                                 const ContactParams& p) {
-  const double damp = m_eff * p.gamma_n * vnnr * rsqinv;
-  const double polyhertz = std::sqrt(overlap * r_eff);
-  return (p.k_n * overlap * rinv - damp) * polyhertz;
+  return hertz_normal_ccel_from(rinv, rsqinv, overlap, std::sqrt(overlap * r_eff), vnnr, m_eff, p);
 }
 
 /// One contact's kinematics for hertz_lane: del = (dx, dy, dz) with |del| = r, the overlap, R_eff,
@@ -49,70 +53,106 @@ struct LaneResult {
   double sx, sy, sz, fx, fy, fz, tx, ty, tz;
 };
 
-/// The law, written once: branch-free, one contact per call, so that the same statements serve a
-/// scalar call (hertz_history, the walls) and the vector lanes of engine/pair_forces.cpp, which
-/// call it inside `omp simd` loops where the compiler turns its selects into blends. Update
-/// false: a setup evaluation (history neither accumulated nor projected, as LAMMPS). History in
-/// and out through o.sx..sz.
+/// The law up to the Coulomb cap (hertz_lane's first half): the normal force's ccel, the
+/// relative tangential velocity v_tr, the history accumulated and projected, and the trial
+/// tangential force F_t = -(k_t s + m_eff gamma_t v_tr) sqrt(delta R_eff).
+struct LaneTrial {
+  double rinv, ccel, vtrx, vtry, vtrz, sx, sy, sz, shrmag2, damp_t, fsx, fsy, fsz;
+};
+/// The trial's two roots of the contact's geometry: 1/r and sqrt(delta R_eff).
+struct LaneRoots {
+  double rinv, polyhertz;
+};
+[[gnu::always_inline]] inline LaneRoots hertz_roots(const LaneContact& c) {
+  return {1.0 / c.r, std::sqrt(c.overlap * c.r_eff)};
+}
+/// hertz_trial from its roots (hertz_roots), which the pair pass forms in a loop of their own.
 template <bool Update>
-[[gnu::always_inline]] inline void hertz_lane(const LaneContact& c, const ContactParams& p, double dt, LaneResult& o) {
-  const double dx = c.dx, dy = c.dy, dz = c.dz, r = c.r;
-  const double rinv = 1.0 / r;
+[[gnu::always_inline]] inline void hertz_trial_from(const LaneContact& c, const LaneRoots& roots,
+                                                    const ContactParams& p, double dt, double s_x, double s_y,
+                                                    double s_z, LaneTrial& t) {
+  const double dx = c.dx, dy = c.dy, dz = c.dz;
+  const double rinv = roots.rinv, polyhertz = roots.polyhertz;
   const double rsqinv = rinv * rinv;
   const double vnnr = c.vrx * dx + c.vry * dy + c.vrz * dz;
   const double vn_scale = vnnr * rsqinv;
   const double vtx = c.vrx - dx * vn_scale, vty = c.vry - dy * vn_scale, vtz = c.vrz - dz * vn_scale;
   const double wrx = c.wsx * rinv, wry = c.wsy * rinv, wrz = c.wsz * rinv;
 
-  const double polyhertz = std::sqrt(c.overlap * c.r_eff);
-  const double ccel = hertz_normal_ccel(rinv, rsqinv, c.overlap, c.r_eff, vnnr, c.m_eff, p);
+  t.rinv = rinv;
+  t.ccel = hertz_normal_ccel_from(rinv, rsqinv, c.overlap, polyhertz, vnnr, c.m_eff, p);
 
-  const double vtrx = vtx - (wry * dz - wrz * dy);
-  const double vtry = vty - (wrz * dx - wrx * dz);
-  const double vtrz = vtz - (wrx * dy - wry * dx);
+  t.vtrx = vtx - (wry * dz - wrz * dy);
+  t.vtry = vty - (wrz * dx - wrx * dz);
+  t.vtrz = vtz - (wrx * dy - wry * dx);
 
-  double sx = o.sx, sy = o.sy, sz = o.sz;
+  double sx = s_x, sy = s_y, sz = s_z;
   if constexpr (Update) {
-    sx += vtrx * dt;
-    sy += vtry * dt;
-    sz += vtrz * dt;
+    sx += t.vtrx * dt;
+    sy += t.vtry * dt;
+    sz += t.vtrz * dt;
   }
   // hertz_history tests |s| != 0; the squared length is zero exactly when its square root is, so
   // the test needs no square root.
-  const double shrmag2 = sx * sx + sy * sy + sz * sz;
+  t.shrmag2 = sx * sx + sy * sy + sz * sz;
   if constexpr (Update) {
     const double rsht = (sx * dx + sy * dy + sz * dz) * rsqinv;
     sx -= dx * rsht;
     sy -= dy * rsht;
     sz -= dz * rsht;
   }
+  t.sx = sx;
+  t.sy = sy;
+  t.sz = sz;
 
-  const double damp_t = c.m_eff * p.gamma_t;
+  t.damp_t = c.m_eff * p.gamma_t;
   const double minus_ph = -polyhertz;
-  double fsx = (sx * p.k_t + vtrx * damp_t) * minus_ph;
-  double fsy = (sy * p.k_t + vtry * damp_t) * minus_ph;
-  double fsz = (sz * p.k_t + vtrz * damp_t) * minus_ph;
+  t.fsx = (sx * p.k_t + t.vtrx * t.damp_t) * minus_ph;
+  t.fsy = (sy * p.k_t + t.vtry * t.damp_t) * minus_ph;
+  t.fsz = (sz * p.k_t + t.vtrz * t.damp_t) * minus_ph;
+}
 
-  const double fs_mag = std::sqrt(fsx * fsx + fsy * fsy + fsz * fsz);
-  const double fn_cap = p.mu * std::fabs(ccel * r);
+template <bool Update>
+[[gnu::always_inline]] inline void hertz_trial(const LaneContact& c, const ContactParams& p, double dt, double s_x,
+                                               double s_y, double s_z, LaneTrial& t) {
+  hertz_trial_from<Update>(c, hertz_roots(c), p, dt, s_x, s_y, s_z, t);
+}
+/// hertz_lane's second half: the Coulomb cap on the trial force, then the results. Its inputs
+/// are the trial and, of the contact, del = (dx, dy, dz) and r.
+[[gnu::always_inline]] inline void hertz_cap(double dx, double dy, double dz, double r, const LaneTrial& t,
+                                             const ContactParams& p, LaneResult& o) {
+  const double fs_mag = std::sqrt(t.fsx * t.fsx + t.fsy * t.fsy + t.fsz * t.fsz);
+  const double fn_cap = p.mu * std::fabs(t.ccel * r);
   const bool slide = fs_mag > fn_cap;
-  const bool rescale = slide && shrmag2 != 0.0;
+  const bool rescale = slide && t.shrmag2 != 0.0;
   const double ratio = fn_cap / fs_mag;
-  const double dash_scale = damp_t / p.k_t;
-  const double dashx = vtrx * dash_scale, dashy = vtry * dash_scale, dashz = vtrz * dash_scale;
-  o.sx = rescale ? (sx + dashx) * ratio - dashx : sx;
-  o.sy = rescale ? (sy + dashy) * ratio - dashy : sy;
-  o.sz = rescale ? (sz + dashz) * ratio - dashz : sz;
-  fsx = slide ? (rescale ? fsx * ratio : 0.0) : fsx;
-  fsy = slide ? (rescale ? fsy * ratio : 0.0) : fsy;
-  fsz = slide ? (rescale ? fsz * ratio : 0.0) : fsz;
+  const double dash_scale = t.damp_t / p.k_t;
+  const double dashx = t.vtrx * dash_scale, dashy = t.vtry * dash_scale, dashz = t.vtrz * dash_scale;
+  o.sx = rescale ? (t.sx + dashx) * ratio - dashx : t.sx;
+  o.sy = rescale ? (t.sy + dashy) * ratio - dashy : t.sy;
+  o.sz = rescale ? (t.sz + dashz) * ratio - dashz : t.sz;
+  const double fsx = slide ? (rescale ? t.fsx * ratio : 0.0) : t.fsx;
+  const double fsy = slide ? (rescale ? t.fsy * ratio : 0.0) : t.fsy;
+  const double fsz = slide ? (rescale ? t.fsz * ratio : 0.0) : t.fsz;
 
-  o.fx = dx * ccel + fsx;
-  o.fy = dy * ccel + fsy;
-  o.fz = dz * ccel + fsz;
-  o.tx = (dy * fsz - dz * fsy) * rinv;
-  o.ty = (dz * fsx - dx * fsz) * rinv;
-  o.tz = (dx * fsy - dy * fsx) * rinv;
+  o.fx = dx * t.ccel + fsx;
+  o.fy = dy * t.ccel + fsy;
+  o.fz = dz * t.ccel + fsz;
+  o.tx = (dy * fsz - dz * fsy) * t.rinv;
+  o.ty = (dz * fsx - dx * fsz) * t.rinv;
+  o.tz = (dx * fsy - dy * fsx) * t.rinv;
+}
+
+/// The law, written once: branch-free, one contact per call, so that the same statements serve a
+/// scalar call (hertz_history, the walls) and the vector lanes of engine/pair_forces.cpp, which
+/// call it inside `omp simd` loops where the compiler turns its selects into blends (the pair
+/// pass calls its two halves in two loops). Update false: a setup evaluation (history neither
+/// accumulated nor projected, as LAMMPS). History in and out through o.sx..sz.
+template <bool Update>
+[[gnu::always_inline]] inline void hertz_lane(const LaneContact& c, const ContactParams& p, double dt, LaneResult& o) {
+  LaneTrial t;
+  hertz_trial<Update>(c, p, dt, o.sx, o.sy, o.sz, t);
+  hertz_cap(c.dx, c.dy, c.dz, c.r, t, p, o);
 }
 
 /// The law for one contact in vectors, shared by pairs and walls (hertz_lane's statements).

@@ -36,6 +36,11 @@ struct Block : StagedLaw {
   // Staged geometry: separation x_i - x_j, R_i + R_j, R_eff (v_i - v_j and R_i omega_i +
   // R_j omega_j in StagedLaw).
   alignas(64) double dx[kBlock], dy[kBlock], dz[kBlock], radsum[kBlock], r_eff[kBlock];
+  // What the law's three loops hand on (pair_roots, pair_trial, pair_cap): |del|, whether the
+  // pair touches (1 or 0), the overlap, the roots, and the trial (its history in sx, sy, sz).
+  alignas(64) double r[kBlock], touching[kBlock], overlap[kBlock], polyhertz[kBlock];
+  alignas(64) double rinv[kBlock], ccel[kBlock], vtrx[kBlock], vtry[kBlock], vtrz[kBlock], shrmag2[kBlock];
+  alignas(64) double damp_t[kBlock], fsx[kBlock], fsy[kBlock], fsz[kBlock];
 };
 
 /// Staged inputs of one pair, in the operations and order of the scalar path (hertz_history and
@@ -65,6 +70,7 @@ struct Block : StagedLaw {
 // -Wuninitialized reports at every use (GCC bug 105593, fixed in GCC 13).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 /// Eight packed rows, picked by index, transposed into four vectors (one per row member).
 [[RODPULL_AVX512_TARGET gnu::always_inline]] inline void load_transposed(const PackedRow* rows,
                                                                          const std::uint32_t* idx, __m512d& a,
@@ -121,7 +127,11 @@ struct Block : StagedLaw {
 /// sum_block assembled each pair's results from scalars and restarted its running sum at each
 /// new first partner behind a branch that the varying number of pairs made unpredictable (the
 /// full bed: ~40 % of the pair pass's samples). The running sum restarts by a blend instead.
-[[RODPULL_AVX512_TARGET]] void sum_rows(const PairPass& pp, std::size_t k0, std::size_t nb, const Block& blk) {
+/// Inside: every partner of the block's pairs lies in [sum_lo, sum_hi), so no pair needs the
+/// two tests of its partners (on 1 thread, every block).
+template <bool Inside>
+[[RODPULL_AVX512_TARGET gnu::always_inline]] inline void sum_rows(const PairPass& pp, std::size_t k0, std::size_t nb,
+                                                                  const Block& blk) {
   PairSums* const sums = pp.sums;
   const std::size_t lo = pp.sum_lo, hi = pp.sum_hi;
   const std::uint32_t* const first = pp.first + k0;
@@ -157,7 +167,7 @@ struct Block : StagedLaw {
     const std::size_t lanes = nb - b < kLanes ? nb - b : kLanes;
     for (std::size_t l = 0; l < lanes; ++l) {
       const std::uint32_t i = first[b + l], j = second[b + l];
-      if (j >= lo && j < hi) {
+      if (Inside || (j >= lo && j < hi)) {
         double* s = &sums[j].force.x;
         _mm512_store_pd(s, _mm512_add_pd(_mm512_load_pd(s), _mm512_xor_pd(row[l], flip)));
       }
@@ -174,9 +184,18 @@ struct Block : StagedLaw {
       __m512d start = _mm512_load_pd(reinterpret_cast<const double*>(from));
       asm("" : "+v"(start));
       run = _mm512_add_pd(_mm512_mask_blend_pd(static_cast<__mmask8>(~keep), start, run), row[l]);
-      if (i >= lo && i < hi) _mm512_store_pd(&sums[i].force.x, run);
+      if (Inside || (i >= lo && i < hi)) _mm512_store_pd(&sums[i].force.x, run);
     }
   }
+}
+/// sum_rows for a block, its partners tested only where some of them lie outside the sums'
+/// range (block_reaches_outside).
+[[RODPULL_AVX512_TARGET]] void sum_block_rows(const PairPass& pp, std::size_t k0, std::size_t nb, const Block& blk,
+                                              bool outside) {
+  if (outside)
+    sum_rows<false>(pp, k0, nb, blk);
+  else
+    sum_rows<true>(pp, k0, nb, blk);
 }
 #pragma GCC diagnostic pop
 #endif
@@ -195,7 +214,7 @@ struct Block : StagedLaw {
   o.tz = touching ? o.tz : 0.0;
 }
 
-/// The law on lane b of a staged block (the pairs' or the walls'), c's geometry and mass already
+/// The law on lane b of a staged block of wall contacts, c's geometry and mass already
 /// set: history in from the block, history and results out to it, zero off contact.
 template <bool Update>
 [[gnu::always_inline]] inline void law_on_lane(LaneContact& c, bool touching, const ContactParams& law, double dt,
@@ -223,9 +242,9 @@ template <bool Update>
   blk.tz[b] = o.tz;
 }
 
-template <bool Update>
-[[gnu::always_inline]] inline void pair_body(const PairPass& pp, std::size_t k, Block& blk, std::size_t b) {
-  LaneContact c;
+/// A pair's geometry from the staged block: its distance, whether it touches, and its overlap.
+[[gnu::always_inline]] inline bool pair_contact(const PairPass& pp, std::size_t k, const Block& blk, std::size_t b,
+                                                LaneContact& c) {
   c.dx = blk.dx[b];
   c.dy = blk.dy[b];
   c.dz = blk.dz[b];
@@ -238,7 +257,74 @@ template <bool Update>
   c.overlap = touching ? radsum - c.r : 0.0;
   c.r_eff = blk.r_eff[b];
   c.m_eff = pp.m_eff[k];
-  law_on_lane<Update>(c, touching, pp.law, pp.dt, blk, b);
+  return touching;
+}
+
+/// The law's roots on lane b (hertz_roots), into the block, with the pair's geometry.
+[[gnu::always_inline]] inline void pair_roots(const PairPass& pp, std::size_t k, Block& blk, std::size_t b) {
+  LaneContact c;
+  const bool touching = pair_contact(pp, k, blk, b, c);
+  const LaneRoots roots = hertz_roots(c);
+  blk.r[b] = c.r;
+  blk.touching[b] = touching ? 1.0 : 0.0;
+  blk.overlap[b] = c.overlap;
+  blk.rinv[b] = roots.rinv;
+  blk.polyhertz[b] = roots.polyhertz;
+}
+
+/// The law's first half on lane b (hertz_trial_from its roots), into the block.
+template <bool Update>
+[[gnu::always_inline]] inline void pair_trial(const PairPass& pp, std::size_t k, Block& blk, std::size_t b) {
+  LaneContact c;
+  c.dx = blk.dx[b];
+  c.dy = blk.dy[b];
+  c.dz = blk.dz[b];
+  c.r = blk.r[b];
+  c.overlap = blk.overlap[b];
+  c.r_eff = blk.r_eff[b];
+  c.m_eff = pp.m_eff[k];
+  c.vrx = blk.vx[b];
+  c.vry = blk.vy[b];
+  c.vrz = blk.vz[b];
+  c.wsx = blk.wx[b];
+  c.wsy = blk.wy[b];
+  c.wsz = blk.wz[b];
+  LaneTrial t;
+  hertz_trial_from<Update>(c, {blk.rinv[b], blk.polyhertz[b]}, pp.law, pp.dt, blk.sx[b], blk.sy[b], blk.sz[b], t);
+  blk.ccel[b] = t.ccel;
+  blk.vtrx[b] = t.vtrx;
+  blk.vtry[b] = t.vtry;
+  blk.vtrz[b] = t.vtrz;
+  blk.sx[b] = t.sx;
+  blk.sy[b] = t.sy;
+  blk.sz[b] = t.sz;
+  blk.shrmag2[b] = t.shrmag2;
+  blk.damp_t[b] = t.damp_t;
+  blk.fsx[b] = t.fsx;
+  blk.fsy[b] = t.fsy;
+  blk.fsz[b] = t.fsz;
+}
+
+[[gnu::always_inline]] inline LaneTrial trial_of(const Block& blk, std::size_t b) {
+  return {blk.rinv[b], blk.ccel[b],    blk.vtrx[b],   blk.vtry[b], blk.vtrz[b], blk.sx[b], blk.sy[b],
+          blk.sz[b],   blk.shrmag2[b], blk.damp_t[b], blk.fsx[b],  blk.fsy[b],  blk.fsz[b]};
+}
+
+/// The law's second half on lane b (hertz_cap), from the block's trial: the history and the
+/// results, zero off contact.
+[[gnu::always_inline]] inline void pair_cap(const PairPass& pp, Block& blk, std::size_t b) {
+  LaneResult o;
+  hertz_cap(blk.dx[b], blk.dy[b], blk.dz[b], blk.r[b], trial_of(blk, b), pp.law, o);
+  keep_if(blk.touching[b] != 0.0, o);
+  blk.sx[b] = o.sx;
+  blk.sy[b] = o.sy;
+  blk.sz[b] = o.sz;
+  blk.fx[b] = o.fx;
+  blk.fy[b] = o.fy;
+  blk.fz[b] = o.fz;
+  blk.tx[b] = o.tx;
+  blk.ty[b] = o.ty;
+  blk.tz[b] = o.tz;
 }
 
 /// The first partner whose sums a pair pass is forming (PairPass::sums): pairs come sorted
@@ -259,13 +345,14 @@ struct RunningSum {
   return pp.store_results || i < pp.sum_lo || j >= pp.sum_hi;
 }
 
-/// Whether any pair of block [k0, k0 + nb) keeps its results (keeps_results). A pass that forms
-/// the sums of all but its halo keeps only the halo's pairs and those reaching above its range:
-/// pairs come sorted by first partner, so the block's first pair and its largest second partner
-/// decide, and most blocks skip the per-pair test (1 thread: every block; it was ~3 % of the full
-/// bed's step).
-[[gnu::always_inline]] inline bool block_keeps_results(const PairPass& pp, std::size_t k0, std::size_t nb) {
-  if (pp.store_results || pp.first[k0] < pp.sum_lo) return true;
+/// Whether a partner of some pair of block [k0, k0 + nb) lies outside the sums' range [sum_lo,
+/// sum_hi): pairs come sorted by first partner, so the block's first pair and its largest second
+/// partner decide. Only such a block keeps results in a pass that stores only the halos'
+/// (keeps_results), and only its pairs need their partners tested in the sums: in a pass that
+/// forms the sums of all but its halo, most blocks skip both (1 thread: every block; the per-pair
+/// test of the results was ~3 % of the full bed's step).
+[[gnu::always_inline]] inline bool block_reaches_outside(const PairPass& pp, std::size_t k0, std::size_t nb) {
+  if (pp.first[k0] < pp.sum_lo) return true;
   std::uint32_t top = 0;
   for (std::size_t b = 0; b < nb; ++b) top = std::max(top, pp.second[k0 + b]);
   return top >= pp.sum_hi;
@@ -381,22 +468,31 @@ template <bool Update, bool Avx512, bool Prefetch>
       blk.sy[b] = s.y;
       blk.sz[b] = s.z;
     }
+    // The law in three loops (its roots, the trial, the cap). In one loop the law was a chain of
+    // three square roots and two divisions in a row, ~155 instructions a vector, and the core
+    // overlapped about one vector's chain; in three, each loop's chain is a third as long and
+    // its vectors overlap (same operations, same bits; bench/ENGINE.md).
 #pragma omp simd
-    for (std::size_t b = 0; b < nb; ++b) pair_body<Update>(pp, k0 + b, blk, b);
+    for (std::size_t b = 0; b < nb; ++b) pair_roots(pp, k0 + b, blk, b);
+#pragma omp simd
+    for (std::size_t b = 0; b < nb; ++b) pair_trial<Update>(pp, k0 + b, blk, b);
+#pragma omp simd
+    for (std::size_t b = 0; b < nb; ++b) pair_cap(pp, blk, b);
     for (std::size_t b = 0; b < nb; ++b) {
       pp.shear[k0 + b] = {blk.sx[b], blk.sy[b], blk.sz[b]};
     }
     if (pp.sums != nullptr) {
       if constexpr (Avx512) {
 #if defined(__x86_64__)
-        if (block_keeps_results(pp, k0, nb)) {
+        const bool outside = block_reaches_outside(pp, k0, nb);
+        if (outside || pp.store_results) {
           for (std::size_t b = 0; b < nb; ++b) {
             if (!keeps_results(pp, pp.first[k0 + b], pp.second[k0 + b])) continue;
             pp.force[k0 + b] = {blk.fx[b], blk.fy[b], blk.fz[b]};
             pp.n_cross_ft[k0 + b] = {blk.tx[b], blk.ty[b], blk.tz[b]};
           }
         }
-        sum_rows(pp, k0, nb, blk);
+        sum_block_rows(pp, k0, nb, blk, outside);
 #endif
       } else {
         sum_block(pp, k0, nb, blk, run);
