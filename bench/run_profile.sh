@@ -53,7 +53,7 @@ info = dict(l.split(None, 1) for l in open(out) if " " in l.strip())
 # Simulation::compute_forces; both names are matched, so older engines profile alike.
 phases = [
     ("pair pass: contact law", r"pairs_avx512|pairs_portable"),
-    ("pair pass: the pair sums (AVX-512 rows)", r"sum_rows"),
+    ("pair pass: the pair sums (AVX-512 rows)", r"sum_rows|sum_block_rows"),
     ("pair pass: staging the rows (loads, transposes)", r"stage_lanes|stage_pair"),
     ("wall pass (contacts of the wall candidates)", r"walls_any"),
     ("per-particle pass (pair sums, wall results, gravity, 2nd half-kick; in a step nobody "

@@ -214,6 +214,20 @@ template <bool Inside>
   o.tz = touching ? o.tz : 0.0;
 }
 
+/// A lane's history and results into its block, zero off contact.
+[[gnu::always_inline]] inline void store_lane(bool touching, LaneResult& o, StagedLaw& blk, std::size_t b) {
+  keep_if(touching, o);
+  blk.sx[b] = o.sx;
+  blk.sy[b] = o.sy;
+  blk.sz[b] = o.sz;
+  blk.fx[b] = o.fx;
+  blk.fy[b] = o.fy;
+  blk.fz[b] = o.fz;
+  blk.tx[b] = o.tx;
+  blk.ty[b] = o.ty;
+  blk.tz[b] = o.tz;
+}
+
 /// The law on lane b of a staged block of wall contacts, c's geometry and mass already
 /// set: history in from the block, history and results out to it, zero off contact.
 template <bool Update>
@@ -230,16 +244,7 @@ template <bool Update>
   o.sy = blk.sy[b];
   o.sz = blk.sz[b];
   hertz_lane<Update>(c, law, dt, o);
-  keep_if(touching, o);
-  blk.sx[b] = o.sx;
-  blk.sy[b] = o.sy;
-  blk.sz[b] = o.sz;
-  blk.fx[b] = o.fx;
-  blk.fy[b] = o.fy;
-  blk.fz[b] = o.fz;
-  blk.tx[b] = o.tx;
-  blk.ty[b] = o.ty;
-  blk.tz[b] = o.tz;
+  store_lane(touching, o, blk, b);
 }
 
 /// A pair's geometry from the staged block: its distance, whether it touches, and its overlap.
@@ -315,16 +320,7 @@ template <bool Update>
 [[gnu::always_inline]] inline void pair_cap(const PairPass& pp, Block& blk, std::size_t b) {
   LaneResult o;
   hertz_cap(blk.dx[b], blk.dy[b], blk.dz[b], blk.r[b], trial_of(blk, b), pp.law, o);
-  keep_if(blk.touching[b] != 0.0, o);
-  blk.sx[b] = o.sx;
-  blk.sy[b] = o.sy;
-  blk.sz[b] = o.sz;
-  blk.fx[b] = o.fx;
-  blk.fy[b] = o.fy;
-  blk.fz[b] = o.fz;
-  blk.tx[b] = o.tx;
-  blk.ty[b] = o.ty;
-  blk.tz[b] = o.tz;
+  store_lane(blk.touching[b] != 0.0, o, blk, b);
 }
 
 /// The first partner whose sums a pair pass is forming (PairPass::sums): pairs come sorted
