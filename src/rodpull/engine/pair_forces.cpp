@@ -214,6 +214,16 @@ template <bool Inside>
   o.tz = touching ? o.tz : 0.0;
 }
 
+/// A lane's relative velocity and R omega sum from its block, as the law takes them.
+[[gnu::always_inline]] inline void load_motion(const StagedLaw& blk, std::size_t b, LaneContact& c) {
+  c.vrx = blk.vx[b];
+  c.vry = blk.vy[b];
+  c.vrz = blk.vz[b];
+  c.wsx = blk.wx[b];
+  c.wsy = blk.wy[b];
+  c.wsz = blk.wz[b];
+}
+
 /// A lane's history and results into its block, zero off contact.
 [[gnu::always_inline]] inline void store_lane(bool touching, LaneResult& o, StagedLaw& blk, std::size_t b) {
   keep_if(touching, o);
@@ -233,12 +243,7 @@ template <bool Inside>
 template <bool Update>
 [[gnu::always_inline]] inline void law_on_lane(LaneContact& c, bool touching, const ContactParams& law, double dt,
                                                StagedLaw& blk, std::size_t b) {
-  c.vrx = blk.vx[b];
-  c.vry = blk.vy[b];
-  c.vrz = blk.vz[b];
-  c.wsx = blk.wx[b];
-  c.wsy = blk.wy[b];
-  c.wsz = blk.wz[b];
+  load_motion(blk, b, c);
   LaneResult o;
   o.sx = blk.sx[b];
   o.sy = blk.sy[b];
@@ -288,12 +293,7 @@ template <bool Update>
   c.overlap = blk.overlap[b];
   c.r_eff = blk.r_eff[b];
   c.m_eff = pp.m_eff[k];
-  c.vrx = blk.vx[b];
-  c.vry = blk.vy[b];
-  c.vrz = blk.vz[b];
-  c.wsx = blk.wx[b];
-  c.wsy = blk.wy[b];
-  c.wsz = blk.wz[b];
+  load_motion(blk, b, c);
   LaneTrial t;
   hertz_trial_from<Update>(c, {blk.rinv[b], blk.polyhertz[b]}, pp.law, pp.dt, blk.sx[b], blk.sy[b], blk.sz[b], t);
   blk.ccel[b] = t.ccel;
