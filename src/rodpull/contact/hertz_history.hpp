@@ -29,15 +29,15 @@ struct ContactForce {
   Vec3 n_cross_ft;
 };
 
-/// The normal part of the law as LAMMPS forms it: F_n = ccel del, with
-///   ccel = (k_n delta / r - m_eff gamma_n v_n.del / r^2) sqrt(delta R_eff),
-/// damping included (physics.md §1.2). rinv = 1/r, rsqinv = 1/r^2; vnnr = v_rel . del.
-/// The same from polyhertz = sqrt(delta R_eff).
+/// hertz_normal_ccel from its root polyhertz = sqrt(delta R_eff), which hertz_lane forms once.
 inline double hertz_normal_ccel_from(double rinv, double rsqinv, double overlap, double polyhertz, double vnnr,
                                      double m_eff, const ContactParams& p) {
   const double damp = m_eff * p.gamma_n * vnnr * rsqinv;
   return (p.k_n * overlap * rinv - damp) * polyhertz;
 }
+/// The normal part of the law as LAMMPS forms it: F_n = ccel del, with
+///   ccel = (k_n delta / r - m_eff gamma_n v_n.del / r^2) sqrt(delta R_eff),
+/// damping included (physics.md §1.2). rinv = 1/r, rsqinv = 1/r^2; vnnr = v_rel . del.
 inline double hertz_normal_ccel(double rinv, double rsqinv, double overlap, double r_eff, double vnnr, double m_eff,
                                 const ContactParams& p) {
   return hertz_normal_ccel_from(rinv, rsqinv, overlap, std::sqrt(overlap * r_eff), vnnr, m_eff, p);
@@ -66,7 +66,8 @@ struct LaneRoots {
 [[gnu::always_inline]] inline LaneRoots hertz_roots(const LaneContact& c) {
   return {1.0 / c.r, std::sqrt(c.overlap * c.r_eff)};
 }
-/// hertz_trial from its roots (hertz_roots), which the pair pass forms in a loop of their own.
+/// The law's first half from its roots (hertz_roots), which the pair pass forms in a loop of
+/// their own.
 template <bool Update>
 [[gnu::always_inline]] inline void hertz_trial_from(const LaneContact& c, const LaneRoots& roots,
                                                     const ContactParams& p, double dt, double s_x, double s_y,
@@ -112,11 +113,6 @@ template <bool Update>
   t.fsz = (sz * p.k_t + t.vtrz * t.damp_t) * minus_ph;
 }
 
-template <bool Update>
-[[gnu::always_inline]] inline void hertz_trial(const LaneContact& c, const ContactParams& p, double dt, double s_x,
-                                               double s_y, double s_z, LaneTrial& t) {
-  hertz_trial_from<Update>(c, hertz_roots(c), p, dt, s_x, s_y, s_z, t);
-}
 /// hertz_lane's second half: the Coulomb cap on the trial force, then the results. Its inputs
 /// are the trial and, of the contact, del = (dx, dy, dz) and r.
 [[gnu::always_inline]] inline void hertz_cap(double dx, double dy, double dz, double r, const LaneTrial& t,
@@ -146,12 +142,12 @@ template <bool Update>
 /// The law, written once: branch-free, one contact per call, so that the same statements serve a
 /// scalar call (hertz_history, the walls) and the vector lanes of engine/pair_forces.cpp, which
 /// call it inside `omp simd` loops where the compiler turns its selects into blends (the pair
-/// pass calls its two halves in two loops). Update false: a setup evaluation (history neither
-/// accumulated nor projected, as LAMMPS). History in and out through o.sx..sz.
+/// pass runs its parts, hertz_roots, hertz_trial_from and hertz_cap, as three loops). Update false: a setup evaluation
+/// (history neither accumulated nor projected, as LAMMPS). History in and out through o.sx..sz.
 template <bool Update>
 [[gnu::always_inline]] inline void hertz_lane(const LaneContact& c, const ContactParams& p, double dt, LaneResult& o) {
   LaneTrial t;
-  hertz_trial<Update>(c, p, dt, o.sx, o.sy, o.sz, t);
+  hertz_trial_from<Update>(c, hertz_roots(c), p, dt, o.sx, o.sy, o.sz, t);
   hertz_cap(c.dx, c.dy, c.dz, c.r, t, p, o);
 }
 

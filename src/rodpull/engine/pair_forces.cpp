@@ -20,8 +20,9 @@ namespace {
 /// (x, y, z) storage would need gathers and scatters, which are slow.
 constexpr std::size_t kBlock = 64;
 constexpr std::size_t kLanes = 8;  // one AVX-512 vector of doubles
-/// How far ahead, in pairs, PairPass::prefetch asks for the second partners' rows: a block
-/// ahead did best on the full bed (bench/ENGINE.md, "Measured choices").
+/// How far ahead, in pairs, PairPass::prefetch asks for the pairs' history and effective masses:
+/// a block ahead did best on the full bed (bench/ENGINE.md, "Measured choices"). The second
+/// partners' rows are asked for up to the next block's largest second partner (PrefetchEdge).
 constexpr std::size_t kPrefetch = 64;
 constexpr std::size_t kCacheLine = 64;
 /// What the law reads and writes on every lane, pairs and walls alike: relative velocity, the
@@ -341,17 +342,21 @@ struct RunningSum {
   return pp.store_results || i < pp.sum_lo || j >= pp.sum_hi;
 }
 
+/// The largest second partner of pairs [k0, k1).
+[[gnu::always_inline]] inline std::uint32_t largest_second(const PairPass& pp, std::size_t k0, std::size_t k1) {
+  std::uint32_t top = 0;
+  for (std::size_t k = k0; k < k1; ++k) top = std::max(top, pp.second[k]);
+  return top;
+}
+
 /// Whether a partner of some pair of block [k0, k0 + nb) lies outside the sums' range [sum_lo,
 /// sum_hi): pairs come sorted by first partner, so the block's first pair and its largest second
-/// partner decide. Only such a block keeps results in a pass that stores only the halos'
+/// partner (`top`) decide. Only such a block keeps results in a pass that stores only the halos'
 /// (keeps_results), and only its pairs need their partners tested in the sums: in a pass that
 /// forms the sums of all but its halo, most blocks skip both (1 thread: every block; the per-pair
 /// test of the results was ~3 % of the full bed's step).
-[[gnu::always_inline]] inline bool block_reaches_outside(const PairPass& pp, std::size_t k0, std::size_t nb) {
-  if (pp.first[k0] < pp.sum_lo) return true;
-  std::uint32_t top = 0;
-  for (std::size_t b = 0; b < nb; ++b) top = std::max(top, pp.second[k0 + b]);
-  return top >= pp.sum_hi;
+[[gnu::always_inline]] inline bool block_reaches_outside(const PairPass& pp, std::size_t k0, std::uint32_t top) {
+  return pp.first[k0] < pp.sum_lo || top >= pp.sum_hi;
 }
 
 /// The block's results into the per-particle sums, in pair order, and into the pairs' slots
@@ -385,13 +390,6 @@ struct RunningSum {
 /// The leading edge of the second partners' rows that a pair pass has asked for (pair_loop).
 struct PrefetchEdge {
   std::size_t next = 0;  ///< the first particle not asked for
-  /// Starts at the first block's largest second partner: the rows below it were asked for by
-  /// the pass over the chunk before, whose edge reached past it.
-  void start(const PairPass& pp, std::size_t begin, std::size_t end) {
-    std::uint32_t top = 0;
-    for (std::size_t k = begin; k < std::min(end, begin + kBlock); ++k) top = std::max(top, pp.second[k]);
-    next = std::size_t{top} + 1;
-  }
   [[gnu::always_inline]] void advance_to(const PairPass& pp, std::uint32_t top) {
     // Rows are 32 bytes, two a line; a particle's sums fill one.
     constexpr std::size_t kRowsPerLine = kCacheLine / sizeof(PackedRow);
@@ -411,22 +409,25 @@ template <bool Update, bool Avx512, bool Prefetch>
 [[gnu::always_inline]] inline void pair_loop(const PairPass& pp, std::size_t begin, std::size_t end) {
   Block blk;
   RunningSum run;
-  PrefetchEdge edge;
-  if constexpr (Prefetch) edge.start(pp, begin, end);
+  // The largest second partner of the present block; found once per block, for the prefetches
+  // of the block before and for block_reaches_outside.
+  std::uint32_t top = largest_second(pp, begin, std::min(end, begin + kBlock));
+  // The first block's rows below its largest second partner were asked for by the pass over the
+  // chunk before, whose edge reached past it.
+  PrefetchEdge edge{std::size_t{top} + 1};
   for (std::size_t k0 = begin; k0 < end; k0 += kBlock) {
     const std::size_t nb = end - k0 < kBlock ? end - k0 : kBlock;
+    const std::size_t next0 = k0 + nb, next1 = std::min(end, next0 + kBlock);
+    const std::uint32_t top_next = largest_second(pp, next0, next1);
     if constexpr (Prefetch) {
       // The rows of the second partners a block ahead (PairPass::prefetch), asked for along
-      // their leading edge: every particle up to the largest second partner of the block
-      // ahead, each line once. Pairs come sorted by first partner, so the edge only moves up,
-      // and a second partner below it was asked for when the edge passed it (the window
-      // between the first partners and the edge, ~reach rows and sums, stays in L2). Where
-      // each pair asked for its partner's lines, four requests a pair, the requests were a
-      // seventh of the full bed's pair pass.
-      const std::size_t p0 = std::min(end, k0 + kPrefetch), p1 = std::min(end, k0 + kPrefetch + kBlock);
-      std::uint32_t top = 0;
-      for (std::size_t k = p0; k < p1; ++k) top = std::max(top, pp.second[k]);
-      if (p0 < p1) edge.advance_to(pp, top);
+      // their leading edge: every particle up to the largest second partner of the next block,
+      // each line once. Pairs come sorted by first partner, so the edge only moves up, and a
+      // second partner below it was asked for when the edge passed it (the window between the
+      // first partners and the edge, ~reach rows and sums, stays in L2). Where each pair asked
+      // for its partner's lines, four requests a pair, the requests were a seventh of the full
+      // bed's pair pass.
+      if (next0 < next1) edge.advance_to(pp, top_next);
       // The block's history and effective masses, also a block ahead. They are read in
       // sequence, but the profile put a fifth of the law's samples on the first loads of the
       // history's lines: with the rows' requests and the results' stores the hardware does not
@@ -480,7 +481,7 @@ template <bool Update, bool Avx512, bool Prefetch>
     if (pp.sums != nullptr) {
       if constexpr (Avx512) {
 #if defined(__x86_64__)
-        const bool outside = block_reaches_outside(pp, k0, nb);
+        const bool outside = block_reaches_outside(pp, k0, top);
         if (outside || pp.store_results) {
           for (std::size_t b = 0; b < nb; ++b) {
             if (!keeps_results(pp, pp.first[k0 + b], pp.second[k0 + b])) continue;
@@ -499,6 +500,7 @@ template <bool Update, bool Avx512, bool Prefetch>
         pp.n_cross_ft[k0 + b] = {blk.tx[b], blk.ty[b], blk.tz[b]};
       }
     }
+    top = top_next;
   }
   if (pp.sums != nullptr) flush(pp, run);
 }
