@@ -253,9 +253,10 @@ template <bool Update>
   store_lane(touching, o, blk, b);
 }
 
-/// A pair's geometry from the staged block: its distance, whether it touches, and its overlap.
-[[gnu::always_inline]] inline bool pair_contact(const PairPass& pp, std::size_t k, const Block& blk, std::size_t b,
-                                                LaneContact& c) {
+/// The law's roots on lane b (hertz_roots), into the block, with the pair's geometry: its
+/// distance, whether it touches, and its overlap.
+[[gnu::always_inline]] inline void pair_roots(Block& blk, std::size_t b) {
+  LaneContact c{};
   c.dx = blk.dx[b];
   c.dy = blk.dy[b];
   c.dz = blk.dz[b];
@@ -267,14 +268,6 @@ template <bool Update>
   // are discarded at the end.
   c.overlap = touching ? radsum - c.r : 0.0;
   c.r_eff = blk.r_eff[b];
-  c.m_eff = pp.m_eff[k];
-  return touching;
-}
-
-/// The law's roots on lane b (hertz_roots), into the block, with the pair's geometry.
-[[gnu::always_inline]] inline void pair_roots(const PairPass& pp, std::size_t k, Block& blk, std::size_t b) {
-  LaneContact c;
-  const bool touching = pair_contact(pp, k, blk, b, c);
   const LaneRoots roots = hertz_roots(c);
   blk.r[b] = c.r;
   blk.touching[b] = touching ? 1.0 : 0.0;
@@ -286,13 +279,12 @@ template <bool Update>
 /// The law's first half on lane b (hertz_trial_from its roots), into the block.
 template <bool Update>
 [[gnu::always_inline]] inline void pair_trial(const PairPass& pp, std::size_t k, Block& blk, std::size_t b) {
-  LaneContact c;
+  // What hertz_trial_from reads: |del| and R_eff went into the roots.
+  LaneContact c{};
   c.dx = blk.dx[b];
   c.dy = blk.dy[b];
   c.dz = blk.dz[b];
-  c.r = blk.r[b];
   c.overlap = blk.overlap[b];
-  c.r_eff = blk.r_eff[b];
   c.m_eff = pp.m_eff[k];
   load_motion(blk, b, c);
   LaneTrial t;
@@ -470,7 +462,7 @@ template <bool Update, bool Avx512, bool Prefetch>
     // overlapped about one vector's chain; in three, each loop's chain is a third as long and
     // its vectors overlap (same operations, same bits; bench/ENGINE.md).
 #pragma omp simd
-    for (std::size_t b = 0; b < nb; ++b) pair_roots(pp, k0 + b, blk, b);
+    for (std::size_t b = 0; b < nb; ++b) pair_roots(blk, b);
 #pragma omp simd
     for (std::size_t b = 0; b < nb; ++b) pair_trial<Update>(pp, k0 + b, blk, b);
 #pragma omp simd
