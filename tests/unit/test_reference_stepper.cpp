@@ -6,6 +6,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -53,6 +54,42 @@ ParticleStore cup_with_rod(SimulationConfig& cfg) {
   return p;
 }
 
+/// A column of ~2,900 grains, 24 a layer, thrown at each other, at the wall, the floor and a
+/// rod of 20 mm on the axis: taller than a thread's ring of pair sums (a chunk of 1,024
+/// particles plus a cross-section; FusedForces), so that the ring wraps around several times
+/// in a step.
+ParticleStore column_with_rod(SimulationConfig& cfg) {
+  cfg = bare_config();
+  cfg.gravity = {0.0, 0.0, -paper::gravity_m_s2};
+  cfg.container.radius = 6.0e-3;
+  cfg.container.has_floor = true;
+  cfg.container.floor_z = 0.0;
+  cfg.skin = 0.1e-3;
+  ParticleStore p;
+  RodSpec rod;
+  rod.bottom_z = 0.5e-3;
+  rod.length = 20.0e-3;
+  ParticleId id = 0;
+  for (const Vec3& c : rod_sphere_centres(rod))
+    p.add(id++, Species::rod, 0.5 * rod.sphere_diameter, paper::density_kg_m3, c, true);
+  Rng rng(23);
+  constexpr double spacing = 1.7e-3;
+  for (int layer = 0; layer < 120; ++layer) {
+    for (int a = -3; a <= 3; ++a) {
+      for (int b = -3; b <= 3; ++b) {
+        const double x = spacing * (a + 0.25 * (layer % 2)), y = spacing * (b + 0.25 * (layer % 3));
+        const double rr = std::hypot(x, y);
+        if (rr < 1.4e-3 || rr > 5.1e-3) continue;  // clear of the rod and of the wall
+        const std::size_t q = p.add(id++, Species::grain, 0.8e-3 * rng.uniform(0.9, 1.0), paper::density_kg_m3,
+                                    Vec3{x, y, 1.0e-3 + spacing * layer});
+        p.v[q] = {rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.6) - (layer == 0 ? 0.6 : 0.0)};
+        p.omega[q] = {rng.uniform(-30, 30), rng.uniform(-30, 30), rng.uniform(-30, 30)};
+      }
+    }
+  }
+  return p;
+}
+
 struct Deviation {
   double x = 0.0, v = 0.0, f = 0.0, rod = 0.0;
 };
@@ -76,13 +113,15 @@ Deviation compare(const Simulation& sim, const ReferenceStepper& ref) {
   return d;
 }
 
-/// Simulation and ReferenceStepper side by side for 8,000 steps (the rod at rest, then pulled
-/// up), on 1 and 2 threads, with the container shaken as `shaking` says (or at rest) and gas
-/// flowing through it as `gas` says (or none).
-void expect_step_does_what_the_written_out_step_does(const Vibration& shaking, const GasFlow& gas = {}) {
+/// Simulation and ReferenceStepper side by side for `steps` steps (the rod at rest, then pulled
+/// up from the half), on 1 and 2 threads, with the container shaken as `shaking` says (or at
+/// rest) and gas flowing through it as `gas` says (or none), on the bed that `bed` makes.
+void expect_step_does_what_the_written_out_step_does(const Vibration& shaking, const GasFlow& gas = {},
+                                                     ParticleStore (*bed)(SimulationConfig&) = cup_with_rod,
+                                                     int steps = 8000) {
   for (const int threads : {1, 2}) {
     SimulationConfig cfg;
-    const ParticleStore p = cup_with_rod(cfg);
+    const ParticleStore p = bed(cfg);
     cfg.container.vibration = shaking;
     cfg.gas = gas;
     omp_set_num_threads(threads);
@@ -94,8 +133,8 @@ void expect_step_does_what_the_written_out_step_does(const Vibration& shaking, c
     double moved = 0.0;
     bool rod = false, side = false, floor = false;  // what the run touched, at the compared steps
     Deviation worst;
-    for (int k = 0; k < 8000; ++k) {
-      if (k == 4000) {
+    for (int k = 0; k < steps; ++k) {
+      if (k == steps / 2) {
         sim.set_kinematic_velocity({0.0, 0.0, 0.05});
         ref.set_kinematic_velocity({0.0, 0.0, 0.05});
       }
@@ -171,6 +210,22 @@ TEST(ReferenceStepper, GasFlowingUpThroughTheCup) {
 
 TEST(ReferenceStepper, ShakenContainerHorizontally) {
   expect_step_does_what_the_written_out_step_does(cup_shaking(VibrationAxis::horizontal));
+}
+
+// Each thread forms its pair sums in a ring of rows a chunk and a cross-section long
+// (FusedForces); a column of many chunks wraps it several times a step.
+TEST(ReferenceStepper, ColumnLongerThanTheRingOfPairSums) {
+  SimulationConfig cfg;
+  const ParticleStore p = column_with_rod(cfg);
+  Simulation sim(cfg, p);
+  sim.setup();
+  const PairList& pl = sim.neighbors().pairs();
+  std::uint32_t reach = 0;
+  for (std::size_t k = 0; k < pl.first.size(); ++k) reach = std::max(reach, pl.second[k] - pl.first[k]);
+  // The ring's rows: the next power of two from a chunk of 1,024 plus the reach.
+  ASSERT_GT(p.size(), std::bit_ceil(1024u + reach + 1u) + 512u)
+      << "the column must be longer than the ring (reach " << reach << ")";
+  expect_step_does_what_the_written_out_step_does(Vibration{}, GasFlow{}, column_with_rod, 800);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "rodpull/engine/fused_forces.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cstring>
 #include <type_traits>
 #include <utility>
@@ -15,6 +16,15 @@ namespace {
 /// Particles per chunk of the pair pass whose wall contacts follow it (evaluate): the chunk's
 /// rows, 96 bytes a particle, stay in the L2.
 constexpr std::size_t kWallChunk = 1024;
+/// Rows of each thread's ring of pair sums (PairPass::sums_mask). A particle's sums live from the
+/// first pair that adds to them, whose first partner lies at most `reach` below it, to the end
+/// of that partner's chunk, where the per-particle pass reads and zeroes them: at most a chunk
+/// plus `reach` particles at a time. An array over the bed streamed its 64-byte rows in and out
+/// of memory every step in a bed larger than the caches; the ring stays in the L2. A power of
+/// two (the mask), and so a multiple of kWallChunk: a chunk starts at a multiple of it from the
+/// thread's first particle, and none wraps around the ring (the per-particle pass reads eight
+/// consecutive particles' sums as eight consecutive rows).
+std::size_t sums_ring_rows(std::size_t reach) { return std::bit_ceil(kWallChunk + reach + 1); }
 /// Beds from which the pair pass, the kick-drift pass and the finishing pass (its x_build) ask
 /// for their inputs ahead: where the rows (96 bytes a particle) exceed the L2 of the cores we
 /// measured on (1 MiB) by half again: gains at 51,546 and 394,100 particles, a loss at 4,348
@@ -147,8 +157,11 @@ FusedForces::Outcome FusedForces::evaluate(const EngineState& s, const Request& 
   const std::size_t n = p.size();
   packed_.resize(n);
   const bool sums_in_pass = n >= cfg.pair_sums_from;
-  // Zero between passes: the per-particle pass zeroes the sums it reads.
-  if (sums_in_pass && pair_sums_.size() != n) pair_sums_.assign(n, PairSums{});
+  // Each thread's ring of sums (SumsRing below), zero between passes: the per-particle pass
+  // zeroes the sums it reads.
+  const std::size_t ring = sums_ring_rows(plan_.reach);
+  const std::size_t rings = static_cast<std::size_t>(std::max(1, thread_count()));
+  if (sums_in_pass && pair_sums_.size() != rings * ring) pair_sums_.assign(rings * ring, PairSums{});
   const PairPass pass{pl.first.data(),
                       pl.second.data(),
                       plan_.m_eff.data(),
@@ -226,14 +239,15 @@ FusedForces::Outcome FusedForces::evaluate(const EngineState& s, const Request& 
   // the slot names it). Instantiated apart for a step (Step true) and for an evaluation outside
   // one, and inlined into finish_range's loops: called once per particle, it loaded each of its
   // captured references anew for every particle (8 % of the small bed's step).
-  const auto finish_particle = [&](auto step, auto summed, std::size_t i, std::size_t& side_slot,
+  const auto finish_particle = [&](const FinishPass& fin, auto step, auto summed, std::size_t i, std::size_t& side_slot,
                                    std::size_t& floor_slot) __attribute__((always_inline)) {
     constexpr bool Step = decltype(step)::value;
     Vec3 f{}, t{};
     if constexpr (decltype(summed)::value) {
-      f = pair_sums_[i].force;
-      t = pair_sums_[i].n_cross_ft;
-      pair_sums_[i] = {};  // zero for the next pass
+      PairSums& sum = fin.sum(i);
+      f = sum.force;
+      t = sum.n_cross_ft;
+      sum = {};  // zero for the next pass
     } else {
       // The order of the pair pass's sums (PairPass::sums): second-partner pairs first.
       for (std::uint32_t r = pl.rev_offset[i]; r < pl.rev_offset[i + 1]; ++r) {
@@ -247,9 +261,9 @@ FusedForces::Outcome FusedForces::evaluate(const EngineState& s, const Request& 
       }
     }
     if constexpr (Step) {
-      finish_one_in_step(finishing, i, f, t, side_slot, floor_slot);
+      finish_one_in_step(fin, i, f, t, side_slot, floor_slot);
     } else {
-      finish_one_particle(finishing, i, f, t, [&](Vec3& force, Vec3& torque) {
+      finish_one_particle(fin, i, f, t, [&](Vec3& force, Vec3& torque) {
         // An evaluation outside a step (setup, a refresh after the state was edited) checks
         // every grain.
         // A grain that is no wall candidate has no history with it (zero) and keeps none (the
@@ -283,17 +297,20 @@ FusedForces::Outcome FusedForces::evaluate(const EngineState& s, const Request& 
   // Particles [begin, end): `summed` those whose pair sums the pair pass formed, the others gather
   // their pairs' results. Not inlined (called once or twice a step), so that a profile tells the
   // per-particle pass from the waits in the region around it.
-  const auto finish_range = [&](auto summed, std::size_t begin, std::size_t end) __attribute__((noinline)) {
+  const auto finish_range = [&](const FinishPass& fin, auto summed, std::size_t begin, std::size_t end)
+      __attribute__((noinline)) {
     std::size_t side_slot = first_candidate(plan_.side_candidates, begin);
     std::size_t floor_slot = first_candidate(plan_.floor_candidates, begin);
     if (!update_history) {
-      for (std::size_t i = begin; i < end; ++i) finish_particle(std::false_type{}, summed, i, side_slot, floor_slot);
+      for (std::size_t i = begin; i < end; ++i)
+        finish_particle(fin, std::false_type{}, summed, i, side_slot, floor_slot);
     } else if constexpr (decltype(summed)::value) {
       // A step whose pair pass formed the sums: vectorised.
-      const Moved moved = finish_particles(finishing, begin, end);
+      const Moved moved = finish_particles(fin, begin, end);
       if (carry) add_moved_ahead(static_cast<std::size_t>(omp_get_thread_num()), moved);
     } else {
-      for (std::size_t i = begin; i < end; ++i) finish_particle(std::true_type{}, summed, i, side_slot, floor_slot);
+      for (std::size_t i = begin; i < end; ++i)
+        finish_particle(fin, std::true_type{}, summed, i, side_slot, floor_slot);
     }
   };
 
@@ -385,11 +402,17 @@ FusedForces::Outcome FusedForces::evaluate(const EngineState& s, const Request& 
       // this thread's: the per-particle pass then reads one sum for each, where it gathered
       // each pair's results, the second partners' from a cross-section of the bed below.
       PairPass mine = pass;
+      FinishPass my_finishing = finishing;
       if (sums_in_pass) {
-        mine.sums = pair_sums_.data();
+        mine.sums = pair_sums_.data() + me * ring;
         mine.sum_lo = halo_end;
         mine.sum_hi = hi;
+        mine.sums_base = lo;
+        mine.sums_mask = ring - 1;
         mine.store_results = results == PairResults::store;
+        my_finishing.sums = mine.sums;
+        my_finishing.sums_base = lo;
+        my_finishing.sums_mask = ring - 1;
       }
       // The pairs in chunks of particles, each followed by its wall contacts, which read rows the
       // pairs have just read: after the whole range a large bed's rows came from memory again
@@ -399,7 +422,9 @@ FusedForces::Outcome FusedForces::evaluate(const EngineState& s, const Request& 
       const auto& floor = plan_.floor_candidates;
       std::size_t side_at = first_candidate(side, lo), floor_at = first_candidate(floor, lo);
       for (std::size_t a = lo; a < hi;) {
-        const std::size_t b = update_history ? std::min(hi, a + kWallChunk) : hi;
+        // Chunks start at lo + a multiple of kWallChunk, so that none wraps around the ring of
+        // sums (SumsRing); a setup evaluation runs in chunks too, for the same reason.
+        const std::size_t b = std::min(hi, a + kWallChunk);
         evaluate_pairs(mine, pl.offset[a], pl.offset[b], update_history);
         if (update_history) {
           const std::size_t side_end = first_candidate(side, b), floor_end = first_candidate(floor, b);
@@ -413,9 +438,9 @@ FusedForces::Outcome FusedForces::evaluate(const EngineState& s, const Request& 
         // while their sums and rows are in the cache.
         if (b > halo_end) {
           if (sums_in_pass)
-            finish_range(std::true_type{}, std::max(a, halo_end), b);
+            finish_range(my_finishing, std::true_type{}, std::max(a, halo_end), b);
           else
-            finish_range(std::false_type{}, std::max(a, halo_end), b);
+            finish_range(my_finishing, std::false_type{}, std::max(a, halo_end), b);
         }
         a = b;
       }
@@ -426,7 +451,7 @@ FusedForces::Outcome FusedForces::evaluate(const EngineState& s, const Request& 
       // keep the others waiting at the region's end (on the small bed, a seventh of a
       // thread's particles). Each particle's sums are its own, whoever forms them.
       for_halo_share(nt, me, [&](std::size_t begin, std::size_t end) {
-        finish_range(std::false_type{}, begin, end);
+        finish_range(my_finishing, std::false_type{}, begin, end);
         if (carry) add_moved_ahead(me, drift_particles_apart(halo_drift, begin, end));
       });
       if (me < thread_busy_.size()) thread_busy_[me] += (t1 - t0) + (t3 - t2) + (omp_get_wtime() - t4);

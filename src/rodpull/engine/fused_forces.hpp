@@ -170,8 +170,10 @@ class FusedForces {
   } kick_;
   /// Positions, radii, velocities and spins in the layout of the pair pass.
   PackedParticles packed_;
-  /// Each particle's pair sums, formed by the pair pass for the particles above the threads'
-  /// halos (PairPass::sums), zero outside a force evaluation.
+  /// The pair sums the pair pass forms for the particles above the threads' halos
+  /// (PairPass::sums): one ring per thread (sums_ring_rows in fused_forces.cpp), thread t's
+  /// particle i at row (i - its first particle) mod the ring's size; zero outside a force
+  /// evaluation.
   std::vector<PairSums> pair_sums_;
   /// As thread_moved_, for what was drifted ahead: per thread the grains' and the rod's maxima.
   std::vector<double> thread_moved_ahead_;

@@ -83,6 +83,10 @@ struct WallResults {
 /// does not read x).
 struct FinishPass : ParticleArrays {
   PairSums* sums = nullptr;  ///< read, then zeroed for the next pair pass
+  /// As PairPass's: particle i's sums are sums[(i - sums_base) & sums_mask]. The AVX-512 body
+  /// reads eight consecutive particles' as eight consecutive rows, so [begin, end) must not wrap.
+  std::size_t sums_base = 0, sums_mask = ~std::size_t{0};
+  [[nodiscard]] PairSums& sum(std::size_t i) const { return sums[(i - sums_base) & sums_mask]; }
   WallResults side, floor;
   Vec3 gravity;
   double drag = 0.0;
