@@ -18,22 +18,30 @@
 namespace rodpull::test {
 namespace {
 
-/// Grains falling into a small cup around a short rod of the paper's spheres, with friction on
-/// every contact: pairs, rod contacts, the side wall and the floor all act within the run.
-ParticleStore cup_with_rod(SimulationConfig& cfg) {
+/// A cup of the given radius with a floor, under gravity, and a rod of the paper's spheres of
+/// the given length on its axis (cfg set for them; the grains are the caller's).
+ParticleStore cup_around_rod(SimulationConfig& cfg, double container_radius, double rod_length) {
   cfg = bare_config();
   cfg.gravity = {0.0, 0.0, -paper::gravity_m_s2};
-  cfg.container.radius = 3.2e-3;
+  cfg.container.radius = container_radius;
   cfg.container.has_floor = true;
   cfg.container.floor_z = 0.0;
   cfg.skin = 0.1e-3;
   ParticleStore p;
   RodSpec rod;
   rod.bottom_z = 0.5e-3;
-  rod.length = 5.0e-3;
+  rod.length = rod_length;
   ParticleId id = 0;
   for (const Vec3& c : rod_sphere_centres(rod))
     p.add(id++, Species::rod, 0.5 * rod.sphere_diameter, paper::density_kg_m3, c, true);
+  return p;
+}
+
+/// Grains falling into a small cup around a short rod of the paper's spheres, with friction on
+/// every contact: pairs, rod contacts, the side wall and the floor all act within the run.
+ParticleStore cup_with_rod(SimulationConfig& cfg) {
+  ParticleStore p = cup_around_rod(cfg, 3.2e-3, 5.0e-3);
+  auto id = static_cast<ParticleId>(p.size());
   Rng rng(11);
   // Layers of grains, inner rings next to the rod (thrown at it) and outer rings next to the
   // wall (thrown at it), one kind a layer, 1.7 mm apart: no overlaps at the start.
@@ -59,19 +67,8 @@ ParticleStore cup_with_rod(SimulationConfig& cfg) {
 /// particles plus a cross-section; FusedForces), so that the ring wraps around several times
 /// in a step.
 ParticleStore column_with_rod(SimulationConfig& cfg) {
-  cfg = bare_config();
-  cfg.gravity = {0.0, 0.0, -paper::gravity_m_s2};
-  cfg.container.radius = 6.0e-3;
-  cfg.container.has_floor = true;
-  cfg.container.floor_z = 0.0;
-  cfg.skin = 0.1e-3;
-  ParticleStore p;
-  RodSpec rod;
-  rod.bottom_z = 0.5e-3;
-  rod.length = 20.0e-3;
-  ParticleId id = 0;
-  for (const Vec3& c : rod_sphere_centres(rod))
-    p.add(id++, Species::rod, 0.5 * rod.sphere_diameter, paper::density_kg_m3, c, true);
+  ParticleStore p = cup_around_rod(cfg, 6.0e-3, 20.0e-3);
+  auto id = static_cast<ParticleId>(p.size());
   Rng rng(23);
   constexpr double spacing = 1.7e-3;
   for (int layer = 0; layer < 120; ++layer) {
