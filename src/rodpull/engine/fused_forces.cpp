@@ -157,7 +157,7 @@ FusedForces::Outcome FusedForces::evaluate(const EngineState& s, const Request& 
   const std::size_t n = p.size();
   packed_.resize(n);
   const bool sums_in_pass = n >= cfg.pair_sums_from;
-  // Each thread's ring of sums (SumsRing below), zero between passes: the per-particle pass
+  // Each thread's ring of sums (sums_ring_rows), zero between passes: the per-particle pass
   // zeroes the sums it reads.
   const std::size_t ring = sums_ring_rows(plan_.reach);
   const std::size_t rings = static_cast<std::size_t>(std::max(1, thread_count()));
@@ -423,7 +423,7 @@ FusedForces::Outcome FusedForces::evaluate(const EngineState& s, const Request& 
       std::size_t side_at = first_candidate(side, lo), floor_at = first_candidate(floor, lo);
       for (std::size_t a = lo; a < hi;) {
         // Chunks start at lo + a multiple of kWallChunk, so that none wraps around the ring of
-        // sums (SumsRing); a setup evaluation runs in chunks too, for the same reason.
+        // sums (sums_ring_rows); a setup evaluation runs in chunks too, for the same reason.
         const std::size_t b = std::min(hi, a + kWallChunk);
         evaluate_pairs(mine, pl.offset[a], pl.offset[b], update_history);
         if (update_history) {

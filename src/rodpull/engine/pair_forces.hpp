@@ -86,8 +86,8 @@ struct PairPass {
   /// this pass's range. Null: no sums.
   PairSums* sums = nullptr;
   std::size_t sum_lo = 0, sum_hi = 0;
-  /// Particle i's sums are sums[(i - sums_base) & sums_mask] (SumsRing); 0 and all ones: a
-  /// plain array.
+  /// Particle i's sums are sums[(i - sums_base) & sums_mask], a thread's ring in FusedForces;
+  /// 0 and all ones: a plain array.
   std::size_t sums_base = 0, sums_mask = ~std::size_t{0};
   [[nodiscard]] PairSums& sum(std::size_t i) const { return sums[(i - sums_base) & sums_mask]; }
   /// With sums: also store every pair's results in `force` and `n_cross_ft`. Without, only those
