@@ -178,7 +178,7 @@ void expect_sums_of_the_gather(PairPassFn evaluate) {
                   test::paper_law(),
                   paper::time_step(),
                   false};
-    pass.sums = sums;
+    pass.sums.rows = sums;
     pass.sum_lo = lo;
     pass.sum_hi = hi;
     pass.store_results = false;

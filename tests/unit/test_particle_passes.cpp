@@ -171,7 +171,7 @@ struct Finishing {
   FinishPass pass(double drag, bool second_kick) {
     FinishPass p;
     static_cast<ParticleArrays&>(p) = s.arrays();
-    p.sums = sums.data();
+    p.sums.rows = sums.data();
     p.side = {side.data(), side.size(), side_force.data(), side_ncf.data(), side_kept.data()};
     p.floor = {floor.data(), floor.size(), floor_force.data(), floor_ncf.data(), floor_kept.data()};
     p.gravity = {0.0, 0.0, -9.8};

@@ -16,7 +16,7 @@ namespace {
 /// Particles per chunk of the pair pass whose wall contacts follow it (evaluate): the chunk's
 /// rows, 96 bytes a particle, stay in the L2.
 constexpr std::size_t kWallChunk = 1024;
-/// Rows of each thread's ring of pair sums (PairPass::sums_mask). A particle's sums live from the
+/// Rows of each thread's ring of pair sums (SumsRing). A particle's sums live from the
 /// first pair that adds to them, whose first partner lies at most `reach` below it, to the end
 /// of that partner's chunk, where the per-particle pass reads and zeroes them: at most a chunk
 /// plus `reach` particles at a time. An array over the bed streamed its 64-byte rows in and out
@@ -157,7 +157,7 @@ FusedForces::Outcome FusedForces::evaluate(const EngineState& s, const Request& 
   const std::size_t n = p.size();
   packed_.resize(n);
   const bool sums_in_pass = n >= cfg.pair_sums_from;
-  // Each thread's ring of sums (sums_ring_rows), zero between passes: the per-particle pass
+  // Each thread's ring of sums (sums_ring_rows, SumsRing), zero between passes: the per-particle pass
   // zeroes the sums it reads.
   const std::size_t ring = sums_ring_rows(plan_.reach);
   const std::size_t rings = static_cast<std::size_t>(std::max(1, thread_count()));
@@ -203,7 +203,6 @@ FusedForces::Outcome FusedForces::evaluate(const EngineState& s, const Request& 
   // What the finishing pass reads and writes (particle_passes.hpp).
   FinishPass finishing;
   static_cast<ParticleArrays&>(finishing) = particle_arrays(s);
-  finishing.sums = pair_sums_.data();
   // The walls' forces are kept per particle only for a step that is observed (wall_force_side).
   const bool keep_walls = results == PairResults::store;
   finishing.side = {plan_.side_candidates.data(), plan_.side_candidates.size(), cf_side_.data(), ncf_side_.data(),
@@ -244,7 +243,7 @@ FusedForces::Outcome FusedForces::evaluate(const EngineState& s, const Request& 
     constexpr bool Step = decltype(step)::value;
     Vec3 f{}, t{};
     if constexpr (decltype(summed)::value) {
-      PairSums& sum = fin.sum(i);
+      PairSums& sum = fin.sums[i];
       f = sum.force;
       t = sum.n_cross_ft;
       sum = {};  // zero for the next pass
@@ -404,15 +403,11 @@ FusedForces::Outcome FusedForces::evaluate(const EngineState& s, const Request& 
       PairPass mine = pass;
       FinishPass my_finishing = finishing;
       if (sums_in_pass) {
-        mine.sums = pair_sums_.data() + me * ring;
+        mine.sums = {pair_sums_.data() + me * ring, lo, ring - 1};
         mine.sum_lo = halo_end;
         mine.sum_hi = hi;
-        mine.sums_base = lo;
-        mine.sums_mask = ring - 1;
         mine.store_results = results == PairResults::store;
         my_finishing.sums = mine.sums;
-        my_finishing.sums_base = lo;
-        my_finishing.sums_mask = ring - 1;
       }
       // The pairs in chunks of particles, each followed by its wall contacts, which read rows the
       // pairs have just read: after the whole range a large bed's rows came from memory again

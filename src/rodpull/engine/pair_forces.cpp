@@ -134,10 +134,7 @@ template <bool Inside>
 [[RODPULL_AVX512_TARGET gnu::always_inline]] inline void sum_rows(const PairPass& pp, std::size_t k0, std::size_t nb,
                                                                   const Block& blk) {
   const std::size_t lo = pp.sum_lo, hi = pp.sum_hi;
-  // In locals: the stores to the sums may alias pp, whose fields would be loaded again after each.
-  PairSums* const sums = pp.sums;
-  const std::size_t base = pp.sums_base, mask = pp.sums_mask;
-  const auto sum = [sums, base, mask](std::size_t i) -> PairSums& { return sums[(i - base) & mask]; };
+  const SumsRing sums = pp.sums;  // a local: SumsRing
   const std::uint32_t* const first = pp.first + k0;
   const std::uint32_t* const second = pp.second + k0;
   // -F in the force's three doubles, n x F_t as it is: the second partner's row.
@@ -172,7 +169,7 @@ template <bool Inside>
     for (std::size_t l = 0; l < lanes; ++l) {
       const std::uint32_t i = first[b + l], j = second[b + l];
       if (Inside || (j >= lo && j < hi)) {
-        double* s = &sum(j).force.x;
+        double* s = &sums[j].force.x;
         _mm512_store_pd(s, _mm512_add_pd(_mm512_load_pd(s), _mm512_xor_pd(row[l], flip)));
       }
       // The first partner's sum runs on in a register while its pairs follow each other; a new
@@ -184,11 +181,11 @@ template <bool Inside>
       // load behind a branch, the branch this is written to avoid.
       const auto keep = static_cast<std::uintptr_t>(continues) - 1;  // all ones for a new partner
       const auto spare_at = reinterpret_cast<std::uintptr_t>(&spare);
-      const auto from = spare_at ^ ((spare_at ^ reinterpret_cast<std::uintptr_t>(&sum(i))) & keep);
+      const auto from = spare_at ^ ((spare_at ^ reinterpret_cast<std::uintptr_t>(&sums[i])) & keep);
       __m512d start = _mm512_load_pd(reinterpret_cast<const double*>(from));
       asm("" : "+v"(start));
       run = _mm512_add_pd(_mm512_mask_blend_pd(static_cast<__mmask8>(~keep), start, run), row[l]);
-      if (Inside || (i >= lo && i < hi)) _mm512_store_pd(&sum(i).force.x, run);
+      if (Inside || (i >= lo && i < hi)) _mm512_store_pd(&sums[i].force.x, run);
     }
   }
 }
@@ -328,7 +325,7 @@ struct RunningSum {
 
 [[gnu::always_inline]] inline void flush(const PairPass& pp, const RunningSum& run) {
   if (run.i == ~std::uint32_t{0}) return;
-  pp.sum(run.i) = {run.f, run.t};
+  pp.sums[run.i] = {run.f, run.t};
 }
 
 /// Whether a pass that forms sums keeps pair (i, j)'s results in its slots: every pair's where
@@ -367,15 +364,15 @@ struct RunningSum {
       pp.n_cross_ft[k0 + b] = t;
     }
     if (j >= pp.sum_lo && j < pp.sum_hi) {
-      pp.sum(j).force -= f;
-      pp.sum(j).n_cross_ft += t;
+      pp.sums[j].force -= f;
+      pp.sums[j].n_cross_ft += t;
     }
     if (i < pp.sum_lo || i >= pp.sum_hi) continue;
     if (i != run.i) {
       flush(pp, run);
       run.i = i;
-      run.f = pp.sum(i).force;
-      run.t = pp.sum(i).n_cross_ft;
+      run.f = pp.sums[i].force;
+      run.t = pp.sums[i].n_cross_ft;
     }
     run.f += f;
     run.t += t;
@@ -394,7 +391,7 @@ struct PrefetchEdge {
         __builtin_prefetch(&pp.velocity[j], 0, 3);
         __builtin_prefetch(&pp.spin[j], 0, 3);
       }
-      if (pp.sums != nullptr) __builtin_prefetch(&pp.sum(j), 1, 3);
+      if (pp.sums.rows != nullptr) __builtin_prefetch(&pp.sums[j], 1, 3);
     }
     next = std::max(next, std::size_t{top} + 1);
   }
@@ -473,7 +470,7 @@ template <bool Update, bool Avx512, bool Prefetch>
     for (std::size_t b = 0; b < nb; ++b) {
       pp.shear[k0 + b] = {blk.sx[b], blk.sy[b], blk.sz[b]};
     }
-    if (pp.sums != nullptr) {
+    if (pp.sums.rows != nullptr) {
       if constexpr (Avx512) {
 #if defined(__x86_64__)
         const bool outside = block_reaches_outside(pp, k0, top);
@@ -497,7 +494,7 @@ template <bool Update, bool Avx512, bool Prefetch>
     }
     top = top_next;
   }
-  if (pp.sums != nullptr) flush(pp, run);
+  if (pp.sums.rows != nullptr) flush(pp, run);
 }
 
 /// The instance of pair_loop for a pass: a setup pass never prefetches (it runs once).

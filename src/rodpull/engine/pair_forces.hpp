@@ -56,6 +56,16 @@ struct alignas(64) PairSums {
 };
 static_assert(sizeof(PairSums) == 64, "the AVX-512 bodies read and write PairSums as one 512-bit row");
 
+/// Where the pair sums of each particle are: row (i - base) & mask, a thread's ring in
+/// FusedForces; base 0 and mask all ones, a plain array. The passes copy it into a local before
+/// their loops: their stores to the sums may alias the pass, whose fields would be loaded again
+/// after each.
+struct SumsRing {
+  PairSums* rows = nullptr;
+  std::size_t base = 0, mask = ~std::size_t{0};
+  [[nodiscard]] PairSums& operator[](std::size_t i) const { return rows[(i - base) & mask]; }
+};
+
 /// Inputs and outputs of the pair pass. Per-particle arrays are indexed by first/second; per-pair
 /// arrays by the pair index k.
 struct PairPass {
@@ -83,13 +93,9 @@ struct PairPass {
   /// first-partner pairs, so its sums are formed in the order of the gather over PairList
   /// (second-partner pairs, then first-partner pairs, each in pair order) and round alike. The
   /// sums of [sum_lo, sum_hi) must be zero before, and name only particles whose pairs are all in
-  /// this pass's range. Null: no sums.
-  PairSums* sums = nullptr;
+  /// this pass's range. Null rows: no sums.
+  SumsRing sums{};
   std::size_t sum_lo = 0, sum_hi = 0;
-  /// Particle i's sums are sums[(i - sums_base) & sums_mask], a thread's ring in FusedForces;
-  /// 0 and all ones: a plain array.
-  std::size_t sums_base = 0, sums_mask = ~std::size_t{0};
-  [[nodiscard]] PairSums& sum(std::size_t i) const { return sums[(i - sums_base) & sums_mask]; }
   /// With sums: also store every pair's results in `force` and `n_cross_ft`. Without, only those
   /// of the pairs with a partner outside [sum_lo, sum_hi), which the caller gathers; the others
   /// keep what they held. Only observers of a step read them (stresses, the rod's normal load,

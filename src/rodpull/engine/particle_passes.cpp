@@ -61,8 +61,8 @@ std::size_t first_candidate(const WallResults& wall, std::size_t i) {
 /// One particle of the finishing pass, from the sums the pair pass formed.
 [[gnu::always_inline]] inline void finish_one(const FinishPass& p, std::size_t i, std::size_t& side_slot,
                                               std::size_t& floor_slot) {
-  const Vec3 f = p.sum(i).force, t = p.sum(i).n_cross_ft;
-  p.sum(i) = {};  // zero for the next pass
+  const Vec3 f = p.sums[i].force, t = p.sums[i].n_cross_ft;
+  p.sums[i] = {};  // zero for the next pass
   finish_one_in_step(p, i, f, t, side_slot, floor_slot);
 }
 
@@ -70,9 +70,9 @@ std::size_t first_candidate(const WallResults& wall, std::size_t i) {
 /// finish_one_particle and then of drift_one.
 [[gnu::always_inline]] inline void finish_ahead_one(const FinishPass& p, std::size_t i, std::size_t& side_slot,
                                                     std::size_t& floor_slot, Moved& moved) {
-  Vec3 f = p.sum(i).force;
-  const Vec3 t = p.sum(i).n_cross_ft;
-  p.sum(i) = {};  // zero for the next pass
+  Vec3 f = p.sums[i].force;
+  const Vec3 t = p.sums[i].n_cross_ft;
+  p.sums[i] = {};  // zero for the next pass
   PackedRow& xr = p.ahead.position_radius[i];
   PackedRow& vr = p.ahead.velocity[i];
   PackedRow& wr = p.ahead.spin[i];
@@ -331,16 +331,14 @@ template <bool Ahead>
   const __m512i lo = _mm512_setr_epi64(0, 1, 4, 5, 8, 9, 12, 13), hi = _mm512_setr_epi64(2, 3, 6, 7, 10, 11, 14, 15);
   WallLanes side, floor;
   __m512d max_d2 = _mm512_setzero_pd(), max_rod = _mm512_setzero_pd();
-  // In locals: the stores to the sums may alias p, whose fields would be loaded again after each.
-  PairSums* const sums = p.sums;
-  const std::size_t sums_base = p.sums_base, sums_mask = p.sums_mask;
+  const SumsRing sums = p.sums;  // a local: SumsRing
   std::size_t i = begin;
   for (; i + kLanes <= end; i += kLanes) {
     if constexpr (Ahead) {
       if (p.ahead.x_build_ahead != 0 && p.ahead.x_build != nullptr)
         prefetch_eight(p.ahead.x_build, i + p.ahead.x_build_ahead);
     }
-    double* const rows = &sums[(i - sums_base) & sums_mask].force.x;
+    double* const rows = &sums[i].force.x;
     __m512d row[kLanes];
     for (std::size_t l = 0; l < kLanes; ++l) {
       row[l] = _mm512_load_pd(rows + 8 * l);

@@ -82,11 +82,9 @@ struct WallResults {
 /// Inputs and outputs of the finishing pass of a step whose pair pass formed the sums (which
 /// does not read x).
 struct FinishPass : ParticleArrays {
-  PairSums* sums = nullptr;  ///< read, then zeroed for the next pair pass
-  /// As PairPass's: particle i's sums are sums[(i - sums_base) & sums_mask]. The AVX-512 body
-  /// reads eight consecutive particles' as eight consecutive rows, so [begin, end) must not wrap.
-  std::size_t sums_base = 0, sums_mask = ~std::size_t{0};
-  [[nodiscard]] PairSums& sum(std::size_t i) const { return sums[(i - sums_base) & sums_mask]; }
+  /// Read, then zeroed for the next pair pass. The AVX-512 body reads eight consecutive
+  /// particles' sums as eight consecutive rows, so [begin, end) must not wrap around a ring.
+  SumsRing sums{};
   WallResults side, floor;
   Vec3 gravity;
   double drag = 0.0;
